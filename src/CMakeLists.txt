@@ -1,0 +1,6 @@
+# One folder per concern; data flows sensor -> matching -> graph -> mapping.
+add_subdirectory(common)
+add_subdirectory(geometry)
+add_subdirectory(graph)
+#io
+#evaluation

@@ -1,0 +1,1 @@
+cmap_library(cmap_common SOURCES status.cpp)
