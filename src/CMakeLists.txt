@@ -2,5 +2,5 @@
 add_subdirectory(common)
 add_subdirectory(geometry)
 add_subdirectory(graph)
-#io
+add_subdirectory(io)
 #evaluation

@@ -5,3 +5,4 @@ target_link_libraries(cmap_test_support INTERFACE GTest::gtest)
 
 add_subdirectory(geometry)
 add_subdirectory(graph)
+add_subdirectory(io)
