@@ -1,1 +1,1 @@
-# add_subdirectory(cmap)
+add_subdirectory(cmap)

@@ -1,14 +1,16 @@
-// The `cmap` tool's subcommands. Each Register*Command adds one CLI11
-// subcommand whose callback runs the command and stores its process exit code
-// in `exit_code` (0 success, 1 runtime failure such as a bad file, 2 usage).
+// The `cmap` tool's subcommands. Each Register* function adds one CLI11
+// subcommand to `app` (or to the `bench` group) whose callback runs the
+// command and stores the process exit code in `exit_code`: 0 success,
+// 1 runtime failure (bad file, solver failure), 2 usage error.
 #pragma once
 
 #include <CLI/CLI.hpp>
 
 namespace cmap::cli {
 
-void RegisterSolveCommand(CLI::App& app, int& exit_code);
-void RegisterEvalCommand(CLI::App& app, int& exit_code);
-void RegisterBenchCommand(CLI::App& app, int& exit_code);
+// Top-level commands, one source file each: <name>_command.cpp.
+// (Declarations are added here as each command lands.)
+
+// `cmap bench <name>` subcommands, one source file each: bench_<name>.cpp.
 
 }  // namespace cmap::cli

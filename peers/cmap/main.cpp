@@ -1,4 +1,5 @@
-// cmap: the command-line tool (solve, eval, bench, ...). Robots run cmap-peer.
+// cmap: the command-line tool (solve, eval, sim, bench, swarm, ...).
+// Robots run cmap-peer; this tool drives, evaluates and benchmarks them.
 #include <CLI/CLI.hpp>
 
 #include "cmap/commands.h"
@@ -7,9 +8,11 @@ int main(int argc, char** argv) {
   CLI::App app{"CMAP: decentralised collaborative mapping for robot teams"};
   app.require_subcommand(1);
   int exit_code = 0;
-  cmap::cli::RegisterSolveCommand(app, exit_code);
-  cmap::cli::RegisterEvalCommand(app, exit_code);
-  cmap::cli::RegisterBenchCommand(app, exit_code);
+
+  CLI::App* bench = app.add_subcommand("bench", "Speed and accuracy benchmarks");
+  bench->require_subcommand(1);
+  (void)bench;
+
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }

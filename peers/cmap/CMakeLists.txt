@@ -1,0 +1,6 @@
+# The `cmap` tool. Each command lives in its own source file; add it here.
+add_executable(cmap
+  main.cpp
+)
+target_include_directories(cmap PRIVATE ${PROJECT_SOURCE_DIR}/peers)
+target_link_libraries(cmap PRIVATE CLI11::CLI11 cmap_warnings)
