@@ -1,0 +1,341 @@
+// dataset.yaml, calib.yaml and detections.csv of the dataset format; scans are in
+// dataset_pcd.cpp. docs/DATASET.md is the specification these functions implement.
+#include "io/dataset.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "io/dataset_yaml.h"
+
+namespace fs = std::filesystem;
+
+namespace cmap {
+namespace {
+
+// ---- writing ----------------------------------------------------------------------------
+
+void EmitLidar(YAML::Emitter& out, const LidarIntrinsics& l) {
+  out << YAML::Key << "lidar" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "num_beams" << YAML::Value << l.num_beams;
+  out << YAML::Key << "vertical_min_deg" << YAML::Value << l.vertical_min_deg;
+  out << YAML::Key << "vertical_max_deg" << YAML::Value << l.vertical_max_deg;
+  out << YAML::Key << "columns" << YAML::Value << l.columns;
+  out << YAML::Key << "min_range_m" << YAML::Value << l.min_range_m;
+  out << YAML::Key << "max_range_m" << YAML::Value << l.max_range_m;
+  out << YAML::Key << "range_noise_stddev_m" << YAML::Value << l.range_noise_stddev_m;
+  out << YAML::EndMap;
+}
+
+void EmitStereo(YAML::Emitter& out, const StereoIntrinsics& s) {
+  out << YAML::Key << "stereo" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "width_px" << YAML::Value << s.width_px;
+  out << YAML::Key << "height_px" << YAML::Value << s.height_px;
+  out << YAML::Key << "fx_px" << YAML::Value << s.fx_px;
+  out << YAML::Key << "fy_px" << YAML::Value << s.fy_px;
+  out << YAML::Key << "cx_px" << YAML::Value << s.cx_px;
+  out << YAML::Key << "cy_px" << YAML::Value << s.cy_px;
+  out << YAML::Key << "baseline_m" << YAML::Value << s.baseline_m;
+  out << YAML::Key << "min_range_m" << YAML::Value << s.min_range_m;
+  out << YAML::Key << "max_range_m" << YAML::Value << s.max_range_m;
+  out << YAML::Key << "depth_noise_coeff_per_m" << YAML::Value << s.depth_noise_coeff_per_m;
+  out << YAML::EndMap;
+}
+
+std::string CalibYaml(const RobotDataset& robot) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(12);
+  out << YAML::BeginMap;
+  out << YAML::Key << "robot" << YAML::Value << robot.name;
+  out << YAML::Key << "body_frame" << YAML::Value << robot.body_frame;
+  out << YAML::Key << "sensor_frame" << YAML::Value << robot.sensor.frame;
+  out << YAML::Key << "T_body_sensor" << YAML::Value;
+  EmitPose(out, robot.sensor.T_body_sensor);
+  if (robot.sensor.kind == SensorKind::kLidar) EmitLidar(out, robot.sensor.lidar);
+  if (robot.sensor.kind == SensorKind::kStereo) EmitStereo(out, robot.sensor.stereo);
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+void EmitRobotEntry(YAML::Emitter& out, const RobotDataset& r) {
+  out << YAML::BeginMap;
+  out << YAML::Key << "name" << YAML::Value << r.name;
+  out << YAML::Key << "id" << YAML::Value << r.id;
+  out << YAML::Key << "platform" << YAML::Value << r.platform;
+  out << YAML::Key << "num_scans" << YAML::Value << r.scan_paths.size();
+  out << YAML::Key << "odom_frame" << YAML::Value << r.odom_frame;
+  out << YAML::Key << "body_frame" << YAML::Value << r.body_frame;
+  out << YAML::Key << "sensor" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "kind" << YAML::Value << SensorKindName(r.sensor.kind);
+  out << YAML::Key << "frame" << YAML::Value << r.sensor.frame;
+  out << YAML::Key << "rate_hz" << YAML::Value << r.sensor.rate_hz;
+  out << YAML::Key << "point_type" << YAML::Value
+      << (r.sensor.kind == SensorKind::kStereo ? "xyzrgb" : "xyz");
+  out << YAML::EndMap;
+  out << YAML::Key << "T_world_odom" << YAML::Value;
+  EmitPose(out, r.T_world_odom);
+  out << YAML::EndMap;
+}
+
+std::string DatasetYaml(const Dataset& d) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(12);
+  out << YAML::BeginMap;
+  out << YAML::Key << "format_version" << YAML::Value << d.format_version;
+  out << YAML::Key << "name" << YAML::Value << d.name;
+  out << YAML::Key << "scenario" << YAML::Value << d.scenario;
+  out << YAML::Key << "seed" << YAML::Value << d.seed;
+  out << YAML::Key << "world_frame" << YAML::Value << d.world_frame;
+  out << YAML::Key << "robots" << YAML::Value << YAML::BeginSeq;
+  for (const auto& r : d.robots) EmitRobotEntry(out, r);
+  out << YAML::EndSeq << YAML::EndMap;
+  return "# CMAP dataset, format described in docs/DATASET.md\n" + std::string(out.c_str()) + "\n";
+}
+
+constexpr const char* kDetectionsHeader = "stamp_s,target,tx,ty,tz,qx,qy,qz,qw";
+
+std::string DetectionsCsv(const std::vector<RobotDetection>& detections) {
+  std::string out = kDetectionsHeader;
+  for (int r = 0; r < 6; ++r)
+    for (int c = r; c < 6; ++c) out += fmt::format(",cov_{}{}", r, c);
+  out += "\n";
+  for (const auto& d : detections) {
+    const auto& t = d.T_observer_target.translation;
+    const auto& q = d.T_observer_target.rotation;
+    out += fmt::format("{:.6f},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}", d.stamp_s,
+                       d.target, t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
+    for (int r = 0; r < 6; ++r)
+      for (int c = r; c < 6; ++c) out += fmt::format(",{:.9g}", d.covariance(r, c));
+    out += "\n";
+  }
+  return out;
+}
+
+// ---- reading ----------------------------------------------------------------------------
+
+Status ReadLidar(YamlMapReader& parent, LidarIntrinsics* l) {
+  YamlMapReader r(parent.Child("lidar", true), parent.context() + ".lidar", parent.file());
+  r.Required("num_beams", &l->num_beams).Required("vertical_min_deg", &l->vertical_min_deg);
+  r.Required("vertical_max_deg", &l->vertical_max_deg).Required("columns", &l->columns);
+  r.Required("min_range_m", &l->min_range_m).Required("max_range_m", &l->max_range_m);
+  r.Required("range_noise_stddev_m", &l->range_noise_stddev_m);
+  return r.Finish();
+}
+
+Status ReadStereo(YamlMapReader& parent, StereoIntrinsics* s) {
+  YamlMapReader r(parent.Child("stereo", true), parent.context() + ".stereo", parent.file());
+  r.Required("width_px", &s->width_px).Required("height_px", &s->height_px);
+  r.Required("fx_px", &s->fx_px).Required("fy_px", &s->fy_px);
+  r.Required("cx_px", &s->cx_px).Required("cy_px", &s->cy_px);
+  r.Required("baseline_m", &s->baseline_m).Required("min_range_m", &s->min_range_m);
+  r.Required("max_range_m", &s->max_range_m);
+  r.Required("depth_noise_coeff_per_m", &s->depth_noise_coeff_per_m);
+  return r.Finish();
+}
+
+Status ReadCalib(const std::string& path, RobotDataset* robot) {
+  auto root = LoadYamlFile(path);
+  if (!root.ok()) return root.status();
+  YamlMapReader r(*root, "", path);
+  std::string name, body_frame, sensor_frame;
+  r.Required("robot", &name).Required("body_frame", &body_frame);
+  r.Required("sensor_frame", &sensor_frame);
+  const YAML::Node pose = r.Child("T_body_sensor", true);
+  if (robot->sensor.kind == SensorKind::kLidar) CMAP_RETURN_IF_ERROR(ReadLidar(r, &robot->sensor.lidar));
+  if (robot->sensor.kind == SensorKind::kStereo) CMAP_RETURN_IF_ERROR(ReadStereo(r, &robot->sensor.stereo));
+  CMAP_RETURN_IF_ERROR(r.Finish());
+  CMAP_RETURN_IF_ERROR(ReadPose(pose, "T_body_sensor", path, &robot->sensor.T_body_sensor));
+  if (name != robot->name || body_frame != robot->body_frame || sensor_frame != robot->sensor.frame) {
+    return InvalidArgument(fmt::format(
+        "{}: robot, body_frame or sensor_frame disagree with dataset.yaml for robot '{}'", path,
+        robot->name));
+  }
+  return Status::Ok();
+}
+
+// Parses one data line of detections.csv (after the header).
+Status ParseDetectionLine(const std::string& line, const std::string& where, RobotDetection* d) {
+  std::vector<std::string> cells;
+  std::stringstream in(line);
+  for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
+  if (cells.size() != 9 + 21) {
+    return InvalidArgument(fmt::format("{}: expected 30 comma-separated values, got {}", where,
+                                       cells.size()));
+  }
+  double v[9 + 21];
+  for (size_t i = 0; i < cells.size(); ++i) {
+    if (i == 1) continue;
+    size_t used = 0;
+    try {
+      v[i] = std::stod(cells[i], &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || !std::isfinite(v[i])) {
+      return InvalidArgument(fmt::format("{}: value {} '{}' is not a number", where, i + 1, cells[i]));
+    }
+  }
+  d->stamp_s = v[0];
+  d->target = cells[1];
+  const Eigen::Quaterniond q(v[8], v[5], v[6], v[7]);
+  if (std::abs(q.norm() - 1.0) > 1e-3) {
+    return InvalidArgument(fmt::format("{}: quaternion norm {} is not 1", where, q.norm()));
+  }
+  d->T_observer_target = Pose3(q.normalized(), Eigen::Vector3d(v[2], v[3], v[4]));
+  int k = 9;
+  for (int r = 0; r < 6; ++r)
+    for (int c = r; c < 6; ++c) d->covariance(r, c) = d->covariance(c, r) = v[k++];
+  return Status::Ok();
+}
+
+Status ReadDetections(const std::string& path, RobotDataset* robot) {
+  auto text = ReadFileToString(path);
+  if (!text.ok()) return text.status();
+  std::istringstream in(*text);
+  std::string line;
+  if (!std::getline(in, line) || line.rfind(kDetectionsHeader, 0) != 0) {
+    return InvalidArgument(fmt::format("{}:1: expected the header '{},cov_00,...'", path,
+                                       kDetectionsHeader));
+  }
+  for (int number = 2; std::getline(in, line); ++number) {
+    if (line.empty()) continue;
+    RobotDetection d;
+    d.observer = robot->name;
+    CMAP_RETURN_IF_ERROR(ParseDetectionLine(line, fmt::format("{}:{}", path, number), &d));
+    robot->detections.push_back(d);
+  }
+  return Status::Ok();
+}
+
+Status ReadSensorEntry(YamlMapReader& parent, SensorCalib* sensor) {
+  YamlMapReader r(parent.Child("sensor", true), parent.context() + ".sensor", parent.file());
+  std::string kind, point_type;
+  r.Required("kind", &kind).Required("frame", &sensor->frame).Required("rate_hz", &sensor->rate_hz);
+  r.Required("point_type", &point_type);
+  CMAP_RETURN_IF_ERROR(r.Finish());
+  auto parsed = ParseSensorKind(kind);
+  if (!parsed.ok()) return InvalidArgument(fmt::format("{}: {}", r.Where("kind"), parsed.status().message()));
+  sensor->kind = *parsed;
+  const std::string expected = sensor->kind == SensorKind::kStereo ? "xyzrgb" : "xyz";
+  if (point_type != expected || !(sensor->rate_hz > 0.0)) {
+    return InvalidArgument(fmt::format("{}: point_type must be '{}' for a {} and rate_hz > 0",
+                                       r.Where("point_type"), expected, kind));
+  }
+  return Status::Ok();
+}
+
+StatusOr<RobotDataset> ReadRobotEntry(const YAML::Node& node, const std::string& context,
+                                      const std::string& file) {
+  RobotDataset robot;
+  YamlMapReader r(node, context, file);
+  int num_scans = 0;
+  r.Required("name", &robot.name).Required("id", &robot.id).Required("platform", &robot.platform);
+  r.Required("num_scans", &num_scans).Required("odom_frame", &robot.odom_frame);
+  r.Required("body_frame", &robot.body_frame);
+  CMAP_RETURN_IF_ERROR(ReadSensorEntry(r, &robot.sensor));
+  const YAML::Node pose = r.Child("T_world_odom", true);
+  CMAP_RETURN_IF_ERROR(r.Finish());
+  CMAP_RETURN_IF_ERROR(ReadPose(pose, context + ".T_world_odom", file, &robot.T_world_odom));
+  if (robot.name.empty() || robot.name.find('/') != std::string::npos || num_scans < 0) {
+    return InvalidArgument(fmt::format("{}: name must be a non-empty directory name and "
+                                       "num_scans >= 0", r.Where("name")));
+  }
+  robot.scan_paths.resize(num_scans);
+  return robot;
+}
+
+// Loads what dataset.yaml refers to for one robot and checks the counts agree.
+Status ReadRobotFiles(const std::string& dir, RobotDataset* robot) {
+  robot->directory = (fs::path(dir) / robot->name).string();
+  CMAP_RETURN_IF_ERROR(ReadCalib(robot->directory + "/calib.yaml", robot));
+  auto gt = ReadTum(robot->directory + "/groundtruth.tum");
+  if (!gt.ok()) return gt.status();
+  auto odom = ReadTum(robot->directory + "/odometry.tum");
+  if (!odom.ok()) return odom.status();
+  robot->groundtruth = std::move(*gt);
+  robot->odometry = std::move(*odom);
+  const size_t n = robot->scan_paths.size();
+  if (robot->groundtruth.size() != n || robot->odometry.size() != n) {
+    return InvalidArgument(fmt::format(
+        "{}: num_scans {} of robot '{}' disagrees with groundtruth.tum ({}) / odometry.tum ({})",
+        dir + "/dataset.yaml", n, robot->name, robot->groundtruth.size(), robot->odometry.size()));
+  }
+  for (size_t i = 0; i < n; ++i) {
+    robot->scan_paths[i] = ScanPath(robot->directory, static_cast<int>(i));
+    if (!fs::exists(robot->scan_paths[i])) {
+      return NotFound(fmt::format("scan '{}' of robot '{}' is missing", robot->scan_paths[i],
+                                  robot->name));
+    }
+  }
+  return ReadDetections(robot->directory + "/detections.csv", robot);
+}
+
+}  // namespace
+
+const char* SensorKindName(SensorKind kind) {
+  return kind == SensorKind::kStereo ? "stereo" : "lidar";
+}
+
+StatusOr<SensorKind> ParseSensorKind(const std::string& name) {
+  if (name == "lidar") return SensorKind::kLidar;
+  if (name == "stereo") return SensorKind::kStereo;
+  return InvalidArgument(fmt::format("sensor kind '{}' is not 'lidar' or 'stereo'", name));
+}
+
+Status WriteDatasetMetadata(const std::string& dir, const Dataset& dataset) {
+  std::error_code ec;
+  for (const auto& robot : dataset.robots) {
+    const std::string robot_dir = (fs::path(dir) / robot.name).string();
+    if (robot.groundtruth.size() != robot.scan_paths.size() ||
+        robot.odometry.size() != robot.scan_paths.size()) {
+      return InvalidArgument(fmt::format("robot '{}': {} ground-truth poses, {} odometry poses, "
+                                         "{} scans", robot.name, robot.groundtruth.size(),
+                                         robot.odometry.size(), robot.scan_paths.size()));
+    }
+    fs::create_directories(robot_dir + "/scans", ec);
+    if (ec) return IoError(fmt::format("cannot create '{}/scans': {}", robot_dir, ec.message()));
+    CMAP_RETURN_IF_ERROR(WriteFileAtomically(robot_dir + "/calib.yaml", CalibYaml(robot)));
+    CMAP_RETURN_IF_ERROR(WriteTum(robot_dir + "/groundtruth.tum", robot.groundtruth));
+    CMAP_RETURN_IF_ERROR(WriteTum(robot_dir + "/odometry.tum", robot.odometry));
+    CMAP_RETURN_IF_ERROR(
+        WriteFileAtomically(robot_dir + "/detections.csv", DetectionsCsv(robot.detections)));
+  }
+  return WriteFileAtomically((fs::path(dir) / "dataset.yaml").string(), DatasetYaml(dataset));
+}
+
+StatusOr<Dataset> ReadDataset(const std::string& dir) {
+  const std::string path = (fs::path(dir) / "dataset.yaml").string();
+  auto root = LoadYamlFile(path);
+  if (!root.ok()) return root.status();
+  Dataset dataset;
+  YamlMapReader r(*root, "", path);
+  r.Required("format_version", &dataset.format_version).Required("name", &dataset.name);
+  r.Required("scenario", &dataset.scenario).Required("seed", &dataset.seed);
+  r.Required("world_frame", &dataset.world_frame);
+  const YAML::Node robots = r.Child("robots", true);
+  CMAP_RETURN_IF_ERROR(r.Finish());
+  if (dataset.format_version != kDatasetFormatVersion) {
+    return InvalidArgument(fmt::format("{}: format_version {} is not the supported {}", path,
+                                       dataset.format_version, kDatasetFormatVersion));
+  }
+  if (!robots.IsSequence() || robots.size() == 0) {
+    return InvalidArgument(fmt::format("{}: robots must be a non-empty list", path));
+  }
+  for (size_t i = 0; i < robots.size(); ++i) {
+    auto robot = ReadRobotEntry(robots[i], fmt::format("robots[{}]", i), path);
+    if (!robot.ok()) return robot.status();
+    for (const auto& other : dataset.robots) {
+      if (other.name == robot->name || other.id == robot->id) {
+        return InvalidArgument(fmt::format("{}: robots[{}] repeats the name or id of '{}'", path,
+                                           i, other.name));
+      }
+    }
+    CMAP_RETURN_IF_ERROR(ReadRobotFiles(dir, &*robot));
+    dataset.robots.push_back(std::move(*robot));
+  }
+  return dataset;
+}
+
+}  // namespace cmap

@@ -1,0 +1,136 @@
+// The CMAP multi-robot dataset format (docs/DATASET.md): what `cmap sim` writes and what
+// `cmap-peer --data` plays back, so a real dataset converted to it runs unchanged.
+//
+//   DIR/dataset.yaml              robots, sensors, rates, frames
+//   DIR/<robot>/calib.yaml        T_body_sensor and sensor intrinsics
+//   DIR/<robot>/groundtruth.tum   T_world_body at each scan stamp (evaluation only)
+//   DIR/<robot>/odometry.tum      T_odom_body at each scan stamp
+//   DIR/<robot>/scans/NNNNNN.pcd  binary PCD in the sensor frame (XYZ lidar, XYZRGB stereo)
+//   DIR/<robot>/detections.csv    relative poses of other robots seen by this one
+//
+// Line i of groundtruth.tum and odometry.tum and scan i share one stamp. Lengths are metres,
+// angles radians unless a name says _deg, stamps seconds. Poses follow T_a_b (maps b into a).
+//
+// Every reader returns a Status naming the offending file (and key or line) for a missing
+// file, a malformed or unknown YAML key, an inconsistent count or a missing scan; nothing
+// half-read is returned. All functions are thread-safe (no shared state); writers are not
+// atomic across files, but each file is written atomically.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "geometry/pose3.h"
+#include "io/trajectory_io.h"
+
+namespace cmap {
+
+inline constexpr int kDatasetFormatVersion = 1;
+
+enum class SensorKind { kLidar, kStereo };
+// "lidar" / "stereo", the spelling used in dataset.yaml and scenario files.
+const char* SensorKindName(SensorKind kind);
+StatusOr<SensorKind> ParseSensorKind(const std::string& name);
+
+// A rotating multi-beam lidar: beams evenly spaced in elevation, columns evenly in azimuth
+// over 360 degrees. Points are in the sensor frame: x forward, y left, z up.
+struct LidarIntrinsics {
+  int num_beams = 16;
+  double vertical_min_deg = -15.0;
+  double vertical_max_deg = 15.0;
+  int columns = 1800;  // azimuth samples per revolution (0.2 deg at 1800)
+  double min_range_m = 0.5;
+  double max_range_m = 100.0;
+  double range_noise_stddev_m = 0.03;
+};
+
+// A pinhole stereo depth camera in the optical frame: z forward, x right, y down.
+// Depth noise stddev = depth_noise_coeff_per_m * depth^2 (stereo disparity error).
+struct StereoIntrinsics {
+  int width_px = 160;
+  int height_px = 100;
+  double fx_px = 95.0;
+  double fy_px = 95.0;
+  double cx_px = 80.0;
+  double cy_px = 50.0;
+  double baseline_m = 0.21;
+  double min_range_m = 0.5;
+  double max_range_m = 30.0;
+  double depth_noise_coeff_per_m = 0.0004;
+};
+
+// One robot's exteroceptive sensor. Only the intrinsics matching `kind` are meaningful.
+struct SensorCalib {
+  SensorKind kind = SensorKind::kLidar;
+  std::string frame;      // e.g. "reu1/lidar"
+  double rate_hz = 10.0;  // scans per second
+  Pose3 T_body_sensor;
+  LidarIntrinsics lidar;
+  StereoIntrinsics stereo;
+};
+
+// A relative pose of robot `target` measured by robot `observer` at `stamp_s`:
+// T_observer_target = T_true * ExpSE3(xi), xi ~ N(0, covariance), tangent order
+// [translation; rotation] (see geometry/pose3.h). Both in body frames.
+struct RobotDetection {
+  double stamp_s = 0.0;
+  std::string observer;
+  std::string target;
+  Pose3 T_observer_target;
+  Matrix6d covariance = Matrix6d::Identity();
+};
+
+struct RobotDataset {
+  std::string name;      // unique in the dataset, also the directory name
+  int id = 0;            // unique robot id (graph key prefix)
+  std::string platform;  // free text, e.g. "SherpaTT-like"
+  std::string directory;  // DIR/<name> as read, or as it will be written
+  std::string odom_frame;
+  std::string body_frame;
+  SensorCalib sensor;
+  Pose3 T_world_odom;       // ground truth; for evaluation only, never for estimation
+  Trajectory groundtruth;   // T_world_body, one pose per scan
+  Trajectory odometry;      // T_odom_body, one pose per scan
+  std::vector<std::string> scan_paths;  // DIR/<name>/scans/NNNNNN.pcd, one per stamp
+  std::vector<RobotDetection> detections;  // observer == name
+};
+
+struct Dataset {
+  int format_version = kDatasetFormatVersion;
+  std::string name;
+  std::string scenario;  // the scenario file it was made from, or the source of real data
+  uint64_t seed = 0;
+  std::string world_frame = "world";
+  std::vector<RobotDataset> robots;
+};
+
+// A scan as plain arrays. `rgb` is empty (0 columns) for XYZ clouds, else one column per point.
+struct ScanCloud {
+  Eigen::Matrix3Xf xyz;
+  Eigen::Matrix<uint8_t, 3, Eigen::Dynamic> rgb;
+  bool has_rgb() const { return rgb.cols() > 0; }
+};
+
+// Reads DIR/dataset.yaml and every robot's calib, trajectories and detections, and checks that
+// every scan file exists. Scans themselves are not loaded (use ReadScan on scan_paths).
+StatusOr<Dataset> ReadDataset(const std::string& dir);
+
+// Writes dataset.yaml and, per robot, calib.yaml, groundtruth.tum, odometry.tum and
+// detections.csv. Scans are written separately with WriteScan (they are produced one by one).
+// Creates DIR and DIR/<robot>/scans as needed. Fails on an IO error or when a robot's
+// groundtruth, odometry and scan_paths differ in length.
+Status WriteDatasetMetadata(const std::string& dir, const Dataset& dataset);
+
+// The path of scan `index` of the robot whose directory is `robot_dir`.
+std::string ScanPath(const std::string& robot_dir, int index);
+
+// Binary PCD v0.7, little-endian, fields x y z [rgb], unorganised (HEIGHT 1).
+Status WriteScan(const std::string& path, const ScanCloud& cloud);
+// Reads PCD with DATA binary or ascii, fields x y z (float32) and optionally rgb or rgba
+// (4 bytes, packed 0x00RRGGBB); other fields are skipped. binary_compressed is rejected.
+StatusOr<ScanCloud> ReadScan(const std::string& path);
+
+}  // namespace cmap

@@ -1,0 +1,223 @@
+#include "io/dataset.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "test_paths.h"
+
+namespace cmap {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path FreshDir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("cmap_dataset_test_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+ScanCloud RandomCloud(int n, bool rgb, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-50.f, 50.f);
+  ScanCloud c;
+  c.xyz.resize(3, n);
+  for (int i = 0; i < n; ++i) c.xyz.col(i) << u(rng), u(rng), u(rng);
+  if (rgb) {
+    c.rgb.resize(3, n);
+    for (int i = 0; i < n; ++i) c.rgb.col(i) << uint8_t(rng()), uint8_t(rng()), uint8_t(rng());
+  }
+  return c;
+}
+
+RobotDataset MakeRobot(const std::string& name, int id, SensorKind kind, int scans) {
+  RobotDataset r;
+  r.name = name;
+  r.id = id;
+  r.platform = "test rover";
+  r.odom_frame = name + "/odom";
+  r.body_frame = name + "/base_link";
+  r.sensor.kind = kind;
+  r.sensor.frame = name + "/sensor";
+  r.sensor.rate_hz = 10.0;
+  r.sensor.T_body_sensor =
+      Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY())), {0.2, 0, 1.1});
+  r.sensor.lidar.num_beams = 32;
+  r.sensor.stereo.fx_px = 123.5;
+  r.T_world_odom = Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitZ())),
+                         {10, -5, 2});
+  for (int i = 0; i < scans; ++i) {
+    const Pose3 p(Eigen::Quaterniond(Eigen::AngleAxisd(0.1 * i, Eigen::Vector3d::UnitZ())),
+                  Eigen::Vector3d(i, 0.5 * i, 0.01 * i));
+    r.groundtruth.push_back({0.1 * i, r.T_world_odom * p});
+    r.odometry.push_back({0.1 * i, p});
+    r.scan_paths.push_back("");
+  }
+  RobotDetection d;
+  d.stamp_s = 0.1;
+  d.observer = name;
+  d.target = "other";
+  d.T_observer_target = Pose3(Eigen::Quaterniond(0.9, 0.1, -0.2, 0.3).normalized(), {3, 4, -0.5});
+  for (int a = 0; a < 6; ++a)
+    for (int b = 0; b < 6; ++b) d.covariance(a, b) = a == b ? 0.01 * (a + 1) : 0.001 * (a + b);
+  r.detections.push_back(d);
+  return r;
+}
+
+// Writes a two-robot dataset with a lidar and a stereo robot and their scans.
+Dataset WriteSample(const fs::path& dir) {
+  Dataset d;
+  d.name = "sample";
+  d.scenario = "configs/scenarios/none.yaml";
+  d.seed = 42;
+  d.robots = {MakeRobot("reu1", 1, SensorKind::kLidar, 3),
+              MakeRobot("reu3", 3, SensorKind::kStereo, 2)};
+  EXPECT_TRUE(WriteDatasetMetadata(dir.string(), d).ok());
+  for (auto& r : d.robots) {
+    for (size_t i = 0; i < r.scan_paths.size(); ++i) {
+      r.scan_paths[i] = ScanPath((dir / r.name).string(), static_cast<int>(i));
+      const auto cloud = RandomCloud(100 + i, r.sensor.kind == SensorKind::kStereo, i);
+      EXPECT_TRUE(WriteScan(r.scan_paths[i], cloud).ok());
+    }
+  }
+  return d;
+}
+
+void ExpectPoseNear(const Pose3& a, const Pose3& b) {
+  EXPECT_LT(TranslationDistance(a, b), 1e-7) << a.translation.transpose() << " vs "
+                                              << b.translation.transpose();
+  EXPECT_LT(RotationAngle(a, b), 1e-7);
+}
+
+TEST(Dataset, RoundTripsThroughItsReader) {
+  const fs::path dir = FreshDir("roundtrip");
+  const Dataset written = WriteSample(dir);
+  auto read = ReadDataset(dir.string());
+  ASSERT_TRUE(read.ok()) << read.status().ToString();
+  EXPECT_EQ(read->name, "sample");
+  EXPECT_EQ(read->seed, 42u);
+  ASSERT_EQ(read->robots.size(), 2u);
+  for (size_t k = 0; k < 2; ++k) {
+    const RobotDataset& w = written.robots[k];
+    const RobotDataset& r = read->robots[k];
+    EXPECT_EQ(r.name, w.name);
+    EXPECT_EQ(r.id, w.id);
+    EXPECT_EQ(r.sensor.kind, w.sensor.kind);
+    EXPECT_EQ(r.sensor.frame, w.sensor.frame);
+    EXPECT_EQ(r.sensor.lidar.num_beams, w.sensor.kind == SensorKind::kLidar ? 32 : 16);
+    EXPECT_DOUBLE_EQ(r.sensor.stereo.fx_px, w.sensor.kind == SensorKind::kStereo ? 123.5 : 95.0);
+    ExpectPoseNear(r.sensor.T_body_sensor, w.sensor.T_body_sensor);
+    ExpectPoseNear(r.T_world_odom, w.T_world_odom);
+    ASSERT_EQ(r.odometry.size(), w.odometry.size());
+    ExpectPoseNear(r.odometry.back().T_world_body, w.odometry.back().T_world_body);
+    ExpectPoseNear(r.groundtruth.back().T_world_body, w.groundtruth.back().T_world_body);
+    ASSERT_EQ(r.scan_paths, w.scan_paths);
+    ASSERT_EQ(r.detections.size(), 1u);
+    EXPECT_EQ(r.detections[0].target, "other");
+    ExpectPoseNear(r.detections[0].T_observer_target, w.detections[0].T_observer_target);
+    EXPECT_LT((r.detections[0].covariance - w.detections[0].covariance).norm(), 1e-9);
+  }
+}
+
+TEST(Dataset, ScansRoundTripBitExact) {
+  const fs::path dir = FreshDir("scans");
+  for (bool rgb : {false, true}) {
+    const auto cloud = RandomCloud(1000, rgb, 7);
+    const std::string path = (dir / (rgb ? "c.pcd" : "p.pcd")).string();
+    ASSERT_TRUE(WriteScan(path, cloud).ok());
+    auto back = ReadScan(path);
+    ASSERT_TRUE(back.ok()) << back.status().ToString();
+    EXPECT_EQ(back->xyz, cloud.xyz);
+    EXPECT_EQ(back->rgb, cloud.rgb);
+    std::ifstream in(path, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const size_t data = bytes.find("DATA binary\n") + 12;
+    EXPECT_EQ(bytes.size(), data + 1000 * (rgb ? 16 : 12));  // packed, no padding
+  }
+  auto empty = ReadScan((dir / "e.pcd").string());
+  EXPECT_EQ(empty.status().code(), StatusCode::kNotFound);
+  ASSERT_TRUE(WriteScan((dir / "e.pcd").string(), ScanCloud{}).ok());
+  EXPECT_EQ(ReadScan((dir / "e.pcd").string())->xyz.cols(), 0);
+}
+
+// Files written by PCL itself: ascii with normals, binary with extra fields and U rgb.
+TEST(Dataset, ReadsPcdFilesWrittenByPcl) {
+  const fs::path data = testing::SharedData("pointclouds_pcl/test");
+  if (!fs::exists(data / "bun0.pcd")) GTEST_SKIP() << "shared data not present at " << data;
+  auto ascii = ReadScan((data / "bun0.pcd").string());
+  ASSERT_TRUE(ascii.ok()) << ascii.status().ToString();
+  EXPECT_EQ(ascii->xyz.cols(), 397);
+  EXPECT_NEAR(ascii->xyz(0, 0), 0.0054215998f, 1e-9f);
+  EXPECT_NEAR(ascii->xyz(2, 0), 0.040748999f, 1e-9f);
+  auto colored = ReadScan((data / "colored_cloud.pcd").string());
+  ASSERT_TRUE(colored.ok()) << colored.status().ToString();
+  EXPECT_EQ(colored->xyz.cols(), 1000);
+  EXPECT_TRUE(colored->has_rgb());
+  EXPECT_GT(colored->rgb.cast<int>().sum(), 0);
+  EXPECT_LT(colored->xyz.cwiseAbs().maxCoeff(), 1e3f);  // offsets right: no garbage floats
+  auto compressed = ReadScan((data / "milk_color.pcd").string());
+  ASSERT_FALSE(compressed.ok());
+  EXPECT_NE(compressed.status().message().find("binary_compressed"), std::string::npos);
+}
+
+void Replace(const fs::path& file, const std::string& from, const std::string& to) {
+  std::ifstream in(file);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto at = text.find(from);
+  ASSERT_NE(at, std::string::npos) << from << " not in " << file;
+  text.replace(at, from.size(), to);
+  std::ofstream(file) << text;
+}
+
+void ExpectErrorMentions(const fs::path& dir, const std::vector<std::string>& words) {
+  auto read = ReadDataset(dir.string());
+  ASSERT_FALSE(read.ok());
+  for (const auto& w : words)
+    EXPECT_NE(read.status().message().find(w), std::string::npos) << read.status().message();
+}
+
+TEST(Dataset, MalformedDatasetYamlNamesTheFile) {
+  const fs::path dir = FreshDir("malformed");
+  WriteSample(dir);
+  const std::string yaml = (dir / "dataset.yaml").string();
+  Replace(dir / "dataset.yaml", "world_frame:", "wrold_frame:");
+  ExpectErrorMentions(dir, {yaml, "wrold_frame"});
+  Replace(dir / "dataset.yaml", "wrold_frame:", "world_frame:");
+  Replace(dir / "dataset.yaml", "rate_hz: 10", "rate_hz: fast");
+  ExpectErrorMentions(dir, {yaml, "robots[0].sensor.rate_hz"});
+  Replace(dir / "dataset.yaml", "rate_hz: fast", "rate_hz: [10");
+  ExpectErrorMentions(dir, {yaml, "malformed YAML"});
+  fs::remove(dir / "dataset.yaml");
+  ExpectErrorMentions(dir, {yaml});
+}
+
+TEST(Dataset, InconsistentRobotFilesAreErrors) {
+  const fs::path dir = FreshDir("inconsistent");
+  WriteSample(dir);
+  Replace(dir / "reu1" / "calib.yaml", "num_beams", "num_beam");
+  ExpectErrorMentions(dir, {(dir / "reu1" / "calib.yaml").string(), "num_beam"});
+  Replace(dir / "reu1" / "calib.yaml", "num_beam", "num_beams");
+  Replace(dir / "dataset.yaml", "num_scans: 3", "num_scans: 4");
+  ExpectErrorMentions(dir, {"num_scans 4", "reu1"});
+  Replace(dir / "dataset.yaml", "num_scans: 4", "num_scans: 3");
+  std::ofstream(dir / "reu3" / "detections.csv", std::ios::app) << "1.0,reu1,1,2\n";
+  ExpectErrorMentions(dir, {(dir / "reu3" / "detections.csv").string() + ":3"});
+}
+
+TEST(Dataset, MissingScanNamesTheFile) {
+  const fs::path dir = FreshDir("missing_scan");
+  WriteSample(dir);
+  const fs::path scan = dir / "reu3" / "scans" / "000001.pcd";
+  ASSERT_TRUE(fs::remove(scan));
+  auto read = ReadDataset(dir.string());
+  ASSERT_FALSE(read.ok());
+  EXPECT_EQ(read.status().code(), StatusCode::kNotFound);
+  EXPECT_NE(read.status().message().find(scan.string()), std::string::npos)
+      << read.status().message();
+}
+
+}  // namespace
+}  // namespace cmap
