@@ -3,4 +3,4 @@ add_subdirectory(common)
 add_subdirectory(geometry)
 add_subdirectory(graph)
 add_subdirectory(io)
-#evaluation
+add_subdirectory(evaluation)

@@ -1,0 +1,5 @@
+cmap_test(association_test association_test.cpp DEPS cmap_evaluation)
+cmap_test(alignment_test alignment_test.cpp DEPS cmap_evaluation)
+cmap_test(relative_pose_error_test relative_pose_error_test.cpp DEPS cmap_evaluation)
+cmap_test(trajectory_metrics_test trajectory_metrics_test.cpp DEPS cmap_evaluation)
+cmap_test(plots_test plots_test.cpp DEPS cmap_evaluation)
