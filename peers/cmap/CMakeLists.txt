@@ -1,6 +1,9 @@
 # The `cmap` tool. Each command lives in its own source file; add it here.
 add_executable(cmap
   main.cpp
+  solve_command.cpp
+  bench_solve.cpp
+  paths.cpp
 )
 target_include_directories(cmap PRIVATE ${PROJECT_SOURCE_DIR}/peers)
-target_link_libraries(cmap PRIVATE CLI11::CLI11 cmap_warnings)
+target_link_libraries(cmap PRIVATE CLI11::CLI11 cmap_warnings cmap_io cmap_graph nlohmann_json::nlohmann_json)

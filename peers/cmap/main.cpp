@@ -9,9 +9,11 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int exit_code = 0;
 
+  cmap::cli::RegisterSolveCommand(app, exit_code);
+
   CLI::App* bench = app.add_subcommand("bench", "Speed and accuracy benchmarks");
   bench->require_subcommand(1);
-  (void)bench;
+  cmap::cli::RegisterBenchSolveCommand(*bench, exit_code);
 
   CLI11_PARSE(app, argc, argv);
   return exit_code;

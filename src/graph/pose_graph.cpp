@@ -60,6 +60,14 @@ Status PoseGraph::SetPose(Key key, const Pose3& T_world_pose) {
   return Status::Ok();
 }
 
+Status PoseGraph::SetLandmark(Key key, const Eigen::Vector3d& landmark_in_world) {
+  auto it = landmarks_.find(key);
+  if (it == landmarks_.end()) return NotFound("no landmark vertex " + KeyToString(key));
+  if (!landmark_in_world.allFinite()) return InvalidArgument("landmark has non-finite values");
+  it->second = landmark_in_world;
+  return Status::Ok();
+}
+
 Status PoseGraph::SetFixed(Key key, bool fixed) {
   if (!poses_.count(key)) return NotFound("cannot fix unknown pose " + KeyToString(key));
   if (fixed) {

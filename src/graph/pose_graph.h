@@ -60,6 +60,7 @@ class PoseGraph {
 
   // Overwrites an existing pose (the estimate changes; the graph does not).
   Status SetPose(Key key, const Pose3& T_world_pose);
+  Status SetLandmark(Key key, const Eigen::Vector3d& landmark_in_world);
   // A fixed vertex is held constant by every solver (gauge, or a neighbour's
   // estimate in a distributed solve). The key must be a pose vertex.
   Status SetFixed(Key key, bool fixed = true);

@@ -1,3 +1,5 @@
 cmap_test(key_test key_test.cpp DEPS cmap_graph)
 cmap_test(information_test information_test.cpp DEPS cmap_graph)
 cmap_test(pose_graph_test pose_graph_test.cpp DEPS cmap_graph)
+cmap_test(chi2_test chi2_test.cpp DEPS cmap_graph)
+cmap_test(pose_graph_solver_test pose_graph_solver_test.cpp DEPS cmap_graph cmap_io)

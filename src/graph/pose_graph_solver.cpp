@@ -1,0 +1,309 @@
+#include "graph/pose_graph_solver.h"
+
+#include <ceres/ceres.h>
+#include <fmt/format.h>
+
+#include <Eigen/Cholesky>
+#include <chrono>
+#include <unordered_map>
+
+#include "graph/chi2.h"
+#include "graph/se3_error.h"
+
+namespace cmap {
+namespace {
+
+// Whitened g2o EdgeSE3 error between two pose parameter blocks.
+class RelativePoseCost {
+ public:
+  RelativePoseCost(const PoseConstraint& c)
+      : t_(c.T_from_to.translation),
+        q_(c.T_from_to.rotation),
+        sqrt_information_(c.information.llt().matrixU()) {}
+
+  template <typename T>
+  bool operator()(const T* t_i, const T* q_i, const T* t_j, const T* q_j, T* residual) const {
+    const Eigen::Matrix<T, 6, 1> e = G2oSe3Error(t_i, q_i, t_j, q_j, t_, q_);
+    Eigen::Map<Eigen::Matrix<T, 6, 1>> r(residual);
+    r = sqrt_information_.template cast<T>() * e;
+    return true;
+  }
+
+ private:
+  Eigen::Vector3d t_;
+  Eigen::Quaterniond q_;
+  Matrix6d sqrt_information_;  // U with U^T U = information
+};
+
+// The same error from the fixed ENU base node (the identity).
+class AbsolutePoseCost {
+ public:
+  AbsolutePoseCost(const PoseConstraint& c) : relative_(c) {}
+  template <typename T>
+  bool operator()(const T* t_j, const T* q_j, T* residual) const {
+    const T t0[3] = {T(0), T(0), T(0)};
+    const T q0[4] = {T(0), T(0), T(0), T(1)};
+    return relative_(t0, q0, t_j, q_j, residual);
+  }
+
+ private:
+  RelativePoseCost relative_;
+};
+
+class LandmarkCost {
+ public:
+  LandmarkCost(const LandmarkConstraint& c)
+      : measured_(c.landmark_in_pose), sqrt_information_(c.information.llt().matrixU()) {}
+  template <typename T>
+  bool operator()(const T* t, const T* q, const T* l, T* residual) const {
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t_w(t), l_w(l);
+    const Eigen::Map<const Eigen::Quaternion<T>> q_w(q);
+    const Eigen::Matrix<T, 3, 1> e = q_w.conjugate() * (l_w - t_w) - measured_.cast<T>();
+    Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residual);
+    r = sqrt_information_.cast<T>() * e;
+    return true;
+  }
+
+ private:
+  Eigen::Vector3d measured_;
+  Eigen::Matrix3d sqrt_information_;
+};
+
+ceres::LossFunction* MakeLoss(const RobustLoss& loss) {
+  switch (loss.type) {
+    case RobustLoss::Type::kNone: return nullptr;
+    case RobustLoss::Type::kHuber: return new ceres::HuberLoss(loss.scale);
+    case RobustLoss::Type::kCauchy: return new ceres::CauchyLoss(loss.scale);
+  }
+  return nullptr;
+}
+
+// Parameter storage: Ceres optimises these arrays, then they go back into
+// the graph. Quaternions are in Eigen's (x, y, z, w) order.
+struct Parameters {
+  std::unordered_map<Key, std::array<double, 3>> t;
+  std::unordered_map<Key, std::array<double, 4>> q;
+  std::unordered_map<Key, std::array<double, 3>> landmarks;
+};
+
+void AddPoseBlock(const PoseGraph& graph, Key key, Parameters* p, ceres::Problem* problem,
+                  ceres::Manifold* quaternion_manifold) {
+  if (p->t.count(key)) return;
+  const Pose3& T = graph.pose(key);
+  p->t[key] = {T.translation.x(), T.translation.y(), T.translation.z()};
+  p->q[key] = {T.rotation.x(), T.rotation.y(), T.rotation.z(), T.rotation.w()};
+  problem->AddParameterBlock(p->t[key].data(), 3);
+  problem->AddParameterBlock(p->q[key].data(), 4, quaternion_manifold);
+  if (graph.IsFixed(key)) {
+    problem->SetParameterBlockConstant(p->t[key].data());
+    problem->SetParameterBlockConstant(p->q[key].data());
+  }
+}
+
+void BuildProblem(const SolverOptions& options, const PoseGraph& graph, Parameters* p,
+                  ceres::Problem* problem) {
+  // The problem owns the manifold (Problem::Options default ownership).
+  auto* manifold = new ceres::EigenQuaternionManifold;
+  for (const auto& c : graph.constraints()) {
+    AddPoseBlock(graph, c.to, p, problem, manifold);
+    ceres::LossFunction* loss = MakeLoss(options.LossFor(c.kind));
+    if (c.from == kEnuBaseKey) {
+      auto* cost = new ceres::AutoDiffCostFunction<AbsolutePoseCost, 6, 3, 4>(new AbsolutePoseCost(c));
+      problem->AddResidualBlock(cost, loss, p->t[c.to].data(), p->q[c.to].data());
+      continue;
+    }
+    AddPoseBlock(graph, c.from, p, problem, manifold);
+    auto* cost =
+        new ceres::AutoDiffCostFunction<RelativePoseCost, 6, 3, 4, 3, 4>(new RelativePoseCost(c));
+    problem->AddResidualBlock(cost, loss, p->t[c.from].data(), p->q[c.from].data(),
+                              p->t[c.to].data(), p->q[c.to].data());
+  }
+  for (const auto& lc : graph.landmark_constraints()) {
+    AddPoseBlock(graph, lc.pose, p, problem, manifold);
+    if (!p->landmarks.count(lc.landmark)) {
+      const Eigen::Vector3d& l = graph.landmarks().at(lc.landmark);
+      p->landmarks[lc.landmark] = {l.x(), l.y(), l.z()};
+    }
+    auto* cost = new ceres::AutoDiffCostFunction<LandmarkCost, 3, 3, 4, 3>(new LandmarkCost(lc));
+    problem->AddResidualBlock(cost, nullptr, p->t[lc.pose].data(), p->q[lc.pose].data(),
+                              p->landmarks[lc.landmark].data());
+  }
+  if (problem->NumParameterBlocks() > 0 && graph.fixed().empty() && !graph.HasAbsoluteConstraints()) {
+    // Unreachable after AnchorComponents; kept so a landmark-only graph still has a gauge.
+    const Key first = graph.poses().begin()->first;
+    if (p->t.count(first)) {
+      problem->SetParameterBlockConstant(p->t[first].data());
+      problem->SetParameterBlockConstant(p->q[first].data());
+    }
+  }
+}
+
+Status WriteBack(const Parameters& p, PoseGraph* graph) {
+  for (const auto& [key, t] : p.t) {
+    const auto& q = p.q.at(key);
+    CMAP_RETURN_IF_ERROR(graph->SetPose(
+        key, Pose3(Eigen::Quaterniond(q[3], q[0], q[1], q[2]).normalized(),
+                   Eigen::Vector3d(t[0], t[1], t[2]))));
+  }
+  return Status::Ok();
+}
+
+Status Initialize(const SolverOptions& options, PoseGraph* graph) {
+  switch (options.initial_guess) {
+    case InitialGuess::kFile: return Status::Ok();
+    case InitialGuess::kOdometry: return InitializeByOdometry(graph);
+    case InitialGuess::kChordal: return InitializeChordal(graph, options.chordal_weights);
+  }
+  return Status::Ok();
+}
+
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+}  // namespace
+
+StatusOr<RobustLoss> RobustLoss::Parse(const std::string& text) {
+  RobustLoss loss;
+  const auto colon = text.find(':');
+  const std::string name = text.substr(0, colon);
+  if (name == "none" || name.empty()) return loss;
+  if (name == "huber") {
+    loss.type = Type::kHuber;
+  } else if (name == "cauchy") {
+    loss.type = Type::kCauchy;
+  } else {
+    return InvalidArgument(fmt::format("unknown robust loss '{}' (none, huber:B, cauchy:C)", text));
+  }
+  if (colon != std::string::npos) {
+    try {
+      size_t used = 0;
+      loss.scale = std::stod(text.substr(colon + 1), &used);
+      if (used != text.size() - colon - 1) throw std::invalid_argument(text);
+    } catch (const std::exception&) {
+      return InvalidArgument(fmt::format("robust loss '{}': bad scale", text));
+    }
+  }
+  if (!(loss.scale > 0.0)) return InvalidArgument(fmt::format("robust loss '{}': scale must be > 0", text));
+  return loss;
+}
+
+std::string RobustLoss::ToString() const {
+  switch (type) {
+    case Type::kNone: return "none";
+    case Type::kHuber: return fmt::format("huber:{}", scale);
+    case Type::kCauchy: return fmt::format("cauchy:{}", scale);
+  }
+  return "none";
+}
+
+StatusOr<InitialGuess> ParseInitialGuess(const std::string& text) {
+  if (text == "file") return InitialGuess::kFile;
+  if (text == "odometry") return InitialGuess::kOdometry;
+  if (text == "chordal") return InitialGuess::kChordal;
+  return InvalidArgument(fmt::format("unknown initialisation '{}' (chordal, odometry, file)", text));
+}
+
+void SolverOptions::SetLoss(const RobustLoss& loss) {
+  odometry_loss = loop_closure_loss = separator_loss = absolute_loss = loss;
+}
+
+const RobustLoss& SolverOptions::LossFor(ConstraintKind kind) const {
+  switch (kind) {
+    case ConstraintKind::kOdometry: return odometry_loss;
+    case ConstraintKind::kLoopClosure: return loop_closure_loss;
+    case ConstraintKind::kSeparator: return separator_loss;
+    case ConstraintKind::kAbsolute: return absolute_loss;
+  }
+  return odometry_loss;
+}
+
+bool SolverOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (max_iterations < 0) return fail("max_iterations must be >= 0");
+  if (num_threads < 1) return fail("num_threads must be >= 1");
+  if (!(function_tolerance >= 0 && gradient_tolerance >= 0 && parameter_tolerance >= 0)) {
+    return fail("tolerances must be >= 0");
+  }
+  for (const RobustLoss* l : {&odometry_loss, &loop_closure_loss, &separator_loss, &absolute_loss}) {
+    if (!(l->scale > 0.0)) return fail("robust loss scale must be > 0");
+  }
+  return true;
+}
+
+const char* SolverTerminationName(SolverTermination t) {
+  switch (t) {
+    case SolverTermination::kConverged: return "CONVERGED";
+    case SolverTermination::kNoConvergence: return "NO_CONVERGENCE";
+    case SolverTermination::kFailure: return "FAILURE";
+  }
+  return "UNKNOWN";
+}
+
+SolverSummary SolvePoseGraph(const SolverOptions& options, PoseGraph* graph) {
+  const auto start = std::chrono::steady_clock::now();
+  SolverSummary summary;
+  std::string why;
+  if (!options.IsValid(&why)) {
+    summary.message = "invalid solver options: " + why;
+    return summary;
+  }
+  const PoseGraph on_entry = *graph;
+  summary.input_chi2 = GraphChi2(*graph);
+  summary.anchored_components = static_cast<int>(AnchorComponents(graph).size());
+  if (Status s = Initialize(options, graph); !s.ok()) {
+    *graph = on_entry;
+    summary.message = "initialisation failed: " + s.message();
+    return summary;
+  }
+  summary.initialization_seconds = Seconds(start);
+  summary.initial_chi2 = GraphChi2(*graph);
+
+  Parameters parameters;
+  ceres::Problem problem;
+  BuildProblem(options, *graph, &parameters, &problem);
+  ceres::Solver::Options ceres_options;
+  ceres_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  ceres_options.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  ceres_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  ceres_options.max_num_iterations = options.max_iterations;
+  ceres_options.function_tolerance = options.function_tolerance;
+  ceres_options.gradient_tolerance = options.gradient_tolerance;
+  ceres_options.parameter_tolerance = options.parameter_tolerance;
+  ceres_options.num_threads = options.num_threads;
+  ceres_options.minimizer_progress_to_stdout = options.log_progress;
+  ceres_options.logging_type = options.log_progress ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  ceres::Solver::Summary ceres_summary;
+  if (problem.NumResidualBlocks() > 0) ceres::Solve(ceres_options, &problem, &ceres_summary);
+
+  summary.iterations = static_cast<int>(ceres_summary.iterations.size());
+  if (problem.NumResidualBlocks() > 0 && !ceres_summary.IsSolutionUsable()) {
+    *graph = on_entry;
+    summary.message = "ceres: " + ceres_summary.message;
+    return summary;
+  }
+  if (Status s = WriteBack(parameters, graph); !s.ok()) {
+    *graph = on_entry;
+    summary.message = "result rejected: " + s.message();
+    return summary;
+  }
+  for (const auto& [key, l] : parameters.landmarks) {
+    if (Status s = graph->SetLandmark(key, Eigen::Vector3d(l[0], l[1], l[2])); !s.ok()) {
+      *graph = on_entry;
+      summary.message = "result rejected: " + s.message();
+      return summary;
+    }
+  }
+  summary.final_chi2 = GraphChi2(*graph);
+  summary.termination = ceres_summary.termination_type == ceres::NO_CONVERGENCE
+                            ? SolverTermination::kNoConvergence
+                            : SolverTermination::kConverged;
+  summary.message = problem.NumResidualBlocks() > 0 ? ceres_summary.message : "empty problem";
+  summary.seconds = Seconds(start);
+  return summary;
+}
+
+}  // namespace cmap

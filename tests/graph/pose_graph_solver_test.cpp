@@ -1,0 +1,136 @@
+#include "graph/pose_graph_solver.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "geometry/so3.h"
+#include "graph/chi2.h"
+#include "io/g2o_io.h"
+#include "test_paths.h"
+
+namespace cmap {
+namespace {
+
+using cmap::testing::SharedData;
+
+struct Benchmark {
+  const char* file;
+  double best_chi2;  // g2o's LM with CHOLMOD, best of several initialisations
+};
+
+class BenchmarkChi2 : public ::testing::TestWithParam<Benchmark> {};
+
+TEST_P(BenchmarkChi2, ChordalInitialisationEndsWithinATenthOfAPercentOfBestKnown) {
+  auto read = ReadG2o(SharedData(std::string("pgo3d_benchmarks/") + GetParam().file).string());
+  ASSERT_TRUE(read.ok()) << read.status().ToString();
+  SolverOptions options;
+  options.num_threads = 2;
+  const SolverSummary s = SolvePoseGraph(options, &read->graph);
+  ASSERT_TRUE(s.ok()) << s.message;
+  EXPECT_LE(s.final_chi2, GetParam().best_chi2 * 1.001) << GetParam().file;
+  EXPECT_GE(s.final_chi2, GetParam().best_chi2 * 0.999) << "below the optimum: cost is wrong";
+  EXPECT_NEAR(GraphChi2(read->graph), s.final_chi2, 1e-9 * s.final_chi2);
+}
+
+INSTANTIATE_TEST_SUITE_P(Pgo3d, BenchmarkChi2,
+                         ::testing::Values(Benchmark{"smallGrid3D.g2o", 458.1538},
+                                           Benchmark{"sphere2500.g2o", 727.1495},
+                                           Benchmark{"parking-garage.g2o", 1.238684},
+                                           Benchmark{"torus3D.g2o", 14574.75}));
+
+// A noise-free ring: the solver must recover ground truth from a perturbed guess.
+PoseGraph NoiseFreeRing(std::vector<Pose3>* truth) {
+  PoseGraph g;
+  const int n = 20;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * i / n;
+    truth->push_back(Pose3(Eigen::Matrix3d(ExpSO3({0.1 * std::sin(a), 0, a})),
+                           Eigen::Vector3d(5 * std::cos(a), 5 * std::sin(a), 0.3 * std::sin(2 * a))));
+  }
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.2);
+  for (int i = 0; i < n; ++i) {
+    Pose3 guess = (*truth)[i];
+    guess.translation += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    EXPECT_TRUE(g.AddPose(i, i == 0 ? (*truth)[0] : guess).ok());
+  }
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    // Stiff odometry: a unit-information ring folds for the price of one outlier.
+    PoseConstraint c{Key(i), Key(j), (*truth)[i].Inverse() * (*truth)[j], Matrix6d::Identity() * 100,
+                     ClassifyConstraint(i, j)};
+    EXPECT_TRUE(g.AddConstraint(c).ok());
+  }
+  return g;
+}
+
+TEST(PoseGraphSolver, RecoversNoiseFreeRingFromEveryInitialisation) {
+  for (InitialGuess init : {InitialGuess::kFile, InitialGuess::kOdometry, InitialGuess::kChordal}) {
+    std::vector<Pose3> truth;
+    PoseGraph g = NoiseFreeRing(&truth);
+    SolverOptions options;
+    options.initial_guess = init;
+    const SolverSummary s = SolvePoseGraph(options, &g);
+    ASSERT_TRUE(s.ok()) << s.message;
+    EXPECT_LT(s.final_chi2, 1e-12);
+    EXPECT_EQ(s.anchored_components, 1);  // vertex 0 holds the gauge
+    for (size_t i = 0; i < truth.size(); ++i) {
+      EXPECT_LT(TranslationDistance(g.pose(i), truth[i]), 1e-6) << i;
+    }
+  }
+}
+
+// Worst translation error after solving the ring plus one gross outlier.
+double WorstErrorWithOutlier(const RobustLoss& loop_closure_loss, int* anchored) {
+  std::vector<Pose3> truth;
+  PoseGraph g = NoiseFreeRing(&truth);
+  EXPECT_TRUE(g.AddConstraint({kEnuBaseKey, 0, truth[0], Matrix6d::Identity() * 100,
+                               ConstraintKind::kAbsolute})
+                  .ok());
+  PoseConstraint outlier{3, 12, Pose3(), Matrix6d::Identity(), ConstraintKind::kLoopClosure};
+  outlier.T_from_to.translation = {30, 0, 0};
+  EXPECT_TRUE(g.AddConstraint(outlier).ok());
+  SolverOptions options;
+  // The chordal relaxation is least squares and would absorb the outlier;
+  // odometry chaining does not look at loop closures.
+  options.initial_guess = InitialGuess::kOdometry;
+  options.loop_closure_loss = loop_closure_loss;
+  const SolverSummary s = SolvePoseGraph(options, &g);
+  EXPECT_TRUE(s.ok()) << s.message;
+  *anchored = s.anchored_components;
+  double worst = 0;
+  for (size_t i = 0; i < truth.size(); ++i) worst = std::max(worst, TranslationDistance(g.pose(i), truth[i]));
+  return worst;
+}
+
+TEST(PoseGraphSolver, AbsoluteConstraintsHoldTheGaugeAndRobustLossesSuppressAnOutlier) {
+  int anchored = -1;
+  EXPECT_GT(WorstErrorWithOutlier(RobustLoss{}, &anchored), 1.0);
+  EXPECT_EQ(anchored, 0);  // the absolute constraint holds the gauge
+  EXPECT_LT(WorstErrorWithOutlier(*RobustLoss::Parse("cauchy:1"), &anchored), 0.1);
+}
+
+TEST(PoseGraphSolver, InvalidOptionsFailWithoutTouchingTheGraph) {
+  std::vector<Pose3> truth;
+  PoseGraph g = NoiseFreeRing(&truth);
+  const Pose3 before = g.pose(5);
+  SolverOptions options;
+  options.num_threads = 0;
+  const SolverSummary s = SolvePoseGraph(options, &g);
+  EXPECT_EQ(s.termination, SolverTermination::kFailure);
+  EXPECT_NE(s.message.find("num_threads"), std::string::npos);
+  EXPECT_LT(TranslationDistance(g.pose(5), before), 1e-15);
+}
+
+TEST(RobustLoss, ParsesAndRejects) {
+  EXPECT_EQ(RobustLoss::Parse("huber:1.5")->scale, 1.5);
+  EXPECT_EQ(RobustLoss::Parse("cauchy")->type, RobustLoss::Type::kCauchy);
+  EXPECT_EQ(RobustLoss::Parse("none")->type, RobustLoss::Type::kNone);
+  EXPECT_FALSE(RobustLoss::Parse("tukey:1").ok());
+  EXPECT_FALSE(RobustLoss::Parse("huber:-1").ok());
+  EXPECT_FALSE(RobustLoss::Parse("huber:1x").ok());
+}
+
+}  // namespace
+}  // namespace cmap
