@@ -4,6 +4,7 @@ add_executable(cmap
   solve_command.cpp
   bench_solve.cpp
   paths.cpp
+  eval_command.cpp
 )
 target_include_directories(cmap PRIVATE ${PROJECT_SOURCE_DIR}/peers)
-target_link_libraries(cmap PRIVATE CLI11::CLI11 cmap_warnings cmap_io cmap_graph nlohmann_json::nlohmann_json)
+target_link_libraries(cmap PRIVATE CLI11::CLI11 cmap_warnings cmap_io cmap_graph nlohmann_json::nlohmann_json cmap_evaluation)

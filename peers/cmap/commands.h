@@ -11,6 +11,7 @@ namespace cmap::cli {
 // Top-level commands, one source file each: <name>_command.cpp.
 // (Declarations are added here as each command lands.)
 void RegisterSolveCommand(CLI::App& app, int& exit_code);
+void RegisterEvalCommand(CLI::App& app, int& exit_code);
 
 // `cmap bench <name>` subcommands, one source file each: bench_<name>.cpp.
 void RegisterBenchSolveCommand(CLI::App& bench, int& exit_code);

@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
 
   cmap::cli::RegisterSolveCommand(app, exit_code);
+  cmap::cli::RegisterEvalCommand(app, exit_code);
 
   CLI::App* bench = app.add_subcommand("bench", "Speed and accuracy benchmarks");
   bench->require_subcommand(1);

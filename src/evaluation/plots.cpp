@@ -84,11 +84,12 @@ Frame MakeFrame(const LinePlot& plot) {
   return f;
 }
 
-// About five round tick values (1, 2 or 5 times a power of ten) in [lo, hi].
+// Four to eight round tick values (1, 2 or 5 times a power of ten) in [lo, hi].
 std::vector<double> Ticks(double lo, double hi) {
-  const double raw = (hi - lo) / 5.0;
+  const double raw = (hi - lo) / 8.0;
   const double power = std::pow(10.0, std::floor(std::log10(raw)));
-  const double step = power * (raw / power < 2.0 ? 2.0 : raw / power < 5.0 ? 5.0 : 10.0);
+  const double m = raw / power;  // in [1, 10)
+  const double step = power * (m <= 1.0 ? 1.0 : m <= 2.0 ? 2.0 : m <= 5.0 ? 5.0 : 10.0);
   std::vector<double> ticks;
   // Integer multiples of step, so rounding never accumulates into "0.30000004".
   for (double k = std::ceil(lo / step); k * step <= hi; k += 1.0) {
