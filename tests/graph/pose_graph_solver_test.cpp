@@ -37,7 +37,13 @@ INSTANTIATE_TEST_SUITE_P(Pgo3d, BenchmarkChi2,
                          ::testing::Values(Benchmark{"smallGrid3D.g2o", 458.1538},
                                            Benchmark{"sphere2500.g2o", 727.1495},
                                            Benchmark{"parking-garage.g2o", 1.238684},
-                                           Benchmark{"torus3D.g2o", 14574.75}));
+                                           Benchmark{"torus3D.g2o", 14574.75}),
+                         [](const ::testing::TestParamInfo<Benchmark>& info) {
+                           std::string name = info.param.file;
+                           name = name.substr(0, name.find('.'));
+                           std::erase(name, '-');
+                           return name;
+                         });
 
 // A noise-free ring: the solver must recover ground truth from a perturbed guess.
 PoseGraph NoiseFreeRing(std::vector<Pose3>* truth) {
