@@ -5,6 +5,9 @@ add_executable(cmap
   bench_solve.cpp
   paths.cpp
   eval_command.cpp
+  sim_command.cpp
+  bench_sim.cpp
 )
 target_include_directories(cmap PRIVATE ${PROJECT_SOURCE_DIR}/peers)
-target_link_libraries(cmap PRIVATE CLI11::CLI11 cmap_warnings cmap_io cmap_graph nlohmann_json::nlohmann_json cmap_evaluation)
+target_link_libraries(cmap PRIVATE CLI11::CLI11 cmap_warnings cmap_io cmap_graph nlohmann_json::nlohmann_json cmap_evaluation
+  cmap_simulation)

@@ -12,8 +12,10 @@ namespace cmap::cli {
 // (Declarations are added here as each command lands.)
 void RegisterSolveCommand(CLI::App& app, int& exit_code);
 void RegisterEvalCommand(CLI::App& app, int& exit_code);
+void RegisterSimCommand(CLI::App& app, int& exit_code);
 
 // `cmap bench <name>` subcommands, one source file each: bench_<name>.cpp.
 void RegisterBenchSolveCommand(CLI::App& bench, int& exit_code);
+void RegisterBenchSimCommand(CLI::App& bench, int& exit_code);
 
 }  // namespace cmap::cli

@@ -11,10 +11,12 @@ int main(int argc, char** argv) {
 
   cmap::cli::RegisterSolveCommand(app, exit_code);
   cmap::cli::RegisterEvalCommand(app, exit_code);
+  cmap::cli::RegisterSimCommand(app, exit_code);
 
   CLI::App* bench = app.add_subcommand("bench", "Speed and accuracy benchmarks");
   bench->require_subcommand(1);
   cmap::cli::RegisterBenchSolveCommand(*bench, exit_code);
+  cmap::cli::RegisterBenchSimCommand(*bench, exit_code);
 
   CLI11_PARSE(app, argc, argv);
   return exit_code;

@@ -48,6 +48,8 @@ class YamlMapReader {
   const std::string& context() const { return context_; }
   const std::string& file() const { return file_; }
 
+  // The first error recorded so far (unknown keys are only checked by Finish()).
+  const Status& status() const { return status_; }
   // An error naming the first unknown key, else the first error, else OK.
   Status Finish() const;
 

@@ -1,0 +1,86 @@
+// `cmap bench sim`: times `cmap sim` on a scenario (lunar_team by default) and, with
+// --write-docs, records it in the "Simulation" section of docs/BENCHMARKS.md.
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "cmap/commands.h"
+#include "cmap/paths.h"
+#include "simulation/simulator.h"
+
+namespace cmap::cli {
+namespace {
+
+struct BenchSimArgs {
+  std::string scenario = "configs/scenarios/lunar_team.yaml";
+  std::string out;
+  int threads = 2;
+  bool keep = false;
+  bool write_docs = false;
+};
+
+std::string Report(const BenchSimArgs& args, const sim::Scenario& s, const sim::SimulationSummary& r) {
+  std::string text = fmt::format(
+      "## Simulation\n\nCommand: `build/bin/cmap bench sim --scenario {} --threads {} --write-docs` "
+      "(RelWithDebInfo; wall time of `cmap sim` including writing every scan; ray-cast times are "
+      "per-thread CPU time without IO; the machine's 2 cores may be shared with other builds).\n\n"
+      "| scenario | robots | scans | points/scan | rocks | world s | scans s | total s | lidar "
+      "ms/scan | stereo ms/frame |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n"
+      "| {} | {} | {} | {:.0f} | {} | {:.1f} | {:.1f} | **{:.1f}** | {:.2f} | {:.2f} |\n\n"
+      "| robot | frames | path m | odometry drift % (50/100 m segments) | endpoint drift % | "
+      "detections |\n|---|---:|---:|---:|---:|---:|\n",
+      args.scenario, args.threads, s.name, s.robots.size(), r.scans, r.mean_points_per_scan,
+      r.num_rocks, r.world_s, r.scans_s, r.world_s + r.scans_s, r.ray_cast_ms_per_lidar_scan,
+      r.ray_cast_ms_per_stereo_frame);
+  for (const auto& robot : r.robots) {
+    text += fmt::format("| {} | {} | {:.1f} | {:.2f} | {:.2f} | {} |\n", robot.name, robot.frames,
+                        robot.path_length_m, robot.relative_drift_percent,
+                        robot.endpoint_drift_percent, robot.detections);
+  }
+  return text;
+}
+
+int RunBenchSim(const BenchSimArgs& args) {
+  auto scenario = sim::LoadScenario(args.scenario);
+  if (!scenario.ok()) {
+    std::cerr << "cmap bench sim: " << scenario.status().message() << "\n";
+    return 1;
+  }
+  sim::SimulationOptions options;
+  options.out_dir = args.out.empty()
+      ? (std::filesystem::temp_directory_path() / ("cmap_bench_sim_" + scenario->name)).string()
+      : args.out;
+  options.num_threads = args.threads;
+  std::filesystem::remove_all(options.out_dir);
+  auto summary = sim::RunSimulation(*scenario, options);
+  if (!args.keep) std::filesystem::remove_all(options.out_dir);
+  if (!summary.ok()) {
+    std::cerr << "cmap bench sim: " << summary.status().message() << "\n";
+    return 1;
+  }
+  const std::string report = Report(args, *scenario, *summary);
+  std::cout << report;
+  std::string error;
+  if (args.write_docs && !UpdateBenchmarksSection("bench-sim", report, &error)) {
+    std::cerr << "cmap bench sim: " << error << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+void RegisterBenchSimCommand(CLI::App& bench, int& exit_code) {
+  auto args = std::make_shared<BenchSimArgs>();
+  CLI::App* cmd = bench.add_subcommand("sim", "Time `cmap sim` on a scenario (default lunar_team)");
+  cmd->add_option("--scenario", args->scenario, "scenario YAML")->check(CLI::ExistingFile);
+  cmd->add_option("--out", args->out, "dataset directory (default: a temporary one, removed)");
+  cmd->add_option("--threads", args->threads, "ray-casting threads")->check(CLI::Range(1, 256));
+  cmd->add_flag("--keep", args->keep, "keep the dataset written");
+  cmd->add_flag("--write-docs", args->write_docs, "record the result in docs/BENCHMARKS.md");
+  cmd->callback([args, &exit_code] { exit_code = RunBenchSim(*args); });
+}
+
+}  // namespace cmap::cli

@@ -1,0 +1,89 @@
+#include "simulation/detections.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace cmap::sim {
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+constexpr double kStampTolerance_s = 1e-3;
+constexpr float kTargetRadius_m = 0.3;  // a hit this close to the target is the target itself
+
+// The index of the pose at `stamp`, or -1 (trajectories are sampled at k / rate from 0).
+int IndexAt(const Trajectory& t, double stamp) {
+  auto it = std::lower_bound(t.begin(), t.end(), stamp - kStampTolerance_s,
+                             [](const StampedPose& p, double s) { return p.stamp_s < s; });
+  if (it == t.end() || std::abs(it->stamp_s - stamp) > kStampTolerance_s) return -1;
+  return int(it - t.begin());
+}
+
+}  // namespace
+
+bool DetectorOptions::IsValid(std::string* error) const {
+  const bool ok = rate_hz > 0 && rate_hz <= 100 && max_range_m > 0 && horizontal_fov_deg > 0 &&
+                  horizontal_fov_deg <= 360 && vertical_fov_deg > 0 && vertical_fov_deg <= 180 &&
+                  target_height_m >= 0 && translation_noise_m >= 0 && translation_noise_per_m >= 0 &&
+                  rotation_noise_rad >= 0 && rotation_noise_rad < 1;
+  if (!ok && error) {
+    *error = "detector: rate_hz in (0, 100], max_range_m > 0, horizontal_fov_deg in (0, 360], "
+             "vertical_fov_deg in (0, 180], noises non-negative (rotation < 1 rad)";
+  }
+  return ok;
+}
+
+bool InFieldOfView(const DetectorOptions& d, const Eigen::Vector3d& sensor_in_body,
+                   const Eigen::Vector3d& target_in_body) {
+  const Eigen::Vector3d v = target_in_body - sensor_in_body;
+  const double range = v.norm();
+  if (range > d.max_range_m || range < 1e-6) return false;
+  const double azimuth = std::atan2(v.y(), v.x());
+  const double elevation = std::atan2(v.z(), v.head<2>().norm());
+  return std::abs(azimuth) <= 0.5 * d.horizontal_fov_deg * kDegToRad &&
+         std::abs(elevation) <= 0.5 * d.vertical_fov_deg * kDegToRad;
+}
+
+std::vector<RobotDetection> SimulateDetections(const Scene& scene, const DetectableRobot& observer,
+                                               const std::vector<DetectableRobot>& robots,
+                                               Rng& rng) {
+  std::vector<RobotDetection> out;
+  const DetectorOptions& d = observer.detector;
+  const Trajectory& own = *observer.groundtruth;
+  if (!d.enabled || own.empty()) return out;
+  const double period = 1.0 / d.rate_hz;
+  for (int m = 0; m * period <= own.back().stamp_s + kStampTolerance_s; ++m) {
+    const int k = IndexAt(own, m * period);
+    if (k < 0) continue;
+    const Pose3& T_world_observer = own[k].T_world_body;
+    const Eigen::Vector3d sensor_in_world = T_world_observer * observer.T_body_sensor.translation;
+    for (const DetectableRobot& target : robots) {
+      if (target.name == observer.name) continue;
+      const int j = IndexAt(*target.groundtruth, own[k].stamp_s);
+      if (j < 0) continue;
+      const Pose3& T_world_target = (*target.groundtruth)[j].T_world_body;
+      const Eigen::Vector3d centre = T_world_target * Eigen::Vector3d(0, 0, d.target_height_m);
+      const Pose3 T_observer_world = T_world_observer.Inverse();
+      if (!InFieldOfView(d, observer.T_body_sensor.translation, T_observer_world * centre)) continue;
+      const Eigen::Vector3f a = sensor_in_world.cast<float>(), b = centre.cast<float>();
+      const float length = (b - a).norm();
+      RayHit hit;
+      if (scene.CastRay(a, (b - a) / length, length - kTargetRadius_m, &hit)) continue;  // occluded
+      const double range = (centre - sensor_in_world).norm();
+      const double s_t = d.translation_noise_m + d.translation_noise_per_m * range;
+      Vector6d xi;
+      for (int q = 0; q < 3; ++q) xi[q] = rng.Normal(s_t), xi[q + 3] = rng.Normal(d.rotation_noise_rad);
+      RobotDetection det;
+      det.stamp_s = own[k].stamp_s;
+      det.observer = observer.name;
+      det.target = target.name;
+      det.T_observer_target = (T_observer_world * T_world_target) * ExpSE3(xi);
+      det.covariance.setZero();
+      det.covariance.diagonal() << s_t * s_t, s_t * s_t, s_t * s_t, d.rotation_noise_rad * d.rotation_noise_rad,
+          d.rotation_noise_rad * d.rotation_noise_rad, d.rotation_noise_rad * d.rotation_noise_rad;
+      out.push_back(det);
+    }
+  }
+  return out;
+}
+
+}  // namespace cmap::sim

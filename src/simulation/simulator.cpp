@@ -1,0 +1,194 @@
+#include "simulation/simulator.h"
+
+#include <fmt/format.h>
+#include <time.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "simulation/random.h"
+#include "simulation/sensors.h"
+
+namespace cmap::sim {
+namespace {
+
+// Random stream ids, so each use of the seed is independent of the others.
+enum Stream : uint64_t { kOdometryStream = 1, kDetectionStream = 2, kScanStream = 3 };
+
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+double ThreadCpuSeconds() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+RobotDataset MakeRobotDataset(const RobotOptions& r) {
+  RobotDataset d;
+  d.name = r.name;
+  d.id = r.id;
+  d.platform = r.platform;
+  d.odom_frame = r.name + "/odom";
+  d.body_frame = r.name + "/base_link";
+  d.sensor = r.sensor;
+  return d;
+}
+
+RobotSummary Summarise(const RobotDataset& d) {
+  RobotSummary s;
+  s.name = d.name;
+  s.frames = int(d.groundtruth.size());
+  s.path_length_m = PathLength(d.groundtruth);
+  s.relative_drift_percent = RelativeDriftPercent(d.groundtruth, d.odometry, {50.0, 100.0});
+  const Pose3 end_estimate = d.T_world_odom * d.odometry.back().T_world_body;
+  s.endpoint_drift_percent = s.path_length_m > 0
+      ? 100.0 * TranslationDistance(end_estimate, d.groundtruth.back().T_world_body) / s.path_length_m
+      : 0.0;
+  s.detections = int(d.detections.size());
+  return s;
+}
+
+// The sensor models of one robot, built once per run.
+struct RobotSensors {
+  std::unique_ptr<LidarModel> lidar;
+  std::unique_ptr<StereoModel> stereo;
+};
+
+struct ScanJobs {
+  std::vector<std::pair<int, int>> jobs;  // (robot, frame)
+  std::atomic<size_t> next{0};
+  std::atomic<int> done{0};
+  std::atomic<long> points{0};
+  std::atomic<long> lidar_ns{0}, stereo_ns{0};
+  std::atomic<int> lidar_scans{0}, stereo_scans{0};
+  std::mutex error_mutex;  // guards `error`
+  Status error;
+};
+
+void ScanWorker(const Scenario& scenario, const SimulatedTeam& team,
+                const std::vector<RobotSensors>& sensors, ScanJobs& work) {
+  for (size_t j = work.next++; j < work.jobs.size(); j = work.next++) {
+    const auto [r, k] = work.jobs[j];
+    const RobotDataset& robot = team.dataset.robots[r];
+    const Pose3 T_world_sensor = robot.groundtruth[k].T_world_body * robot.sensor.T_body_sensor;
+    Rng rng(DeriveSeed(scenario.seed, {kScanStream, uint64_t(robot.id), uint64_t(k)}));
+    const double cpu0 = ThreadCpuSeconds();
+    const ScanCloud cloud = sensors[r].lidar ? sensors[r].lidar->Scan(team.world.scene, T_world_sensor, rng)
+                                             : sensors[r].stereo->Scan(team.world.scene, T_world_sensor, rng);
+    const long ns = long(1e9 * (ThreadCpuSeconds() - cpu0));
+    (sensors[r].lidar ? work.lidar_ns : work.stereo_ns) += ns;
+    ++(sensors[r].lidar ? work.lidar_scans : work.stereo_scans);
+    work.points += long(cloud.xyz.cols());
+    const Status written = WriteScan(robot.scan_paths[k], cloud);
+    if (!written.ok()) {
+      std::lock_guard<std::mutex> lock(work.error_mutex);
+      if (work.error.ok()) work.error = written;
+      work.next = work.jobs.size();  // stop everyone
+    }
+    ++work.done;
+  }
+}
+
+std::vector<RobotSensors> MakeSensors(const Scenario& s) {
+  std::vector<RobotSensors> out(s.robots.size());
+  const float exposure = StereoModel::ExposureFor(s.world.regolith_albedo, s.world.sun_elevation_deg);
+  for (size_t r = 0; r < s.robots.size(); ++r) {
+    const SensorCalib& c = s.robots[r].sensor;
+    if (c.kind == SensorKind::kLidar) out[r].lidar = std::make_unique<LidarModel>(c.lidar);
+    if (c.kind == SensorKind::kStereo)
+      out[r].stereo = std::make_unique<StereoModel>(c.stereo, s.world.SunDirection(), exposure);
+  }
+  return out;
+}
+
+}  // namespace
+
+SimulatedTeam SimulateTeam(const Scenario& s) {
+  // Step 1: paths, then the world around their corridors.
+  std::vector<TimedPath> paths;
+  std::vector<Corridor> corridors;
+  for (const RobotOptions& r : s.robots) {
+    paths.emplace_back(PathPolyline(r.trajectory), r.trajectory);
+    corridors.push_back({paths.back().Sample(0.5), 0.5 * std::max(r.chassis.track_m, r.chassis.wheelbase_m) + 0.3});
+  }
+  SimulatedTeam team{GenerateWorld(s.world, s.seed, corridors), {}, {}};
+  team.dataset.name = s.name;
+  team.dataset.scenario = s.source_path;
+  team.dataset.seed = s.seed;
+  // Steps 2-3: ground truth on the terrain and odometry.
+  for (size_t r = 0; r < s.robots.size(); ++r) {
+    const RobotOptions& options = s.robots[r];
+    RobotDataset d = MakeRobotDataset(options);
+    d.groundtruth = SampleTrajectory(team.world.scene, paths[r], options.chassis, options.sensor.rate_hz, s.duration_s);
+    Rng rng(DeriveSeed(s.seed, {kOdometryStream, uint64_t(options.id)}));
+    OdometryResult odom = SimulateOdometry(d.groundtruth, options.odometry, rng);
+    d.T_world_odom = odom.T_world_odom;
+    d.odometry = std::move(odom.odometry);
+    d.scan_paths.resize(d.groundtruth.size());
+    team.dataset.robots.push_back(std::move(d));
+  }
+  // Step 4: detections, once every ground truth exists.
+  std::vector<DetectableRobot> detectable;
+  for (size_t r = 0; r < s.robots.size(); ++r)
+    detectable.push_back({s.robots[r].name, &team.dataset.robots[r].groundtruth,
+                          s.robots[r].sensor.T_body_sensor, s.robots[r].detector});
+  for (size_t r = 0; r < s.robots.size(); ++r) {
+    Rng rng(DeriveSeed(s.seed, {kDetectionStream, uint64_t(s.robots[r].id)}));
+    team.dataset.robots[r].detections = SimulateDetections(team.world.scene, detectable[r], detectable, rng);
+    team.robots.push_back(Summarise(team.dataset.robots[r]));
+  }
+  return team;
+}
+
+StatusOr<SimulationSummary> RunSimulation(const Scenario& scenario, const SimulationOptions& options) {
+  std::string error;
+  if (!scenario.IsValid(&error)) return InvalidArgument(error);
+  if (options.out_dir.empty() || options.num_threads < 1 || options.num_threads > 256)
+    return InvalidArgument("simulation: out_dir must be set and num_threads in [1, 256]");
+  const auto start = std::chrono::steady_clock::now();
+  SimulatedTeam team = SimulateTeam(scenario);
+  SimulationSummary summary;
+  summary.world_s = Seconds(start);
+  ScanJobs work;
+  for (size_t r = 0; r < team.dataset.robots.size(); ++r) {
+    RobotDataset& robot = team.dataset.robots[r];
+    const std::string dir = (std::filesystem::path(options.out_dir) / robot.name).string();
+    for (size_t k = 0; k < robot.scan_paths.size(); ++k) {
+      robot.scan_paths[k] = ScanPath(dir, int(k));
+      work.jobs.emplace_back(int(r), int(k));
+    }
+  }
+  CMAP_RETURN_IF_ERROR(WriteDatasetMetadata(options.out_dir, team.dataset));
+  // Step 5: scans on worker threads; progress is reported from this thread.
+  const std::vector<RobotSensors> sensors = MakeSensors(scenario);
+  const auto scans_start = std::chrono::steady_clock::now();
+  std::vector<std::thread> workers;
+  for (int t = 0; t < options.num_threads; ++t)
+    workers.emplace_back(ScanWorker, std::cref(scenario), std::cref(team), std::cref(sensors), std::ref(work));
+  const int total = int(work.jobs.size());
+  while (work.done < total && work.next < work.jobs.size()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    if (options.progress) options.progress({work.done.load(), total, Seconds(start)});
+  }
+  for (auto& w : workers) w.join();
+  CMAP_RETURN_IF_ERROR(work.error);
+  if (options.progress) options.progress({work.done.load(), total, Seconds(start)});
+  summary.scans_s = Seconds(scans_start);
+  summary.robots = team.robots;
+  summary.num_rocks = team.world.num_rocks;
+  summary.num_craters = team.world.num_craters;
+  summary.scans = total;
+  summary.mean_points_per_scan = total > 0 ? double(work.points) / total : 0.0;
+  if (work.lidar_scans > 0) summary.ray_cast_ms_per_lidar_scan = 1e-6 * double(work.lidar_ns) / work.lidar_scans;
+  if (work.stereo_scans > 0) summary.ray_cast_ms_per_stereo_frame = 1e-6 * double(work.stereo_ns) / work.stereo_scans;
+  return summary;
+}
+
+}  // namespace cmap::sim
