@@ -1,6 +1,7 @@
 # The CoRob-X team: two lidar REUs and a stereo REU exploring overlapping ground for about
 # five minutes each: REU-1 drives a loop, REU-2 a lawn-mower pattern across the loop, REU-3
-# crosses both with its stereo camera. A skylight pit lies off to the north-east.
+# crosses both with its stereo camera (its 80-degree detector sees the others head-on).
+# A skylight pit lies off to the north-east.
 # Schema: docs/DATASET.md ("Scenario files"). Unknown keys are errors.
 name: lunar_team
 seed: 11
@@ -28,7 +29,7 @@ robots:
       radius_m: 40
       laps: 1.0
       start_angle_deg: -90
-    odometry: {scale_error: 0.012, yaw_bias_rad_per_m: 0.00025}
+    odometry: {scale_error: 0.015, yaw_bias_rad_per_m: 0.0004}
     detector: {max_range_m: 20, horizontal_fov_deg: 360, vertical_fov_deg: 40}
 
   - name: reu2
@@ -47,7 +48,7 @@ robots:
       spacing_m: 15
       rows: 3
       heading_deg: 0
-    odometry: {scale_error: -0.01, yaw_bias_rad_per_m: -0.0003}
+    odometry: {scale_error: -0.015, yaw_bias_rad_per_m: -0.0005}
     detector: {max_range_m: 20, horizontal_fov_deg: 360, vertical_fov_deg: 40}
 
   - name: reu3
@@ -60,10 +61,10 @@ robots:
       mount: {translation_m: [0.4, 0.0, 0.8], rpy_deg: [0, 20, 0]}
     trajectory:
       type: waypoints
-      speed_mps: 0.7
-      waypoints_m: [[30, -50], [30, 20], [-20, 30], [-30, -20], [20, -20]]
-    odometry: {scale_error: 0.015, yaw_bias_rad_per_m: 0.0003}
-    detector: {max_range_m: 15, horizontal_fov_deg: 80, vertical_fov_deg: 50}
+      speed_mps: 0.8
+      waypoints_m: [[0, -60], [0, 40], [-40, 40], [-40, -20], [-10, -20]]
+    odometry: {scale_error: 0.018, yaw_bias_rad_per_m: 0.0004}
+    detector: {max_range_m: 25, horizontal_fov_deg: 80, vertical_fov_deg: 50}
 
 team:
   name: corobx

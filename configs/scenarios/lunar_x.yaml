@@ -23,7 +23,7 @@ robots:
       type: waypoints
       speed_mps: 0.9
       waypoints_m: [[-100, -100], [100, 100]]
-    odometry: {scale_error: 0.012, yaw_bias_rad_per_m: 0.00025}
+    odometry: {scale_error: 0.015, yaw_bias_rad_per_m: 0.0004}
     detector: {max_range_m: 20, horizontal_fov_deg: 360, vertical_fov_deg: 40}
 
   - name: reu2
@@ -38,7 +38,7 @@ robots:
       type: waypoints
       speed_mps: 0.8
       waypoints_m: [[110, -90], [-90, 110]]
-    odometry: {scale_error: -0.01, yaw_bias_rad_per_m: -0.0003}
+    odometry: {scale_error: -0.015, yaw_bias_rad_per_m: -0.0005}
     detector: {max_range_m: 20, horizontal_fov_deg: 360, vertical_fov_deg: 40}
 
 team:

@@ -42,6 +42,8 @@ void PrintSummary(const sim::SimulationSummary& s, const std::string& out) {
                            "{:.1f} s (world {:.1f} s)\n",
                            out, s.scans, s.mean_points_per_scan, s.num_rocks, s.num_craters,
                            s.world_s + s.scans_s, s.world_s);
+  std::cout << fmt::format("ray casting (thread CPU): {:.2f} ms per lidar scan, {:.2f} ms per stereo "
+                           "frame\n", s.ray_cast_ms_per_lidar_scan, s.ray_cast_ms_per_stereo_frame);
   std::cout << "| robot | frames | path m | drift % (50/100 m) | endpoint drift % | detections |\n";
   for (const auto& r : s.robots) {
     std::cout << fmt::format("| {} | {} | {:.1f} | {:.2f} | {:.2f} | {} |\n", r.name, r.frames,

@@ -51,17 +51,31 @@ class Rng {
   // Uniform in [0, 1).
   double Uniform() { return (Next() >> 11) * 0x1.0p-53; }
   double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
-  // Standard normal (Box-Muller; both values are not cached to keep streams simple).
+  // Standard normal: Marsaglia's polar method, keeping the second value of each pair (one
+  // log and one sqrt per two draws; it was ~7 % of a lidar scan with Box-Muller per draw).
   double Normal() {
-    const double u1 = 1.0 - Uniform();  // (0, 1]
-    const double u2 = Uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+    if (has_spare_) {
+      has_spare_ = false;
+      return spare_;
+    }
+    double u, v, s;
+    do {
+      u = 2.0 * Uniform() - 1.0;
+      v = 2.0 * Uniform() - 1.0;
+      s = u * u + v * v;
+    } while (s >= 1.0 || s == 0.0);
+    const double f = std::sqrt(-2.0 * std::log(s) / s);
+    spare_ = v * f;
+    has_spare_ = true;
+    return u * f;
   }
   double Normal(double stddev) { return stddev * Normal(); }
 
  private:
   static uint64_t Rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
   uint64_t s_[4];
+  double spare_ = 0.0;
+  bool has_spare_ = false;
 };
 
 }  // namespace cmap::sim

@@ -148,6 +148,11 @@ Status ReadTrajectory(YamlMapReader& robot, PathOptions* p) {
       r.Optional("heading_deg", &p->heading_deg);
     } else {
       r.Fail("type", fmt::format("'{}' is not waypoints, loop or lawnmower", type));
+      // Report the type, not the keys that belong to the intended one.
+      for (const char* key : {"waypoints_m", "center_m", "radius_m", "laps", "clockwise",
+                              "start_angle_deg", "sides", "origin_m", "length_m", "spacing_m",
+                              "rows", "heading_deg"})
+        r.Child(key, false);
     }
     return Status::Ok();
   });

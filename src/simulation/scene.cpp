@@ -20,12 +20,22 @@ struct TrianglePlane {
   float a, b;
 };
 
+// Interleaves the bits of (i, j): i in the even bits, j in the odd ones.
+uint32_t SpreadBits(uint32_t v) {
+  v &= 0xFFFF;
+  v = (v | (v << 8)) & 0x00FF00FF;
+  v = (v | (v << 4)) & 0x0F0F0F0F;
+  v = (v | (v << 2)) & 0x33333333;
+  return (v | (v << 1)) & 0x55555555;
+}
+uint32_t Morton(int i, int j) { return SpreadBits(uint32_t(i)) | (SpreadBits(uint32_t(j)) << 1); }
+
 }  // namespace
 
 struct Scene::Ray {
   Eigen::Vector3f o;
-  Eigen::Vector3f d;
-  float inv_dx;
+  Eigen::Vector3f d;  // unit
+  float inv_dx;       // 1 / d.x, or kHugeInverse when parallel to x (keeps times finite)
   float inv_dy;
 };
 
@@ -46,6 +56,7 @@ Heightfield Heightfield::Flat(float origin_x_m, float origin_y_m, float resoluti
 Scene::Scene(Heightfield terrain, std::vector<Solid> solids)
     : terrain_(std::move(terrain)), solids_(std::move(solids)) {
   assert(terrain_.cells_x > 0 && terrain_.cells_y > 0 && terrain_.resolution_m > 0.0f);
+  assert(terrain_.cells_x <= 65536 && terrain_.cells_y <= 65536);  // 16-bit Morton coordinates
   assert(terrain_.heights_m.size() == size_t(terrain_.cells_x + 1) * (terrain_.cells_y + 1));
   assert(terrain_.albedo.size() == terrain_.heights_m.size());
   BuildSolidLists();
@@ -78,31 +89,27 @@ void Scene::BuildSolidLists() {
 }
 
 void Scene::BuildMaxPyramid() {
-  Level base{terrain_.cells_x, terrain_.cells_y, {}};
-  base.max_height_m.resize(size_t(base.width) * base.height);
-  for (int j = 0; j < base.height; ++j) {
-    for (int i = 0; i < base.width; ++i) {
-      base.max_height_m[j * base.width + i] =
-          std::max({terrain_.Height(i, j), terrain_.Height(i + 1, j), terrain_.Height(i, j + 1),
-                    terrain_.Height(i + 1, j + 1)});
-    }
-  }
+  int top = 0;
+  while ((1 << top) < std::max(terrain_.cells_x, terrain_.cells_y)) ++top;
+  const size_t side = size_t(1) << top;
+  std::vector<float> base(side * side, -kInf);
+  for (int j = 0; j < terrain_.cells_y; ++j)
+    for (int i = 0; i < terrain_.cells_x; ++i)
+      base[Morton(i, j)] = std::max({terrain_.Height(i, j), terrain_.Height(i + 1, j),
+                                     terrain_.Height(i, j + 1), terrain_.Height(i + 1, j + 1)});
   for (const Solid& s : solids_) {
-    const float top = s.Bounds().max().z();
+    const float top_z = s.Bounds().max().z();
     ForEachCellOf(terrain_, s, [&](int c) {
-      base.max_height_m[c] = std::max(base.max_height_m[c], top);
+      float& m = base[Morton(c % terrain_.cells_x, c / terrain_.cells_x)];
+      m = std::max(m, top_z);
     });
   }
   levels_.push_back(std::move(base));
-  while (levels_.back().width > 1 || levels_.back().height > 1) {
-    const Level& fine = levels_.back();
-    Level coarse{(fine.width + 1) / 2, (fine.height + 1) / 2, {}};
-    coarse.max_height_m.assign(size_t(coarse.width) * coarse.height, -kInf);
-    for (int j = 0; j < fine.height; ++j)
-      for (int i = 0; i < fine.width; ++i) {
-        float& m = coarse.max_height_m[(j / 2) * coarse.width + i / 2];
-        m = std::max(m, fine.max_height_m[j * fine.width + i]);
-      }
+  while (levels_.back().size() > 1) {
+    const std::vector<float>& fine = levels_.back();
+    std::vector<float> coarse(fine.size() / 4);
+    for (size_t m = 0; m < coarse.size(); ++m)
+      coarse[m] = std::max({fine[4 * m], fine[4 * m + 1], fine[4 * m + 2], fine[4 * m + 3]});
     levels_.push_back(std::move(coarse));
   }
 }
@@ -140,17 +147,17 @@ bool Scene::CastRay(const Eigen::Vector3f& origin, const Eigen::Vector3f& dir, f
   const int j0 = cell(t0, 1, terrain_.cells_y), j1 = cell(t1, 1, terrain_.cells_y);
   const unsigned differ = unsigned((i0 ^ i1) | (j0 ^ j1));
   const int level = differ == 0 ? 0 : 32 - __builtin_clz(differ);
-  return Traverse(level, i0 >> level, j0 >> level, t0, t1, ray, hit);
+  return Traverse(level, i0 >> level, j0 >> level, Morton(i0 >> level, j0 >> level), t0, t1, ray,
+                  hit);
 }
 
 // Descends the max-height quadtree front to back: a block is skipped when the ray's lowest
 // point over its interval [t0, t1] is above the block's maximum height. (Recursion measured
 // ~25 % faster here than an explicit stack.)
-bool Scene::Traverse(int level, int bi, int bj, float t0, float t1, const Ray& ray,
-                     RayHit* hit) const {
-  const Level& node = levels_[level];
+bool Scene::Traverse(int level, int bi, int bj, uint32_t morton, float t0, float t1,
+                     const Ray& ray, RayHit* hit) const {
   const float z_low = ray.o.z() + ray.d.z() * (ray.d.z() < 0.0f ? t1 : t0);
-  if (z_low > node.max_height_m[bj * node.width + bi]) return false;
+  if (z_low > levels_[level][morton]) return false;  // also every block outside the grid
   if (level == 0) return HitCell(bi, bj, t0, t1, ray, hit);
   const float child_size = float(1 << (level - 1)) * terrain_.resolution_m;
   const float xm = terrain_.origin_x_m + float(2 * bi + 1) * child_size;
@@ -158,15 +165,13 @@ bool Scene::Traverse(int level, int bi, int bj, float t0, float t1, const Ray& r
   const float tx = (xm - ray.o.x()) * ray.inv_dx, ty = (ym - ray.o.y()) * ray.inv_dy;
   const float split[4] = {t0, std::clamp(std::min(tx, ty), t0, t1),
                           std::clamp(std::max(tx, ty), t0, t1), t1};
-  const Level& child = levels_[level - 1];
   for (int k = 0; k < 3; ++k) {
     const float s0 = split[k], s1 = split[k + 1];
     if (!(s1 > s0)) continue;
     const float mid = 0.5f * (s0 + s1);
-    const int ci = 2 * bi + (ray.o.x() + ray.d.x() * mid >= xm);
-    const int cj = 2 * bj + (ray.o.y() + ray.d.y() * mid >= ym);
-    if (ci >= child.width || cj >= child.height) continue;
-    if (Traverse(level - 1, ci, cj, s0, s1, ray, hit)) return true;
+    const int dx = ray.o.x() + ray.d.x() * mid >= xm, dy = ray.o.y() + ray.d.y() * mid >= ym;
+    if (Traverse(level - 1, 2 * bi + dx, 2 * bj + dy, 4 * morton + dx + 2 * dy, s0, s1, ray, hit))
+      return true;
   }
   return false;
 }

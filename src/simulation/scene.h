@@ -77,7 +77,8 @@ class Scene {
   struct Ray;
   void BuildSolidLists();
   void BuildMaxPyramid();
-  bool Traverse(int level, int bi, int bj, float t0, float t1, const Ray& ray, RayHit* hit) const;
+  bool Traverse(int level, int bi, int bj, uint32_t morton, float t0, float t1, const Ray& ray,
+                RayHit* hit) const;
   bool HitCell(int i, int j, float t0, float t1, const Ray& ray, RayHit* hit) const;
   bool HitTerrainCell(int i, int j, float t0, float t1, const Ray& ray, RayHit* hit) const;
   float AlbedoAt(float x_m, float y_m) const;
@@ -87,13 +88,10 @@ class Scene {
   // Per cell (j * cells_x + i): solids overlapping it, as offsets into cell_solids_.
   std::vector<uint32_t> cell_solid_begin_;
   std::vector<uint32_t> cell_solids_;
-  // levels_[L][bj * width + bi]: max height over the 2^L x 2^L cell block (terrain and solids).
-  struct Level {
-    int width = 0;
-    int height = 0;
-    std::vector<float> max_height_m;
-  };
-  std::vector<Level> levels_;
+  // levels_[L][Morton(bi, bj)]: max height over the 2^L x 2^L cell block (terrain and solids),
+  // -inf outside the grid. Z-order keeps a node's four children in one cache line; a row-major
+  // layout made the traversal memory-bound.
+  std::vector<std::vector<float>> levels_;
 };
 
 }  // namespace cmap::sim

@@ -160,7 +160,9 @@ Pose3 PoseOnTerrain(const Scene& scene, const PlanarPose& planar, const ChassisO
   const double slope_left = ((fl + rl) - (fr + rr)) / (2.0 * c.track_m);
   const Eigen::Vector3d f3(fwd.x(), fwd.y(), 0.0), l3(left.x(), left.y(), 0.0);
   const Eigen::Vector3d normal = (Eigen::Vector3d::UnitZ() - slope_fwd * f3 - slope_left * l3).normalized();
-  const Eigen::Vector3d x = (f3 - f3.dot(normal) * normal).normalized();
+  // Body x in the contact plane with the heading's xy direction, so the pose's ZYX yaw is
+  // exactly the planned heading (a plain projection onto the plane would skew it on slopes).
+  const Eigen::Vector3d x = (f3 - f3.dot(normal) / normal.z() * Eigen::Vector3d::UnitZ()).normalized();
   Eigen::Matrix3d R;
   R << x, normal.cross(x), normal;
   const Eigen::Vector3d contact(planar.position_m.x(), planar.position_m.y(), 0.25 * (fl + fr + rl + rr));

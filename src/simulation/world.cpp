@@ -213,8 +213,8 @@ bool WorldOptions::IsValid(std::string* error) const {
     return false;
   };
   if (!(size_m >= 10 && size_m <= 5000)) return fail(fmt::format("world.size_m {} not in [10, 5000]", size_m));
-  if (!(resolution_m >= 0.02 && resolution_m <= 5 && size_m / resolution_m <= 20000))
-    return fail(fmt::format("world.resolution_m {} must be in [0.02, 5] with at most 20000 cells a side", resolution_m));
+  if (!(resolution_m >= 0.02 && resolution_m <= 5 && size_m / resolution_m <= 8192))
+    return fail(fmt::format("world.resolution_m {} must be in [0.02, 5] with at most 8192 cells a side", resolution_m));
   if (terrain.octaves < 1 || terrain.octaves > 16 || !(terrain.persistence > 0 && terrain.persistence < 1) ||
       !(terrain.hill_wavelength_m > 0) || !(terrain.hill_amplitude_m >= 0))
     return fail("world.terrain: octaves in [1, 16], persistence in (0, 1), wavelength > 0, amplitude >= 0");

@@ -1,0 +1,122 @@
+#include "simulation/simulator.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "test_paths.h"
+
+namespace cmap::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+Scenario Load(const std::string& name) {
+  auto s = LoadScenario((cmap::testing::SourceDir() / "configs/scenarios" / name).string());
+  EXPECT_TRUE(s.ok()) << s.status().ToString();
+  return *s;
+}
+
+std::string Bytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+SimulationSummary RunInto(const Scenario& s, const fs::path& dir, int threads) {
+  fs::remove_all(dir);
+  SimulationOptions options;
+  options.out_dir = dir.string();
+  options.num_threads = threads;
+  auto summary = RunSimulation(s, options);
+  EXPECT_TRUE(summary.ok()) << summary.status().ToString();
+  return *summary;
+}
+
+// A three-second lunar_team: every robot's files exist and read back through the reader.
+TEST(RunSimulation, WritesADatasetItsReaderAccepts) {
+  Scenario s = Load("lunar_team.yaml");
+  s.duration_s = 3.0;
+  s.world.size_m = 200;  // still holds every path; generates 4x faster
+  const fs::path dir = fs::temp_directory_path() / "cmap_sim_test_team";
+  const SimulationSummary summary = RunInto(s, dir, 2);
+  EXPECT_EQ(summary.scans, 3 * 31);
+  auto dataset = ReadDataset(dir.string());
+  ASSERT_TRUE(dataset.ok()) << dataset.status().ToString();
+  ASSERT_EQ(dataset->robots.size(), 3u);
+  for (const RobotDataset& robot : dataset->robots) {
+    ASSERT_EQ(robot.scan_paths.size(), 31u) << robot.name;
+    auto scan = ReadScan(robot.scan_paths[15]);
+    ASSERT_TRUE(scan.ok()) << scan.status().ToString();
+    const bool stereo = robot.sensor.kind == SensorKind::kStereo;
+    EXPECT_EQ(scan->has_rgb(), stereo);
+    EXPECT_GT(scan->xyz.cols(), stereo ? 5000 : 8000) << robot.name;
+    const float max_range = float(stereo ? robot.sensor.stereo.max_range_m : robot.sensor.lidar.max_range_m);
+    EXPECT_LE(stereo ? scan->xyz.row(2).maxCoeff() : scan->xyz.colwise().norm().maxCoeff(), max_range);
+    // Ground truth and odometry start together (odometry frame = start pose, gravity-aligned).
+    const Pose3 start = robot.T_world_odom * robot.odometry.front().T_world_body;
+    EXPECT_LT(TranslationDistance(start, robot.groundtruth.front().T_world_body), 1e-6);
+  }
+}
+
+TEST(RunSimulation, IsDeterministicForASeedWhateverTheThreads) {
+  Scenario s = Load("lunar_x.yaml");
+  s.duration_s = 1.0;
+  s.world.size_m = 260;
+  const fs::path a = fs::temp_directory_path() / "cmap_sim_test_a";
+  const fs::path b = fs::temp_directory_path() / "cmap_sim_test_b";
+  RunInto(s, a, 1);
+  RunInto(s, b, 2);
+  for (const char* file : {"reu1/odometry.tum", "reu2/groundtruth.tum", "reu1/scans/000007.pcd",
+                           "reu2/scans/000010.pcd", "reu1/detections.csv"}) {
+    EXPECT_EQ(Bytes(a / file), Bytes(b / file)) << file;
+  }
+  s.seed += 1;
+  RunInto(s, b, 2);
+  EXPECT_NE(Bytes(a / "reu1/scans/000007.pcd"), Bytes(b / "reu1/scans/000007.pcd"));
+  EXPECT_NE(Bytes(a / "reu1/odometry.tum"), Bytes(b / "reu1/odometry.tum"));
+}
+
+// The default scenarios are meant to drift like a real rover (the paper's ~2 % line).
+// Odometry needs no scans, so the full-length trajectories are checked.
+TEST(SimulateTeam, DefaultScenariosDriftOneToThreePercent) {
+  for (const char* name : {"lunar_x.yaml", "lunar_team.yaml"}) {
+    const SimulatedTeam team = SimulateTeam(Load(name));
+    for (const RobotSummary& r : team.robots) {
+      EXPECT_GE(r.relative_drift_percent, 1.0) << name << " " << r.name;
+      EXPECT_LE(r.relative_drift_percent, 3.0) << name << " " << r.name;
+      EXPECT_GT(r.path_length_m, 180.0) << name << " " << r.name;  // a few hundred metres
+      EXPECT_LE(r.frames, 3001) << name << " " << r.name;           // at most 5 min at 10 Hz
+      std::cout << name << " " << r.name << ": " << r.path_length_m << " m, drift "
+                << r.relative_drift_percent << " %, endpoint " << r.endpoint_drift_percent
+                << " %, " << r.detections << " detections\n";
+    }
+  }
+}
+
+// In the X crossing each robot sees the other while they pass.
+TEST(SimulateTeam, CrossingRobotsDetectEachOther) {
+  const SimulatedTeam team = SimulateTeam(Load("lunar_x.yaml"));
+  for (const RobotDataset& robot : team.dataset.robots) {
+    ASSERT_FALSE(robot.detections.empty()) << robot.name;
+    for (const RobotDetection& d : robot.detections) {
+      EXPECT_NE(d.target, robot.name);
+      EXPECT_LE(d.T_observer_target.translation.norm(), 21.0);
+    }
+  }
+}
+
+// In lunar_team every robot, the narrow-view stereo one included, sees and is seen.
+TEST(SimulateTeam, EveryTeamRobotSeesAndIsSeen) {
+  const SimulatedTeam team = SimulateTeam(Load("lunar_team.yaml"));
+  std::map<std::string, int> seen;
+  for (const RobotDataset& robot : team.dataset.robots) {
+    EXPECT_FALSE(robot.detections.empty()) << robot.name;
+    for (const RobotDetection& d : robot.detections) ++seen[d.target];
+  }
+  for (const RobotDataset& robot : team.dataset.robots) EXPECT_GT(seen[robot.name], 0) << robot.name;
+}
+
+}  // namespace
+}  // namespace cmap::sim
