@@ -21,9 +21,11 @@ struct BenchSimArgs {
   bool write_docs = false;
 };
 
-std::string Report(const BenchSimArgs& args, const sim::Scenario& s, const sim::SimulationSummary& r) {
+std::string Report(const BenchSimArgs& args, const sim::Scenario& s,
+                   const sim::SimulationSummary& r) {
   std::string text = fmt::format(
-      "## Simulation\n\nCommand: `build/bin/cmap bench sim --scenario {} --threads {} --write-docs` "
+      "## Simulation\n\nCommand: `build/bin/cmap bench sim --scenario {} --threads {} "
+      "--write-docs` "
       "(RelWithDebInfo; wall time of `cmap sim` including writing every scan; ray-cast times are "
       "per-thread CPU time without IO; the machine's 2 cores may be shared with other builds).\n\n"
       "| scenario | robots | scans | points/scan | rocks | world s | scans s | total s | lidar "
@@ -49,9 +51,10 @@ int RunBenchSim(const BenchSimArgs& args) {
     return 1;
   }
   sim::SimulationOptions options;
-  options.out_dir = args.out.empty()
-      ? (std::filesystem::temp_directory_path() / ("cmap_bench_sim_" + scenario->name)).string()
-      : args.out;
+  options.out_dir =
+      args.out.empty()
+          ? (std::filesystem::temp_directory_path() / ("cmap_bench_sim_" + scenario->name)).string()
+          : args.out;
   options.num_threads = args.threads;
   std::filesystem::remove_all(options.out_dir);
   auto summary = sim::RunSimulation(*scenario, options);

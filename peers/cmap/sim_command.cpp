@@ -26,8 +26,8 @@ void PrintProgress(const sim::SimulationProgress& p) {
   static int last_decile = -1;
   const double fraction = p.scans_total > 0 ? double(p.scans_done) / p.scans_total : 1.0;
   if (isatty(STDERR_FILENO)) {
-    std::cerr << fmt::format("\r  scans {:5d}/{:5d} [{:<30}] {:5.1f} s", p.scans_done, p.scans_total,
-                             std::string(size_t(30 * fraction), '#'), p.elapsed_s)
+    std::cerr << fmt::format("\r  scans {:5d}/{:5d} [{:<30}] {:5.1f} s", p.scans_done,
+                             p.scans_total, std::string(size_t(30 * fraction), '#'), p.elapsed_s)
               << std::flush;
     if (p.scans_done == p.scans_total) std::cerr << "\n";
   } else if (int(10 * fraction) != last_decile) {
@@ -38,12 +38,15 @@ void PrintProgress(const sim::SimulationProgress& p) {
 }
 
 void PrintSummary(const sim::SimulationSummary& s, const std::string& out) {
-  std::cout << fmt::format("wrote {} ({} scans, {:.0f} points/scan, {} rocks, {} craters) in "
-                           "{:.1f} s (world {:.1f} s)\n",
-                           out, s.scans, s.mean_points_per_scan, s.num_rocks, s.num_craters,
-                           s.world_s + s.scans_s, s.world_s);
-  std::cout << fmt::format("ray casting (thread CPU): {:.2f} ms per lidar scan, {:.2f} ms per stereo "
-                           "frame\n", s.ray_cast_ms_per_lidar_scan, s.ray_cast_ms_per_stereo_frame);
+  std::cout << fmt::format(
+      "wrote {} ({} scans, {:.0f} points/scan, {} rocks, {} craters) in "
+      "{:.1f} s (world {:.1f} s)\n",
+      out, s.scans, s.mean_points_per_scan, s.num_rocks, s.num_craters, s.world_s + s.scans_s,
+      s.world_s);
+  std::cout << fmt::format(
+      "ray casting (thread CPU): {:.2f} ms per lidar scan, {:.2f} ms per stereo "
+      "frame\n",
+      s.ray_cast_ms_per_lidar_scan, s.ray_cast_ms_per_stereo_frame);
   std::cout << "| robot | frames | path m | drift % (50/100 m) | endpoint drift % | detections |\n";
   for (const auto& r : s.robots) {
     std::cout << fmt::format("| {} | {} | {:.1f} | {:.2f} | {:.2f} | {} |\n", r.name, r.frames,
@@ -80,12 +83,14 @@ int RunSim(const SimArgs& args) {
 void RegisterSimCommand(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<SimArgs>();
   CLI::App* cmd = app.add_subcommand("sim", "Simulate a multi-robot lunar scenario into a dataset");
-  cmd->add_option("--scenario", args->scenario, "scenario YAML, e.g. configs/scenarios/lunar_x.yaml")
+  cmd->add_option("--scenario", args->scenario,
+                  "scenario YAML, e.g. configs/scenarios/lunar_x.yaml")
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", args->out, "output dataset directory")->required();
   cmd->add_option("--seed", args->seed, "override the scenario's seed");
-  cmd->add_option("--duration", args->duration_s, "override duration_s (seconds), e.g. for a quick look")
+  cmd->add_option("--duration", args->duration_s,
+                  "override duration_s (seconds), e.g. for a quick look")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--threads", args->threads, "ray-casting threads")->check(CLI::Range(1, 256));
   cmd->callback([args, &exit_code] { exit_code = RunSim(*args); });

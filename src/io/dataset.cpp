@@ -143,11 +143,14 @@ Status ReadCalib(const std::string& path, RobotDataset* robot) {
   r.Required("robot", &name).Required("body_frame", &body_frame);
   r.Required("sensor_frame", &sensor_frame);
   const YAML::Node pose = r.Child("T_body_sensor", true);
-  if (robot->sensor.kind == SensorKind::kLidar) CMAP_RETURN_IF_ERROR(ReadLidar(r, &robot->sensor.lidar));
-  if (robot->sensor.kind == SensorKind::kStereo) CMAP_RETURN_IF_ERROR(ReadStereo(r, &robot->sensor.stereo));
+  if (robot->sensor.kind == SensorKind::kLidar)
+    CMAP_RETURN_IF_ERROR(ReadLidar(r, &robot->sensor.lidar));
+  if (robot->sensor.kind == SensorKind::kStereo)
+    CMAP_RETURN_IF_ERROR(ReadStereo(r, &robot->sensor.stereo));
   CMAP_RETURN_IF_ERROR(r.Finish());
   CMAP_RETURN_IF_ERROR(ReadPose(pose, "T_body_sensor", path, &robot->sensor.T_body_sensor));
-  if (name != robot->name || body_frame != robot->body_frame || sensor_frame != robot->sensor.frame) {
+  if (name != robot->name || body_frame != robot->body_frame ||
+      sensor_frame != robot->sensor.frame) {
     return InvalidArgument(fmt::format(
         "{}: robot, body_frame or sensor_frame disagree with dataset.yaml for robot '{}'", path,
         robot->name));
@@ -161,8 +164,8 @@ Status ParseDetectionLine(const std::string& line, const std::string& where, Rob
   std::stringstream in(line);
   for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
   if (cells.size() != 9 + 21) {
-    return InvalidArgument(fmt::format("{}: expected 30 comma-separated values, got {}", where,
-                                       cells.size()));
+    return InvalidArgument(
+        fmt::format("{}: expected 30 comma-separated values, got {}", where, cells.size()));
   }
   double v[9 + 21];
   for (size_t i = 0; i < cells.size(); ++i) {
@@ -174,7 +177,8 @@ Status ParseDetectionLine(const std::string& line, const std::string& where, Rob
       used = 0;
     }
     if (used == 0 || !std::isfinite(v[i])) {
-      return InvalidArgument(fmt::format("{}: value {} '{}' is not a number", where, i + 1, cells[i]));
+      return InvalidArgument(
+          fmt::format("{}: value {} '{}' is not a number", where, i + 1, cells[i]));
     }
   }
   d->stamp_s = v[0];
@@ -196,8 +200,8 @@ Status ReadDetections(const std::string& path, RobotDataset* robot) {
   std::istringstream in(*text);
   std::string line;
   if (!std::getline(in, line) || line.rfind(kDetectionsHeader, 0) != 0) {
-    return InvalidArgument(fmt::format("{}:1: expected the header '{},cov_00,...'", path,
-                                       kDetectionsHeader));
+    return InvalidArgument(
+        fmt::format("{}:1: expected the header '{},cov_00,...'", path, kDetectionsHeader));
   }
   for (int number = 2; std::getline(in, line); ++number) {
     if (line.empty()) continue;
@@ -216,7 +220,8 @@ Status ReadSensorEntry(YamlMapReader& parent, SensorCalib* sensor) {
   r.Required("point_type", &point_type);
   CMAP_RETURN_IF_ERROR(r.Finish());
   auto parsed = ParseSensorKind(kind);
-  if (!parsed.ok()) return InvalidArgument(fmt::format("{}: {}", r.Where("kind"), parsed.status().message()));
+  if (!parsed.ok())
+    return InvalidArgument(fmt::format("{}: {}", r.Where("kind"), parsed.status().message()));
   sensor->kind = *parsed;
   const std::string expected = sensor->kind == SensorKind::kStereo ? "xyzrgb" : "xyz";
   if (point_type != expected || !(sensor->rate_hz > 0.0)) {
@@ -239,8 +244,10 @@ StatusOr<RobotDataset> ReadRobotEntry(const YAML::Node& node, const std::string&
   CMAP_RETURN_IF_ERROR(r.Finish());
   CMAP_RETURN_IF_ERROR(ReadPose(pose, context + ".T_world_odom", file, &robot.T_world_odom));
   if (robot.name.empty() || robot.name.find('/') != std::string::npos || num_scans < 0) {
-    return InvalidArgument(fmt::format("{}: name must be a non-empty directory name and "
-                                       "num_scans >= 0", r.Where("name")));
+    return InvalidArgument(
+        fmt::format("{}: name must be a non-empty directory name and "
+                    "num_scans >= 0",
+                    r.Where("name")));
   }
   robot.scan_paths.resize(num_scans);
   return robot;
@@ -265,8 +272,8 @@ Status ReadRobotFiles(const std::string& dir, RobotDataset* robot) {
   for (size_t i = 0; i < n; ++i) {
     robot->scan_paths[i] = ScanPath(robot->directory, static_cast<int>(i));
     if (!fs::exists(robot->scan_paths[i])) {
-      return NotFound(fmt::format("scan '{}' of robot '{}' is missing", robot->scan_paths[i],
-                                  robot->name));
+      return NotFound(
+          fmt::format("scan '{}' of robot '{}' is missing", robot->scan_paths[i], robot->name));
     }
   }
   return ReadDetections(robot->directory + "/detections.csv", robot);
@@ -290,9 +297,10 @@ Status WriteDatasetMetadata(const std::string& dir, const Dataset& dataset) {
     const std::string robot_dir = (fs::path(dir) / robot.name).string();
     if (robot.groundtruth.size() != robot.scan_paths.size() ||
         robot.odometry.size() != robot.scan_paths.size()) {
-      return InvalidArgument(fmt::format("robot '{}': {} ground-truth poses, {} odometry poses, "
-                                         "{} scans", robot.name, robot.groundtruth.size(),
-                                         robot.odometry.size(), robot.scan_paths.size()));
+      return InvalidArgument(fmt::format(
+          "robot '{}': {} ground-truth poses, {} odometry poses, "
+          "{} scans",
+          robot.name, robot.groundtruth.size(), robot.odometry.size(), robot.scan_paths.size()));
     }
     fs::create_directories(robot_dir + "/scans", ec);
     if (ec) return IoError(fmt::format("cannot create '{}/scans': {}", robot_dir, ec.message()));
@@ -328,8 +336,8 @@ StatusOr<Dataset> ReadDataset(const std::string& dir) {
     if (!robot.ok()) return robot.status();
     for (const auto& other : dataset.robots) {
       if (other.name == robot->name || other.id == robot->id) {
-        return InvalidArgument(fmt::format("{}: robots[{}] repeats the name or id of '{}'", path,
-                                           i, other.name));
+        return InvalidArgument(
+            fmt::format("{}: robots[{}] repeats the name or id of '{}'", path, i, other.name));
       }
     }
     CMAP_RETURN_IF_ERROR(ReadRobotFiles(dir, &*robot));

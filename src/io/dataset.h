@@ -84,16 +84,16 @@ struct RobotDetection {
 };
 
 struct RobotDataset {
-  std::string name;      // unique in the dataset, also the directory name
-  int id = 0;            // unique robot id (graph key prefix)
-  std::string platform;  // free text, e.g. "SherpaTT-like"
+  std::string name;       // unique in the dataset, also the directory name
+  int id = 0;             // unique robot id (graph key prefix)
+  std::string platform;   // free text, e.g. "SherpaTT-like"
   std::string directory;  // DIR/<name> as read, or as it will be written
   std::string odom_frame;
   std::string body_frame;
   SensorCalib sensor;
-  Pose3 T_world_odom;       // ground truth; for evaluation only, never for estimation
-  Trajectory groundtruth;   // T_world_body, one pose per scan
-  Trajectory odometry;      // T_odom_body, one pose per scan
+  Pose3 T_world_odom;                   // ground truth; for evaluation only, never for estimation
+  Trajectory groundtruth;               // T_world_body, one pose per scan
+  Trajectory odometry;                  // T_odom_body, one pose per scan
   std::vector<std::string> scan_paths;  // DIR/<name>/scans/NNNNNN.pcd, one per stamp
   std::vector<RobotDetection> detections;  // observer == name
 };

@@ -203,7 +203,8 @@ Status WriteScan(const std::string& path, const ScanCloud& cloud) {
 }
 
 StatusOr<ScanCloud> ReadScan(const std::string& path) {
-  if (!std::filesystem::exists(path)) return NotFound(fmt::format("scan '{}' does not exist", path));
+  if (!std::filesystem::exists(path))
+    return NotFound(fmt::format("scan '{}' does not exist", path));
   auto bytes = ReadFileToString(path);
   if (!bytes.ok()) return bytes.status();
   auto header = ParseHeader(*bytes, path);
@@ -215,8 +216,8 @@ StatusOr<ScanCloud> ReadScan(const std::string& path) {
   } else if (header->data == "ascii") {
     CMAP_RETURN_IF_ERROR(ReadAsciiRecords(*bytes, *header, path, cloud));
   } else {
-    return InvalidArgument(fmt::format(
-        "{}: PCD DATA '{}' is not supported (use binary or ascii)", path, header->data));
+    return InvalidArgument(fmt::format("{}: PCD DATA '{}' is not supported (use binary or ascii)",
+                                       path, header->data));
   }
   return cloud;
 }

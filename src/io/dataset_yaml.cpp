@@ -13,16 +13,15 @@ StatusOr<YAML::Node> LoadYamlFile(const std::string& path) {
   try {
     return YAML::LoadFile(path);
   } catch (const YAML::Exception& e) {
-    return InvalidArgument(
-        fmt::format("{}:{}: malformed YAML: {}", path, e.mark.line + 1, e.msg));
+    return InvalidArgument(fmt::format("{}:{}: malformed YAML: {}", path, e.mark.line + 1, e.msg));
   }
 }
 
 YamlMapReader::YamlMapReader(const YAML::Node& node, std::string context, std::string file)
     : node_(node), context_(std::move(context)), file_(std::move(file)) {
   if (!node_.IsMap()) {
-    status_ = InvalidArgument(fmt::format("{}:{}: {} must be a map of keys",
-                                          file_, node_.Mark().line + 1, context_));
+    status_ = InvalidArgument(
+        fmt::format("{}:{}: {} must be a map of keys", file_, node_.Mark().line + 1, context_));
   }
 }
 
@@ -71,8 +70,8 @@ Status ReadPose(const YAML::Node& node, const std::string& context, const std::s
   r.Required("translation_m", &t).Required("rotation_xyzw", &q);
   CMAP_RETURN_IF_ERROR(r.Finish());
   if (t.size() != 3 || q.size() != 4) {
-    return InvalidArgument(fmt::format("{} needs 3 translation and 4 quaternion values",
-                                       r.Where("translation_m")));
+    return InvalidArgument(
+        fmt::format("{} needs 3 translation and 4 quaternion values", r.Where("translation_m")));
   }
   const Eigen::Quaterniond rotation(q[3], q[0], q[1], q[2]);
   if (!std::isfinite(rotation.norm()) || std::abs(rotation.norm() - 1.0) > 1e-3) {

@@ -23,11 +23,12 @@ int IndexAt(const Trajectory& t, double stamp) {
 bool DetectorOptions::IsValid(std::string* error) const {
   const bool ok = rate_hz > 0 && rate_hz <= 100 && max_range_m > 0 && horizontal_fov_deg > 0 &&
                   horizontal_fov_deg <= 360 && vertical_fov_deg > 0 && vertical_fov_deg <= 180 &&
-                  target_height_m >= 0 && translation_noise_m >= 0 && translation_noise_per_m >= 0 &&
-                  rotation_noise_rad >= 0 && rotation_noise_rad < 1;
+                  target_height_m >= 0 && translation_noise_m >= 0 &&
+                  translation_noise_per_m >= 0 && rotation_noise_rad >= 0 && rotation_noise_rad < 1;
   if (!ok && error) {
-    *error = "detector: rate_hz in (0, 100], max_range_m > 0, horizontal_fov_deg in (0, 360], "
-             "vertical_fov_deg in (0, 180], noises non-negative (rotation < 1 rad)";
+    *error =
+        "detector: rate_hz in (0, 100], max_range_m > 0, horizontal_fov_deg in (0, 360], "
+        "vertical_fov_deg in (0, 180], noises non-negative (rotation < 1 rad)";
   }
   return ok;
 }
@@ -63,7 +64,8 @@ std::vector<RobotDetection> SimulateDetections(const Scene& scene, const Detecta
       const Pose3& T_world_target = (*target.groundtruth)[j].T_world_body;
       const Eigen::Vector3d centre = T_world_target * Eigen::Vector3d(0, 0, d.target_height_m);
       const Pose3 T_observer_world = T_world_observer.Inverse();
-      if (!InFieldOfView(d, observer.T_body_sensor.translation, T_observer_world * centre)) continue;
+      if (!InFieldOfView(d, observer.T_body_sensor.translation, T_observer_world * centre))
+        continue;
       const Eigen::Vector3f a = sensor_in_world.cast<float>(), b = centre.cast<float>();
       const float length = (b - a).norm();
       RayHit hit;
@@ -71,15 +73,17 @@ std::vector<RobotDetection> SimulateDetections(const Scene& scene, const Detecta
       const double range = (centre - sensor_in_world).norm();
       const double s_t = d.translation_noise_m + d.translation_noise_per_m * range;
       Vector6d xi;
-      for (int q = 0; q < 3; ++q) xi[q] = rng.Normal(s_t), xi[q + 3] = rng.Normal(d.rotation_noise_rad);
+      for (int q = 0; q < 3; ++q)
+        xi[q] = rng.Normal(s_t), xi[q + 3] = rng.Normal(d.rotation_noise_rad);
       RobotDetection det;
       det.stamp_s = own[k].stamp_s;
       det.observer = observer.name;
       det.target = target.name;
       det.T_observer_target = (T_observer_world * T_world_target) * ExpSE3(xi);
       det.covariance.setZero();
-      det.covariance.diagonal() << s_t * s_t, s_t * s_t, s_t * s_t, d.rotation_noise_rad * d.rotation_noise_rad,
-          d.rotation_noise_rad * d.rotation_noise_rad, d.rotation_noise_rad * d.rotation_noise_rad;
+      det.covariance.diagonal() << s_t * s_t, s_t * s_t, s_t * s_t,
+          d.rotation_noise_rad * d.rotation_noise_rad, d.rotation_noise_rad * d.rotation_noise_rad,
+          d.rotation_noise_rad * d.rotation_noise_rad;
       out.push_back(det);
     }
   }

@@ -35,8 +35,9 @@ bool OdometryNoiseOptions::IsValid(std::string* error) const {
                   translation_noise_m_per_sqrt_m >= 0 && translation_noise_m_per_sqrt_m < 1 &&
                   tilt_noise_rad >= 0 && tilt_noise_rad < 0.5;
   if (!ok && error) {
-    *error = "odometry: |scale_error| < 0.5, |yaw_bias_rad_per_m| < 0.1, noises non-negative "
-             "(yaw < 0.5, translation < 1, tilt < 0.5)";
+    *error =
+        "odometry: |scale_error| < 0.5, |yaw_bias_rad_per_m| < 0.1, noises non-negative "
+        "(yaw < 0.5, translation < 1, tilt < 0.5)";
   }
   return ok;
 }
@@ -59,11 +60,13 @@ OdometryResult SimulateOdometry(const Trajectory& gt, const OdometryNoiseOptions
       // Translation uses the attitude at the start of the step (the previous odometry pose).
       p += out.odometry.back().T_world_body.R() *
            ((1.0 + n.scale_error) * dp + n.translation_noise_m_per_sqrt_m * std::sqrt(ds) * noise);
-      yaw += dyaw + n.yaw_bias_rad_per_m * ds + rng.Normal(n.yaw_noise_rad_per_sqrt_m * std::sqrt(ds));
+      yaw +=
+          dyaw + n.yaw_bias_rad_per_m * ds + rng.Normal(n.yaw_noise_rad_per_sqrt_m * std::sqrt(ds));
     }
     double pitch, roll;
     TiltOf(T.R(), &pitch, &roll);
-    const Eigen::Matrix3d R = ZYX(yaw, pitch + rng.Normal(n.tilt_noise_rad), roll + rng.Normal(n.tilt_noise_rad));
+    const Eigen::Matrix3d R =
+        ZYX(yaw, pitch + rng.Normal(n.tilt_noise_rad), roll + rng.Normal(n.tilt_noise_rad));
     out.odometry.push_back({gt[k].stamp_s, Pose3(Eigen::Quaterniond(R).normalized(), p)});
   }
   return out;

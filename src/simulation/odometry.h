@@ -19,11 +19,11 @@
 namespace cmap::sim {
 
 struct OdometryNoiseOptions {
-  double scale_error = 0.01;                  // fractional distance error (0.01 = +1 %)
-  double yaw_bias_rad_per_m = 0.0002;         // heading drift per metre driven
-  double yaw_noise_rad_per_sqrt_m = 0.001;    // heading random walk
+  double scale_error = 0.01;                      // fractional distance error (0.01 = +1 %)
+  double yaw_bias_rad_per_m = 0.0002;             // heading drift per metre driven
+  double yaw_noise_rad_per_sqrt_m = 0.001;        // heading random walk
   double translation_noise_m_per_sqrt_m = 0.005;  // position random walk per axis
-  double tilt_noise_rad = 0.002;              // white roll/pitch error
+  double tilt_noise_rad = 0.002;                  // white roll/pitch error
   bool IsValid(std::string* error) const;
 };
 

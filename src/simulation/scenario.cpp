@@ -37,27 +37,33 @@ Status ReadSection(YamlMapReader& parent, const std::string& key, bool required,
 Status ReadWorld(YamlMapReader& root, WorldOptions* w) {
   return ReadSection(root, "world", false, [&](YamlMapReader& r) {
     r.Optional("size_m", &w->size_m).Optional("resolution_m", &w->resolution_m);
-    r.Optional("regolith_albedo", &w->regolith_albedo).Optional("sun_azimuth_deg", &w->sun_azimuth_deg);
+    r.Optional("regolith_albedo", &w->regolith_albedo)
+        .Optional("sun_azimuth_deg", &w->sun_azimuth_deg);
     r.Optional("sun_elevation_deg", &w->sun_elevation_deg);
     CMAP_RETURN_IF_ERROR(ReadSection(r, "terrain", false, [&](YamlMapReader& t) {
-      t.Optional("hill_amplitude_m", &w->terrain.hill_amplitude_m).Optional("hill_wavelength_m", &w->terrain.hill_wavelength_m);
+      t.Optional("hill_amplitude_m", &w->terrain.hill_amplitude_m)
+          .Optional("hill_wavelength_m", &w->terrain.hill_wavelength_m);
       t.Optional("octaves", &w->terrain.octaves).Optional("persistence", &w->terrain.persistence);
       return Status::Ok();
     }));
     CMAP_RETURN_IF_ERROR(ReadSection(r, "craters", false, [&](YamlMapReader& c) {
       c.Optional("per_km2", &w->craters.per_km2).Optional("min_radius_m", &w->craters.min_radius_m);
-      c.Optional("max_radius_m", &w->craters.max_radius_m).Optional("size_exponent", &w->craters.size_exponent);
+      c.Optional("max_radius_m", &w->craters.max_radius_m)
+          .Optional("size_exponent", &w->craters.size_exponent);
       c.Optional("depth_to_diameter", &w->craters.depth_to_diameter);
       return Status::Ok();
     }));
     CMAP_RETURN_IF_ERROR(ReadSection(r, "rocks", false, [&](YamlMapReader& k) {
-      k.Optional("per_100m2", &w->rocks.per_100m2).Optional("min_diameter_m", &w->rocks.min_diameter_m);
-      k.Optional("max_diameter_m", &w->rocks.max_diameter_m).Optional("size_exponent", &w->rocks.size_exponent);
+      k.Optional("per_100m2", &w->rocks.per_100m2)
+          .Optional("min_diameter_m", &w->rocks.min_diameter_m);
+      k.Optional("max_diameter_m", &w->rocks.max_diameter_m)
+          .Optional("size_exponent", &w->rocks.size_exponent);
       k.Optional("drive_over_diameter_m", &w->rocks.drive_over_diameter_m);
       return Status::Ok();
     }));
     CMAP_RETURN_IF_ERROR(ReadSection(r, "reference_box", false, [&](YamlMapReader& b) {
-      b.Optional("enabled", &w->reference_box.enabled).Optional("yaw_deg", &w->reference_box.yaw_deg);
+      b.Optional("enabled", &w->reference_box.enabled)
+          .Optional("yaw_deg", &w->reference_box.yaw_deg);
       ReadVector(b, "center_m", &w->reference_box.center_m);
       ReadVector(b, "size_m", &w->reference_box.size_m);
       return Status::Ok();
@@ -81,7 +87,8 @@ Status ReadMount(YamlMapReader& sensor, Pose3* T_body_sensor, SensorKind kind) {
   }));
   Eigen::Matrix3d R = (Eigen::AngleAxisd(rpy.z() * kDegToRad, Eigen::Vector3d::UnitZ()) *
                        Eigen::AngleAxisd(rpy.y() * kDegToRad, Eigen::Vector3d::UnitY()) *
-                       Eigen::AngleAxisd(rpy.x() * kDegToRad, Eigen::Vector3d::UnitX())).toRotationMatrix();
+                       Eigen::AngleAxisd(rpy.x() * kDegToRad, Eigen::Vector3d::UnitX()))
+                          .toRotationMatrix();
   if (kind == SensorKind::kStereo) R = R * LinkToOpticalRotation();
   *T_body_sensor = Pose3(Eigen::Quaterniond(R).normalized(), t);
   return Status::Ok();
@@ -100,14 +107,15 @@ Status ReadSensor(YamlMapReader& robot, SensorCalib* s) {
     s->kind = *parsed;
     CMAP_RETURN_IF_ERROR(ReadMount(r, &s->T_body_sensor, s->kind));
     // Only the intrinsics block of the chosen kind is read: the other one is an unknown key.
-    if (s->kind == SensorKind::kLidar) return ReadSection(r, "lidar", false, [&](YamlMapReader& l) {
-      auto& x = s->lidar;
-      l.Optional("num_beams", &x.num_beams).Optional("vertical_min_deg", &x.vertical_min_deg);
-      l.Optional("vertical_max_deg", &x.vertical_max_deg).Optional("columns", &x.columns);
-      l.Optional("min_range_m", &x.min_range_m).Optional("max_range_m", &x.max_range_m);
-      l.Optional("range_noise_stddev_m", &x.range_noise_stddev_m);
-      return Status::Ok();
-    });
+    if (s->kind == SensorKind::kLidar)
+      return ReadSection(r, "lidar", false, [&](YamlMapReader& l) {
+        auto& x = s->lidar;
+        l.Optional("num_beams", &x.num_beams).Optional("vertical_min_deg", &x.vertical_min_deg);
+        l.Optional("vertical_max_deg", &x.vertical_max_deg).Optional("columns", &x.columns);
+        l.Optional("min_range_m", &x.min_range_m).Optional("max_range_m", &x.max_range_m);
+        l.Optional("range_noise_stddev_m", &x.range_noise_stddev_m);
+        return Status::Ok();
+      });
     return ReadSection(r, "stereo", false, [&](YamlMapReader& c) {
       auto& x = s->stereo;
       c.Optional("width_px", &x.width_px).Optional("height_px", &x.height_px);
@@ -124,7 +132,8 @@ Status ReadTrajectory(YamlMapReader& robot, PathOptions* p) {
   return ReadSection(robot, "trajectory", true, [&](YamlMapReader& r) {
     std::string type;
     r.Required("type", &type).Optional("speed_mps", &p->speed_mps);
-    r.Optional("corner_radius_m", &p->corner_radius_m).Optional("turn_rate_deg_s", &p->turn_rate_deg_s);
+    r.Optional("corner_radius_m", &p->corner_radius_m)
+        .Optional("turn_rate_deg_s", &p->turn_rate_deg_s);
     if (type == "waypoints") {
       p->kind = PathKind::kWaypoints;
       std::vector<std::vector<double>> points;
@@ -139,31 +148,37 @@ Status ReadTrajectory(YamlMapReader& robot, PathOptions* p) {
     } else if (type == "loop") {
       p->kind = PathKind::kLoop;
       ReadVector(r, "center_m", &p->center_m);
-      r.Required("radius_m", &p->radius_m).Optional("laps", &p->laps).Optional("clockwise", &p->clockwise);
+      r.Required("radius_m", &p->radius_m)
+          .Optional("laps", &p->laps)
+          .Optional("clockwise", &p->clockwise);
       r.Optional("start_angle_deg", &p->start_angle_deg).Optional("sides", &p->loop_sides);
     } else if (type == "lawnmower") {
       p->kind = PathKind::kLawnmower;
       ReadVector(r, "origin_m", &p->origin_m);
-      r.Required("length_m", &p->length_m).Required("spacing_m", &p->spacing_m).Required("rows", &p->rows);
+      r.Required("length_m", &p->length_m)
+          .Required("spacing_m", &p->spacing_m)
+          .Required("rows", &p->rows);
       r.Optional("heading_deg", &p->heading_deg);
     } else {
       r.Fail("type", fmt::format("'{}' is not waypoints, loop or lawnmower", type));
       // Report the type, not the keys that belong to the intended one.
-      for (const char* key : {"waypoints_m", "center_m", "radius_m", "laps", "clockwise",
-                              "start_angle_deg", "sides", "origin_m", "length_m", "spacing_m",
-                              "rows", "heading_deg"})
+      for (const char* key :
+           {"waypoints_m", "center_m", "radius_m", "laps", "clockwise", "start_angle_deg", "sides",
+            "origin_m", "length_m", "spacing_m", "rows", "heading_deg"})
         r.Child(key, false);
     }
     return Status::Ok();
   });
 }
 
-StatusOr<RobotOptions> ReadRobot(const YAML::Node& node, const std::string& context, const std::string& file) {
+StatusOr<RobotOptions> ReadRobot(const YAML::Node& node, const std::string& context,
+                                 const std::string& file) {
   RobotOptions robot;
   YamlMapReader r(node, context, file);
   r.Required("name", &robot.name).Required("id", &robot.id).Optional("platform", &robot.platform);
   CMAP_RETURN_IF_ERROR(ReadSection(r, "chassis", false, [&](YamlMapReader& c) {
-    c.Optional("body_height_m", &robot.chassis.body_height_m).Optional("wheelbase_m", &robot.chassis.wheelbase_m);
+    c.Optional("body_height_m", &robot.chassis.body_height_m)
+        .Optional("wheelbase_m", &robot.chassis.wheelbase_m);
     c.Optional("track_m", &robot.chassis.track_m);
     return Status::Ok();
   }));
@@ -179,15 +194,20 @@ StatusOr<RobotOptions> ReadRobot(const YAML::Node& node, const std::string& cont
   }));
   CMAP_RETURN_IF_ERROR(ReadSection(r, "detector", false, [&](YamlMapReader& d) {
     auto& x = robot.detector;
-    d.Optional("enabled", &x.enabled).Optional("rate_hz", &x.rate_hz).Optional("max_range_m", &x.max_range_m);
-    d.Optional("horizontal_fov_deg", &x.horizontal_fov_deg).Optional("vertical_fov_deg", &x.vertical_fov_deg);
-    d.Optional("target_height_m", &x.target_height_m).Optional("translation_noise_m", &x.translation_noise_m);
+    d.Optional("enabled", &x.enabled)
+        .Optional("rate_hz", &x.rate_hz)
+        .Optional("max_range_m", &x.max_range_m);
+    d.Optional("horizontal_fov_deg", &x.horizontal_fov_deg)
+        .Optional("vertical_fov_deg", &x.vertical_fov_deg);
+    d.Optional("target_height_m", &x.target_height_m)
+        .Optional("translation_noise_m", &x.translation_noise_m);
     d.Optional("translation_noise_per_m", &x.translation_noise_per_m);
     d.Optional("rotation_noise_rad", &x.rotation_noise_rad);
     return Status::Ok();
   }));
   CMAP_RETURN_IF_ERROR(r.Finish());
-  robot.sensor.frame = robot.name + (robot.sensor.kind == SensorKind::kStereo ? "/camera" : "/lidar");
+  robot.sensor.frame =
+      robot.name + (robot.sensor.kind == SensorKind::kStereo ? "/camera" : "/lidar");
   return robot;
 }
 
@@ -201,12 +221,19 @@ bool PathFitsWorld(const RobotOptions& r, const WorldOptions& w, std::string* er
   const double limit = 0.5 * w.size_m - 5.0;
   for (const auto& p : TimedPath(PathPolyline(r.trajectory), r.trajectory).Sample(0.5)) {
     if (std::abs(p.x()) > limit || std::abs(p.y()) > limit)
-      return Fail(error, fmt::format("robot '{}': trajectory leaves the world ({:.1f}, {:.1f})", r.name, p.x(), p.y()));
+      return Fail(error, fmt::format("robot '{}': trajectory leaves the world ({:.1f}, {:.1f})",
+                                     r.name, p.x(), p.y()));
     if (w.skylight.enabled && (p - w.skylight.center_m).norm() < w.skylight.radius_m + 2.0)
-      return Fail(error, fmt::format("robot '{}': trajectory drives into the skylight at ({:.1f}, {:.1f})", r.name, p.x(), p.y()));
-    const double box_radius = 0.5 * w.reference_box.size_m.head<2>().norm() + 0.5 * r.chassis.track_m;
+      return Fail(error,
+                  fmt::format("robot '{}': trajectory drives into the skylight at ({:.1f}, {:.1f})",
+                              r.name, p.x(), p.y()));
+    const double box_radius =
+        0.5 * w.reference_box.size_m.head<2>().norm() + 0.5 * r.chassis.track_m;
     if (w.reference_box.enabled && (p - w.reference_box.center_m).norm() < box_radius)
-      return Fail(error, fmt::format("robot '{}': trajectory drives through the reference box at ({:.1f}, {:.1f})", r.name, p.x(), p.y()));
+      return Fail(
+          error,
+          fmt::format("robot '{}': trajectory drives through the reference box at ({:.1f}, {:.1f})",
+                      r.name, p.x(), p.y()));
   }
   return true;
 }
@@ -215,7 +242,8 @@ bool RobotIsValid(const RobotOptions& r, const WorldOptions& w, std::string* err
   std::string e;
   const bool ok = r.chassis.IsValid(&e) && r.trajectory.IsValid(&e) && r.odometry.IsValid(&e) &&
                   r.detector.IsValid(&e) &&
-                  (r.sensor.kind == SensorKind::kLidar ? IsValid(r.sensor.lidar, &e) : IsValid(r.sensor.stereo, &e));
+                  (r.sensor.kind == SensorKind::kLidar ? IsValid(r.sensor.lidar, &e)
+                                                       : IsValid(r.sensor.stereo, &e));
   if (!ok) return Fail(error, fmt::format("robot '{}': {}", r.name, e));
   if (!(r.sensor.rate_hz > 0 && r.sensor.rate_hz <= 100))
     return Fail(error, fmt::format("robot '{}': sensor.rate_hz must be in (0, 100]", r.name));
@@ -233,7 +261,8 @@ Eigen::Matrix3d LinkToOpticalRotation() {
 bool Scenario::IsValid(std::string* error) const {
   if (!world.IsValid(error)) return false;
   if (robots.empty()) return Fail(error, "robots: at least one robot is needed");
-  if (!(duration_s > 0 && duration_s <= 7200)) return Fail(error, "duration_s must be in (0, 7200]");
+  if (!(duration_s > 0 && duration_s <= 7200))
+    return Fail(error, "duration_s must be in (0, 7200]");
   for (size_t i = 0; i < robots.size(); ++i) {
     const auto& r = robots[i];
     if (r.name.empty() || r.name.find_first_of("/ \t") != std::string::npos || r.id < 0)
@@ -244,7 +273,8 @@ bool Scenario::IsValid(std::string* error) const {
     if (!RobotIsValid(r, world, error)) return false;
   }
   for (const auto& peer : team.peers)
-    if (std::none_of(robots.begin(), robots.end(), [&](const RobotOptions& r) { return r.name == peer; }))
+    if (std::none_of(robots.begin(), robots.end(),
+                     [&](const RobotOptions& r) { return r.name == peer; }))
       return Fail(error, fmt::format("team.peers: '{}' is not a robot", peer));
   return true;
 }

@@ -154,8 +154,8 @@ bool Scene::CastRay(const Eigen::Vector3f& origin, const Eigen::Vector3f& dir, f
 // Descends the max-height quadtree front to back: a block is skipped when the ray's lowest
 // point over its interval [t0, t1] is above the block's maximum height. (Recursion measured
 // ~25 % faster here than an explicit stack.)
-bool Scene::Traverse(int level, int bi, int bj, uint32_t morton, float t0, float t1,
-                     const Ray& ray, RayHit* hit) const {
+bool Scene::Traverse(int level, int bi, int bj, uint32_t morton, float t0, float t1, const Ray& ray,
+                     RayHit* hit) const {
   const float z_low = ray.o.z() + ray.d.z() * (ray.d.z() < 0.0f ? t1 : t0);
   if (z_low > levels_[level][morton]) return false;  // also every block outside the grid
   if (level == 0) return HitCell(bi, bj, t0, t1, ray, hit);
@@ -259,7 +259,8 @@ float SurfaceHeight(const Heightfield& t, float x_m, float y_m) {
   float u, v;
   Locate(t, x_m, y_m, &i, &j, &u, &v);
   const float h00 = t.Height(i, j);
-  if (u >= v) return h00 + (t.Height(i + 1, j) - h00) * u + (t.Height(i + 1, j + 1) - t.Height(i + 1, j)) * v;
+  if (u >= v)
+    return h00 + (t.Height(i + 1, j) - h00) * u + (t.Height(i + 1, j + 1) - t.Height(i + 1, j)) * v;
   return h00 + (t.Height(i + 1, j + 1) - t.Height(i, j + 1)) * u + (t.Height(i, j + 1) - h00) * v;
 }
 
@@ -281,7 +282,8 @@ float Scene::AlbedoAt(float x_m, float y_m) const {
   float u, v;
   Locate(terrain_, x_m, y_m, &i, &j, &u, &v);
   const auto& a = terrain_.albedo;
-  const float bottom = (1 - u) * a[terrain_.VertexIndex(i, j)] + u * a[terrain_.VertexIndex(i + 1, j)];
+  const float bottom =
+      (1 - u) * a[terrain_.VertexIndex(i, j)] + u * a[terrain_.VertexIndex(i + 1, j)];
   const float top =
       (1 - u) * a[terrain_.VertexIndex(i, j + 1)] + u * a[terrain_.VertexIndex(i + 1, j + 1)];
   return (1 - v) * bottom + v * top;

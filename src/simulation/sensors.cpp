@@ -22,7 +22,8 @@ bool Fail(std::string* error, const std::string& message) {
 bool IsValid(const LidarIntrinsics& l, std::string* error) {
   if (l.num_beams < 1 || l.num_beams > 256 || l.columns < 1 || l.columns > 100000)
     return Fail(error, "lidar: num_beams in [1, 256] and columns in [1, 100000]");
-  if (!(l.vertical_min_deg >= -90 && l.vertical_min_deg <= l.vertical_max_deg && l.vertical_max_deg <= 90))
+  if (!(l.vertical_min_deg >= -90 && l.vertical_min_deg <= l.vertical_max_deg &&
+        l.vertical_max_deg <= 90))
     return Fail(error, "lidar: -90 <= vertical_min_deg <= vertical_max_deg <= 90");
   if (!(l.min_range_m >= 0 && l.min_range_m < l.max_range_m) || !(l.range_noise_stddev_m >= 0))
     return Fail(error, "lidar: 0 <= min_range_m < max_range_m and range_noise_stddev_m >= 0");
@@ -43,7 +44,8 @@ LidarModel::LidarModel(const LidarIntrinsics& intrinsics) : intrinsics_(intrinsi
   const auto& l = intrinsics_;
   rays_in_sensor_.reserve(size_t(l.num_beams) * l.columns);
   for (int b = 0; b < l.num_beams; ++b) {
-    const double step = l.num_beams > 1 ? (l.vertical_max_deg - l.vertical_min_deg) / (l.num_beams - 1) : 0;
+    const double step =
+        l.num_beams > 1 ? (l.vertical_max_deg - l.vertical_min_deg) / (l.num_beams - 1) : 0;
     const double elevation = (l.vertical_min_deg + b * step) * kDegToRad;
     for (int c = 0; c < l.columns; ++c) {
       const double azimuth = 2.0 * M_PI * c / l.columns;
@@ -75,7 +77,8 @@ ScanCloud LidarModel::Scan(const Scene& scene, const Pose3& T_world_sensor, Rng&
 
 StereoModel::StereoModel(const StereoIntrinsics& intrinsics, const Eigen::Vector3d& sun_in_world,
                          float exposure_gain)
-    : intrinsics_(intrinsics), sun_in_world_(sun_in_world.normalized().cast<float>()),
+    : intrinsics_(intrinsics),
+      sun_in_world_(sun_in_world.normalized().cast<float>()),
       exposure_gain_(exposure_gain) {
   const auto& s = intrinsics_;
   rays_in_sensor_.reserve(size_t(s.width_px) * s.height_px);
@@ -108,7 +111,8 @@ ScanCloud StereoModel::Scan(const Scene& scene, const Pose3& T_world_sensor, Rng
     if (noisy < s.min_range_m || noisy > s.max_range_m) continue;
     points.push_back(float(noisy) * ray);
     const float lit = kAmbient + std::max(0.0f, hit.normal.dot(sun_in_world_));
-    const Eigen::Vector3f rgb = (exposure_gain_ * hit.albedo * lit * kRegolithTint).cwiseMin(255.0f);
+    const Eigen::Vector3f rgb =
+        (exposure_gain_ * hit.albedo * lit * kRegolithTint).cwiseMin(255.0f);
     colours.push_back(rgb.array().round().cast<uint8_t>());
   }
   ScanCloud cloud;

@@ -48,9 +48,11 @@ RobotSummary Summarise(const RobotDataset& d) {
   s.path_length_m = PathLength(d.groundtruth);
   s.relative_drift_percent = RelativeDriftPercent(d.groundtruth, d.odometry, {50.0, 100.0});
   const Pose3 end_estimate = d.T_world_odom * d.odometry.back().T_world_body;
-  s.endpoint_drift_percent = s.path_length_m > 0
-      ? 100.0 * TranslationDistance(end_estimate, d.groundtruth.back().T_world_body) / s.path_length_m
-      : 0.0;
+  s.endpoint_drift_percent =
+      s.path_length_m > 0
+          ? 100.0 * TranslationDistance(end_estimate, d.groundtruth.back().T_world_body) /
+                s.path_length_m
+          : 0.0;
   s.detections = int(d.detections.size());
   return s;
 }
@@ -80,8 +82,9 @@ void ScanWorker(const Scenario& scenario, const SimulatedTeam& team,
     const Pose3 T_world_sensor = robot.groundtruth[k].T_world_body * robot.sensor.T_body_sensor;
     Rng rng(DeriveSeed(scenario.seed, {kScanStream, uint64_t(robot.id), uint64_t(k)}));
     const double cpu0 = ThreadCpuSeconds();
-    const ScanCloud cloud = sensors[r].lidar ? sensors[r].lidar->Scan(team.world.scene, T_world_sensor, rng)
-                                             : sensors[r].stereo->Scan(team.world.scene, T_world_sensor, rng);
+    const ScanCloud cloud = sensors[r].lidar
+                                ? sensors[r].lidar->Scan(team.world.scene, T_world_sensor, rng)
+                                : sensors[r].stereo->Scan(team.world.scene, T_world_sensor, rng);
     const long ns = long(1e9 * (ThreadCpuSeconds() - cpu0));
     (sensors[r].lidar ? work.lidar_ns : work.stereo_ns) += ns;
     ++(sensors[r].lidar ? work.lidar_scans : work.stereo_scans);
@@ -98,7 +101,8 @@ void ScanWorker(const Scenario& scenario, const SimulatedTeam& team,
 
 std::vector<RobotSensors> MakeSensors(const Scenario& s) {
   std::vector<RobotSensors> out(s.robots.size());
-  const float exposure = StereoModel::ExposureFor(s.world.regolith_albedo, s.world.sun_elevation_deg);
+  const float exposure =
+      StereoModel::ExposureFor(s.world.regolith_albedo, s.world.sun_elevation_deg);
   for (size_t r = 0; r < s.robots.size(); ++r) {
     const SensorCalib& c = s.robots[r].sensor;
     if (c.kind == SensorKind::kLidar) out[r].lidar = std::make_unique<LidarModel>(c.lidar);
@@ -116,7 +120,8 @@ SimulatedTeam SimulateTeam(const Scenario& s) {
   std::vector<Corridor> corridors;
   for (const RobotOptions& r : s.robots) {
     paths.emplace_back(PathPolyline(r.trajectory), r.trajectory);
-    corridors.push_back({paths.back().Sample(0.5), 0.5 * std::max(r.chassis.track_m, r.chassis.wheelbase_m) + 0.3});
+    corridors.push_back(
+        {paths.back().Sample(0.5), 0.5 * std::max(r.chassis.track_m, r.chassis.wheelbase_m) + 0.3});
   }
   SimulatedTeam team{GenerateWorld(s.world, s.seed, corridors), {}, {}};
   team.dataset.name = s.name;
@@ -126,7 +131,8 @@ SimulatedTeam SimulateTeam(const Scenario& s) {
   for (size_t r = 0; r < s.robots.size(); ++r) {
     const RobotOptions& options = s.robots[r];
     RobotDataset d = MakeRobotDataset(options);
-    d.groundtruth = SampleTrajectory(team.world.scene, paths[r], options.chassis, options.sensor.rate_hz, s.duration_s);
+    d.groundtruth = SampleTrajectory(team.world.scene, paths[r], options.chassis,
+                                     options.sensor.rate_hz, s.duration_s);
     Rng rng(DeriveSeed(s.seed, {kOdometryStream, uint64_t(options.id)}));
     OdometryResult odom = SimulateOdometry(d.groundtruth, options.odometry, rng);
     d.T_world_odom = odom.T_world_odom;
@@ -141,13 +147,15 @@ SimulatedTeam SimulateTeam(const Scenario& s) {
                           s.robots[r].sensor.T_body_sensor, s.robots[r].detector});
   for (size_t r = 0; r < s.robots.size(); ++r) {
     Rng rng(DeriveSeed(s.seed, {kDetectionStream, uint64_t(s.robots[r].id)}));
-    team.dataset.robots[r].detections = SimulateDetections(team.world.scene, detectable[r], detectable, rng);
+    team.dataset.robots[r].detections =
+        SimulateDetections(team.world.scene, detectable[r], detectable, rng);
     team.robots.push_back(Summarise(team.dataset.robots[r]));
   }
   return team;
 }
 
-StatusOr<SimulationSummary> RunSimulation(const Scenario& scenario, const SimulationOptions& options) {
+StatusOr<SimulationSummary> RunSimulation(const Scenario& scenario,
+                                          const SimulationOptions& options) {
   std::string error;
   if (!scenario.IsValid(&error)) return InvalidArgument(error);
   if (options.out_dir.empty() || options.num_threads < 1 || options.num_threads > 256)
@@ -171,7 +179,8 @@ StatusOr<SimulationSummary> RunSimulation(const Scenario& scenario, const Simula
   const auto scans_start = std::chrono::steady_clock::now();
   std::vector<std::thread> workers;
   for (int t = 0; t < options.num_threads; ++t)
-    workers.emplace_back(ScanWorker, std::cref(scenario), std::cref(team), std::cref(sensors), std::ref(work));
+    workers.emplace_back(ScanWorker, std::cref(scenario), std::cref(team), std::cref(sensors),
+                         std::ref(work));
   const int total = int(work.jobs.size());
   while (work.done < total && work.next < work.jobs.size()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
@@ -186,8 +195,10 @@ StatusOr<SimulationSummary> RunSimulation(const Scenario& scenario, const Simula
   summary.num_craters = team.world.num_craters;
   summary.scans = total;
   summary.mean_points_per_scan = total > 0 ? double(work.points) / total : 0.0;
-  if (work.lidar_scans > 0) summary.ray_cast_ms_per_lidar_scan = 1e-6 * double(work.lidar_ns) / work.lidar_scans;
-  if (work.stereo_scans > 0) summary.ray_cast_ms_per_stereo_frame = 1e-6 * double(work.stereo_ns) / work.stereo_scans;
+  if (work.lidar_scans > 0)
+    summary.ray_cast_ms_per_lidar_scan = 1e-6 * double(work.lidar_ns) / work.lidar_scans;
+  if (work.stereo_scans > 0)
+    summary.ray_cast_ms_per_stereo_frame = 1e-6 * double(work.stereo_ns) / work.stereo_scans;
   return summary;
 }
 

@@ -61,14 +61,15 @@ struct SimulationSummary {
   int num_craters = 0;
   int scans = 0;
   double mean_points_per_scan = 0.0;
-  double world_s = 0.0;   // wall time of steps 1-4
-  double scans_s = 0.0;   // wall time of step 5 (ray casting and writing)
+  double world_s = 0.0;                     // wall time of steps 1-4
+  double scans_s = 0.0;                     // wall time of step 5 (ray casting and writing)
   double ray_cast_ms_per_lidar_scan = 0.0;  // thread CPU time per lidar scan, no IO
   double ray_cast_ms_per_stereo_frame = 0.0;
 };
 
 // Runs the whole scenario into options.out_dir (created if missing). Errors: invalid
 // options, or an IO error naming the file; a failed run may leave a partial directory.
-StatusOr<SimulationSummary> RunSimulation(const Scenario& scenario, const SimulationOptions& options);
+StatusOr<SimulationSummary> RunSimulation(const Scenario& scenario,
+                                          const SimulationOptions& options);
 
 }  // namespace cmap::sim

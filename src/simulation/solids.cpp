@@ -23,8 +23,8 @@ bool IntersectEllipsoid(const Solid& s, const Eigen::Vector3f& o, const Eigen::V
 }
 
 // Slab test in the box frame.
-bool IntersectBox(const Solid& s, const Eigen::Vector3f& o, const Eigen::Vector3f& d,
-                  float t_min, float t_max, float* t, Eigen::Vector3f* normal) {
+bool IntersectBox(const Solid& s, const Eigen::Vector3f& o, const Eigen::Vector3f& d, float t_min,
+                  float t_max, float* t, Eigen::Vector3f* normal) {
   float t_near = -INFINITY, t_far = INFINITY;
   int axis = -1;
   for (int k = 0; k < 3; ++k) {
@@ -67,9 +67,9 @@ bool Solid::Intersect(const Eigen::Vector3f& origin, const Eigen::Vector3f& dir,
   const Eigen::Vector3f o = R_world_solid.transpose() * (origin - center_m);
   const Eigen::Vector3f d = R_world_solid.transpose() * dir;
   Eigen::Vector3f n_local;
-  const bool hit = shape == SolidShape::kBox ? IntersectBox(*this, o, d, t_min, t_max, t, &n_local)
-                                             : IntersectEllipsoid(*this, o, d, t_min, t_max, t,
-                                                                  &n_local);
+  const bool hit = shape == SolidShape::kBox
+                       ? IntersectBox(*this, o, d, t_min, t_max, t, &n_local)
+                       : IntersectEllipsoid(*this, o, d, t_min, t_max, t, &n_local);
   if (hit) *normal = (R_world_solid * n_local).normalized();
   return hit;
 }

@@ -11,7 +11,9 @@ namespace {
 constexpr double kDegToRad = M_PI / 180.0;
 constexpr double kMinArcRadius_m = 0.1;  // below this a corner is a point turn
 
-double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return a.x() * b.y() - a.y() * b.x();
+}
 double Heading(const Eigen::Vector2d& u) { return std::atan2(u.y(), u.x()); }
 
 bool Fail(std::string* error, const std::string& message) {
@@ -29,14 +31,17 @@ std::vector<Eigen::Vector2d> WithoutRepeats(const std::vector<Eigen::Vector2d>& 
 }  // namespace
 
 bool PathOptions::IsValid(std::string* error) const {
-  if (!(speed_mps > 0.05 && speed_mps <= 5.0)) return Fail(error, fmt::format("speed_mps {} not in (0.05, 5]", speed_mps));
+  if (!(speed_mps > 0.05 && speed_mps <= 5.0))
+    return Fail(error, fmt::format("speed_mps {} not in (0.05, 5]", speed_mps));
   if (!(corner_radius_m >= 0) || !(turn_rate_deg_s > 0 && turn_rate_deg_s <= 180))
     return Fail(error, "corner_radius_m >= 0 and turn_rate_deg_s in (0, 180]");
   if (kind == PathKind::kWaypoints && WithoutRepeats(waypoints_m).size() < 2)
     return Fail(error, "waypoints_m needs at least two distinct points");
-  if (kind == PathKind::kLoop && (!(radius_m > 0.5) || !(laps > 0 && laps <= 100) || loop_sides < 3))
+  if (kind == PathKind::kLoop &&
+      (!(radius_m > 0.5) || !(laps > 0 && laps <= 100) || loop_sides < 3))
     return Fail(error, "loop: radius_m > 0.5, laps in (0, 100], loop_sides >= 3");
-  if (kind == PathKind::kLawnmower && (!(length_m > 0) || !(spacing_m > 0) || rows < 1 || rows > 1000))
+  if (kind == PathKind::kLawnmower &&
+      (!(length_m > 0) || !(spacing_m > 0) || rows < 1 || rows > 1000))
     return Fail(error, "lawnmower: length_m > 0, spacing_m > 0, rows in [1, 1000]");
   return true;
 }
@@ -97,7 +102,8 @@ TimedPath::TimedPath(const std::vector<Eigen::Vector2d>& polyline, const PathOpt
       const double speed = std::min(v, w * r);  // keep the yaw rate within the turn rate
       const Eigen::Vector2d a = p[k + 1] - cut[k + 1] * u[k];
       const Eigen::Vector2d centre = a + s * r * Eigen::Vector2d(-u[k].y(), u[k].x());
-      pieces_.push_back({Piece::kArc, t, r * angle / speed, centre, u[k], speed, yaw, s * speed / r, r});
+      pieces_.push_back(
+          {Piece::kArc, t, r * angle / speed, centre, u[k], speed, yaw, s * speed / r, r});
       t += r * angle / speed;
       length_m_ += r * angle;
     } else {
@@ -154,23 +160,27 @@ Pose3 PoseOnTerrain(const Scene& scene, const PlanarPose& planar, const ChassisO
     return double(scene.HeightAt(float(q.x()), float(q.y())));
   };
   const double hl = 0.5 * c.wheelbase_m, ht = 0.5 * c.track_m;
-  const double fl = ground(hl, ht), fr = ground(hl, -ht), rl = ground(-hl, ht), rr = ground(-hl, -ht);
+  const double fl = ground(hl, ht), fr = ground(hl, -ht), rl = ground(-hl, ht),
+               rr = ground(-hl, -ht);
   // The contact plane's slopes along the heading and to the left.
   const double slope_fwd = ((fl + fr) - (rl + rr)) / (2.0 * c.wheelbase_m);
   const double slope_left = ((fl + rl) - (fr + rr)) / (2.0 * c.track_m);
   const Eigen::Vector3d f3(fwd.x(), fwd.y(), 0.0), l3(left.x(), left.y(), 0.0);
-  const Eigen::Vector3d normal = (Eigen::Vector3d::UnitZ() - slope_fwd * f3 - slope_left * l3).normalized();
+  const Eigen::Vector3d normal =
+      (Eigen::Vector3d::UnitZ() - slope_fwd * f3 - slope_left * l3).normalized();
   // Body x in the contact plane with the heading's xy direction, so the pose's ZYX yaw is
   // exactly the planned heading (a plain projection onto the plane would skew it on slopes).
-  const Eigen::Vector3d x = (f3 - f3.dot(normal) / normal.z() * Eigen::Vector3d::UnitZ()).normalized();
+  const Eigen::Vector3d x =
+      (f3 - f3.dot(normal) / normal.z() * Eigen::Vector3d::UnitZ()).normalized();
   Eigen::Matrix3d R;
   R << x, normal.cross(x), normal;
-  const Eigen::Vector3d contact(planar.position_m.x(), planar.position_m.y(), 0.25 * (fl + fr + rl + rr));
+  const Eigen::Vector3d contact(planar.position_m.x(), planar.position_m.y(),
+                                0.25 * (fl + fr + rl + rr));
   return Pose3(R, contact + c.body_height_m * normal);
 }
 
-Trajectory SampleTrajectory(const Scene& scene, const TimedPath& path, const ChassisOptions& chassis,
-                            double rate_hz, double max_duration_s) {
+Trajectory SampleTrajectory(const Scene& scene, const TimedPath& path,
+                            const ChassisOptions& chassis, double rate_hz, double max_duration_s) {
   const double duration = std::min(path.duration_s(), max_duration_s);
   const int frames = int(std::floor(duration * rate_hz + 1e-9)) + 1;
   Trajectory out;

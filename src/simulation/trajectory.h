@@ -69,11 +69,11 @@ class TimedPath {
   struct Piece {
     enum Kind { kLine, kArc, kTurn } kind;
     double start_s, duration_s;
-    Eigen::Vector2d start_m;  // line start, arc centre, or turn position
-    Eigen::Vector2d direction;  // unit direction of a line
-    double speed_mps;  // lines and arcs
+    Eigen::Vector2d start_m;          // line start, arc centre, or turn position
+    Eigen::Vector2d direction;        // unit direction of a line
+    double speed_mps;                 // lines and arcs
     double yaw0_rad, yaw_rate_rad_s;  // heading at start and its rate
-    double radius_m;   // arcs: start point = centre + radius * (sin yaw0, -cos yaw0) * sign
+    double radius_m;  // arcs: start point = centre + radius * (sin yaw0, -cos yaw0) * sign
   };
   PlanarPose Evaluate(const Piece& p, double dt) const;
   std::vector<Piece> pieces_;

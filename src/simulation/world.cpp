@@ -113,7 +113,8 @@ int AddCraters(const WorldOptions& o, Rng& rng, Heightfield& h) {
   const auto& c = o.craters;
   const int count = int(std::lround(c.per_km2 * o.size_m * o.size_m * 1e-6));
   for (int k = 0; k < count; ++k) {
-    const Eigen::Vector2d center(rng.Uniform(-0.5, 0.5) * o.size_m, rng.Uniform(-0.5, 0.5) * o.size_m);
+    const Eigen::Vector2d center(rng.Uniform(-0.5, 0.5) * o.size_m,
+                                 rng.Uniform(-0.5, 0.5) * o.size_m);
     const double radius = PowerLaw(rng, c.min_radius_m, c.max_radius_m, c.size_exponent);
     const double freshness = rng.Uniform(0.3, 1.0);  // degraded craters are shallower and dark
     const double depth = c.depth_to_diameter * 2.0 * radius * freshness;
@@ -136,14 +137,16 @@ void CarveSkylight(const SkylightOptions& s, Heightfield& h) {
 
 // ---- solids --------------------------------------------------------------------------------
 
-double DistanceToSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+double DistanceToSegment(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                         const Eigen::Vector2d& b) {
   const Eigen::Vector2d ab = b - a;
   const double l2 = ab.squaredNorm();
   const double s = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
   return (a + s * ab - p).norm();
 }
 
-bool BlocksCorridor(const Eigen::Vector2d& p, double radius, const std::vector<Corridor>& corridors) {
+bool BlocksCorridor(const Eigen::Vector2d& p, double radius,
+                    const std::vector<Corridor>& corridors) {
   for (const auto& c : corridors)
     for (size_t k = 0; k + 1 < c.points_m.size(); ++k)
       if (DistanceToSegment(p, c.points_m[k], c.points_m[k + 1]) < c.half_width_m + radius)
@@ -166,16 +169,20 @@ std::vector<Solid> MakeRocks(const WorldOptions& o, Rng& rng, const Heightfield&
   std::vector<Solid> rocks;
   for (int k = 0; k < count; ++k) {
     const double diameter = PowerLaw(rng, r.min_diameter_m, r.max_diameter_m, r.size_exponent);
-    const Eigen::Vector2d p(rng.Uniform(-0.5, 0.5) * (o.size_m - 2), rng.Uniform(-0.5, 0.5) * (o.size_m - 2));
+    const Eigen::Vector2d p(rng.Uniform(-0.5, 0.5) * (o.size_m - 2),
+                            rng.Uniform(-0.5, 0.5) * (o.size_m - 2));
     Solid s;
     const double a = 0.5 * diameter;
-    s.half_extent_m = Eigen::Vector3d(a, a * rng.Uniform(0.6, 1.0), a * rng.Uniform(0.35, 0.7)).cast<float>();
-    s.R_world_solid = RotationZYX(rng.Uniform(0, 2 * M_PI), rng.Uniform(-0.25, 0.25), rng.Uniform(-0.25, 0.25));
+    s.half_extent_m =
+        Eigen::Vector3d(a, a * rng.Uniform(0.6, 1.0), a * rng.Uniform(0.35, 0.7)).cast<float>();
+    s.R_world_solid =
+        RotationZYX(rng.Uniform(0, 2 * M_PI), rng.Uniform(-0.25, 0.25), rng.Uniform(-0.25, 0.25));
     const float ground = SurfaceHeight(h, float(p.x()), float(p.y()));
     s.center_m = Eigen::Vector3f(float(p.x()), float(p.y()),
                                  ground + s.half_extent_m.z() * float(rng.Uniform(-0.3, 0.4)));
     s.albedo = float(rng.Uniform(1.2, 2.5) * o.regolith_albedo);
-    const bool in_pit = o.skylight.enabled && (p - o.skylight.center_m).norm() < o.skylight.radius_m + a;
+    const bool in_pit =
+        o.skylight.enabled && (p - o.skylight.center_m).norm() < o.skylight.radius_m + a;
     if (in_pit || (diameter > r.drive_over_diameter_m && BlocksCorridor(p, a, corridors))) continue;
     rocks.push_back(s);
   }
@@ -193,9 +200,11 @@ Solid MakeReferenceBox(const ReferenceBoxOptions& b, const Heightfield& h) {
     const Eigen::Vector3f local(corner & 1 ? s.half_extent_m.x() : -s.half_extent_m.x(),
                                 corner & 2 ? s.half_extent_m.y() : -s.half_extent_m.y(), 0);
     const Eigen::Vector3f w = s.R_world_solid * local;
-    ground = std::min(ground, SurfaceHeight(h, float(b.center_m.x()) + w.x(), float(b.center_m.y()) + w.y()));
+    ground = std::min(
+        ground, SurfaceHeight(h, float(b.center_m.x()) + w.x(), float(b.center_m.y()) + w.y()));
   }
-  s.center_m = Eigen::Vector3f(float(b.center_m.x()), float(b.center_m.y()), ground + s.half_extent_m.z());
+  s.center_m =
+      Eigen::Vector3f(float(b.center_m.x()), float(b.center_m.y()), ground + s.half_extent_m.z());
   s.albedo = 0.8f;  // a white box: the bright, unmistakable landmark of the paper's scene
   return s;
 }
@@ -212,24 +221,35 @@ bool WorldOptions::IsValid(std::string* error) const {
     if (error) *error = m;
     return false;
   };
-  if (!(size_m >= 10 && size_m <= 5000)) return fail(fmt::format("world.size_m {} not in [10, 5000]", size_m));
+  if (!(size_m >= 10 && size_m <= 5000))
+    return fail(fmt::format("world.size_m {} not in [10, 5000]", size_m));
   if (!(resolution_m >= 0.02 && resolution_m <= 5 && size_m / resolution_m <= 8192))
-    return fail(fmt::format("world.resolution_m {} must be in [0.02, 5] with at most 8192 cells a side", resolution_m));
-  if (terrain.octaves < 1 || terrain.octaves > 16 || !(terrain.persistence > 0 && terrain.persistence < 1) ||
-      !(terrain.hill_wavelength_m > 0) || !(terrain.hill_amplitude_m >= 0))
-    return fail("world.terrain: octaves in [1, 16], persistence in (0, 1), wavelength > 0, amplitude >= 0");
-  if (!(craters.per_km2 >= 0) || !(craters.min_radius_m > 0) || !(craters.max_radius_m >= craters.min_radius_m) ||
-      !(craters.size_exponent > 0) || !(craters.depth_to_diameter >= 0 && craters.depth_to_diameter < 1))
-    return fail("world.craters: per_km2 >= 0, 0 < min_radius_m <= max_radius_m, size_exponent > 0, depth_to_diameter in [0, 1)");
+    return fail(fmt::format(
+        "world.resolution_m {} must be in [0.02, 5] with at most 8192 cells a side", resolution_m));
+  if (terrain.octaves < 1 || terrain.octaves > 16 ||
+      !(terrain.persistence > 0 && terrain.persistence < 1) || !(terrain.hill_wavelength_m > 0) ||
+      !(terrain.hill_amplitude_m >= 0))
+    return fail(
+        "world.terrain: octaves in [1, 16], persistence in (0, 1), wavelength > 0, amplitude >= 0");
+  if (!(craters.per_km2 >= 0) || !(craters.min_radius_m > 0) ||
+      !(craters.max_radius_m >= craters.min_radius_m) || !(craters.size_exponent > 0) ||
+      !(craters.depth_to_diameter >= 0 && craters.depth_to_diameter < 1))
+    return fail(
+        "world.craters: per_km2 >= 0, 0 < min_radius_m <= max_radius_m, size_exponent > 0, "
+        "depth_to_diameter in [0, 1)");
   if (!(rocks.per_100m2 >= 0 && rocks.per_100m2 <= 100) || !(rocks.min_diameter_m > 0) ||
       !(rocks.max_diameter_m >= rocks.min_diameter_m) || !(rocks.size_exponent > 0))
-    return fail("world.rocks: per_100m2 in [0, 100], 0 < min_diameter_m <= max_diameter_m, size_exponent > 0");
+    return fail(
+        "world.rocks: per_100m2 in [0, 100], 0 < min_diameter_m <= max_diameter_m, size_exponent > "
+        "0");
   if (reference_box.enabled && !(reference_box.size_m.minCoeff() > 0))
     return fail("world.reference_box.size_m must be positive");
   if (skylight.enabled && !(skylight.radius_m > 0 && skylight.depth_m > 0))
     return fail("world.skylight: radius_m and depth_m must be positive");
-  if (!(regolith_albedo > 0 && regolith_albedo < 0.6)) return fail("world.regolith_albedo must be in (0, 0.6)");
-  if (!(sun_elevation_deg > 0 && sun_elevation_deg <= 90)) return fail("world.sun_elevation_deg must be in (0, 90]");
+  if (!(regolith_albedo > 0 && regolith_albedo < 0.6))
+    return fail("world.regolith_albedo must be in (0, 0.6)");
+  if (!(sun_elevation_deg > 0 && sun_elevation_deg <= 90))
+    return fail("world.sun_elevation_deg must be in (0, 90]");
   return true;
 }
 

@@ -32,7 +32,7 @@ struct CraterOptions {
   double per_km2 = 1500.0;  // craters of radius >= min_radius_m per square kilometre
   double min_radius_m = 1.0;
   double max_radius_m = 30.0;
-  double size_exponent = 2.0;  // cumulative N(>r) ~ r^-size_exponent
+  double size_exponent = 2.0;       // cumulative N(>r) ~ r^-size_exponent
   double depth_to_diameter = 0.15;  // for a fresh crater; older ones are shallower
 };
 
@@ -40,7 +40,7 @@ struct RockOptions {
   double per_100m2 = 2.0;  // rocks of diameter >= min_diameter_m per 100 square metres
   double min_diameter_m = 0.15;
   double max_diameter_m = 2.5;
-  double size_exponent = 2.5;  // cumulative N(>d) ~ d^-size_exponent (lunar surveys: ~2-3)
+  double size_exponent = 2.5;          // cumulative N(>d) ~ d^-size_exponent (lunar surveys: ~2-3)
   double drive_over_diameter_m = 0.3;  // larger rocks are kept off the driving corridors
 };
 

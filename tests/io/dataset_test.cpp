@@ -47,8 +47,8 @@ RobotDataset MakeRobot(const std::string& name, int id, SensorKind kind, int sca
       Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY())), {0.2, 0, 1.1});
   r.sensor.lidar.num_beams = 32;
   r.sensor.stereo.fx_px = 123.5;
-  r.T_world_odom = Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitZ())),
-                         {10, -5, 2});
+  r.T_world_odom =
+      Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitZ())), {10, -5, 2});
   for (int i = 0; i < scans; ++i) {
     const Pose3 p(Eigen::Quaterniond(Eigen::AngleAxisd(0.1 * i, Eigen::Vector3d::UnitZ())),
                   Eigen::Vector3d(i, 0.5 * i, 0.01 * i));
@@ -87,8 +87,8 @@ Dataset WriteSample(const fs::path& dir) {
 }
 
 void ExpectPoseNear(const Pose3& a, const Pose3& b) {
-  EXPECT_LT(TranslationDistance(a, b), 1e-7) << a.translation.transpose() << " vs "
-                                              << b.translation.transpose();
+  EXPECT_LT(TranslationDistance(a, b), 1e-7)
+      << a.translation.transpose() << " vs " << b.translation.transpose();
   EXPECT_LT(RotationAngle(a, b), 1e-7);
 }
 

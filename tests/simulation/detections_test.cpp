@@ -15,8 +15,9 @@ Scene Flat(std::vector<Solid> solids = {}) {
 Trajectory Parked(double x, double y, double yaw) {
   Trajectory t;
   for (int k = 0; k <= 200; ++k)
-    t.push_back({0.1 * k, Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())),
-                                Eigen::Vector3d(x, y, 0.4))});
+    t.push_back(
+        {0.1 * k, Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())),
+                        Eigen::Vector3d(x, y, 0.4))});
   return t;
 }
 
@@ -93,7 +94,7 @@ TEST(SimulateDetections, NoiseMatchesTheReportedCovariance) {
 TEST(InFieldOfView, ChecksRangeAzimuthAndElevation) {
   const DetectorOptions d = Camera();
   const Eigen::Vector3d sensor(0, 0, 1);
-  EXPECT_TRUE(InFieldOfView(d, sensor, {10, 9.9, 1}));   // 44.7 deg
+  EXPECT_TRUE(InFieldOfView(d, sensor, {10, 9.9, 1}));    // 44.7 deg
   EXPECT_FALSE(InFieldOfView(d, sensor, {10, 10.1, 1}));  // 45.3 deg
   EXPECT_FALSE(InFieldOfView(d, sensor, {5, 0, 10}));     // 61 deg up
   EXPECT_FALSE(InFieldOfView(d, sensor, {20.1, 0, 1}));

@@ -12,7 +12,8 @@ Trajectory Straight(double length_m) {
   Trajectory t;
   const Eigen::Quaterniond q(Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()));
   for (int k = 0; k <= int(length_m * 10); ++k)
-    t.push_back({0.1 * k, Pose3(q, Eigen::Vector3d(3, 4, 1) + 0.1 * k * (q * Eigen::Vector3d::UnitX()))});
+    t.push_back(
+        {0.1 * k, Pose3(q, Eigen::Vector3d(3, 4, 1) + 0.1 * k * (q * Eigen::Vector3d::UnitX()))});
   return t;
 }
 
@@ -21,7 +22,8 @@ Trajectory Circle() {
   Trajectory t;
   for (int k = 0; k <= 1257; ++k) {
     const double a = 0.1 * k / 20.0;
-    t.push_back({0.1 * k, Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(a + M_PI / 2, Eigen::Vector3d::UnitZ())),
+    t.push_back({0.1 * k, Pose3(Eigen::Quaterniond(
+                                    Eigen::AngleAxisd(a + M_PI / 2, Eigen::Vector3d::UnitZ())),
                                 Eigen::Vector3d(20 * std::cos(a), 20 * std::sin(a), 0))});
   }
   return t;

@@ -38,7 +38,8 @@ std::string WriteTemp(const std::string& name, const std::string& text) {
 }
 
 // Loads `kMinimal` with `from` replaced by `to` and expects an error mentioning `words`.
-void ExpectError(const std::string& from, const std::string& to, const std::vector<std::string>& words) {
+void ExpectError(const std::string& from, const std::string& to,
+                 const std::vector<std::string>& words) {
   std::string text = kMinimal;
   const auto at = text.find(from);
   ASSERT_NE(at, std::string::npos) << from;
@@ -55,7 +56,8 @@ void ExpectError(const std::string& from, const std::string& to, const std::vect
 // scenarios with their own schema (peers/swarm).
 TEST(LoadScenario, EveryShippedSimulationScenarioLoads) {
   int loaded = 0;
-  for (const auto& entry : fs::directory_iterator(cmap::testing::SourceDir() / "configs/scenarios")) {
+  for (const auto& entry :
+       fs::directory_iterator(cmap::testing::SourceDir() / "configs/scenarios")) {
     if (entry.path().filename().string().rfind("lunar_", 0) != 0) continue;
     auto s = LoadScenario(entry.path().string());
     EXPECT_TRUE(s.ok()) << s.status().ToString();
@@ -85,12 +87,13 @@ TEST(LoadScenario, ReadsValuesAndKeepsDefaults) {
 }
 
 TEST(LoadScenario, UnknownKeysAreErrorsNamingKeyAndFile) {
-  ExpectError("stereo: {width_px: 64}", "stereo: {width_pix: 64}", {"width_pix", "robots[1].sensor.stereo"});
+  ExpectError("stereo: {width_px: 64}", "stereo: {width_pix: 64}",
+              {"width_pix", "robots[1].sensor.stereo"});
   ExpectError("seed: 3", "sede: 3", {"unknown key 'sede'", ":2:"});
   ExpectError("sensor: {kind: lidar}", "sensor: {kind: lidar, stereo: {width_px: 3}}", {"stereo"});
   // A key of another trajectory type is unknown for this one.
-  ExpectError("waypoints_m: [[-20, -20], [20, -20]]", "waypoints_m: [[-20, -20], [20, -20]], radius_m: 3",
-              {"radius_m"});
+  ExpectError("waypoints_m: [[-20, -20], [20, -20]]",
+              "waypoints_m: [[-20, -20], [20, -20]], radius_m: 3", {"radius_m"});
 }
 
 TEST(LoadScenario, InvalidValuesAreErrors) {
@@ -99,10 +102,12 @@ TEST(LoadScenario, InvalidValuesAreErrors) {
   ExpectError("peers: [a, b]", "peers: [a, c]", {"'c' is not a robot"});
   ExpectError("kind: lidar", "kind: sonar", {"sonar"});
   ExpectError("type: loop", "type: spiral", {"spiral"});
-  ExpectError("world: {size_m: 100}", "world: {size_m: 100, skylight: {center_m: [0, 0]}}", {"skylight"});
+  ExpectError("world: {size_m: 100}", "world: {size_m: 100, skylight: {center_m: [0, 0]}}",
+              {"skylight"});
   ExpectError("[20, -20]]", "[80, -20]]", {"leaves the world"});
   ExpectError("[20, -20]]", "[20, 20]]", {"reference box"});  // the default box is at (5, 5)
-  ExpectError("world: {size_m: 100}", "world: {size_m: 100, rocks: {min_diameter_m: -1}}", {"world.rocks"});
+  ExpectError("world: {size_m: 100}", "world: {size_m: 100, rocks: {min_diameter_m: -1}}",
+              {"world.rocks"});
   EXPECT_EQ(LoadScenario("/nonexistent/scenario.yaml").status().code(), StatusCode::kNotFound);
 }
 

@@ -57,8 +57,9 @@ TEST(LidarModel, ScanIsInTheSensorFrame) {
   const LidarModel lidar(LidarIntrinsics{});
   const Scene scene = Plane(-2.0f);
   // Rolled 90 degrees about x: the plane is now to the sensor's left (+y is up in the world).
-  const Pose3 T_world_sensor(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX())),
-                             Eigen::Vector3d(5, 5, 0));
+  const Pose3 T_world_sensor(
+      Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX())),
+      Eigen::Vector3d(5, 5, 0));
   Rng rng(2);
   const ScanCloud cloud = lidar.Scan(scene, T_world_sensor, rng);
   ASSERT_GT(cloud.xyz.cols(), 1000);

@@ -52,8 +52,10 @@ TEST(RunSimulation, WritesADatasetItsReaderAccepts) {
     const bool stereo = robot.sensor.kind == SensorKind::kStereo;
     EXPECT_EQ(scan->has_rgb(), stereo);
     EXPECT_GT(scan->xyz.cols(), stereo ? 5000 : 8000) << robot.name;
-    const float max_range = float(stereo ? robot.sensor.stereo.max_range_m : robot.sensor.lidar.max_range_m);
-    EXPECT_LE(stereo ? scan->xyz.row(2).maxCoeff() : scan->xyz.colwise().norm().maxCoeff(), max_range);
+    const float max_range =
+        float(stereo ? robot.sensor.stereo.max_range_m : robot.sensor.lidar.max_range_m);
+    EXPECT_LE(stereo ? scan->xyz.row(2).maxCoeff() : scan->xyz.colwise().norm().maxCoeff(),
+              max_range);
     // Ground truth and odometry start together (odometry frame = start pose, gravity-aligned).
     const Pose3 start = robot.T_world_odom * robot.odometry.front().T_world_body;
     EXPECT_LT(TranslationDistance(start, robot.groundtruth.front().T_world_body), 1e-6);
@@ -87,10 +89,10 @@ TEST(SimulateTeam, DefaultScenariosDriftOneToThreePercent) {
       EXPECT_GE(r.relative_drift_percent, 1.0) << name << " " << r.name;
       EXPECT_LE(r.relative_drift_percent, 3.0) << name << " " << r.name;
       EXPECT_GT(r.path_length_m, 180.0) << name << " " << r.name;  // a few hundred metres
-      EXPECT_LE(r.frames, 3001) << name << " " << r.name;           // at most 5 min at 10 Hz
+      EXPECT_LE(r.frames, 3001) << name << " " << r.name;          // at most 5 min at 10 Hz
       std::cout << name << " " << r.name << ": " << r.path_length_m << " m, drift "
-                << r.relative_drift_percent << " %, endpoint " << r.endpoint_drift_percent
-                << " %, " << r.detections << " detections\n";
+                << r.relative_drift_percent << " %, endpoint " << r.endpoint_drift_percent << " %, "
+                << r.detections << " detections\n";
     }
   }
 }
@@ -115,7 +117,8 @@ TEST(SimulateTeam, EveryTeamRobotSeesAndIsSeen) {
     EXPECT_FALSE(robot.detections.empty()) << robot.name;
     for (const RobotDetection& d : robot.detections) ++seen[d.target];
   }
-  for (const RobotDataset& robot : team.dataset.robots) EXPECT_GT(seen[robot.name], 0) << robot.name;
+  for (const RobotDataset& robot : team.dataset.robots)
+    EXPECT_GT(seen[robot.name], 0) << robot.name;
 }
 
 }  // namespace

@@ -12,7 +12,8 @@ namespace {
 Scene TiltedPlane(double slope_x) {
   Heightfield h = Heightfield::Flat(-100, -100, 0.5f, 400, 400, 0.2f);
   for (int j = 0; j <= h.cells_y; ++j)
-    for (int i = 0; i <= h.cells_x; ++i) h.heights_m[h.VertexIndex(i, j)] = float(slope_x * h.VertexX(i));
+    for (int i = 0; i <= h.cells_x; ++i)
+      h.heights_m[h.VertexIndex(i, j)] = float(slope_x * h.VertexX(i));
   return Scene(std::move(h), {});
 }
 
@@ -46,7 +47,8 @@ TEST(TimedPath, MotionIsContinuousAtTheSpeedAndTurnRate) {
     // The heading follows the direction of travel.
     const Eigen::Vector2d step = b.position_m - a.position_m;
     if (step.norm() > 0.5 * o.speed_mps * dt) {
-      EXPECT_GT(step.normalized().dot(Eigen::Vector2d(std::cos(b.yaw_rad), std::sin(b.yaw_rad))), 0.99);
+      EXPECT_GT(step.normalized().dot(Eigen::Vector2d(std::cos(b.yaw_rad), std::sin(b.yaw_rad))),
+                0.99);
     }
   }
 }
@@ -100,7 +102,8 @@ TEST(PoseOnTerrain, RollAndPitchComeFromTheSurface) {
     EXPECT_LT((T.translation - (contact + 0.5 * normal)).norm(), 1e-4);
   }
   // Driving up the slope along +x pitches the nose up: body x has a positive z component.
-  EXPECT_NEAR(PoseOnTerrain(scene, {{0, 0}, 0.0}, chassis).R()(2, 0), std::sin(std::atan(slope)), 1e-6);
+  EXPECT_NEAR(PoseOnTerrain(scene, {{0, 0}, 0.0}, chassis).R()(2, 0), std::sin(std::atan(slope)),
+              1e-6);
 }
 
 TEST(SampleTrajectory, StampsAreAtTheSensorRate) {

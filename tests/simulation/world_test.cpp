@@ -68,7 +68,8 @@ TEST(World, BigRocksStayOffCorridorsAndOutOfTheSkylight) {
     if (d > o.rocks.drive_over_diameter_m && std::abs(s.center_m.x()) < 50) {
       EXPECT_GT(std::abs(s.center_m.y()), 1.0 + 0.5 * d) << "rock of " << d << " m on the corridor";
     }
-    EXPECT_GT((s.center_m.head<2>().cast<double>() - o.skylight.center_m).norm(), o.skylight.radius_m);
+    EXPECT_GT((s.center_m.head<2>().cast<double>() - o.skylight.center_m).norm(),
+              o.skylight.radius_m);
   }
   const float pit = w.scene.HeightAt(30, 30), rim = w.scene.HeightAt(30 + 15, 30);
   EXPECT_GT(rim - pit, 0.8 * o.skylight.depth_m);
