@@ -1,1 +1,2 @@
 add_subdirectory(cmap)
+add_subdirectory(dds)

@@ -1,0 +1,73 @@
+// The one place where DDS-generated types (idl/*.idl) meet CMAP's plain
+// types. Internal to peers/dds: nothing outside peers/ includes this file.
+//
+// To-wire conversions cannot fail: the plain types are valid by
+// construction. From-wire conversions validate every field before anything
+// is built, because a sample is data from another robot (or from a broken or
+// hostile process on the domain): sizes of the flat sequences, finite
+// numbers, unit quaternions, symmetric positive-definite information
+// (graph/information.h), robots this peer knows, keys that belong to the
+// sender, phases and enum values in range. A failure is INVALID_ARGUMENT
+// whose message says what is wrong; the caller counts and drops the sample.
+#pragma once
+
+#include <cstdint>
+#include <set>
+
+#include "Consensus.h"
+#include "Mapping.h"
+#include "common/status.h"
+#include "consensus/messages.h"
+#include "matching/types.h"
+#include "peers/dds/samples.h"
+
+namespace cmap::peers {
+
+// What a received sample is checked against.
+struct ValidationContext {
+  RobotId self = 0;
+  // The team. Empty: any robot a key can encode (0 .. kMaxRobots-1).
+  std::set<RobotId> known_robots;
+
+  bool IsKnown(RobotId robot) const;
+};
+
+// Plain -> wire. `destination` is a robot id or idl::kBroadcast.
+idl::RotationEstimates ToIdl(const consensus::RotationEstimates& m, std::uint16_t destination);
+idl::PoseUpdates ToIdl(const consensus::PoseUpdates& m, std::uint16_t destination);
+idl::PoseEstimates ToIdl(const consensus::PoseEstimates& m, std::uint16_t destination);
+idl::PeerStatus ToIdl(const consensus::PeerStatus& m, std::uint16_t destination);
+idl::SeparatorConstraint ToIdl(const SeparatorSample& s);
+idl::LandmarkSummary ToIdl(const matching::LandmarkSummary& s);
+idl::MapChunk ToIdl(const MapChunk& c);
+
+// Wire -> plain, validated. The sender of a consensus message must be a
+// known robot other than `context.self`, and every key it carries must be
+// one of the sender's own vertices (estimates are of the sender's poses).
+StatusOr<consensus::RotationEstimates> FromIdl(const idl::RotationEstimates& m,
+                                               const ValidationContext& context);
+StatusOr<consensus::PoseUpdates> FromIdl(const idl::PoseUpdates& m,
+                                         const ValidationContext& context);
+StatusOr<consensus::PoseEstimates> FromIdl(const idl::PoseEstimates& m,
+                                           const ValidationContext& context);
+StatusOr<consensus::PeerStatus> FromIdl(const idl::PeerStatus& m,
+                                        const ValidationContext& context);
+// Both robots known and different, the publisher one of them, a valid
+// pose, positive-definite information, a known origin, a finite score.
+StatusOr<SeparatorSample> FromIdl(const idl::SeparatorConstraint& s,
+                                  const ValidationContext& context);
+// A known robot, a finite stamp, a valid pose, and matching::ValidateSummary.
+StatusOr<matching::LandmarkSummary> FromIdl(const idl::LandmarkSummary& s,
+                                            const ValidationContext& context);
+// A known robot, finite stamp and points, a whole number of points, a
+// valid pose, a positive voxel size.
+StatusOr<MapChunk> FromIdl(const idl::MapChunk& c, const ValidationContext& context);
+
+// The serialised size of a sample (CDR payload plus the 4-byte
+// encapsulation), the bytes it takes on the wire before RTPS headers.
+template <typename IdlType>
+std::size_t SerializedBytes(const IdlType& sample) {
+  return IdlType::getCdrSerializedSize(sample) + 4;
+}
+
+}  // namespace cmap::peers

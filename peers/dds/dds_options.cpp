@@ -1,0 +1,25 @@
+#include "peers/dds/dds_options.h"
+
+#include <fmt/format.h>
+
+namespace cmap::peers {
+
+bool DdsOptions::IsValid(std::string* why) const {
+  auto fail = [why](std::string message) {
+    if (why) *why = std::move(message);
+    return false;
+  };
+  if (domain_id < 0 || domain_id > 232) {
+    return fail(fmt::format("domain_id {} is outside 0..232", domain_id));
+  }
+  if (!(liveliness_lease_s > 0.0)) return fail("liveliness_lease_s must be > 0");
+  if (!(participant_lease_s > 0.0)) return fail("participant_lease_s must be > 0");
+  if (!(participant_announcement_s > 0.0 && participant_announcement_s < participant_lease_s)) {
+    return fail("participant_announcement_s must be > 0 and below participant_lease_s");
+  }
+  if (consensus_history_depth < 1) return fail("consensus_history_depth must be >= 1");
+  if (!(heartbeat_period_s > 0.0)) return fail("heartbeat_period_s must be > 0");
+  return true;
+}
+
+}  // namespace cmap::peers

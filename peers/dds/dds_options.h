@@ -1,0 +1,36 @@
+// How a peer joins the DDS domain. The QoS of each topic follows from these
+// options and is tabulated in docs/ARCHITECTURE.md ("DDS topics and QoS").
+#pragma once
+
+#include <string>
+
+namespace cmap::peers {
+
+struct DdsOptions {
+  // DDS domain, 0..232 (Fast DDS maps it to UDP ports 7400 + 250 * id + ...).
+  // Teams, or concurrent test runs, on different domains never see each other.
+  int domain_id = 0;
+  // false: shared memory + UDPv4 on every interface (Fast DDS's builtin
+  // transports). true: builtin transports off, UDPv4 on 127.0.0.1 only, for
+  // tests and single-host swarms.
+  bool loopback_only = false;
+  // A writer that has not asserted itself (AUTOMATIC liveliness: its
+  // participant's threads run) for this long is reported dead.
+  double liveliness_lease_s = 1.0;
+  // A participant silent for this long is removed with all its endpoints.
+  // Fast DDS's default of 20 s would keep a killed peer matched for 20 s.
+  double participant_lease_s = 2.0;
+  // How often a participant announces itself; must be below the lease.
+  double participant_announcement_s = 0.5;
+  // Keep-last depth of the consensus topics, per (sender, destination):
+  // messages are full snapshots, so only the newest few matter.
+  int consensus_history_depth = 4;
+  // How often reliable writers ask for acknowledgements; bounds how long a
+  // lost fragment waits for repair.
+  double heartbeat_period_s = 0.1;
+
+  // Empty when valid; otherwise names the first bad field.
+  bool IsValid(std::string* why) const;
+};
+
+}  // namespace cmap::peers

@@ -1,0 +1,289 @@
+#include "peers/dds/dds_transport.h"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/rtps/common/InstanceHandle.h>
+#include <fmt/format.h>
+
+#include <array>
+
+#include "ConsensusPubSubTypes.h"
+#include "MappingPubSubTypes.h"
+#include "peers/dds/channel.h"
+#include "peers/dds/live_set.h"
+#include "peers/dds/rejection_log.h"
+
+namespace cmap::peers {
+namespace {
+
+namespace dds = eprosima::fastdds::dds;
+using eprosima::fastrtps::rtps::GuidPrefix_t;
+using eprosima::fastrtps::rtps::iHandle2GUID;
+using eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+
+// Feeds participant discovery into the live set.
+class ParticipantListener : public dds::DomainParticipantListener {
+ public:
+  explicit ParticipantListener(LiveSet* live) : live_(live) {}
+  void on_participant_discovery(dds::DomainParticipant*, ParticipantDiscoveryInfo&& info) override {
+    const auto& prefix = info.info.m_guid.guidPrefix;
+    switch (info.status) {
+      case ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT:
+        live_->ParticipantDiscovered(prefix, info.info.m_participantName.to_string());
+        break;
+      case ParticipantDiscoveryInfo::REMOVED_PARTICIPANT:
+      case ParticipantDiscoveryInfo::DROPPED_PARTICIPANT:
+        live_->ParticipantRemoved(prefix);
+        break;
+      default:
+        break;
+    }
+  }
+
+ private:
+  LiveSet* live_;
+};
+
+// Feeds the peer-status writers' matching and liveliness into the live set.
+class StatusReaderListener : public dds::DataReaderListener {
+ public:
+  explicit StatusReaderListener(LiveSet* live) : live_(live) {}
+  void on_subscription_matched(dds::DataReader*,
+                               const dds::SubscriptionMatchedStatus& status) override {
+    if (status.current_count_change == 0) return;
+    live_->WriterMatched(iHandle2GUID(status.last_publication_handle),
+                         status.current_count_change > 0);
+  }
+  void on_liveliness_changed(dds::DataReader*,
+                             const dds::LivelinessChangedStatus& status) override {
+    if (status.alive_count_change > 0) {
+      live_->WriterLiveliness(iHandle2GUID(status.last_publication_handle), true);
+    } else if (status.not_alive_count_change > 0) {
+      live_->WriterLiveliness(iHandle2GUID(status.last_publication_handle), false);
+    }
+  }
+
+ private:
+  LiveSet* live_;
+};
+
+// Consensus messages are addressed; mapping samples are for everyone.
+template <typename T>
+bool AddressedTo(const T& sample, RobotId self) {
+  if constexpr (requires { sample.destination(); }) {
+    return sample.destination() == idl::kBroadcast || sample.destination() == self;
+  } else {
+    return true;
+  }
+}
+
+// The robot a sample says it comes from.
+int ClaimedRobot(const idl::RotationEstimates& m) { return m.sender(); }
+int ClaimedRobot(const idl::PoseUpdates& m) { return m.sender(); }
+int ClaimedRobot(const idl::PoseEstimates& m) { return m.sender(); }
+int ClaimedRobot(const idl::PeerStatus& m) { return m.sender(); }
+int ClaimedRobot(const idl::SeparatorConstraint& s) { return s.publisher(); }
+int ClaimedRobot(const idl::LandmarkSummary& s) { return s.robot(); }
+int ClaimedRobot(const idl::MapChunk& c) { return c.robot(); }
+
+}  // namespace
+
+struct DdsTransport::Impl {
+  Impl(RobotId self, std::set<RobotId> team, const DdsOptions& options)
+      : options(options), live(self), participant_listener(&live), status_listener(&live) {
+    context.self = self;
+    context.known_robots = std::move(team);
+  }
+  ~Impl() {
+    if (!participant) return;
+    participant->delete_contained_entities();
+    dds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+  }
+
+  Status Open();
+  template <typename Plain, typename Idl, typename PubSub>
+  std::optional<Plain> TakeValid(Channel<Idl, PubSub>& channel);
+  std::optional<consensus::Message> TakeConsensus(int channel);
+  void Write(std::uint16_t destination, const consensus::Message& message);
+
+  DdsOptions options;
+  ValidationContext context;
+  LiveSet live;
+  ParticipantListener participant_listener;
+  StatusReaderListener status_listener;
+  RejectionLog rejections;
+  dds::DomainParticipant* participant = nullptr;
+  GuidPrefix_t own_prefix;
+  Channel<idl::RotationEstimates, idl::RotationEstimatesPubSubType> rotations;
+  Channel<idl::PoseUpdates, idl::PoseUpdatesPubSubType> updates;
+  Channel<idl::PoseEstimates, idl::PoseEstimatesPubSubType> estimates;
+  Channel<idl::PeerStatus, idl::PeerStatusPubSubType> status;
+  Channel<idl::SeparatorConstraint, idl::SeparatorConstraintPubSubType> separators;
+  Channel<idl::LandmarkSummary, idl::LandmarkSummaryPubSubType> landmarks;
+  Channel<idl::MapChunk, idl::MapChunkPubSubType> chunks;
+  int next_consensus_channel = 0;  // round robin, so no topic starves the others
+};
+
+Status DdsTransport::Impl::Open() {
+  participant = dds::DomainParticipantFactory::get_instance()->create_participant(
+      options.domain_id, MakeParticipantQos(context.self, options), &participant_listener,
+      dds::StatusMask::none());
+  if (!participant) {
+    return Internal(fmt::format("cannot join DDS domain {}", options.domain_id));
+  }
+  own_prefix = participant->guid().guidPrefix;
+  dds::Publisher* pub = participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  dds::Subscriber* sub = participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (!pub || !sub) return Internal("cannot create the DDS publisher or subscriber");
+  const dds::StatusMask status_mask =
+      dds::StatusMask::subscription_matched() << dds::StatusMask::liveliness_changed();
+  CMAP_RETURN_IF_ERROR(rotations.Open(participant, pub, sub, RotationEstimatesQos(options), options));
+  CMAP_RETURN_IF_ERROR(updates.Open(participant, pub, sub, PoseUpdatesQos(options), options));
+  CMAP_RETURN_IF_ERROR(estimates.Open(participant, pub, sub, PoseEstimatesQos(options), options));
+  CMAP_RETURN_IF_ERROR(status.Open(participant, pub, sub, PeerStatusQos(options), options,
+                                   &status_listener, status_mask));
+  CMAP_RETURN_IF_ERROR(separators.Open(participant, pub, sub, SeparatorsQos(), options));
+  CMAP_RETURN_IF_ERROR(landmarks.Open(participant, pub, sub, LandmarksQos(), options));
+  return chunks.Open(participant, pub, sub, MapChunksQos(), options);
+}
+
+// The next sample on `channel` that is addressed to this peer and valid;
+// invalid ones are counted and logged once per topic on the way.
+template <typename Plain, typename Idl, typename PubSub>
+std::optional<Plain> DdsTransport::Impl::TakeValid(Channel<Idl, PubSub>& channel) {
+  Idl sample;
+  GuidPrefix_t writer;
+  while (channel.TakeNext(own_prefix, &sample, &writer)) {
+    if (!AddressedTo(sample, context.self)) continue;
+    const RobotId writer_robot = live.RobotOf(writer);
+    const std::string origin =
+        writer_robot >= 0 ? fmt::format("robot {}", writer_robot) : "an unnamed participant";
+    auto plain = FromIdl(sample, context);
+    Status why = plain.status();
+    if (why.ok() && writer_robot >= 0 && writer_robot != ClaimedRobot(sample)) {
+      why = InvalidArgument(fmt::format("claims robot {}", ClaimedRobot(sample)));
+    }
+    if (!why.ok()) {
+      ++channel.stats.samples_rejected;
+      rejections.Reject(channel.name(), origin, why);
+      continue;
+    }
+    ++channel.stats.samples_received;
+    channel.stats.bytes_received += SerializedBytes(sample);
+    return std::move(plain).value();
+  }
+  return std::nullopt;
+}
+
+std::optional<consensus::Message> DdsTransport::Impl::TakeConsensus(int channel) {
+  auto wrap = [](auto value) -> std::optional<consensus::Message> {
+    if (!value) return std::nullopt;
+    return consensus::Message(std::move(*value));
+  };
+  switch (channel) {
+    case 0: return wrap(TakeValid<consensus::RotationEstimates>(rotations));
+    case 1: return wrap(TakeValid<consensus::PoseUpdates>(updates));
+    case 2: return wrap(TakeValid<consensus::PoseEstimates>(estimates));
+    default: return wrap(TakeValid<consensus::PeerStatus>(status));
+  }
+}
+
+void DdsTransport::Impl::Write(std::uint16_t destination, const consensus::Message& message) {
+  std::visit(
+      [&](const auto& m) {
+        using T = std::decay_t<decltype(m)>;
+        if constexpr (std::is_same_v<T, consensus::RotationEstimates>) {
+          rotations.Write(ToIdl(m, destination));
+        } else if constexpr (std::is_same_v<T, consensus::PoseUpdates>) {
+          updates.Write(ToIdl(m, destination));
+        } else if constexpr (std::is_same_v<T, consensus::PoseEstimates>) {
+          estimates.Write(ToIdl(m, destination));
+        } else {
+          status.Write(ToIdl(m, destination));
+        }
+      },
+      message);
+}
+
+DdsTransport::DdsTransport(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+DdsTransport::~DdsTransport() = default;
+
+StatusOr<std::unique_ptr<DdsTransport>> DdsTransport::Create(RobotId self, std::set<RobotId> team,
+                                                             const DdsOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) return InvalidArgument("DDS options: " + why);
+  if (self < 0 || self >= kMaxRobots) return InvalidArgument(fmt::format("robot id {}", self));
+  auto impl = std::make_unique<Impl>(self, std::move(team), options);
+  CMAP_RETURN_IF_ERROR(impl->Open());
+  return std::unique_ptr<DdsTransport>(new DdsTransport(std::move(impl)));
+}
+
+void DdsTransport::Send(RobotId to, const consensus::Message& message) {
+  if (to == impl_->context.self || to < 0 || !impl_->context.IsKnown(to)) return;
+  impl_->Write(static_cast<std::uint16_t>(to), message);
+}
+
+void DdsTransport::Broadcast(const consensus::Message& message) {
+  impl_->Write(idl::kBroadcast, message);
+}
+
+std::optional<consensus::Message> DdsTransport::Receive() {
+  for (int i = 0; i < consensus::kNumMessageTypes; ++i) {
+    const int channel = (impl_->next_consensus_channel + i) % consensus::kNumMessageTypes;
+    if (auto message = impl_->TakeConsensus(channel)) {
+      impl_->next_consensus_channel = (channel + 1) % consensus::kNumMessageTypes;
+      return message;
+    }
+  }
+  return std::nullopt;
+}
+
+std::vector<RobotId> DdsTransport::LiveRobots() const {
+  const std::set<RobotId> robots = impl_->live.Robots();
+  std::vector<RobotId> out;
+  for (RobotId r : robots) {
+    if (impl_->context.IsKnown(r) || r == impl_->context.self) out.push_back(r);
+  }
+  return out;
+}
+
+void DdsTransport::PublishSeparator(const SeparatorSample& separator) {
+  impl_->separators.Write(ToIdl(separator));
+}
+void DdsTransport::PublishLandmarks(const matching::LandmarkSummary& summary) {
+  impl_->landmarks.Write(ToIdl(summary));
+}
+void DdsTransport::PublishMapChunk(const MapChunk& chunk) { impl_->chunks.Write(ToIdl(chunk)); }
+
+namespace {
+template <typename Plain, typename Take>
+std::vector<Plain> TakeAll(Take take) {
+  std::vector<Plain> out;
+  while (auto sample = take()) out.push_back(std::move(*sample));
+  return out;
+}
+}  // namespace
+
+std::vector<SeparatorSample> DdsTransport::TakeSeparators() {
+  return TakeAll<SeparatorSample>([this] { return impl_->TakeValid<SeparatorSample>(impl_->separators); });
+}
+std::vector<matching::LandmarkSummary> DdsTransport::TakeLandmarks() {
+  return TakeAll<matching::LandmarkSummary>([this] { return impl_->TakeValid<matching::LandmarkSummary>(impl_->landmarks); });
+}
+std::vector<MapChunk> DdsTransport::TakeMapChunks() {
+  return TakeAll<MapChunk>([this] { return impl_->TakeValid<MapChunk>(impl_->chunks); });
+}
+
+RobotId DdsTransport::self() const { return impl_->context.self; }
+
+std::map<std::string, TopicStats> DdsTransport::stats() const {
+  const Impl& i = *impl_;
+  return {{i.rotations.name(), i.rotations.stats},   {i.updates.name(), i.updates.stats},
+          {i.estimates.name(), i.estimates.stats},   {i.status.name(), i.status.stats},
+          {i.separators.name(), i.separators.stats}, {i.landmarks.name(), i.landmarks.stats},
+          {i.chunks.name(), i.chunks.stats}};
+}
+
+std::uint64_t DdsTransport::samples_rejected() const { return impl_->rejections.total(); }
+
+}  // namespace cmap::peers

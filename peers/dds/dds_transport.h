@@ -1,0 +1,85 @@
+// DdsTransport: consensus::Transport on eProsima Fast DDS, plus the mapping
+// topics (landmark summaries, separators, map chunks) a peer shares.
+//
+// One DomainParticipant per peer (named "cmap-peer/<robot>"), one topic per
+// message type in DdsOptions::domain_id, QoS per topic as in qos.h and
+// docs/ARCHITECTURE.md. Send() and Broadcast() write to the message's topic
+// with a destination key; every peer reads every topic and keeps what is
+// addressed to it. LiveRobots() is this robot plus every robot with a
+// matched peer-status writer whose liveliness lease (1 s by default) holds.
+//
+// Every received sample is validated (conversions.h) before it is returned;
+// a bad one is counted per topic in stats(), logged once per topic, and
+// dropped. Samples from this peer's own participant are skipped silently.
+//
+// The public interface carries no DDS type. Not thread-safe: one thread
+// calls every method (Fast DDS's own threads only update the live set).
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "consensus/transport.h"
+#include "matching/types.h"
+#include "peers/dds/dds_options.h"
+#include "peers/dds/samples.h"
+
+namespace cmap::peers {
+
+// Traffic on one topic as this peer saw it. Bytes are serialised sample
+// sizes (CDR payload + encapsulation), without RTPS and UDP headers.
+struct TopicStats {
+  std::uint64_t samples_sent = 0;
+  std::uint64_t bytes_sent = 0;
+  std::uint64_t samples_received = 0;  // valid samples addressed to this peer
+  std::uint64_t bytes_received = 0;
+  std::uint64_t samples_rejected = 0;  // failed validation, dropped
+};
+
+class DdsTransport : public consensus::Transport {
+ public:
+  // Joins the domain as robot `self`. `team` is the set of robots whose
+  // samples are accepted (empty: any robot a key can encode). Fails when the
+  // options are invalid or Fast DDS cannot create an entity (e.g. the
+  // domain's ports are unavailable).
+  static StatusOr<std::unique_ptr<DdsTransport>> Create(RobotId self, std::set<RobotId> team,
+                                                        const DdsOptions& options);
+  ~DdsTransport() override;
+  DdsTransport(const DdsTransport&) = delete;
+  DdsTransport& operator=(const DdsTransport&) = delete;
+
+  // consensus::Transport. Writes never block: keep-last history replaces
+  // the oldest unacknowledged snapshot.
+  void Send(RobotId to, const consensus::Message& message) override;
+  void Broadcast(const consensus::Message& message) override;
+  std::optional<consensus::Message> Receive() override;
+  std::vector<RobotId> LiveRobots() const override;
+
+  // Mapping topics. Publish* keep the newest sample per identity (a
+  // separator's two poses, a keyframe, a chunk) for peers that join later.
+  // Take* return every valid sample received since the last call.
+  void PublishSeparator(const SeparatorSample& separator);
+  std::vector<SeparatorSample> TakeSeparators();
+  void PublishLandmarks(const matching::LandmarkSummary& summary);
+  std::vector<matching::LandmarkSummary> TakeLandmarks();
+  void PublishMapChunk(const MapChunk& chunk);
+  std::vector<MapChunk> TakeMapChunks();
+
+  RobotId self() const;
+  // Per topic name ("cmap/peer_status", ...).
+  std::map<std::string, TopicStats> stats() const;
+  std::uint64_t samples_rejected() const;
+
+ private:
+  struct Impl;
+  explicit DdsTransport(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace cmap::peers

@@ -1,0 +1,48 @@
+// Which robots are alive, from DDS discovery and liveliness. Internal to
+// peers/dds. Fed from Fast DDS listener threads, read from the agent's
+// thread: every member is guarded by `mutex_`.
+//
+// A robot is alive while at least one of its peer-status writers is matched
+// and its liveliness lease holds. Writers are mapped to robots through
+// their participant, whose name is ParticipantName(robot); a restarted peer
+// has a new participant, so its old writers die independently of the new.
+#pragma once
+
+#include <fastdds/rtps/common/Guid.h>
+
+#include <map>
+#include <mutex>
+#include <set>
+#include <string>
+
+#include "graph/key.h"
+
+namespace cmap::peers {
+
+class LiveSet {
+ public:
+  using Guid = eprosima::fastrtps::rtps::GUID_t;
+  using GuidPrefix = eprosima::fastrtps::rtps::GuidPrefix_t;
+
+  explicit LiveSet(RobotId self) : self_(self) {}
+
+  void ParticipantDiscovered(const GuidPrefix& participant, const std::string& name);
+  void ParticipantRemoved(const GuidPrefix& participant);
+  // From the peer-status reader's subscription-matched and liveliness
+  // callbacks. A newly matched writer counts as alive.
+  void WriterMatched(const Guid& writer, bool matched);
+  void WriterLiveliness(const Guid& writer, bool alive);
+
+  // The robot whose participant `participant` is, or -1 if unknown.
+  RobotId RobotOf(const GuidPrefix& participant) const;
+  // Alive robots, always including this one.
+  std::set<RobotId> Robots() const;
+
+ private:
+  const RobotId self_;
+  mutable std::mutex mutex_;
+  std::map<GuidPrefix, RobotId> participants_;  // guarded by mutex_
+  std::map<Guid, bool> writers_alive_;          // guarded by mutex_
+};
+
+}  // namespace cmap::peers

@@ -1,0 +1,301 @@
+// Round trips plain -> IDL -> plain for every topic type on random samples,
+// and rejection of each kind of malformed sample with a message naming the
+// defect. No DDS entities: conversions are pure functions.
+#include "peers/dds/conversions.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+namespace cmap::peers {
+namespace {
+
+using ::testing::HasSubstr;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+ValidationContext Context() {
+  ValidationContext c;
+  c.self = 0;
+  c.known_robots = {0, 1, 2};
+  return c;
+}
+
+Pose3 RandomPose(std::mt19937& rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  Eigen::Quaterniond q(n(rng), n(rng), n(rng), n(rng));
+  q.normalize();
+  return Pose3(q, Eigen::Vector3d(n(rng), n(rng), n(rng)) * 10.0);
+}
+
+consensus::Header Header(RobotId sender) {
+  consensus::Header h;
+  h.sender = sender;
+  h.incarnation = 3;
+  h.round = 7;
+  h.phase = consensus::Phase::kPose;
+  h.sweep = 11;
+  return h;
+}
+
+void ExpectHeaderEq(const consensus::Header& a, const consensus::Header& b) {
+  EXPECT_EQ(a.sender, b.sender);
+  EXPECT_EQ(a.incarnation, b.incarnation);
+  EXPECT_EQ(a.round, b.round);
+  EXPECT_EQ(a.phase, b.phase);
+  EXPECT_EQ(a.sweep, b.sweep);
+}
+
+void ExpectPoseNear(const Pose3& a, const Pose3& b) {
+  EXPECT_LT(TranslationDistance(a, b), 1e-12) << a.translation.transpose() << " vs "
+                                              << b.translation.transpose();
+  EXPECT_LT(RotationAngle(a, b), 1e-9);
+}
+
+TEST(Conversions, EstimateMessagesRoundTrip) {
+  std::mt19937 rng(42);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    consensus::RotationEstimates rot{Header(1), {}};
+    consensus::PoseUpdates upd{Header(1), {}};
+    consensus::PoseEstimates est{Header(2), {}};
+    for (int i = 0; i < trial; ++i) {
+      rot.values.emplace_back(MakeKey(1, i * 3), Eigen::Matrix3d::Random());
+      upd.values.emplace_back(MakeKey(1, i), Vector6d::Random());
+      est.values.emplace_back(MakeKey(2, 100 + i), RandomPose(rng));
+    }
+    auto rot2 = FromIdl(ToIdl(rot, 0), Context());
+    auto upd2 = FromIdl(ToIdl(upd, idl::kBroadcast), Context());
+    auto est2 = FromIdl(ToIdl(est, 0), Context());
+    ASSERT_TRUE(rot2.ok() && upd2.ok() && est2.ok())
+        << rot2.status().ToString() << upd2.status().ToString() << est2.status().ToString();
+    ExpectHeaderEq(rot2->header, rot.header);
+    ASSERT_EQ(rot2->values.size(), rot.values.size());
+    ASSERT_EQ(est2->values.size(), est.values.size());
+    for (std::size_t i = 0; i < rot.values.size(); ++i) {
+      EXPECT_EQ(rot2->values[i].first, rot.values[i].first);
+      EXPECT_EQ(rot2->values[i].second, rot.values[i].second);  // bit-exact
+      EXPECT_EQ(upd2->values[i].second, upd.values[i].second);
+      EXPECT_EQ(est2->values[i].first, est.values[i].first);
+      ExpectPoseNear(est2->values[i].second, est.values[i].second);
+    }
+  }
+}
+
+TEST(Conversions, PeerStatusRoundTrip) {
+  consensus::PeerStatus s;
+  s.header = Header(2);
+  s.header.phase = consensus::Phase::kDone;
+  s.change = 1e-3;
+  s.cost = 42.5;
+  s.converged = true;
+  s.num_poses = 16;
+  s.num_separators = 9;
+  s.neighbours = {{0, 4}, {1, 5}};
+  auto out = FromIdl(ToIdl(s, idl::kBroadcast), Context());
+  ASSERT_TRUE(out.ok()) << out.status().ToString();
+  ExpectHeaderEq(out->header, s.header);
+  EXPECT_EQ(out->change, s.change);
+  EXPECT_EQ(out->cost, s.cost);
+  EXPECT_TRUE(out->converged);
+  EXPECT_EQ(out->num_poses, 16u);
+  EXPECT_EQ(out->num_separators, 9u);
+  EXPECT_EQ(out->neighbours, s.neighbours);
+}
+
+SeparatorSample Separator(std::mt19937& rng) {
+  SeparatorSample s;
+  s.constraint.from = MakeKey(1, 17);
+  s.constraint.to = MakeKey(2, 3);
+  s.constraint.T_from_to = RandomPose(rng);
+  Matrix6d a = Matrix6d::Random();
+  s.constraint.information = a * a.transpose() + Matrix6d::Identity();
+  s.constraint.kind = ConstraintKind::kSeparator;
+  s.publisher = 2;
+  s.origin = SeparatorOrigin::kMatching;
+  s.score = 0.75f;
+  return s;
+}
+
+TEST(Conversions, SeparatorRoundTrip) {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 20; ++trial) {
+    const SeparatorSample s = Separator(rng);
+    auto out = FromIdl(ToIdl(s), Context());
+    ASSERT_TRUE(out.ok()) << out.status().ToString();
+    EXPECT_EQ(out->constraint.from, s.constraint.from);
+    EXPECT_EQ(out->constraint.to, s.constraint.to);
+    ExpectPoseNear(out->constraint.T_from_to, s.constraint.T_from_to);
+    EXPECT_LT((out->constraint.information - s.constraint.information).norm(), 1e-12);
+    EXPECT_EQ(out->constraint.kind, ConstraintKind::kSeparator);
+    EXPECT_EQ(out->publisher, 2);
+    EXPECT_EQ(out->origin, SeparatorOrigin::kMatching);
+    EXPECT_EQ(out->score, 0.75f);
+  }
+}
+
+matching::LandmarkSummary Summary() {
+  matching::LandmarkSummary s;
+  s.robot_id = 1;
+  s.keyframe_id = 1234567890123ull;
+  s.stamp_s = 12.5;
+  std::mt19937 rng(3);
+  s.T_enu_keyframe = RandomPose(rng);
+  s.descriptor_kind = matching::DescriptorKind::kFpfh33;
+  for (int k = 0; k < 4; ++k) {
+    s.keypoints_xyz.insert(s.keypoints_xyz.end(), {1.0f * k, 2.0f, -3.0f});
+    for (int d = 0; d < 33; ++d) s.descriptors.push_back(d == k ? 1.0f : 0.0f);
+  }
+  return s;
+}
+
+TEST(Conversions, LandmarkSummaryAndMapChunkRoundTrip) {
+  const matching::LandmarkSummary s = Summary();
+  auto out = FromIdl(ToIdl(s), Context());
+  ASSERT_TRUE(out.ok()) << out.status().ToString();
+  EXPECT_EQ(out->robot_id, 1u);
+  EXPECT_EQ(out->keyframe_id, s.keyframe_id);
+  EXPECT_EQ(out->stamp_s, s.stamp_s);
+  ExpectPoseNear(out->T_enu_keyframe, s.T_enu_keyframe);
+  EXPECT_EQ(out->keypoints_xyz, s.keypoints_xyz);
+  EXPECT_EQ(out->descriptor_kind, s.descriptor_kind);
+  EXPECT_EQ(out->descriptors, s.descriptors);
+
+  MapChunk c;
+  c.robot = 2;
+  c.chunk = 9;
+  c.stamp_s = 3.0;
+  c.voxel_size_m = 0.2f;
+  c.points_xyz = {0.f, 1.f, 2.f, 3.f, 4.f, 5.f};
+  auto chunk = FromIdl(ToIdl(c), Context());
+  ASSERT_TRUE(chunk.ok()) << chunk.status().ToString();
+  EXPECT_EQ(chunk->chunk, 9u);
+  EXPECT_EQ(chunk->points_xyz, c.points_xyz);
+}
+
+// Each malformed estimate is refused with a message naming what is wrong.
+TEST(Conversions, RejectsMalformedEstimates) {
+  std::mt19937 rng(1);
+  consensus::PoseEstimates est{Header(1), {{MakeKey(1, 0), RandomPose(rng)},
+                                           {MakeKey(1, 1), RandomPose(rng)}}};
+  const idl::PoseEstimates good = ToIdl(est, 0);
+  ASSERT_TRUE(FromIdl(good, Context()).ok());
+
+  auto reason = [](const idl::PoseEstimates& m) {
+    return FromIdl(m, Context()).status().message();
+  };
+  idl::PoseEstimates m = good;
+  m.poses().pop_back();
+  EXPECT_THAT(reason(m), HasSubstr("13 values for 2 keys"));
+  m = good;
+  m.poses()[2] = kNaN;
+  EXPECT_THAT(reason(m), HasSubstr("non-finite"));
+  m = good;
+  m.poses()[3] = 2.0;  // quaternion no longer unit
+  EXPECT_THAT(reason(m), HasSubstr("key b0"));
+  m = good;
+  m.keys()[1] = MakeKey(2, 1);
+  EXPECT_THAT(reason(m), HasSubstr("not a vertex of sender 1"));
+  m = good;
+  m.keys()[1] = m.keys()[0];
+  EXPECT_THAT(reason(m), HasSubstr("appears twice"));
+  m = good;
+  m.sender(5);
+  EXPECT_THAT(reason(m), HasSubstr("sender 5 is not a robot of this team"));
+  m = good;
+  m.sender(0);
+  EXPECT_THAT(reason(m), HasSubstr("claims to be this robot"));
+  m = good;
+  m.header().phase(9);
+  EXPECT_THAT(reason(m), HasSubstr("unknown phase 9"));
+  m = good;
+  m.header().incarnation(0);
+  EXPECT_THAT(reason(m), HasSubstr("incarnation 0"));
+
+  consensus::RotationEstimates rot{Header(1), {{MakeKey(1, 0), Eigen::Matrix3d::Identity()}}};
+  idl::RotationEstimates r = ToIdl(rot, 0);
+  r.rotations().push_back(1.0);
+  EXPECT_THAT(FromIdl(r, Context()).status().message(), HasSubstr("expected 9 per key"));
+}
+
+TEST(Conversions, RejectsMalformedStatus) {
+  consensus::PeerStatus s;
+  s.header = Header(1);
+  s.neighbours = {{2, 3}};
+  idl::PeerStatus m = ToIdl(s, idl::kBroadcast);
+  m.neighbour_separators().push_back(1);
+  EXPECT_THAT(FromIdl(m, Context()).status().message(), HasSubstr("1 neighbour robots but 2"));
+  m = ToIdl(s, idl::kBroadcast);
+  m.cost(kNaN);
+  EXPECT_THAT(FromIdl(m, Context()).status().message(), HasSubstr("cost nan"));
+  m = ToIdl(s, idl::kBroadcast);
+  m.neighbour_robots()[0] = 1;
+  EXPECT_THAT(FromIdl(m, Context()).status().message(), HasSubstr("is the sender"));
+}
+
+TEST(Conversions, RejectsMalformedSeparators) {
+  std::mt19937 rng(5);
+  const idl::SeparatorConstraint good = ToIdl(Separator(rng));
+  auto reason = [](const idl::SeparatorConstraint& s) {
+    return FromIdl(s, Context()).status().message();
+  };
+  idl::SeparatorConstraint s = good;
+  s.information_upper()[20] = -50.0;  // last diagonal entry: indefinite
+  EXPECT_THAT(reason(s), HasSubstr("information"));
+  s = good;
+  s.information_upper()[0] = kNaN;
+  EXPECT_THAT(reason(s), HasSubstr("information"));
+  s = good;
+  s.to_robot(1);
+  EXPECT_THAT(reason(s), HasSubstr("joins two poses of robot 1"));
+  s = good;
+  s.publisher(0);
+  EXPECT_THAT(reason(s), HasSubstr("publisher 0 is neither end"));
+  s = good;
+  s.from_robot(40);
+  EXPECT_THAT(reason(s), HasSubstr("from robot 40"));
+  s = good;
+  s.origin(0);
+  EXPECT_THAT(reason(s), HasSubstr("origin 0"));
+  s = good;
+  s.T_from_to().translation_m()[1] = std::numeric_limits<double>::infinity();
+  EXPECT_THAT(reason(s), HasSubstr("T_from_to"));
+}
+
+TEST(Conversions, RejectsMalformedLandmarksAndChunks) {
+  idl::LandmarkSummary s = ToIdl(Summary());
+  s.descriptors().pop_back();
+  EXPECT_FALSE(FromIdl(s, Context()).ok());
+  s = ToIdl(Summary());
+  s.descriptor_kind(77);
+  EXPECT_FALSE(FromIdl(s, Context()).ok());
+  s = ToIdl(Summary());
+  s.keypoints_xyz()[0] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_FALSE(FromIdl(s, Context()).ok());
+  s = ToIdl(Summary());
+  s.robot(9);
+  EXPECT_THAT(FromIdl(s, Context()).status().message(), HasSubstr("robot 9"));
+
+  MapChunk c;
+  c.robot = 1;
+  c.voxel_size_m = 0.1f;
+  c.points_xyz = {1.f, 2.f};
+  EXPECT_THAT(FromIdl(ToIdl(c), Context()).status().message(), HasSubstr("not a multiple of 3"));
+  c.points_xyz = {1.f, 2.f, 3.f};
+  c.voxel_size_m = 0.0f;
+  EXPECT_THAT(FromIdl(ToIdl(c), Context()).status().message(), HasSubstr("not positive"));
+}
+
+TEST(Conversions, EmptyTeamAcceptsAnyEncodableRobot) {
+  ValidationContext c;
+  c.self = 0;
+  EXPECT_TRUE(c.IsKnown(51));
+  EXPECT_FALSE(c.IsKnown(52));
+  EXPECT_FALSE(c.IsKnown(-1));
+}
+
+}  // namespace
+}  // namespace cmap::peers
