@@ -1,1 +1,5 @@
-# The distributed solver (issue 3) lands here; it links cmap_graph and never DDS.
+# The distributed solver. Transport-agnostic: links cmap_graph, never DDS.
+cmap_library(cmap_consensus
+  SOURCES messages.cpp in_process_bus.cpp ordering.cpp local_problem.cpp agent.cpp
+          agent_protocol.cpp agent_solve.cpp partition.cpp team.cpp
+  DEPS cmap_graph fmt::fmt)

@@ -3,11 +3,12 @@ add_executable(cmap
   main.cpp
   solve_command.cpp
   bench_solve.cpp
+  bench_consensus.cpp
   paths.cpp
   eval_command.cpp
   sim_command.cpp
   bench_sim.cpp
 )
 target_include_directories(cmap PRIVATE ${PROJECT_SOURCE_DIR}/peers)
-target_link_libraries(cmap PRIVATE CLI11::CLI11 cmap_warnings cmap_io cmap_graph nlohmann_json::nlohmann_json cmap_evaluation
+target_link_libraries(cmap PRIVATE CLI11::CLI11 cmap_warnings cmap_io cmap_graph cmap_consensus nlohmann_json::nlohmann_json cmap_evaluation
   cmap_simulation)

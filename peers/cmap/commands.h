@@ -16,6 +16,7 @@ void RegisterSimCommand(CLI::App& app, int& exit_code);
 
 // `cmap bench <name>` subcommands, one source file each: bench_<name>.cpp.
 void RegisterBenchSolveCommand(CLI::App& bench, int& exit_code);
+void RegisterBenchConsensusCommand(CLI::App& bench, int& exit_code);
 void RegisterBenchSimCommand(CLI::App& bench, int& exit_code);
 
 }  // namespace cmap::cli

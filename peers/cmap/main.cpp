@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   CLI::App* bench = app.add_subcommand("bench", "Speed and accuracy benchmarks");
   bench->require_subcommand(1);
   cmap::cli::RegisterBenchSolveCommand(*bench, exit_code);
+  cmap::cli::RegisterBenchConsensusCommand(*bench, exit_code);
   cmap::cli::RegisterBenchSimCommand(*bench, exit_code);
 
   CLI11_PARSE(app, argc, argv);

@@ -350,31 +350,7 @@ StatusOr<MultiRobotGraph> ReadMultiRobotFolder(const std::string& dir,
 }
 
 StatusOr<PoseGraph> MergeSubgraphs(const MultiRobotGraph& team) {
-  PoseGraph merged;
-  for (const auto& sub : team.robots) {
-    for (const auto& [key, pose] : sub.inner.poses()) CMAP_RETURN_IF_ERROR(merged.AddPose(key, pose));
-  }
-  for (const auto& sub : team.robots) {
-    for (const auto& c : sub.inner.constraints()) CMAP_RETURN_IF_ERROR(merged.AddConstraint(c));
-    for (Key k : sub.inner.fixed()) CMAP_RETURN_IF_ERROR(merged.SetFixed(k));
-  }
-  std::map<std::pair<Key, Key>, const PoseConstraint*> separators;
-  for (const auto& sub : team.robots) {
-    for (const auto& c : sub.separators) {
-      const auto [it, inserted] = separators.emplace(std::make_pair(c.from, c.to), &c);
-      if (!inserted && (TranslationDistance(it->second->T_from_to, c.T_from_to) > 1e-6 ||
-                        RotationAngle(it->second->T_from_to, c.T_from_to) > 1e-6)) {
-        return InvalidArgument(fmt::format("separator {}->{} differs between the two robots' files",
-                                           KeyToString(c.from), KeyToString(c.to)));
-      }
-    }
-  }
-  for (const auto& [keys, c] : separators) {
-    if (Status s = merged.AddConstraint(*c); !s.ok()) {
-      return InvalidArgument("separator: " + s.message());
-    }
-  }
-  return merged;
+  return MergeSubgraphs(team.robots);
 }
 
 StatusOr<G2oReadResult> ReadGraph(const std::string& file_or_dir, const G2oReadOptions& options) {

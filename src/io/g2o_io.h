@@ -27,6 +27,7 @@
 
 #include "common/status.h"
 #include "graph/pose_graph.h"
+#include "graph/robot_subgraph.h"
 
 namespace cmap {
 
@@ -53,15 +54,6 @@ StatusOr<G2oReadResult> ParseG2o(const std::string& text, const std::string& sou
 // Writes every pose, constraint and fixed vertex of `graph` (atomically).
 Status WriteG2o(const std::string& path, const PoseGraph& graph);
 std::string FormatG2o(const PoseGraph& graph);
-
-// One robot's share of a multi-robot graph: its own vertices and inner
-// constraints in `inner`, and every separator touching it (whose other end is
-// another robot's vertex, absent from `inner`).
-struct RobotSubgraph {
-  RobotId robot = 0;
-  PoseGraph inner;
-  std::vector<PoseConstraint> separators;
-};
 
 struct MultiRobotGraph {
   std::vector<RobotSubgraph> robots;  // ordered by robot id

@@ -1,0 +1,156 @@
+// Agent: one robot's side of the distributed pose-graph solver.
+//
+// An Agent owns its robot's vertices, inner constraints and separators (a
+// RobotSubgraph) and the latest estimates it has received of its neighbours'
+// separator vertices. It never sees another robot's inner edges. Each round
+// runs three phases, each as Gauss-Seidel sweeps over the team:
+//   1. rotations: the chordal relaxation solved exactly on the local
+//      subgraph (sparse Cholesky), neighbours' rotations fixed, with
+//      over-relaxation gamma and flagged initialisation;
+//   2. poses: one Gauss-Newton step of the chordal pose problem linearised
+//      at the stage-1 rotations (1 + 2 are the DGS of Choudhary et al.,
+//      IJRR 2017);
+//   3. refinement (full mode only): each agent solves its own subgraph with
+//      Ceres and the constraints' robust losses, neighbours' separator poses
+//      fixed, until the team cost stops decreasing.
+// Sweep order comes from a rule every agent computes from the live set and
+// the exchanged adjacency (ordering.h), so no agent is special; robots not
+// adjacent update in the same sweep. Termination is decided by each agent
+// from its peers' published status. A neighbour that falls silent keeps its
+// last estimates; the rest carry on.
+//
+// Thread-compatible: one thread drives an Agent through Step().
+#pragma once
+
+#include <array>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+
+#include "common/status.h"
+#include "consensus/messages.h"
+#include "consensus/transport.h"
+#include "graph/pose_graph_solver.h"
+#include "graph/robot_subgraph.h"
+
+namespace cmap::consensus {
+
+enum class Mode {
+  kDgs,   // stages 1 + 2 only, as distributed-mapper
+  kFull,  // stages 1 + 2 as initialisation, then nonlinear refinement
+};
+
+struct AgentOptions {
+  Mode mode = Mode::kFull;
+  // How stages 1 and 2 weigh constraints: unit (distributed-mapper) or from
+  // the information matrices.
+  ChordalWeights weights = ChordalWeights::kInformation;
+  bool flagged_initialisation = true;
+  double gamma = 1.0;  // over-relaxation in stages 1 and 2
+  // A phase ends when every live agent's estimate change in a sweep is below
+  // its tolerance. The change is the norm of the difference of the agent's
+  // stacked estimate vector (9 values per pose in stage 1, 6 in stage 2),
+  // as distributed-mapper measures it.
+  double rotation_change_tolerance = 1e-2;
+  double pose_change_tolerance = 1e-2;
+  // Stage 3 ends when the team cost decreases by less than this fraction in
+  // a sweep and every agent's largest pose move is below refine_step_m.
+  double refine_relative_decrease = 1e-7;
+  double refine_step_m = 1e-4;
+  int max_sweeps_per_phase = 1000;
+  // In full mode stages 1 and 2 only initialise stage 3, so they stop after
+  // this many sweeps even when not converged (not counted as a failure).
+  int full_mode_initialisation_sweeps = 20;
+  // Local Ceres solve in stage 3 (losses per constraint kind; iterations
+  // per sweep are capped: an exact local solve wastes work while the
+  // neighbours still move).
+  SolverOptions local_solver;
+  int refine_local_iterations = 10;
+  // Over-relaxation of each stage-3 step (1 = plain block Gauss-Seidel;
+  // 1.8 cut blocks_world/4robots from 1000+ sweeps to about 150).
+  double refine_gamma = 1.8;
+  // Resend the latest state when nothing has arrived for this long, which
+  // covers lost messages.
+  double resend_interval_s = 0.5;
+  // Drop a neighbour from ordering and termination when the transport says
+  // it is dead (always) or when its status is older than this.
+  double silence_timeout_s = 5.0;
+
+  bool IsValid(std::string* why) const;
+};
+
+enum class Termination {
+  kRunning,
+  kConverged,      // every live agent reported convergence in the last phase
+  kNoConvergence,  // a phase hit max_sweeps_per_phase
+  kPeerLost,       // converged, but without one or more robots that went silent
+  kFailure,        // a local solve failed; message says why
+};
+const char* TerminationName(Termination t);
+
+struct AgentSummary {
+  Termination termination = Termination::kRunning;
+  std::string message;
+  int sweeps_rotation = 0;
+  int sweeps_pose = 0;
+  int sweeps_refine = 0;
+  double local_cost = 0.0;  // chi2 of inner constraints + half of each separator
+  std::uint64_t bytes_sent = 0;
+  std::array<std::uint64_t, kNumMessageTypes> bytes_sent_by_type{};
+  std::uint64_t messages_rejected = 0;  // malformed or from unknown robots
+  std::uint32_t round = 1;
+};
+
+class Agent {
+ public:
+  // Fails (via `status()` of the result) when the subgraph is inconsistent:
+  // a separator that does not touch this robot, names an unknown robot, or
+  // joins two vertices of this robot. `transport` is not owned and must
+  // outlive the agent.
+  static StatusOr<std::unique_ptr<Agent>> Create(RobotSubgraph problem, AgentOptions options,
+                                                 Transport* transport,
+                                                 std::uint32_t incarnation = 1);
+
+  // Handles every waiting message, then makes at most one local solve if
+  // the schedule allows it, and publishes the result. `now_s` is a
+  // monotonic clock in seconds, passed in so tests can run on simulated time.
+  // Returns true when it did useful work (a solve or a phase transition).
+  bool Step(double now_s);
+
+  // Starts a new round from the current estimate (the graph changed, or a
+  // neighbour joined or left). Also triggered by a peer's higher round.
+  void StartRound();
+
+  // Adds a separator (from matching or detection) and starts a new round.
+  Status AddSeparator(const PoseConstraint& separator);
+
+  bool done() const { return summary_.termination != Termination::kRunning; }
+  const AgentSummary& summary() const { return summary_; }
+  RobotId robot() const;
+  // The current estimate of this robot's poses, T_world_pose.
+  const std::map<Key, Pose3>& estimate() const;
+  const RobotSubgraph& problem() const;
+
+  ~Agent();
+
+ private:
+  struct State;
+  explicit Agent(std::unique_ptr<State> state);
+  std::set<RobotId> LiveSet() const;
+  void HandleMessage(const Message& message);
+  void StartRoundNumber(std::uint32_t round);
+  void Announce();
+  bool TrySchedule(const std::set<RobotId>& live);
+  bool TrySolve(const std::set<RobotId>& live);
+  bool TryDecide(const std::set<RobotId>& live);
+  Status Solve(std::uint32_t sweep, double* change, double* cost);
+  void EnterPhase(Phase phase, bool converged);
+  void Publish(double change, double cost);
+  void Resend();
+  void Count(const Message& message);
+  std::unique_ptr<State> state_;
+  AgentSummary summary_;
+};
+
+}  // namespace cmap::consensus

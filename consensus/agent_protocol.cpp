@@ -1,0 +1,279 @@
+// The agent's message handling and schedule: when to solve, when a sweep is
+// final, when to move to the next phase. The numerics are in local_problem.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "consensus/agent.h"
+#include "consensus/agent_state.h"
+#include "consensus/local_problem.h"
+#include "geometry/so3.h"
+
+namespace cmap::consensus {
+namespace {
+
+bool FiniteValues(const RotationEstimates& m) {
+  return std::all_of(m.values.begin(), m.values.end(), [](const auto& v) { return v.second.allFinite(); });
+}
+bool FiniteValues(const PoseUpdates& m) {
+  return std::all_of(m.values.begin(), m.values.end(), [](const auto& v) { return v.second.allFinite(); });
+}
+bool FiniteValues(const PoseEstimates& m) {
+  return std::all_of(m.values.begin(), m.values.end(),
+                     [](const auto& v) { return ValidatePose(v.second).ok(); });
+}
+
+}  // namespace
+
+std::set<RobotId> Agent::LiveSet() const {
+  const State& s = *state_;
+  std::set<RobotId> live{s.problem.robot};
+  for (RobotId r : s.transport->LiveRobots()) {
+    const auto it = s.peers.find(r);
+    const double heard = it == s.peers.end() ? s.start_s : it->second.heard_at_s;
+    if (s.now_s - heard <= s.options.silence_timeout_s) live.insert(r);
+  }
+  return live;
+}
+
+void Agent::Count(const Message& message) {
+  const std::size_t bytes = WireBytes(message);
+  summary_.bytes_sent += bytes;
+  summary_.bytes_sent_by_type[static_cast<int>(TypeOf(message))] += bytes;
+}
+
+void Agent::HandleMessage(const Message& message) {
+  State& s = *state_;
+  const Header& h = HeaderOf(message);
+  if (h.sender == s.problem.robot || h.sender < 0 || h.sender >= kMaxRobots) {
+    if (h.sender != s.problem.robot) ++summary_.messages_rejected;
+    return;
+  }
+  State::PeerView& peer = s.peers[h.sender];
+  if (h.incarnation < peer.incarnation) return;  // from a previous life of that robot
+  if (h.incarnation > peer.incarnation) {
+    const bool restarted = peer.incarnation != 0;
+    peer = State::PeerView{};
+    peer.incarnation = h.incarnation;
+    s.views[h.sender] = State::NeighbourView{};
+    if (restarted) StartRoundNumber(s.round + 1);
+  }
+  peer.heard_at_s = s.now_s;
+  if (h.round > s.round) StartRoundNumber(h.round);
+  if (h.round < s.round) return;  // stale content; liveness is all it tells
+  if (!peer.in_round && s.scheduled && !s.schedule.colour.count(h.sender)) {
+    StartRoundNumber(s.round + 1);  // a robot the schedule does not know joined
+  }
+  peer.in_round = true;
+  if (const auto* status = std::get_if<PeerStatus>(&message)) {
+    if (!std::isfinite(status->change) || !std::isfinite(status->cost)) {
+      ++summary_.messages_rejected;
+      return;
+    }
+    peer.adjacency.clear();
+    for (const auto& [r, n] : status->neighbours) peer.adjacency[r] = static_cast<int>(n);
+    peer.reports[{h.phase, h.sweep}] = {status->change, status->cost};
+    return;
+  }
+  if (!s.adjacency.count(h.sender)) return;  // not a neighbour: nothing to use
+  State::NeighbourView& view = s.views[h.sender];
+  auto accept = [&](const auto& m, auto& store) {
+    for (const auto& [key, value] : m.values) {
+      if (!s.neighbour_keys.count(key) || KeyRobot(key) != h.sender) {
+        ++summary_.messages_rejected;
+        return;
+      }
+    }
+    if (!FiniteValues(m)) {
+      ++summary_.messages_rejected;
+      return;
+    }
+    auto& newest = view.sweep[h.phase];
+    if (h.sweep < newest) return;
+    newest = h.sweep;
+    for (const auto& [key, value] : m.values) store[key] = value;
+  };
+  if (const auto* m = std::get_if<RotationEstimates>(&message)) accept(*m, view.rotations);
+  if (const auto* m = std::get_if<PoseUpdates>(&message)) accept(*m, view.updates);
+  if (const auto* m = std::get_if<PoseEstimates>(&message)) accept(*m, view.poses);
+}
+
+void Agent::StartRoundNumber(std::uint32_t round) {
+  State& s = *state_;
+  s.round = round;
+  s.phase = Phase::kRotation;
+  s.sweep = 0;
+  s.decided = true;
+  s.scheduled = false;
+  s.announced = false;
+  s.no_convergence = false;
+  s.lost.clear();
+  s.last_estimates.clear();
+  s.last_status.clear();
+  for (const auto& [key, pose] : s.poses) s.relaxed[key] = pose.R();
+  for (auto& [r, view] : s.views) view.sweep.clear();
+  for (auto& [r, peer] : s.peers) {
+    peer.reports.clear();
+    peer.in_round = false;
+  }
+  s.own_reports.clear();
+  const auto bytes = summary_.bytes_sent;
+  const auto by_type = summary_.bytes_sent_by_type;
+  const auto rejected = summary_.messages_rejected;
+  summary_ = AgentSummary{};
+  summary_.bytes_sent = bytes;
+  summary_.bytes_sent_by_type = by_type;
+  summary_.messages_rejected = rejected;
+  summary_.round = round;
+}
+
+void Agent::Announce() {
+  State& s = *state_;
+  s.announced = true;
+  Publish(0.0, 0.0);  // sweep 0 of the rotation phase: the initial guess
+}
+
+bool Agent::TrySchedule(const std::set<RobotId>& live) {
+  State& s = *state_;
+  Adjacency adjacency;
+  adjacency[s.problem.robot] = s.adjacency;
+  for (RobotId r : live) {
+    if (r == s.problem.robot) continue;
+    const auto it = s.peers.find(r);
+    if (it == s.peers.end() || !it->second.in_round) return false;
+    adjacency[r] = it->second.adjacency;
+  }
+  s.schedule = ComputeSchedule(live, adjacency, s.options.mode == Mode::kDgs);
+  s.scheduled = true;
+  return true;
+}
+
+bool Agent::TrySolve(const std::set<RobotId>& live) {
+  State& s = *state_;
+  const std::uint32_t next = s.sweep + 1;
+  const int mine = s.schedule.colour.at(s.problem.robot);
+  for (const auto& [n, count] : s.adjacency) {
+    const auto c = s.schedule.colour.find(n);
+    if (!live.count(n) || c == s.schedule.colour.end() || c->second >= mine) continue;
+    const auto& sweeps = s.views[n].sweep;
+    const auto it = sweeps.find(s.phase);
+    if (it == sweeps.end() || it->second < next) return false;
+  }
+  double change = 0.0, cost = 0.0;
+  if (Status st = Solve(next, &change, &cost); !st.ok()) {
+    summary_.termination = Termination::kFailure;
+    summary_.message = st.message();
+    return false;
+  }
+  s.sweep = next;
+  s.decided = false;
+  s.own_reports[{s.phase, next}] = {change, cost};
+  if (s.phase == Phase::kRotation) summary_.sweeps_rotation = static_cast<int>(next);
+  if (s.phase == Phase::kPose) summary_.sweeps_pose = static_cast<int>(next);
+  if (s.phase == Phase::kRefine) summary_.sweeps_refine = static_cast<int>(next);
+  Publish(change, cost);
+  return true;
+}
+
+bool Agent::TryDecide(const std::set<RobotId>& live) {
+  State& s = *state_;
+  std::vector<SweepReport> reports{s.own_reports.at({s.phase, s.sweep})};
+  std::vector<SweepReport> previous;
+  if (s.sweep > 1) previous.push_back(s.own_reports.at({s.phase, s.sweep - 1}));
+  for (RobotId r : s.schedule.sequence) {
+    if (r == s.problem.robot || !live.count(r)) continue;
+    const auto& peer = s.peers[r];
+    const auto it = peer.reports.find({s.phase, s.sweep});
+    if (it == peer.reports.end()) return false;
+    reports.push_back(it->second);
+    const auto prev = peer.reports.find({s.phase, s.sweep - 1});
+    if (prev != peer.reports.end()) previous.push_back(prev->second);
+    if (s.adjacency.count(r) && s.views[r].sweep[s.phase] < s.sweep) return false;
+  }
+  bool final = false;
+  const AgentOptions& o = s.options;
+  if (s.phase == Phase::kRefine) {
+    double cost = 0, before = 0, step = 0;
+    for (const auto& r : reports) {
+      cost += r.cost;
+      step = std::max(step, r.change);
+    }
+    for (const auto& r : previous) before += r.cost;
+    final = s.sweep >= 2 && previous.size() == reports.size() &&
+            before - cost <= o.refine_relative_decrease * cost && step <= o.refine_step_m;
+  } else {
+    const double tol = s.phase == Phase::kRotation ? o.rotation_change_tolerance : o.pose_change_tolerance;
+    final = s.sweep >= 2 && std::all_of(reports.begin(), reports.end(),
+                                        [tol](const SweepReport& r) { return r.change <= tol; });
+  }
+  const bool initialising = o.mode == Mode::kFull && s.phase != Phase::kRefine;
+  const bool capped = static_cast<int>(s.sweep) >= o.max_sweeps_per_phase;
+  if (initialising && static_cast<int>(s.sweep) >= o.full_mode_initialisation_sweeps) final = true;
+  for (RobotId r : s.schedule.sequence)
+    if (!live.count(r)) s.lost.insert(r);
+  if (final || capped) {
+    EnterPhase(NextPhase(s.phase, o.mode), final);
+  } else {
+    s.decided = true;
+  }
+  return true;
+}
+
+bool Agent::Step(double now_s) {
+  State& s = *state_;
+  if (!s.started) {
+    s.started = true;
+    s.start_s = now_s;
+  }
+  s.now_s = now_s;
+  while (auto m = s.transport->Receive()) HandleMessage(*m);
+  if (summary_.termination == Termination::kFailure) return false;
+  const std::set<RobotId> live = LiveSet();
+  bool progressed = false;
+  if (!s.announced) {
+    Announce();
+    progressed = true;
+  }
+  if (!s.scheduled) progressed |= TrySchedule(live);
+  if (s.scheduled && s.phase != Phase::kDone && !s.decided) progressed |= TryDecide(live);
+  if (s.scheduled && s.phase != Phase::kDone && s.decided) progressed |= TrySolve(live);
+  if (progressed) {
+    s.last_activity_s = now_s;
+  } else if (now_s - s.last_activity_s > s.options.resend_interval_s) {
+    Resend();
+    s.last_activity_s = now_s;
+  }
+  return progressed;
+}
+
+void Agent::StartRound() { StartRoundNumber(state_->round + 1); }
+
+Status Agent::AddSeparator(const PoseConstraint& separator) {
+  State& s = *state_;
+  const bool from_own = s.problem.inner.HasPose(separator.from);
+  const bool to_own = s.problem.inner.HasPose(separator.to);
+  if (from_own == to_own) return InvalidArgument("separator must join one own vertex to another robot's");
+  const Key far = from_own ? separator.to : separator.from;
+  const auto far_robot = KeyRobot(far);
+  if (!far_robot || *far_robot == s.problem.robot) {
+    return InvalidArgument("separator names unknown robot (vertex " + KeyToString(far) + ")");
+  }
+  CMAP_RETURN_IF_ERROR(ValidatePose(separator.T_from_to));
+  PoseGraph check;  // reuse the graph's information check without touching ours
+  CMAP_RETURN_IF_ERROR(check.AddPose(separator.from, Pose3()));
+  CMAP_RETURN_IF_ERROR(check.AddPose(separator.to, Pose3()));
+  CMAP_RETURN_IF_ERROR(check.AddConstraint(separator));
+  PoseConstraint stored = separator;
+  stored.kind = ConstraintKind::kSeparator;
+  s.problem.separators.push_back(stored);
+  s.shared_with[*far_robot].insert(from_own ? separator.from : separator.to);
+  s.adjacency[*far_robot] += 1;
+  s.neighbour_keys.insert(far);
+  StartRound();
+  return Status::Ok();
+}
+
+}  // namespace cmap::consensus

@@ -1,0 +1,214 @@
+// The agent's local solves for each phase, its phase transitions and what it
+// publishes. See agent.h for the method.
+#include <cmath>
+
+#include "consensus/agent.h"
+#include "consensus/agent_state.h"
+#include "consensus/local_problem.h"
+#include "geometry/so3.h"
+
+namespace cmap::consensus {
+namespace {
+
+// The gauge: the holder fixes its lowest vertex unless its graph already has
+// fixed vertices or absolute constraints.
+LocalAnchors Anchors(const RobotSubgraph& problem, bool gauge_holder) {
+  LocalAnchors anchors;
+  anchors.fixed = problem.inner.fixed();
+  if (gauge_holder && anchors.fixed.empty() && !problem.inner.HasAbsoluteConstraints() &&
+      problem.inner.num_poses() > 0) {
+    anchors.fixed.insert(problem.inner.poses().begin()->first);
+  }
+  return anchors;
+}
+
+template <typename Value>
+double ChangeNorm(const std::map<Key, Value>& before, const std::map<Key, Value>& after) {
+  double sum = 0.0;
+  for (const auto& [key, value] : after) sum += (value - before.at(key)).squaredNorm();
+  return std::sqrt(sum);
+}
+
+// Blends `target` into `estimate` by gamma (gamma = 1: Gauss-Seidel).
+template <typename Value>
+void Relax(double gamma, const std::map<Key, Value>& target, std::map<Key, Value>* estimate) {
+  for (const auto& [key, value] : target) {
+    auto& e = (*estimate)[key];
+    e = gamma == 1.0 ? value : Value(e + gamma * (value - e));
+  }
+}
+
+}  // namespace
+
+Status Agent::Solve(std::uint32_t sweep, double* change, double* cost) {
+  State& s = *state_;
+  const bool holder = s.schedule.gauge_holders.count(s.problem.robot) > 0;
+  const LocalAnchors anchors = Anchors(s.problem, holder);
+  const bool flagged = s.options.flagged_initialisation;
+  auto solved = [&](RobotId n, Phase p) {
+    const auto it = s.views[n].sweep.find(p);
+    return it != s.views[n].sweep.end() && it->second >= (flagged ? 1u : 0u);
+  };
+  (void)sweep;
+  if (s.phase == Phase::kRotation) {
+    std::map<Key, Eigen::Matrix3d> neighbours;
+    for (auto& [n, view] : s.views) {
+      if (s.adjacency.count(n) && solved(n, Phase::kRotation)) {
+        neighbours.insert(view.rotations.begin(), view.rotations.end());
+      }
+    }
+    auto next = SolveLocalRotations(s.problem, anchors, s.options.weights, s.relaxed, neighbours);
+    if (!next.ok()) return next.status();
+    *change = ChangeNorm(s.relaxed, *next);
+    Relax(s.options.gamma, *next, &s.relaxed);
+    return Status::Ok();
+  }
+  if (s.phase == Phase::kPose) {
+    // Flagged initialisation skips neighbours that have not solved stage 2
+    // yet; without it their correction counts as zero.
+    std::map<Key, Vector6d> neighbours;
+    for (auto& [n, view] : s.views) {
+      if (!s.adjacency.count(n)) continue;
+      const bool has = solved(n, Phase::kPose) && view.sweep.at(Phase::kPose) >= 1;
+      if (flagged && !has) continue;
+      for (Key key : s.neighbour_keys) {
+        if (KeyRobot(key) != n || !s.R_star.count(key)) continue;
+        const auto it = view.updates.find(key);
+        neighbours[key] = (has && it != view.updates.end()) ? it->second : Vector6d::Zero();
+      }
+    }
+    std::map<Key, Pose3> fixed;
+    for (Key k : anchors.fixed) fixed[k] = s.poses.at(k);
+    auto next = SolveLocalPoseUpdates(s.problem, anchors, s.options.weights, s.R_star, fixed, neighbours);
+    if (!next.ok()) return next.status();
+    *change = ChangeNorm(s.updates, *next);
+    Relax(s.options.gamma, *next, &s.updates);
+    return Status::Ok();
+  }
+  std::map<Key, Pose3> neighbours;
+  for (auto& [n, view] : s.views)
+    if (s.adjacency.count(n)) neighbours.insert(view.poses.begin(), view.poses.end());
+  auto result = SolveLocalRefinement(s.problem, anchors, s.options.local_solver, s.poses, neighbours);
+  if (!result.ok()) return result.status();
+  // Over-relaxation on the manifold: block Gauss-Seidel crawls along weakly
+  // coupled directions between robots, and extrapolating each block's step
+  // shortens that tail (SOR; converges for gamma in (0, 2) on the quadratic model).
+  const double g = s.options.refine_gamma;
+  double step = 0.0;
+  for (auto& [key, pose] : s.poses) {
+    const Pose3& target = result->poses.at(key);
+    const Eigen::Vector3d dw = LogSO3(pose.R().transpose() * target.R());
+    const Pose3 next =
+        Pose3(Eigen::Quaterniond(pose.rotation * Eigen::Quaterniond(ExpSO3(g * dw))).normalized(),
+              Eigen::Vector3d(pose.translation + g * (target.translation - pose.translation)));
+    step = std::max(step, TranslationDistance(pose, next));
+    pose = next;
+  }
+  *change = step;
+  *cost = LocalCost(s.problem, s.poses, neighbours);
+  return Status::Ok();
+}
+
+void Agent::EnterPhase(Phase phase, bool converged) {
+  State& s = *state_;
+  if (!converged) s.no_convergence = true;
+  if (s.phase == Phase::kRotation) {
+    // Stage 2 linearises at the projected stage-1 rotations, its own and
+    // its neighbours' (which it projects itself from what they sent).
+    s.R_star.clear();
+    for (const auto& [key, M] : s.relaxed) s.R_star[key] = ProjectToSO3(M);
+    for (const auto& [n, view] : s.views) {
+      if (!s.adjacency.count(n)) continue;
+      for (const auto& [key, M] : view.rotations) s.R_star[key] = ProjectToSO3(M);
+    }
+    const LocalAnchors anchors = Anchors(s.problem, s.schedule.gauge_holders.count(s.problem.robot) > 0);
+    for (const auto& [key, pose] : s.poses) {
+      s.updates[key] = Vector6d::Zero();
+      if (anchors.fixed.count(key)) {
+        s.R_star[key] = pose.R();
+        s.updates[key].head<3>() = pose.translation;
+      }
+    }
+  } else if (s.phase == Phase::kPose) {
+    for (auto& [key, pose] : s.poses) pose = RetractUpdate(s.R_star.at(key), s.updates.at(key));
+    for (auto& [n, view] : s.views) {
+      // A neighbour already in stage 3 sent its own poses; they arrived early
+      // and are newer than what its stage-2 corrections give.
+      if (view.sweep.count(Phase::kRefine)) continue;
+      view.poses.clear();
+      if (!s.adjacency.count(n) || !view.sweep.count(Phase::kPose)) continue;
+      for (const auto& [key, d] : view.updates)
+        if (s.R_star.count(key)) view.poses[key] = RetractUpdate(s.R_star.at(key), d);
+    }
+  }
+  s.phase = phase;
+  s.sweep = 0;
+  s.decided = true;
+  if (phase == Phase::kDone) {
+    if (!s.lost.empty()) {
+      summary_.termination = Termination::kPeerLost;
+      summary_.message = "converged without " + std::to_string(s.lost.size()) + " silent robot(s)";
+    } else {
+      summary_.termination = s.no_convergence ? Termination::kNoConvergence : Termination::kConverged;
+    }
+    std::map<Key, Pose3> neighbours;
+    for (auto& [n, view] : s.views) neighbours.insert(view.poses.begin(), view.poses.end());
+    summary_.local_cost = LocalCost(s.problem, s.poses, neighbours);
+    Publish(0.0, summary_.local_cost);
+  }
+}
+
+void Agent::Publish(double change, double cost) {
+  State& s = *state_;
+  Header h{s.problem.robot, s.incarnation, s.round, s.phase, s.sweep};
+  auto& sent = s.last_estimates[s.phase];
+  sent.clear();
+  for (const auto& [n, keys] : s.shared_with) {
+    Message m;
+    if (s.phase == Phase::kRotation) {
+      RotationEstimates e{h, {}};
+      for (Key k : keys) e.values.emplace_back(k, s.relaxed.at(k));
+      m = std::move(e);
+    } else if (s.phase == Phase::kPose) {
+      PoseUpdates e{h, {}};
+      for (Key k : keys) e.values.emplace_back(k, s.updates.at(k));
+      m = std::move(e);
+    } else {
+      PoseEstimates e{h, {}};
+      for (Key k : keys) e.values.emplace_back(k, s.poses.at(k));
+      m = std::move(e);
+    }
+    s.transport->Send(n, m);
+    Count(m);
+    sent.emplace_back(n, std::move(m));
+  }
+  PeerStatus status;
+  status.header = h;
+  status.change = change;
+  status.cost = cost;
+  const double tol = s.phase == Phase::kRotation ? s.options.rotation_change_tolerance
+                                                 : s.options.pose_change_tolerance;
+  status.converged = s.phase == Phase::kDone || (s.sweep > 0 && change <= tol);
+  status.num_poses = static_cast<std::uint32_t>(s.problem.inner.num_poses());
+  status.num_separators = static_cast<std::uint32_t>(s.problem.separators.size());
+  for (const auto& [n, count] : s.adjacency) status.neighbours.emplace_back(n, count);
+  s.transport->Broadcast(status);
+  Count(status);
+  s.last_status[s.phase] = status;
+}
+
+void Agent::Resend() {
+  State& s = *state_;
+  for (const auto& [phase, sent] : s.last_estimates) {
+    for (const auto& [n, m] : sent) {
+      s.transport->Send(n, m);
+      Count(m);
+    }
+  }
+  for (const auto& [phase, status] : s.last_status) {
+    s.transport->Broadcast(status);
+    Count(status);
+  }
+}
+
+}  // namespace cmap::consensus

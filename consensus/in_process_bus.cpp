@@ -1,0 +1,95 @@
+#include "consensus/in_process_bus.h"
+
+#include <algorithm>
+
+namespace cmap::consensus {
+
+class InProcessBus::Endpoint_ : public Transport {
+ public:
+  Endpoint_(InProcessBus* bus, RobotId robot) : bus_(bus), robot_(robot) {}
+  void Send(RobotId to, const Message& message) override { bus_->Post(robot_, to, message); }
+  void Broadcast(const Message& message) override {
+    for (const auto& [other, alive] : bus_->alive_)
+      if (other != robot_) bus_->Post(robot_, other, message);
+  }
+  std::optional<Message> Receive() override { return bus_->Take(robot_); }
+  std::vector<RobotId> LiveRobots() const override {
+    std::vector<RobotId> live;
+    for (const auto& [r, alive] : bus_->alive_)
+      if (alive) live.push_back(r);
+    return live;
+  }
+
+ private:
+  InProcessBus* bus_;
+  RobotId robot_;
+};
+
+InProcessBus::InProcessBus(const std::vector<RobotId>& robots, BusFaults faults)
+    : faults_(faults), rng_(faults.seed) {
+  for (RobotId r : robots) {
+    endpoints_[r] = std::make_unique<Endpoint_>(this, r);
+    alive_[r] = true;
+    queues_[r];
+  }
+}
+
+InProcessBus::~InProcessBus() = default;
+
+Transport* InProcessBus::Endpoint(RobotId robot) {
+  const auto it = endpoints_.find(robot);
+  return it == endpoints_.end() ? nullptr : it->second.get();
+}
+
+void InProcessBus::Kill(RobotId robot) {
+  if (!alive_.count(robot)) return;
+  alive_[robot] = false;
+  queues_[robot].clear();
+}
+
+bool InProcessBus::IsAlive(RobotId robot) const {
+  const auto it = alive_.find(robot);
+  return it != alive_.end() && it->second;
+}
+
+std::uint64_t InProcessBus::bytes_sent(RobotId robot) const {
+  const auto it = bytes_sent_.find(robot);
+  return it == bytes_sent_.end() ? 0 : it->second;
+}
+
+bool InProcessBus::Idle() const {
+  for (const auto& [r, q] : queues_)
+    if (!q.empty()) return false;
+  return true;
+}
+
+void InProcessBus::Post(RobotId from, RobotId to, const Message& message) {
+  if (!IsAlive(from) || !IsAlive(to) || from == to) return;
+  bytes_sent_[from] += WireBytes(message);
+  ++messages_sent_;
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  if (unit(rng_) < faults_.drop_probability) return;
+  const int copies = unit(rng_) < faults_.duplicate_probability ? 2 : 1;
+  for (int i = 0; i < copies; ++i) {
+    std::uniform_real_distribution<double> delay(faults_.min_delay_s,
+                                                 std::max(faults_.min_delay_s, faults_.max_delay_s));
+    queues_[to].push_back({now_s_ + delay(rng_), next_order_++, message});
+  }
+}
+
+std::optional<Message> InProcessBus::Take(RobotId robot) {
+  auto& q = queues_[robot];
+  auto best = q.end();
+  for (auto it = q.begin(); it != q.end(); ++it) {
+    if (it->deliver_at_s > now_s_) continue;
+    if (best == q.end() || std::tie(it->deliver_at_s, it->order) < std::tie(best->deliver_at_s, best->order)) {
+      best = it;
+    }
+  }
+  if (best == q.end()) return std::nullopt;
+  Message m = std::move(best->message);
+  q.erase(best);
+  return m;
+}
+
+}  // namespace cmap::consensus

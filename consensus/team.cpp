@@ -1,0 +1,71 @@
+#include "consensus/team.h"
+
+#include <chrono>
+
+namespace cmap::consensus {
+namespace {
+
+bool AllDone(const std::vector<std::unique_ptr<Agent>>& agents, const InProcessBus& bus) {
+  for (const auto& a : agents)
+    if (bus.IsAlive(a->robot()) && !a->done()) return false;
+  return true;
+}
+
+}  // namespace
+
+StatusOr<TeamResult> RunTeam(const std::vector<RobotSubgraph>& team, const TeamOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<RobotId> ids;
+  for (const auto& sub : team) ids.push_back(sub.robot);
+  InProcessBus bus(ids, options.faults);
+  std::vector<std::unique_ptr<Agent>> agents;
+  for (const auto& sub : team) {
+    auto agent = Agent::Create(sub, options.agent, bus.Endpoint(sub.robot));
+    if (!agent.ok()) return agent.status();
+    agents.push_back(std::move(*agent));
+  }
+  double t = 0.0;
+  while (!AllDone(agents, bus)) {
+    if (t > options.max_time_s) return Internal("team did not finish within the simulated time cap");
+    bus.SetTime(t);
+    for (const auto& [robot, when] : options.kill_at_s)
+      if (t >= when) bus.Kill(robot);
+    for (auto& a : agents) {
+      if (!bus.IsAlive(a->robot())) continue;
+      a->Step(t);
+      if (a->summary().termination == Termination::kFailure) {
+        return Internal("robot " + std::to_string(a->robot()) + ": " + a->summary().message);
+      }
+    }
+    t += options.tick_s;
+  }
+  TeamResult result;
+  result.simulated_s = t;
+  result.converged = true;
+  std::vector<RobotSubgraph> final_team = team;
+  for (size_t i = 0; i < agents.size(); ++i) {
+    const AgentSummary& s = agents[i]->summary();
+    const bool alive = bus.IsAlive(agents[i]->robot());
+    result.agents.push_back(s);
+    result.alive.push_back(alive);
+    if (alive) {
+      result.converged &= s.termination == Termination::kConverged ||
+                          (s.termination == Termination::kPeerLost && !options.kill_at_s.empty());
+    }
+    result.sweeps_rotation = std::max(result.sweeps_rotation, s.sweeps_rotation);
+    result.sweeps_pose = std::max(result.sweeps_pose, s.sweeps_pose);
+    result.sweeps_refine = std::max(result.sweeps_refine, s.sweeps_refine);
+    result.bytes_total += s.bytes_sent;
+    result.bytes_max_robot = std::max<std::uint64_t>(result.bytes_max_robot, s.bytes_sent);
+    for (const auto& [key, pose] : agents[i]->estimate()) {
+      CMAP_RETURN_IF_ERROR(final_team[i].inner.SetPose(key, pose));
+    }
+  }
+  auto merged = MergeSubgraphs(final_team);
+  if (!merged.ok()) return merged.status();
+  result.estimate = std::move(*merged);
+  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace cmap::consensus

@@ -1,0 +1,40 @@
+// RunTeam: a whole team of Agents in one process over an InProcessBus, on
+// simulated time, until every live agent has finished its round. For tests
+// and benchmarks; the peers run one Agent each over DDS instead.
+#pragma once
+
+#include <map>
+#include <vector>
+
+#include "consensus/agent.h"
+#include "consensus/in_process_bus.h"
+
+namespace cmap::consensus {
+
+struct TeamOptions {
+  AgentOptions agent;
+  BusFaults faults;
+  double tick_s = 1e-3;        // simulated time per round of Step() calls
+  double max_time_s = 1e5;     // simulated-time cap
+  std::map<RobotId, double> kill_at_s;  // robots that die at a simulated time
+};
+
+struct TeamResult {
+  bool converged = false;  // every surviving agent ended CONVERGED (or PEER_LOST after a kill)
+  std::vector<AgentSummary> agents;  // by robot id
+  std::vector<bool> alive;
+  PoseGraph estimate;  // the merged graph at the agents' final estimates
+  int sweeps_rotation = 0;
+  int sweeps_pose = 0;
+  int sweeps_refine = 0;
+  std::uint64_t bytes_total = 0;
+  std::uint64_t bytes_max_robot = 0;
+  double simulated_s = 0.0;
+  double wall_s = 0.0;
+};
+
+// Fails for an inconsistent team (see Agent::Create) or when the simulated
+// time cap is hit before the agents finish.
+StatusOr<TeamResult> RunTeam(const std::vector<RobotSubgraph>& team, const TeamOptions& options);
+
+}  // namespace cmap::consensus

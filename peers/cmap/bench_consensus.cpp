@@ -1,0 +1,151 @@
+// `cmap bench consensus`: the distributed solver over the in-process bus,
+// against the centralised solver on the same graph and weights.
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "cmap/commands.h"
+#include "consensus/local_problem.h"
+#include "consensus/partition.h"
+#include "consensus/team.h"
+#include "graph/chi2.h"
+#include "io/g2o_io.h"
+
+namespace cmap::cli {
+namespace {
+
+struct BenchConsensusArgs {
+  std::string input;
+  int robots = 0;
+  std::string mode = "full";
+  std::string weights;  // default: unit for dgs, file for full
+  std::string information = "strict";
+  double rotation_tolerance = 1e-2;
+  double pose_tolerance = 1e-2;
+  double refine_decrease = 1e-7;
+  double refine_step_m = 1e-3;
+  double refine_gamma = 1.8;
+  double gamma = 1.0;
+  int init_sweeps = 20;
+  bool json = false;
+};
+
+// Unit weights: the reference DGS ignores the files' information matrices.
+void SetUnitInformation(std::vector<RobotSubgraph>* team) {
+  for (auto& sub : *team) {
+    PoseGraph g;
+    for (const auto& [k, p] : sub.inner.poses()) (void)g.AddPose(k, p);
+    for (auto c : sub.inner.constraints()) {
+      c.information = Matrix6d::Identity();
+      (void)g.AddConstraint(c);
+    }
+    for (Key k : sub.inner.fixed()) (void)g.SetFixed(k);
+    sub.inner = std::move(g);
+    for (auto& c : sub.separators) c.information = Matrix6d::Identity();
+  }
+}
+
+double MaxPoseError(const PoseGraph& a, const PoseGraph& b) {
+  double worst = 0.0;
+  for (const auto& [key, pose] : a.poses()) worst = std::max(worst, TranslationDistance(pose, b.pose(key)));
+  return worst;
+}
+
+int RunBenchConsensus(const BenchConsensusArgs& args) {
+  G2oReadOptions read_options;
+  if (args.information == "repair") read_options.information = InformationPolicy::kRepair;
+  StatusOr<std::vector<RobotSubgraph>> team = InvalidArgument("no input");
+  if (std::filesystem::is_directory(args.input)) {
+    auto folder = ReadMultiRobotFolder(args.input, read_options);
+    if (!folder.ok()) team = folder.status();
+    else team = folder->robots;
+  } else {
+    auto file = ReadG2o(args.input, read_options);
+    if (!file.ok()) team = file.status();
+    else team = consensus::SplitContiguous(file->graph, args.robots);
+  }
+  if (!team.ok()) {
+    std::cerr << "cmap bench consensus: " << team.status().message() << "\n";
+    return 1;
+  }
+  const bool dgs = args.mode == "dgs";
+  const std::string weights = args.weights.empty() ? (dgs ? "unit" : "file") : args.weights;
+  if (weights == "unit") SetUnitInformation(&*team);
+
+  consensus::TeamOptions options;
+  options.agent.mode = dgs ? consensus::Mode::kDgs : consensus::Mode::kFull;
+  options.agent.weights = weights == "unit" ? ChordalWeights::kUnit : ChordalWeights::kInformation;
+  options.agent.rotation_change_tolerance = args.rotation_tolerance;
+  options.agent.pose_change_tolerance = args.pose_tolerance;
+  options.agent.refine_relative_decrease = args.refine_decrease;
+  options.agent.refine_step_m = args.refine_step_m;
+  options.agent.refine_gamma = args.refine_gamma;
+  options.agent.gamma = args.gamma;
+  options.agent.full_mode_initialisation_sweeps = args.init_sweeps;
+  auto result = consensus::RunTeam(*team, options);
+  if (!result.ok()) {
+    std::cerr << "cmap bench consensus: " << result.status().message() << "\n";
+    return 1;
+  }
+  auto merged = MergeSubgraphs(*team);
+  if (!merged.ok()) {
+    std::cerr << "cmap bench consensus: " << merged.status().message() << "\n";
+    return 1;
+  }
+  PoseGraph central = *merged;
+  SolverOptions central_options;
+  central_options.chordal_weights = options.agent.weights;
+  const SolverSummary cs = SolvePoseGraph(central_options, &central);
+  const double central_chi2 = cs.final_chi2;
+  nlohmann::json j = {
+      {"input", args.input},
+      {"robots", team->size()},
+      {"mode", args.mode},
+      {"weights", weights},
+      {"converged", result->converged},
+      {"sweeps_rotation", result->sweeps_rotation},
+      {"sweeps_pose", result->sweeps_pose},
+      {"sweeps_refine", result->sweeps_refine},
+      {"initial_chordal_cost", consensus::ChordalCost(*merged)},
+      {"final_chordal_cost", consensus::ChordalCost(result->estimate)},
+      {"final_chi2", GraphChi2(result->estimate)},
+      {"centralised_chi2", central_chi2},
+      {"relative_gap", (GraphChi2(result->estimate) - central_chi2) / central_chi2},
+      {"max_pose_error_vs_centralised_m", MaxPoseError(result->estimate, central)},
+      {"bytes_total", result->bytes_total},
+      {"bytes_max_robot", result->bytes_max_robot},
+      {"seconds", result->wall_s}};
+  if (args.json) {
+    std::cout << j.dump() << "\n";
+  } else {
+    for (const auto& [k, v] : j.items()) fmt::print("{:<34} {}\n", k, v.dump());
+  }
+  return 0;
+}
+
+}  // namespace
+
+void RegisterBenchConsensusCommand(CLI::App& bench, int& exit_code) {
+  auto args = std::make_shared<BenchConsensusArgs>();
+  CLI::App* cmd = bench.add_subcommand("consensus", "Distributed solver over the in-process bus");
+  cmd->add_option("--input", args->input, "g2o file (split with --robots) or multi-robot folder")->required();
+  cmd->add_option("--robots", args->robots, "contiguous blocks of vertex ids (single-file input)");
+  cmd->add_option("--mode", args->mode, "dgs | full")->check(CLI::IsMember({"dgs", "full"}));
+  cmd->add_option("--weights", args->weights, "file | unit (default: unit for dgs, file for full)")
+      ->check(CLI::IsMember({"file", "unit"}));
+  cmd->add_option("--information", args->information, "strict | repair")
+      ->check(CLI::IsMember({"strict", "repair"}));
+  cmd->add_option("--rotation-tolerance", args->rotation_tolerance, "stage-1 change threshold");
+  cmd->add_option("--pose-tolerance", args->pose_tolerance, "stage-2 change threshold");
+  cmd->add_option("--refine-decrease", args->refine_decrease, "stage-3 relative cost decrease");
+  cmd->add_option("--refine-step", args->refine_step_m, "stage-3 largest pose move (m)");
+  cmd->add_option("--refine-gamma", args->refine_gamma, "stage-3 over-relaxation in (0, 2)");
+  cmd->add_option("--gamma", args->gamma, "stage-1/2 over-relaxation in (0, 2)");
+  cmd->add_option("--init-sweeps", args->init_sweeps, "full mode: cap on stage-1/2 sweeps");
+  cmd->add_flag("--json", args->json, "print one JSON object");
+  cmd->callback([args, &exit_code] { exit_code = RunBenchConsensus(*args); });
+}
+
+}  // namespace cmap::cli

@@ -1,0 +1,148 @@
+#include "consensus/team.h"
+
+#include <gtest/gtest.h>
+
+#include "consensus/local_problem.h"
+#include "consensus/partition.h"
+#include "graph/chi2.h"
+#include "io/g2o_io.h"
+#include "test_paths.h"
+
+namespace cmap::consensus {
+namespace {
+
+std::vector<RobotSubgraph> Blocks(int robots) {
+  auto team = ReadMultiRobotFolder(
+      testing::SharedData("multirobot_distributed_mapper/blocks_world/" + std::to_string(robots) + "robots").string());
+  EXPECT_TRUE(team.ok()) << team.status().ToString();
+  return team.ok() ? team->robots : std::vector<RobotSubgraph>{};
+}
+
+TeamOptions Dgs(double tolerance) {
+  TeamOptions options;
+  options.agent.mode = Mode::kDgs;
+  options.agent.weights = ChordalWeights::kUnit;
+  options.agent.rotation_change_tolerance = tolerance;
+  options.agent.pose_change_tolerance = tolerance;
+  return options;
+}
+
+// One agent holding the whole graph solves both DGS stages exactly: the
+// centralised two-stage estimate.
+double CentralisedTwoStage(const std::vector<RobotSubgraph>& team) {
+  RobotSubgraph one;
+  one.inner = *MergeSubgraphs(team);
+  auto result = RunTeam({one}, Dgs(1e-9));
+  EXPECT_TRUE(result.ok()) << result.status().ToString();
+  return ChordalCost(result->estimate);
+}
+
+TEST(Team, DgsMatchesTheCentralisedTwoStageEstimateOnBlocksWorld) {
+  for (int robots : {4}) {
+    const auto team = Blocks(robots);
+    const double central = CentralisedTwoStage(team);
+    auto result = RunTeam(team, Dgs(1e-5));
+    ASSERT_TRUE(result.ok()) << result.status().ToString();
+    EXPECT_TRUE(result->converged);
+    EXPECT_NEAR(ChordalCost(result->estimate), central, 1e-3 * central) << robots << " robots";
+  }
+}
+
+TEST(Team, DgsLandsOnDistributedMappersFiguresForFourRobots) {
+  // distributed-mapper's own results (issue 3): 1e-2 -> 3.24026, 1e-3 -> 3.23739.
+  const auto team = Blocks(4);
+  EXPECT_NEAR(ChordalCost(*MergeSubgraphs(team)), 25.4354, 1e-4);
+  for (auto [tolerance, reference] : {std::pair{1e-2, 3.24026}, std::pair{1e-3, 3.23739}}) {
+    auto result = RunTeam(team, Dgs(tolerance));
+    ASSERT_TRUE(result.ok());
+    EXPECT_NEAR(ChordalCost(result->estimate), reference, 5e-3 * reference) << tolerance;
+  }
+}
+
+TeamOptions Full() {
+  TeamOptions options;
+  options.agent.rotation_change_tolerance = 1e-1;
+  options.agent.pose_change_tolerance = 1e-1;
+  options.agent.refine_step_m = 1e-3;
+  return options;
+}
+
+double CentralChi2(const std::vector<RobotSubgraph>& team) {
+  PoseGraph central = *MergeSubgraphs(team);
+  const SolverSummary s = SolvePoseGraph(SolverOptions{}, &central);
+  EXPECT_TRUE(s.ok()) << s.message;
+  return s.final_chi2;
+}
+
+TEST(Team, FullModeReachesTheCentralisedOptimum) {
+  const auto blocks = Blocks(4);
+  auto grid = ReadG2o(testing::SharedData("pgo3d_benchmarks/smallGrid3D.g2o").string());
+  ASSERT_TRUE(grid.ok());
+  const auto grid_team = *SplitContiguous(grid->graph, 2);
+  for (const auto* team : {&blocks, &grid_team}) {
+    const double central = CentralChi2(*team);
+    auto result = RunTeam(*team, Full());
+    ASSERT_TRUE(result.ok()) << result.status().ToString();
+    EXPECT_TRUE(result->converged);
+    const double gap = (GraphChi2(result->estimate) - central) / central;
+    EXPECT_LE(gap, 1e-4);
+    EXPECT_GE(gap, -1e-9) << "below the centralised optimum: the costs disagree";
+  }
+}
+
+TEST(Team, AgentsCarryOnWhenARobotDiesMidSolve) {
+  const auto team = Blocks(4);
+  TeamOptions options = Full();
+  options.agent.silence_timeout_s = 0.5;
+  options.kill_at_s[3] = 0.02;  // during the first phases
+  auto result = RunTeam(team, options);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_FALSE(result->alive[3]);
+  for (int r = 0; r < 3; ++r) {
+    EXPECT_EQ(result->agents[r].termination, Termination::kPeerLost) << r;
+  }
+  // What the survivors can see is consistent: their inner edges fit.
+  double inner = 0;
+  for (int r = 0; r < 3; ++r)
+    for (const auto& c : team[r].inner.constraints())
+      inner += ConstraintChi2(c, result->estimate.pose(c.from), result->estimate.pose(c.to));
+  EXPECT_LT(inner, 10.0);
+}
+
+TEST(Team, AnAgentWithNoSeparatorsSolvesItsOwnGraph) {
+  auto grid = ReadG2o(testing::SharedData("pgo3d_benchmarks/tinyGrid3D.g2o").string());
+  ASSERT_TRUE(grid.ok());
+  auto split = *SplitContiguous(grid->graph, 1);
+  std::vector<RobotSubgraph> team = Blocks(2);
+  split[0].robot = 2;
+  RobotSubgraph loner;
+  loner.robot = 2;
+  for (const auto& [k, p] : split[0].inner.poses()) ASSERT_TRUE(loner.inner.AddPose(MakeKey(2, KeyIndex(k)), p).ok());
+  for (auto c : split[0].inner.constraints()) {
+    c.from = MakeKey(2, KeyIndex(c.from));
+    c.to = MakeKey(2, KeyIndex(c.to));
+    ASSERT_TRUE(loner.inner.AddConstraint(c).ok());
+  }
+  team.push_back(loner);
+  auto result = RunTeam(team, Full());
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_TRUE(result->converged);
+  double loner_chi2 = 0;
+  for (const auto& c : loner.inner.constraints())
+    loner_chi2 += ConstraintChi2(c, result->estimate.pose(c.from), result->estimate.pose(c.to));
+  EXPECT_NEAR(loner_chi2, 6.727882, 1e-3 * 6.727882);  // tinyGrid3D's optimum
+}
+
+TEST(Team, SeparatorNamingAnUnknownRobotIsRejected) {
+  auto team = Blocks(2);
+  PoseConstraint bad = team[0].separators.front();
+  // Point the far end at a key whose top byte names no robot.
+  (team[0].inner.HasPose(bad.from) ? bad.to : bad.from) = (Key{'#'} << 56) | 3;
+  team[0].separators.push_back(bad);
+  auto result = RunTeam(team, Full());
+  ASSERT_FALSE(result.ok());
+  EXPECT_NE(result.status().message().find("unknown robot"), std::string::npos) << result.status().message();
+}
+
+}  // namespace
+}  // namespace cmap::consensus
