@@ -10,24 +10,36 @@ namespace cmap::matching {
 
 const char* MatchTerminationName(MatchTermination termination) {
   switch (termination) {
-    case MatchTermination::kAccepted: return "accepted";
-    case MatchTermination::kInvalidInput: return "invalid_input";
-    case MatchTermination::kNoLandmarksInWindow: return "no_landmarks_in_window";
-    case MatchTermination::kTooFewCorrespondences: return "too_few_correspondences";
-    case MatchTermination::kRansacFailed: return "ransac_failed";
-    case MatchTermination::kIcpFailed: return "icp_failed";
-    case MatchTermination::kTooFewInliers: return "too_few_inliers";
-    case MatchTermination::kFitnessTooHigh: return "fitness_too_high";
-    case MatchTermination::kDegenerate: return "degenerate";
+    case MatchTermination::kAccepted:
+      return "accepted";
+    case MatchTermination::kInvalidInput:
+      return "invalid_input";
+    case MatchTermination::kNoLandmarksInWindow:
+      return "no_landmarks_in_window";
+    case MatchTermination::kTooFewCorrespondences:
+      return "too_few_correspondences";
+    case MatchTermination::kRansacFailed:
+      return "ransac_failed";
+    case MatchTermination::kIcpFailed:
+      return "icp_failed";
+    case MatchTermination::kTooFewInliers:
+      return "too_few_inliers";
+    case MatchTermination::kFitnessTooHigh:
+      return "fitness_too_high";
+    case MatchTermination::kDegenerate:
+      return "degenerate";
   }
   return "unknown";
 }
 
 const char* RefinementName(Refinement refinement) {
   switch (refinement) {
-    case Refinement::kNone: return "none";
-    case Refinement::kIcpPointToPlane: return "icp_point_to_plane";
-    case Refinement::kKeypointsOnly: return "keypoints_only";
+    case Refinement::kNone:
+      return "none";
+    case Refinement::kIcpPointToPlane:
+      return "icp_point_to_plane";
+    case Refinement::kKeypointsOnly:
+      return "keypoints_only";
   }
   return "unknown";
 }

@@ -14,10 +14,9 @@
 // applies to T_enu_scan (a right perturbation does not see the left factor).
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "geometry/pose3.h"
 #include "matching/icp.h"
@@ -49,17 +48,17 @@ const char* RefinementName(Refinement refinement);
 
 struct MatchConstraint {
   MatchTermination termination = MatchTermination::kInvalidInput;
-  std::string message;             // why it was rejected, empty when accepted
+  std::string message;  // why it was rejected, empty when accepted
   Refinement refinement = Refinement::kNone;
-  KeyframeId matched_keyframe;     // the keyframe holding most RANSAC inliers
-  Pose3 T_enu_scan;                // the scan's pose in ENU
-  Pose3 T_keyframe_scan;           // the scan relative to matched_keyframe
-  Pose3 T_keyframe_scan_ransac;    // the RANSAC first guess ICP started from
+  KeyframeId matched_keyframe;              // the keyframe holding most RANSAC inliers
+  Pose3 T_enu_scan;                         // the scan's pose in ENU
+  Pose3 T_keyframe_scan;                    // the scan relative to matched_keyframe
+  Pose3 T_keyframe_scan_ransac;             // the RANSAC first guess ICP started from
   Matrix6d information = Matrix6d::Zero();  // zero unless accepted
-  double score_rmse_m = 0.0;       // final residual RMS (point-to-plane, or keypoint)
-  double overlap = 0.0;            // ICP overlap; RANSAC inlier ratio for kKeypointsOnly
+  double score_rmse_m = 0.0;                // final residual RMS (point-to-plane, or keypoint)
+  double overlap = 0.0;                     // ICP overlap; RANSAC inlier ratio for kKeypointsOnly
   int num_window_landmarks = 0;
-  int num_correspondences = 0;     // mutual descriptor pairs
+  int num_correspondences = 0;  // mutual descriptor pairs
   int num_ransac_inliers = 0;
   int num_icp_inliers = 0;
   int icp_iterations = 0;

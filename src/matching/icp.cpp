@@ -71,10 +71,14 @@ IcpTarget::IcpTarget(SurfaceCloud surface)
 
 const char* IcpTerminationName(IcpTermination termination) {
   switch (termination) {
-    case IcpTermination::kConverged: return "converged";
-    case IcpTermination::kMaxIterations: return "max_iterations";
-    case IcpTermination::kTooFewCorrespondences: return "too_few_correspondences";
-    case IcpTermination::kInvalidInput: return "invalid_input";
+    case IcpTermination::kConverged:
+      return "converged";
+    case IcpTermination::kMaxIterations:
+      return "max_iterations";
+    case IcpTermination::kTooFewCorrespondences:
+      return "too_few_correspondences";
+    case IcpTermination::kInvalidInput:
+      return "invalid_input";
   }
   return "unknown";
 }
@@ -110,9 +114,8 @@ IcpResult AlignPointToPlane(const std::vector<Eigen::Vector3f>& source_points,
   result.termination = IcpTermination::kMaxIterations;
   while (result.iterations < options.max_iterations) {
     ++result.iterations;
-    const NormalEquations eq =
-        Linearise(source_points, target, result.T_target_source, max_distance,
-                  options.cauchy_scale_m);
+    const NormalEquations eq = Linearise(source_points, target, result.T_target_source,
+                                         max_distance, options.cauchy_scale_m);
     if (eq.pairs < kMinPairs) {
       result.termination = IcpTermination::kTooFewCorrespondences;
       return result;

@@ -16,10 +16,9 @@
 // (iteratively reweighted least squares).
 #pragma once
 
+#include <Eigen/Core>
 #include <memory>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "geometry/pose3.h"
 #include "matching/nearest_neighbors.h"
@@ -54,9 +53,9 @@ struct IcpResult {
   Pose3 T_target_source;
   int iterations = 0;
   int num_source_points = 0;
-  int num_inliers = 0;        // pairs within final_correspondence_distance_m
-  double overlap = 0.0;       // num_inliers / num_source_points
-  double fitness_rmse_m = 0.0;  // RMS point-to-plane residual of the inliers
+  int num_inliers = 0;                  // pairs within final_correspondence_distance_m
+  double overlap = 0.0;                 // num_inliers / num_source_points
+  double fitness_rmse_m = 0.0;          // RMS point-to-plane residual of the inliers
   Matrix6d hessian = Matrix6d::Zero();  // sum J^T J over the inliers, unit weights
 };
 

@@ -94,9 +94,8 @@ StatusOr<InsertStats> LandmarkStore::Insert(const LandmarkSummary& summary) {
   const KeyframeId keyframe{summary.robot_id, summary.keyframe_id};
   const Pose3 T_enu_keyframe = summary.T_enu_keyframe.Normalized();
   const auto known = keyframe_poses_.find(keyframe);
-  if (known != keyframe_poses_.end() &&
-      (TranslationDistance(known->second, T_enu_keyframe) > 0.0 ||
-       RotationAngle(known->second, T_enu_keyframe) > 0.0)) {
+  if (known != keyframe_poses_.end() && (TranslationDistance(known->second, T_enu_keyframe) > 0.0 ||
+                                         RotationAngle(known->second, T_enu_keyframe) > 0.0)) {
     CMAP_RETURN_IF_ERROR(UpdateKeyframePose(keyframe, T_enu_keyframe));
   }
   keyframe_poses_[keyframe] = T_enu_keyframe;

@@ -5,10 +5,9 @@
 // Immutable after construction; concurrent queries are safe.
 #pragma once
 
+#include <Eigen/Core>
 #include <memory>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace cmap::matching {
 

@@ -57,8 +57,10 @@ class Validator {
 
 const char* KeypointDetectorName(KeypointDetector detector) {
   switch (detector) {
-    case KeypointDetector::kHarris3d: return "harris3d";
-    case KeypointDetector::kIss3d: return "iss3d";
+    case KeypointDetector::kHarris3d:
+      return "harris3d";
+    case KeypointDetector::kIss3d:
+      return "iss3d";
   }
   return "unknown";
 }

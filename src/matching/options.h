@@ -19,15 +19,15 @@ namespace cmap::matching {
 
 // Step 1: filter NaN and range, voxel-downsample, estimate normals.
 struct PreprocessOptions {
-  double min_range_m = 0.5;     // drops returns from the robot's own body
-  double max_range_m = 80.0;    // far returns are too sparse for normals
-  double voxel_size_m = 0.5;    // voxel-grid leaf (centroid per voxel)
+  double min_range_m = 0.5;   // drops returns from the robot's own body
+  double max_range_m = 80.0;  // far returns are too sparse for normals
+  double voxel_size_m = 0.5;  // voxel-grid leaf (centroid per voxel)
   double normal_radius_m = 1.0;
   int min_normal_neighbors = 5;  // fewer neighbours: no reliable normal, point dropped
   // A neighbourhood whose middle scatter eigenvalue is below this fraction of
   // the largest is a line (one lidar ring far away), not a surface: dropped.
   double min_normal_planarity = 0.05;
-  int min_points = 30;           // fewer surface points: the scan is rejected
+  int min_points = 30;  // fewer surface points: the scan is rejected
 
   bool IsValid(std::string* why) const;
 };
@@ -44,11 +44,11 @@ struct KeypointOptions {
   double harris_threshold = 1e-5;
   double iss_salient_radius_m = 1.5;
   double iss_non_max_radius_m = 1.0;
-  double iss_gamma_21 = 0.975;       // ISS eigenvalue-ratio bounds (Zhong 2009)
+  double iss_gamma_21 = 0.975;  // ISS eigenvalue-ratio bounds (Zhong 2009)
   double iss_gamma_32 = 0.975;
   int iss_min_neighbors = 5;
-  int max_keypoints = 800;           // the strongest responses are kept
-  int min_keypoints = 3;             // fewer: the scan cannot be matched
+  int max_keypoints = 800;  // the strongest responses are kept
+  int min_keypoints = 3;    // fewer: the scan cannot be matched
 
   bool IsValid(std::string* why) const;
 };
@@ -75,9 +75,9 @@ struct LandmarkStoreOptions {
 
 // Step 5a: descriptor correspondences within the search window.
 struct CorrespondenceOptions {
-  double window_radius_m = 80.0;           // around the scan's estimated position
-  bool mutual_check = true;                // keep a pair only if each is the other's best
-  double max_descriptor_distance = 0.6;    // unit-norm descriptors, in [0, 2]
+  double window_radius_m = 80.0;         // around the scan's estimated position
+  bool mutual_check = true;              // keep a pair only if each is the other's best
+  double max_descriptor_distance = 0.6;  // unit-norm descriptors, in [0, 2]
   int min_correspondences = 3;
 
   bool IsValid(std::string* why) const;
@@ -90,7 +90,7 @@ struct RansacOptions {
   // A sampled triplet is rejected before any SVD unless each of its three
   // edge lengths agrees between scan and map within this fraction.
   double edge_length_tolerance = 0.1;
-  double confidence = 0.9999;   // adaptive stop once an all-inlier sample is this likely
+  double confidence = 0.9999;  // adaptive stop once an all-inlier sample is this likely
   int min_inliers = 5;
 
   bool IsValid(std::string* why) const;
@@ -98,9 +98,9 @@ struct RansacOptions {
 
 // Step 5c: point-to-plane ICP refinement.
 struct IcpOptions {
-  double source_voxel_size_m = 0.5;               // the scan is thinned further for ICP
-  double max_correspondence_distance_m = 2.0;     // first iterations
-  double final_correspondence_distance_m = 0.3;   // reached by halving after convergence
+  double source_voxel_size_m = 0.5;              // the scan is thinned further for ICP
+  double max_correspondence_distance_m = 2.0;    // first iterations
+  double final_correspondence_distance_m = 0.3;  // reached by halving after convergence
   // Cauchy weights w = 1 / (1 + (r / c)^2) on the point-to-plane residual r
   // keep the parts of the scan that the target does not see from pulling.
   double cauchy_scale_m = 0.1;
@@ -114,8 +114,8 @@ struct IcpOptions {
 // Step 6: acceptance gates and the information matrix.
 struct ConstraintOptions {
   int min_icp_inliers = 100;
-  double min_overlap = 0.3;            // fraction of ICP source points with a correspondence
-  double max_fitness_rmse_m = 0.15;    // RMS point-to-plane residual of the inliers
+  double min_overlap = 0.3;          // fraction of ICP source points with a correspondence
+  double max_fitness_rmse_m = 0.15;  // RMS point-to-plane residual of the inliers
   // sigma = max(fitness_rmse, min_sigma_m); information = J^T J / sigma^2 * information_scale.
   double min_sigma_m = 0.01;
   double information_scale = 1.0;

@@ -49,8 +49,8 @@ Status CheckVoxelIndexFits(const std::vector<Eigen::Vector3f>& points, double vo
 }
 
 template <typename PointT>
-typename pcl::PointCloud<PointT>::Ptr VoxelDownsample(const typename pcl::PointCloud<PointT>::Ptr& in,
-                                                      double voxel_size_m) {
+typename pcl::PointCloud<PointT>::Ptr VoxelDownsample(
+    const typename pcl::PointCloud<PointT>::Ptr& in, double voxel_size_m) {
   pcl::VoxelGrid<PointT> grid;
   const float leaf = static_cast<float>(voxel_size_m);
   grid.setLeafSize(leaf, leaf, leaf);
@@ -83,7 +83,8 @@ Status CheckEnoughPoints(std::size_t count, const PreprocessOptions& options, co
 
 }  // namespace
 
-StatusOr<PointCloud> FilterAndDownsample(const PointCloud& cloud, const PreprocessOptions& options) {
+StatusOr<PointCloud> FilterAndDownsample(const PointCloud& cloud,
+                                         const PreprocessOptions& options) {
   if (cloud.has_color() && cloud.colors.size() != cloud.points.size()) {
     return InvalidArgument("cloud has " + std::to_string(cloud.colors.size()) + " colours for " +
                            std::to_string(cloud.points.size()) + " points");
@@ -95,9 +96,8 @@ StatusOr<PointCloud> FilterAndDownsample(const PointCloud& cloud, const Preproce
   PointCloud out;
   out.sensor_origin = cloud.sensor_origin;
   if (kept.has_color()) {
-    const auto grid =
-        VoxelDownsample<pcl::PointXYZRGB>(internal::ToPclXyzRgb(kept.points, kept.colors),
-                                          options.voxel_size_m);
+    const auto grid = VoxelDownsample<pcl::PointXYZRGB>(
+        internal::ToPclXyzRgb(kept.points, kept.colors), options.voxel_size_m);
     for (const pcl::PointXYZRGB& p : *grid) {
       out.points.push_back(p.getVector3fMap());
       out.colors.push_back({p.r, p.g, p.b});
@@ -125,8 +125,8 @@ StatusOr<SurfaceCloud> EstimateNormals(const PointCloud& cloud, const Preprocess
   pcl::Indices neighbors;
   std::vector<float> distances2;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const int found = tree.radiusSearch((*pcl_cloud)[i], options.normal_radius_m, neighbors,
-                                        distances2);
+    const int found =
+        tree.radiusSearch((*pcl_cloud)[i], options.normal_radius_m, neighbors, distances2);
     if (found < options.min_normal_neighbors) continue;
     Eigen::Vector3f normal;
     if (!PlaneNormal(*pcl_cloud, neighbors, options, &normal)) continue;

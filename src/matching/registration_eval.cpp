@@ -59,9 +59,9 @@ ReposeTrial RunTrial(SubmapMatcher& matcher, const PointCloud& source, const Pos
 Pose3 ReposePerturbation(const ReposeOptions& options, int index) {
   std::mt19937_64 rng(options.seed * 1000003u + static_cast<std::uint64_t>(index));
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  const double angle_rad =
-      (options.min_rotation_deg +
-       (options.max_rotation_deg - options.min_rotation_deg) * unit(rng)) / kDegPerRad;
+  const double angle_rad = (options.min_rotation_deg +
+                            (options.max_rotation_deg - options.min_rotation_deg) * unit(rng)) /
+                           kDegPerRad;
   const Eigen::Vector3d axis = RandomUnitVector(rng);
   const double distance_m = options.min_translation_m +
                             (options.max_translation_m - options.min_translation_m) * unit(rng);

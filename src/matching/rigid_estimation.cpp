@@ -70,8 +70,8 @@ double RequiredSamples(int inliers, std::size_t pairs, double confidence) {
 void RefineOnInliers(const std::vector<Eigen::Vector3d>& source,
                      const std::vector<Eigen::Vector3d>& target, double threshold2,
                      RansacResult* result) {
-  result->inliers = InliersOf(result->T_target_source, source, target, threshold2,
-                              &result->inlier_rmse_m);
+  result->inliers =
+      InliersOf(result->T_target_source, source, target, threshold2, &result->inlier_rmse_m);
   for (int round = 0; round < 5 && result->inliers.size() >= 3; ++round) {
     std::vector<Eigen::Vector3d> s, t;
     for (int i : result->inliers) {
@@ -95,9 +95,12 @@ void RefineOnInliers(const std::vector<Eigen::Vector3d>& source,
 
 const char* RansacTerminationName(RansacTermination termination) {
   switch (termination) {
-    case RansacTermination::kConverged: return "converged";
-    case RansacTermination::kTooFewPairs: return "too_few_pairs";
-    case RansacTermination::kTooFewInliers: return "too_few_inliers";
+    case RansacTermination::kConverged:
+      return "converged";
+    case RansacTermination::kTooFewPairs:
+      return "too_few_pairs";
+    case RansacTermination::kTooFewInliers:
+      return "too_few_inliers";
   }
   return "unknown";
 }
@@ -145,9 +148,9 @@ RansacResult EstimateRigidTransformRansac(const std::vector<Eigen::Vector3d>& so
     int sample[3] = {pick(rng), pick(rng), pick(rng)};
     if (sample[0] == sample[1] || sample[0] == sample[2] || sample[1] == sample[2]) continue;
     if (!EdgesAgree(source, target, sample, options)) continue;
-    const StatusOr<Pose3> T = EstimateRigidTransform(
-        {source[sample[0]], source[sample[1]], source[sample[2]]},
-        {target[sample[0]], target[sample[1]], target[sample[2]]});
+    const StatusOr<Pose3> T =
+        EstimateRigidTransform({source[sample[0]], source[sample[1]], source[sample[2]]},
+                               {target[sample[0]], target[sample[1]], target[sample[2]]});
     if (!T.ok()) continue;
     ++result.hypotheses;
     int inliers = 0;

@@ -21,10 +21,9 @@
 // Thread-safe given distinct generators.
 #pragma once
 
+#include <Eigen/Core>
 #include <random>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "common/status.h"
 #include "geometry/pose3.h"
@@ -39,9 +38,9 @@ StatusOr<Pose3> EstimateRigidTransform(const std::vector<Eigen::Vector3d>& sourc
                                        const std::vector<Eigen::Vector3d>& target);
 
 enum class RansacTermination {
-  kConverged,         // an adaptive stop or the iteration budget, with enough inliers
-  kTooFewPairs,       // fewer than 3 pairs given
-  kTooFewInliers,     // the best hypothesis has fewer than min_inliers
+  kConverged,      // an adaptive stop or the iteration budget, with enough inliers
+  kTooFewPairs,    // fewer than 3 pairs given
+  kTooFewInliers,  // the best hypothesis has fewer than min_inliers
 };
 const char* RansacTerminationName(RansacTermination termination);
 

@@ -10,7 +10,8 @@
 // Errors: NOT_FOUND for a missing file; INVALID_ARGUMENT naming the file (and
 // the 1-based line for text) for malformed content, including a PCD header
 // without FIELDS, SIZE, TYPE, WIDTH, POINTS or DATA (on which PCL's reader
-// would crash); nothing half-read is returned. Non-finite points are kept: the filter stage drops them.
+// would crash); nothing half-read is returned. Non-finite points are kept: the filter stage drops
+// them.
 #pragma once
 
 #include <string>

@@ -1,6 +1,7 @@
 #include "matching/submap_matcher.h"
 
 #include <time.h>
+
 #include <utility>
 
 #include "graph/information.h"
@@ -59,14 +60,17 @@ MatchConstraint Rejected(MatchTermination termination, std::string message,
 
 // The descriptor pairs of one scan against the landmarks in its window.
 struct SubmapMatcher::WindowPairs {
-  std::vector<int> window;  // landmark indices
-  std::vector<Correspondence> pairs;  // source: keypoint row; target: position in `window`
-  std::vector<Eigen::Vector3d> scan_points;      // per pair, scan frame
+  std::vector<int> window;                   // landmark indices
+  std::vector<Correspondence> pairs;         // source: keypoint row; target: position in `window`
+  std::vector<Eigen::Vector3d> scan_points;  // per pair, scan frame
   std::vector<Eigen::Vector3d> landmark_points;  // per pair, ENU
 };
 
 SubmapMatcher::SubmapMatcher(const MatchingOptions& options, std::uint32_t robot_id)
-    : options_(options), robot_id_(robot_id), store_(options.landmarks), rng_(options.random_seed) {}
+    : options_(options),
+      robot_id_(robot_id),
+      store_(options.landmarks),
+      rng_(options.random_seed) {}
 
 StatusOr<std::unique_ptr<SubmapMatcher>> SubmapMatcher::Create(const MatchingOptions& options,
                                                                std::uint32_t robot_id) {
@@ -139,12 +143,13 @@ SubmapMatcher::WindowPairs SubmapMatcher::FindPairs(const ScanFeatures& scan,
     const std::vector<float>& d = store_.landmark(i).descriptor;
     landmark_rows.insert(landmark_rows.end(), d.begin(), d.end());
   }
-  result.pairs = MatchDescriptors(
-      {features.descriptors.data(), static_cast<int>(features.size()), dim},
-      {landmark_rows.data(), static_cast<int>(result.window.size()), dim},
-      options_.correspondences);
+  result.pairs =
+      MatchDescriptors({features.descriptors.data(), static_cast<int>(features.size()), dim},
+                       {landmark_rows.data(), static_cast<int>(result.window.size()), dim},
+                       options_.correspondences);
   for (const Correspondence& c : result.pairs) {
-    result.scan_points.push_back(features.keypoints[static_cast<std::size_t>(c.source)].cast<double>());
+    result.scan_points.push_back(
+        features.keypoints[static_cast<std::size_t>(c.source)].cast<double>());
     result.landmark_points.push_back(
         store_.landmark(result.window[static_cast<std::size_t>(c.target)]).position_in_enu);
   }
@@ -155,7 +160,8 @@ KeyframeId SubmapMatcher::DominantKeyframe(const WindowPairs& pairs,
                                            const std::vector<int>& inliers) const {
   std::map<KeyframeId, int> votes;
   for (int i : inliers) {
-    const int landmark = pairs.window[static_cast<std::size_t>(pairs.pairs[static_cast<std::size_t>(i)].target)];
+    const int landmark =
+        pairs.window[static_cast<std::size_t>(pairs.pairs[static_cast<std::size_t>(i)].target)];
     ++votes[store_.landmark(landmark).keyframe];
   }
   KeyframeId best;
@@ -190,9 +196,9 @@ void SubmapMatcher::Refine(const ScanFeatures& scan, const WindowPairs& pairs,
                           *target->second, T_keyframe_scan_guess, options_.icp);
     constraint->icp_iterations = icp.iterations;
     if (icp.termination != IcpTermination::kConverged) {
-      *constraint = Rejected(MatchTermination::kIcpFailed,
-                             std::string("icp: ") + IcpTerminationName(icp.termination),
-                             *constraint);
+      *constraint =
+          Rejected(MatchTermination::kIcpFailed,
+                   std::string("icp: ") + IcpTerminationName(icp.termination), *constraint);
       return;
     }
     constraint->T_keyframe_scan = icp.T_target_source;
@@ -216,7 +222,8 @@ void SubmapMatcher::Refine(const ScanFeatures& scan, const WindowPairs& pairs,
   constraint->information =
       InformationFromHessian(hessian, constraint->score_rmse_m, options_.constraint);
   const Status check = CheckInformation(constraint->information);
-  if (!check.ok()) *constraint = Rejected(MatchTermination::kDegenerate, check.message(), *constraint);
+  if (!check.ok())
+    *constraint = Rejected(MatchTermination::kDegenerate, check.message(), *constraint);
 }
 
 MatchConstraint SubmapMatcher::Match(const ScanFeatures& scan, const Pose3& T_enu_scan_guess,

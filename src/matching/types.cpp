@@ -14,16 +14,20 @@ bool AllFinite(const std::vector<float>& values) {
 
 const char* DescriptorKindName(DescriptorKind kind) {
   switch (kind) {
-    case DescriptorKind::kFpfh33: return "fpfh33";
-    case DescriptorKind::kShotColor1344: return "shot_color1344";
+    case DescriptorKind::kFpfh33:
+      return "fpfh33";
+    case DescriptorKind::kShotColor1344:
+      return "shot_color1344";
   }
   return "unknown";
 }
 
 int DescriptorDimension(DescriptorKind kind) {
   switch (kind) {
-    case DescriptorKind::kFpfh33: return 33;
-    case DescriptorKind::kShotColor1344: return 1344;
+    case DescriptorKind::kFpfh33:
+      return 33;
+    case DescriptorKind::kShotColor1344:
+      return 1344;
   }
   return 0;
 }

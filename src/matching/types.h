@@ -6,11 +6,10 @@
 // metres; the frame of every point is named by the field or the owning type.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "common/status.h"
 #include "geometry/pose3.h"
@@ -86,10 +85,10 @@ struct LandmarkSummary {
   std::uint32_t robot_id = 0;
   std::uint64_t keyframe_id = 0;
   double stamp_s = 0.0;
-  Pose3 T_enu_keyframe;                // the sender's current estimate
-  std::vector<float> keypoints_xyz;    // 3 floats per keypoint, metres, keyframe frame
+  Pose3 T_enu_keyframe;              // the sender's current estimate
+  std::vector<float> keypoints_xyz;  // 3 floats per keypoint, metres, keyframe frame
   DescriptorKind descriptor_kind = DescriptorKind::kFpfh33;
-  std::vector<float> descriptors;      // DescriptorDimension(kind) floats per keypoint
+  std::vector<float> descriptors;  // DescriptorDimension(kind) floats per keypoint
 
   std::size_t num_keypoints() const { return keypoints_xyz.size() / 3; }
   // Bytes of keypoint and descriptor payload, for logging the summary size.

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-
 #include <random>
 
 #include "synthetic_clouds.h"
@@ -50,7 +49,8 @@ TEST(SelectCorrespondences, MutualCheckKeepsOnlyPairsThatChooseEachOther) {
   const std::vector<NearestRow> map_to_scan = {{1, 0.05f}};
   CorrespondenceOptions options;
   options.max_descriptor_distance = 1.0;
-  const std::vector<Correspondence> mutual = SelectCorrespondences(scan_to_map, map_to_scan, options);
+  const std::vector<Correspondence> mutual =
+      SelectCorrespondences(scan_to_map, map_to_scan, options);
   ASSERT_EQ(mutual.size(), 1u);
   EXPECT_EQ(mutual[0].source, 1);
   EXPECT_EQ(mutual[0].target, 0);

@@ -2,9 +2,8 @@
 
 #include <gtest/gtest.h>
 
-#include <cmath>
-
 #include <Eigen/Geometry>
+#include <cmath>
 
 #include "matching/preprocess.h"
 #include "synthetic_clouds.h"
@@ -94,10 +93,9 @@ TEST(ComputeDescriptors, DegenerateInputs) {
   EXPECT_EQ(none->size(), 0u);
   EXPECT_EQ(ComputeDescriptors(surface, {-1}, Options()).status().code(),
             StatusCode::kInvalidArgument);
-  EXPECT_EQ(ComputeDescriptors(surface, {static_cast<int>(surface.size())}, Options())
-                .status()
-                .code(),
-            StatusCode::kInvalidArgument);
+  EXPECT_EQ(
+      ComputeDescriptors(surface, {static_cast<int>(surface.size())}, Options()).status().code(),
+      StatusCode::kInvalidArgument);
   EXPECT_FALSE(ComputeDescriptors(SurfaceCloud{}, {0}, Options()).ok());
 }
 

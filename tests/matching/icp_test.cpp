@@ -47,9 +47,11 @@ std::vector<Eigen::Vector3f> SourceFrom(const SurfaceCloud& target) {
 TEST(PointToPlaneIcp, ConvergesToTheKnownTransform) {
   const SurfaceCloud surface = BoxSceneSurface();
   const IcpTarget target(surface);
-  const Pose3 start = kTruth * ExpSE3((Vector6d() << 0.15, -0.1, 0.05, 0.01, 0.02, -0.05).finished());
+  const Pose3 start =
+      kTruth * ExpSE3((Vector6d() << 0.15, -0.1, 0.05, 0.01, 0.02, -0.05).finished());
   const IcpResult result = AlignPointToPlane(SourceFrom(surface), target, start, Options());
-  ASSERT_EQ(result.termination, IcpTermination::kConverged) << IcpTerminationName(result.termination);
+  ASSERT_EQ(result.termination, IcpTermination::kConverged)
+      << IcpTerminationName(result.termination);
   EXPECT_LT(TranslationDistance(result.T_target_source, kTruth), 1e-3);
   EXPECT_LT(RotationAngle(result.T_target_source, kTruth), 1e-4);
   EXPECT_LT(result.fitness_rmse_m, 1e-3);
@@ -59,7 +61,8 @@ TEST(PointToPlaneIcp, ConvergesToTheKnownTransform) {
 
 TEST(PointToPlaneIcp, HessianIsSymmetricPositiveDefiniteForABoxScene) {
   const SurfaceCloud surface = BoxSceneSurface();
-  const IcpResult result = AlignPointToPlane(SourceFrom(surface), IcpTarget(surface), kTruth, Options());
+  const IcpResult result =
+      AlignPointToPlane(SourceFrom(surface), IcpTarget(surface), kTruth, Options());
   ASSERT_EQ(result.termination, IcpTermination::kConverged);
   EXPECT_TRUE(result.hessian.isApprox(result.hessian.transpose()));
   const Eigen::SelfAdjointEigenSolver<Matrix6d> eig(result.hessian);

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-
 #include <random>
 
 #include "geometry/so3.h"
@@ -18,7 +17,8 @@ LandmarkSummary Summary(std::uint32_t robot, std::uint64_t keyframe, const Pose3
   FeatureSet features;
   features.kind = DescriptorKind::kFpfh33;
   features.keypoints = keypoints;
-  for (const auto& d : descriptors) features.descriptors.insert(features.descriptors.end(), d.begin(), d.end());
+  for (const auto& d : descriptors)
+    features.descriptors.insert(features.descriptors.end(), d.begin(), d.end());
   return MakeLandmarkSummary(robot, keyframe, 0.0, T_enu_keyframe, features);
 }
 
@@ -96,11 +96,13 @@ TEST(LandmarkStore, WindowQueryMatchesBruteForce) {
 TEST(LandmarkStore, KeyframePoseUpdateMovesItsLandmarksAndTheIndex) {
   std::mt19937 rng(4);
   LandmarkStore store(LandmarkStoreOptions{});
-  ASSERT_TRUE(store.Insert(Summary(0, 1, Pose3::Identity(), {{1, 0, 0}},
-                                   {testing::RandomDescriptor(33, rng)}))
+  ASSERT_TRUE(store
+                  .Insert(Summary(0, 1, Pose3::Identity(), {{1, 0, 0}},
+                                  {testing::RandomDescriptor(33, rng)}))
                   .ok());
-  ASSERT_TRUE(store.Insert(Summary(1, 1, Pose3::Identity(), {{0, 1, 0}},
-                                   {testing::RandomDescriptor(33, rng)}))
+  ASSERT_TRUE(store
+                  .Insert(Summary(1, 1, Pose3::Identity(), {{0, 1, 0}},
+                                  {testing::RandomDescriptor(33, rng)}))
                   .ok());
   const Pose3 moved(Eigen::Quaterniond::Identity(), Eigen::Vector3d(100, 0, 0));
   ASSERT_TRUE(store.UpdateKeyframePose({0, 1}, moved).ok());

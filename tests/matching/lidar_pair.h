@@ -9,8 +9,8 @@
 namespace cmap::matching::testing {
 
 struct LidarPair {
-  PointCloud source;  // 251371071.pcd
-  PointCloud target;  // 251370668.pcd
+  PointCloud source;      // 251371071.pcd
+  PointCloud target;      // 251370668.pcd
   Pose3 T_target_source;  // small_gicp's published T_target_source
 };
 
@@ -26,15 +26,17 @@ inline StatusOr<Pose3> ReadMatrix4(const std::string& path) {
 
 // Null (after a test failure naming the file) when the data cannot be read.
 inline const LidarPair* GetLidarPair() {
-  static const LidarPair* pair = [] () -> const LidarPair* {
+  static const LidarPair* pair = []() -> const LidarPair* {
     const auto dir = cmap::testing::SharedData("pointclouds_lidar_gicp");
     const StatusOr<PointCloud> source = ReadPointCloud((dir / "fast_gicp/251371071.pcd").string());
     const StatusOr<PointCloud> target = ReadPointCloud((dir / "fast_gicp/251370668.pcd").string());
-    const StatusOr<Pose3> reference = ReadMatrix4((dir / "small_gicp/T_target_source.txt").string());
+    const StatusOr<Pose3> reference =
+        ReadMatrix4((dir / "small_gicp/T_target_source.txt").string());
     if (!source.ok() || !target.ok() || !reference.ok()) return nullptr;
     return new LidarPair{*source, *target, *reference};
   }();
-  if (pair == nullptr) ADD_FAILURE() << "cannot read the lidar pair under " << cmap::testing::SharedData();
+  if (pair == nullptr)
+    ADD_FAILURE() << "cannot read the lidar pair under " << cmap::testing::SharedData();
   return pair;
 }
 

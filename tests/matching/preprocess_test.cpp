@@ -92,7 +92,7 @@ TEST(EstimateNormals, DropsLinesAndIsolatedPoints) {
   testing::AddGridPatch({-2, -2, 0}, {4, 0, 0}, {0, 4, 0}, 0.1f, &cloud);
   const std::size_t plane = cloud.size();
   for (int i = 0; i < 50; ++i) cloud.points.push_back({10.0f + 0.05f * i, 0, 0});  // a line
-  cloud.points.push_back({-20, -20, 0});  // isolated
+  cloud.points.push_back({-20, -20, 0});                                           // isolated
   const StatusOr<SurfaceCloud> surface = EstimateNormals(cloud, Options());
   ASSERT_TRUE(surface.ok()) << surface.status().ToString();
   EXPECT_EQ(surface->size(), plane);

@@ -45,13 +45,14 @@ void ExpectNineteenOfTwenty(const PointCloud& source, const PointCloud& target,
   for (std::size_t i = 0; i < summary->trials.size(); ++i) {
     const ReposeTrial& t = summary->trials[i];
     if (t.success) continue;
-    std::cout << name << " trial " << i << " missed: "
-              << MatchTerminationName(t.constraint.termination) << " " << t.constraint.message
-              << ", error " << t.rotation_error_deg << " deg " << t.translation_error_m << " m\n";
+    std::cout << name << " trial " << i
+              << " missed: " << MatchTerminationName(t.constraint.termination) << " "
+              << t.constraint.message << ", error " << t.rotation_error_deg << " deg "
+              << t.translation_error_m << " m\n";
   }
   std::cout << name << ": " << summary->successes << "/" << protocol.trials << " recovered, median "
-            << summary->median_rotation_error_deg << " deg, "
-            << summary->median_translation_error_m << " m\n";
+            << summary->median_rotation_error_deg << " deg, " << summary->median_translation_error_m
+            << " m\n";
   EXPECT_GE(summary->successes, 19) << name;
 }
 
@@ -67,7 +68,8 @@ TEST(RegistrationPairs, LibpointmatcherCarPair) {
   const StatusOr<PointCloud> target = ReadPointCloud((dir / "car_cloud400.csv").string());
   const StatusOr<Pose3> reference =
       CarReference((dir / "carCloudList.csv").string(), "car_cloud401.csv");
-  ASSERT_TRUE(source.ok() && target.ok()) << source.status().ToString() << target.status().ToString();
+  ASSERT_TRUE(source.ok() && target.ok())
+      << source.status().ToString() << target.status().ToString();
   ASSERT_TRUE(reference.ok()) << reference.status().ToString();
   ExpectNineteenOfTwenty(*source, *target, *reference, "car_cloud401->400");
 }

@@ -49,9 +49,9 @@ TEST(EstimateRigidTransform, NeverReturnsAReflection) {
 TEST(EstimateRigidTransform, DegenerateInputsAreErrors) {
   EXPECT_FALSE(EstimateRigidTransform({}, {}).ok());
   EXPECT_FALSE(EstimateRigidTransform({{0, 0, 0}, {1, 0, 0}}, {{0, 0, 0}, {1, 0, 0}}).ok());
-  EXPECT_FALSE(EstimateRigidTransform({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}},
-                                      {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}})
-                   .ok());  // collinear
+  EXPECT_FALSE(
+      EstimateRigidTransform({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}}, {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}})
+          .ok());  // collinear
   EXPECT_FALSE(EstimateRigidTransform({{0, 0, 0}}, {{0, 0, 0}, {1, 1, 1}}).ok());
 }
 

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-
 #include <fstream>
 
 #include "geometry/so3.h"
@@ -16,7 +15,8 @@ namespace {
 constexpr double kDeg = M_PI / 180.0;
 
 std::unique_ptr<SubmapMatcher> MakeMatcher(std::uint32_t robot) {
-  StatusOr<std::unique_ptr<SubmapMatcher>> matcher = SubmapMatcher::Create(MatchingOptions{}, robot);
+  StatusOr<std::unique_ptr<SubmapMatcher>> matcher =
+      SubmapMatcher::Create(MatchingOptions{}, robot);
   EXPECT_TRUE(matcher.ok());
   return std::move(*matcher);
 }
@@ -103,7 +103,8 @@ TEST(SubmapMatcher, MatchesAgainstAnotherRobotsSummaryWithoutItsCloud) {
   const auto other = MakeMatcher(1);
   const StatusOr<ScanFeatures> keyframe = other->ExtractFeatures(pair->target);
   ASSERT_TRUE(keyframe.ok());
-  const StatusOr<LandmarkSummary> summary = other->AddKeyframe(3, 2.0, Pose3::Identity(), *keyframe);
+  const StatusOr<LandmarkSummary> summary =
+      other->AddKeyframe(3, 2.0, Pose3::Identity(), *keyframe);
   ASSERT_TRUE(summary.ok());
 
   const auto self = MakeMatcher(0);

@@ -1,10 +1,9 @@
 // Synthetic point clouds with known geometry for the matching tests.
 #pragma once
 
+#include <Eigen/Core>
 #include <random>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "matching/types.h"
 
@@ -31,9 +30,8 @@ inline PointCloud MakeBoxScene(float spacing_m = 0.1f) {
   AddGridPatch({-10, -10, 0}, {20, 0, 0}, {0, 20, 0}, spacing_m, &cloud);  // floor
   AddGridPatch({-10, 10, 0}, {20, 0, 0}, {0, 0, 4}, spacing_m, &cloud);    // north wall
   AddGridPatch({10, -10, 0}, {0, 20, 0}, {0, 0, 4}, spacing_m, &cloud);    // east wall
-  const Eigen::Vector3f boxes[3][2] = {{{2, 3, 0}, {1.5f, 1, 2}},
-                                       {{-4, 2, 0}, {1, 2.5f, 1}},
-                                       {{-2, -6, 0}, {2, 1, 1.5f}}};
+  const Eigen::Vector3f boxes[3][2] = {
+      {{2, 3, 0}, {1.5f, 1, 2}}, {{-4, 2, 0}, {1, 2.5f, 1}}, {{-2, -6, 0}, {2, 1, 1.5f}}};
   for (const auto& box : boxes) {
     const Eigen::Vector3f& o = box[0];
     const Eigen::Vector3f& s = box[1];

@@ -23,8 +23,8 @@ inline pcl::PointCloud<pcl::PointXYZ>::Ptr ToPclXyz(const std::vector<Eigen::Vec
   return cloud;
 }
 
-inline pcl::PointCloud<pcl::PointXYZRGB>::Ptr ToPclXyzRgb(const std::vector<Eigen::Vector3f>& points,
-                                                          const std::vector<Rgb>& colors) {
+inline pcl::PointCloud<pcl::PointXYZRGB>::Ptr ToPclXyzRgb(
+    const std::vector<Eigen::Vector3f>& points, const std::vector<Rgb>& colors) {
   auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZRGB>>();
   cloud->resize(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
