@@ -1,7 +1,9 @@
 // `cmap bench sim`: times `cmap sim` on a scenario (lunar_team by default) and, with
 // --write-docs, records it in the "Simulation" section of docs/BENCHMARKS.md.
 #include <fmt/format.h>
+#include <sys/resource.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -21,20 +23,31 @@ struct BenchSimArgs {
   bool write_docs = false;
 };
 
+// Process CPU time (user + system), seconds: with the wall time it shows how much of the
+// machine the run got, since other builds may share the 2 cores.
+double ProcessCpuSeconds() {
+  rusage u;
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 std::string Report(const BenchSimArgs& args, const sim::Scenario& s,
-                   const sim::SimulationSummary& r) {
+                   const sim::SimulationSummary& r, double cpu_s, double load) {
+  const double wall = r.world_s + r.scans_s;
   std::string text = fmt::format(
       "## Simulation\n\nCommand: `build/bin/cmap bench sim --scenario {} --threads {} "
-      "--write-docs` "
-      "(RelWithDebInfo; wall time of `cmap sim` including writing every scan; ray-cast times are "
-      "per-thread CPU time without IO; the machine's 2 cores may be shared with other builds).\n\n"
-      "| scenario | robots | scans | points/scan | rocks | world s | scans s | total s | lidar "
-      "ms/scan | stereo ms/frame |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n"
-      "| {} | {} | {} | {:.0f} | {} | {:.1f} | {:.1f} | **{:.1f}** | {:.2f} | {:.2f} |\n\n"
+      "--write-docs` (RelWithDebInfo). Wall time of `cmap sim` including writing every scan; "
+      "CPU is the process's user + system time; ray-cast times are per-thread CPU time without "
+      "IO. Load average at the start: {:.1f} on 2 cores (other builds share the machine; with "
+      "the cores to itself the run takes about CPU / threads).\n\n"
+      "| scenario | robots | scans | points/scan | rocks | world s | scans s | wall s | CPU s | "
+      "lidar ms/scan | stereo ms/frame |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n"
+      "| {} | {} | {} | {:.0f} | {} | {:.1f} | {:.1f} | **{:.1f}** | {:.1f} | {:.2f} | {:.2f} |\n\n"
       "| robot | frames | path m | odometry drift % (50/100 m segments) | endpoint drift % | "
       "detections |\n|---|---:|---:|---:|---:|---:|\n",
-      args.scenario, args.threads, s.name, s.robots.size(), r.scans, r.mean_points_per_scan,
-      r.num_rocks, r.world_s, r.scans_s, r.world_s + r.scans_s, r.ray_cast_ms_per_lidar_scan,
+      args.scenario, args.threads, load, s.name, s.robots.size(), r.scans, r.mean_points_per_scan,
+      r.num_rocks, r.world_s, r.scans_s, wall, cpu_s, r.ray_cast_ms_per_lidar_scan,
       r.ray_cast_ms_per_stereo_frame);
   for (const auto& robot : r.robots) {
     text += fmt::format("| {} | {} | {:.1f} | {:.2f} | {:.2f} | {} |\n", robot.name, robot.frames,
@@ -57,13 +70,17 @@ int RunBenchSim(const BenchSimArgs& args) {
           : args.out;
   options.num_threads = args.threads;
   std::filesystem::remove_all(options.out_dir);
+  double load = 0.0;
+  getloadavg(&load, 1);
+  const double cpu0 = ProcessCpuSeconds();
   auto summary = sim::RunSimulation(*scenario, options);
+  const double cpu_s = ProcessCpuSeconds() - cpu0;
   if (!args.keep) std::filesystem::remove_all(options.out_dir);
   if (!summary.ok()) {
     std::cerr << "cmap bench sim: " << summary.status().message() << "\n";
     return 1;
   }
-  const std::string report = Report(args, *scenario, *summary);
+  const std::string report = Report(args, *scenario, *summary, cpu_s, load);
   std::cout << report;
   std::string error;
   if (args.write_docs && !UpdateBenchmarksSection("bench-sim", report, &error)) {
