@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -49,9 +50,12 @@ void PrintSummary(const sim::SimulationSummary& s, const std::string& out) {
       s.ray_cast_ms_per_lidar_scan, s.ray_cast_ms_per_stereo_frame);
   std::cout << "| robot | frames | path m | drift % (50/100 m) | endpoint drift % | detections |\n";
   for (const auto& r : s.robots) {
-    std::cout << fmt::format("| {} | {} | {:.1f} | {:.2f} | {:.2f} | {} |\n", r.name, r.frames,
-                             r.path_length_m, r.relative_drift_percent, r.endpoint_drift_percent,
-                             r.detections);
+    // Paths shorter than the 50 m segment have no relative drift.
+    const std::string drift = std::isnan(r.relative_drift_percent)
+                                  ? "n/a (path < 50 m)"
+                                  : fmt::format("{:.2f}", r.relative_drift_percent);
+    std::cout << fmt::format("| {} | {} | {:.1f} | {} | {:.2f} | {} |\n", r.name, r.frames,
+                             r.path_length_m, drift, r.endpoint_drift_percent, r.detections);
   }
 }
 
