@@ -90,6 +90,21 @@ TEST(Team, FullModeReachesTheCentralisedOptimum) {
   }
 }
 
+TEST(Team, DgsGivesTheSameResultUnderDelayedReorderedAndDuplicatedMessages) {
+  const auto team = Blocks(4);
+  auto clean = RunTeam(team, Dgs(1e-2));
+  TeamOptions faulty = Dgs(1e-2);
+  faulty.faults = {0.0, 0.02, 0.3, 0.0, 42};  // delays up to 20 ms reorder messages
+  auto noisy = RunTeam(team, faulty);
+  ASSERT_TRUE(clean.ok() && noisy.ok());
+  EXPECT_TRUE(noisy->converged);
+  EXPECT_EQ(clean->sweeps_rotation, noisy->sweeps_rotation);
+  EXPECT_EQ(clean->sweeps_pose, noisy->sweeps_pose);
+  const double a = ChordalCost(clean->estimate), b = ChordalCost(noisy->estimate);
+  EXPECT_NEAR(a, b, 1e-12 * a);
+  EXPECT_GT(noisy->simulated_s, clean->simulated_s);  // the delays were real
+}
+
 TEST(Team, AgentsCarryOnWhenARobotDiesMidSolve) {
   const auto team = Blocks(4);
   TeamOptions options = Full();
