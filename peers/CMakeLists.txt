@@ -1,2 +1,4 @@
 add_subdirectory(cmap)
 add_subdirectory(dds)
+add_subdirectory(peer)
+add_subdirectory(swarm)

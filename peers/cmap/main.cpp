@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   cmap::cli::RegisterSolveCommand(app, exit_code);
   cmap::cli::RegisterEvalCommand(app, exit_code);
   cmap::cli::RegisterSimCommand(app, exit_code);
+  cmap::cli::RegisterSwarmCommand(app, exit_code);
 
   CLI::App* bench = app.add_subcommand("bench", "Speed and accuracy benchmarks");
   bench->require_subcommand(1);

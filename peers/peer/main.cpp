@@ -1,0 +1,74 @@
+// cmap-peer: the process every robot runs. One consensus agent over DDS;
+// see peers/peer/peer.h for what it does and peer_config.h for its
+// configuration. Exit codes: 0 clean stop (SIGINT/SIGTERM) or
+// --print-config, 1 runtime failure, 2 usage or configuration error.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <csignal>
+#include <iostream>
+
+#include "peers/peer/peer.h"
+
+namespace {
+
+// The one piece of global state: a signal handler can reach nothing else.
+std::atomic<bool> g_stop{false};
+
+void OnSignal(int) { g_stop = true; }
+
+void InstallSignalHandlers() {
+  struct sigaction action {};
+  action.sa_handler = OnSignal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"cmap-peer: one robot's decentralised mapping peer over DDS"};
+  std::string config_path, data, out;
+  int domain = -1;
+  bool loopback = false, print_config = false;
+  app.add_option("--config", config_path, "configs/peers/<robot>.yaml")->required();
+  app.add_option("--data", data, "multi-robot g2o folder (overrides data.g2o_folder)");
+  app.add_option("--out", out, "output directory (overrides output.dir)");
+  app.add_option("--domain", domain, "DDS domain id 0..232 (overrides dds.domain_id)");
+  app.add_flag("--loopback", loopback, "DDS over 127.0.0.1 only (sets dds.loopback_only)");
+  app.add_flag("--print-config", print_config, "print the effective configuration and exit");
+  CLI11_PARSE(app, argc, argv);
+
+  auto config = cmap::peers::LoadPeerConfig(config_path);
+  if (!config.ok()) {
+    std::cerr << config.status().ToString() << "\n";
+    return 2;
+  }
+  if (!data.empty()) config->g2o_folder = data;
+  if (!out.empty()) config->output_dir = out;
+  if (domain >= 0) config->dds.domain_id = domain;
+  if (loopback) config->dds.loopback_only = true;
+  if (std::string why; !config->IsValid(&why)) {
+    std::cerr << "INVALID_ARGUMENT: " << why << "\n";
+    return 2;
+  }
+  if (print_config) {
+    std::cout << cmap::peers::PeerConfigToYaml(*config);
+    return 0;
+  }
+
+  spdlog::set_pattern(fmt::format("[%H:%M:%S.%e] [{}] [%l] %v", config->robot_name));
+  InstallSignalHandlers();
+  auto peer = cmap::peers::Peer::Create(*config);
+  if (!peer.ok()) {
+    spdlog::error("{}", peer.status().ToString());
+    return 1;
+  }
+  if (cmap::Status s = (*peer)->Run(g_stop); !s.ok()) {
+    spdlog::error("{}", s.ToString());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,199 @@
+#include "peers/peer/peer.h"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <thread>
+
+#include "io/g2o_io.h"
+
+namespace cmap::peers {
+namespace {
+
+double SteadySeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// A separator's identity regardless of direction.
+std::pair<Key, Key> Identity(const PoseConstraint& c) {
+  return c.from < c.to ? std::make_pair(c.from, c.to) : std::make_pair(c.to, c.from);
+}
+
+// The robot's share of the multi-robot folder, as ReadMultiRobotFolder
+// splits it; the team is every robot with a file there.
+StatusOr<PeerState> StateFromData(const PeerConfig& config) {
+  if (config.g2o_folder.empty()) {
+    return InvalidArgument("no data: set data.g2o_folder or pass --data");
+  }
+  G2oReadOptions options;
+  options.information = config.information;
+  auto team = ReadMultiRobotFolder(config.g2o_folder, options);
+  if (!team.ok()) return team.status();
+  PeerState state;
+  for (auto& sub : team->robots) {
+    state.team.insert(sub.robot);
+    if (sub.robot == config.robot_id) state.problem = std::move(sub);
+  }
+  if (!state.team.count(config.robot_id)) {
+    return NotFound(fmt::format("{} holds no file for robot {}", config.g2o_folder, config.robot_id));
+  }
+  return state;
+}
+
+}  // namespace
+
+StatusOr<std::unique_ptr<Peer>> Peer::Create(const PeerConfig& config) {
+  if (config.output_dir.empty()) return InvalidArgument("no output directory: set output.dir or pass --out");
+  std::error_code ec;
+  std::filesystem::create_directories(config.output_dir, ec);
+  if (ec) return IoError(fmt::format("cannot create {}: {}", config.output_dir, ec.message()));
+  const PeerPaths paths = MakePeerPaths(config.output_dir);
+  auto persisted = LoadPeerState(paths.state_json);
+  const bool recovered = persisted.ok();
+  if (!recovered && persisted.status().code() != StatusCode::kNotFound) return persisted.status();
+  if (recovered && persisted->problem.robot != config.robot_id) {
+    return InvalidArgument(fmt::format("{} belongs to robot {}, not {}", paths.state_json,
+                                       persisted->problem.robot, config.robot_id));
+  }
+  auto state = recovered ? std::move(persisted) : StateFromData(config);
+  if (!state.ok()) return state.status();
+  state->incarnation += 1;
+  std::unique_ptr<Peer> peer(new Peer(config, std::move(*state), recovered));
+  CMAP_RETURN_IF_ERROR(peer->Persist());
+  auto transport = DdsTransport::Create(config.robot_id, peer->state_.team, config.dds);
+  if (!transport.ok()) return transport.status();
+  peer->transport_ = std::move(*transport);
+  return peer;
+}
+
+Peer::Peer(PeerConfig config, PeerState state, bool recovered)
+    : config_(std::move(config)),
+      paths_(MakePeerPaths(config_.output_dir)),
+      state_(std::move(state)),
+      recovered_(recovered),
+      start_time_(SteadySeconds()) {}
+
+Peer::~Peer() = default;
+
+double Peer::Now() const { return SteadySeconds() - start_time_; }
+
+// Publishes the separators this robot brought, waits for its neighbours,
+// and creates the agent.
+Status Peer::Start(const std::atomic<bool>& stop) {
+  const RobotSubgraph& problem = state_.problem;
+  const std::size_t own = problem.separators.size() - static_cast<std::size_t>(state_.received_separators);
+  std::set<RobotId> neighbours;
+  for (std::size_t i = 0; i < problem.separators.size(); ++i) {
+    const PoseConstraint& c = problem.separators[i];
+    const RobotId a = KeyRobot(c.from).value_or(-1), b = KeyRobot(c.to).value_or(-1);
+    neighbours.insert(a == problem.robot ? b : a);
+    if (i < own) transport_->PublishSeparator({c, problem.robot, SeparatorOrigin::kGiven, 1.0f});
+  }
+  spdlog::info("robot {} incarnation {} ({}): {} poses, {} separators to robots [{}]",
+               problem.robot, state_.incarnation, recovered_ ? "recovered from state" : "from data",
+               problem.inner.num_poses(), problem.separators.size(), fmt::join(neighbours, ", "));
+  while (!stop && Now() < config_.loop.startup_wait_s) {
+    const auto live = transport_->LiveRobots();
+    if (std::includes(live.begin(), live.end(), neighbours.begin(), neighbours.end())) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  spdlog::info("live robots after {:.2f} s: [{}]", Now(), fmt::join(transport_->LiveRobots(), ", "));
+  auto agent = consensus::Agent::Create(state_.problem, config_.consensus, transport_.get(),
+                                        state_.incarnation);
+  if (!agent.ok()) return agent.status();
+  agent_ = std::move(*agent);
+  return Status::Ok();
+}
+
+void Peer::TakeSeparators() {
+  std::set<std::pair<Key, Key>> known;
+  for (const auto& c : agent_->problem().separators) known.insert(Identity(c));
+  const PoseGraph& inner = agent_->problem().inner;
+  for (const SeparatorSample& s : transport_->TakeSeparators()) {
+    const PoseConstraint& c = s.constraint;
+    if (inner.HasPose(c.from) == inner.HasPose(c.to) || !known.insert(Identity(c)).second) continue;
+    if (Status st = agent_->AddSeparator(c); !st.ok()) {
+      spdlog::warn("separator {}->{} from robot {} not added: {}", KeyToString(c.from),
+                   KeyToString(c.to), s.publisher, st.message());
+      continue;
+    }
+    spdlog::info("added separator {}->{} ({}) from robot {}", KeyToString(c.from),
+                 KeyToString(c.to), SeparatorOriginName(s.origin), s.publisher);
+    ++state_.received_separators;
+    dirty_ = true;
+    last_persist_s_ = -1e9;  // a new constraint is persisted at once
+  }
+}
+
+Status Peer::Persist() {
+  if (agent_) {
+    state_.problem = agent_->problem();
+    for (const auto& [key, pose] : agent_->estimate()) {
+      if (state_.problem.inner.HasPose(key)) CMAP_RETURN_IF_ERROR(state_.problem.inner.SetPose(key, pose));
+    }
+  }
+  dirty_ = false;
+  return SavePeerState(paths_.state_json, state_);
+}
+
+Status Peer::WriteOutputs(bool estimate) {
+  if (estimate) CMAP_RETURN_IF_ERROR(WriteEstimate(paths_, agent_->problem(), agent_->estimate()));
+  PeerStatusReport r;
+  r.robot = config_.robot_id;
+  r.name = config_.robot_name;
+  r.pid = static_cast<long>(::getpid());
+  r.incarnation = state_.incarnation;
+  r.recovered = recovered_;
+  r.elapsed_s = Now();
+  r.round_started_s = round_started_s_;
+  r.done_s = done_s_;
+  r.live_robots = transport_->LiveRobots();
+  r.poses = agent_->problem().inner.num_poses();
+  r.separators = static_cast<int>(agent_->problem().separators.size());
+  r.received_separators = state_.received_separators;
+  r.summary = agent_->summary();
+  r.topics = transport_->stats();
+  r.samples_rejected = transport_->samples_rejected();
+  return WriteStatusJson(paths_.status_json, r);
+}
+
+Status Peer::Run(const std::atomic<bool>& stop) {
+  CMAP_RETURN_IF_ERROR(Start(stop));
+  CMAP_RETURN_IF_ERROR(WriteOutputs(true));
+  while (!stop) {
+    TakeSeparators();
+    const bool worked = agent_->Step(Now());
+    dirty_ |= worked;
+    const double now = Now();
+    if (agent_->summary().round != round_) {
+      round_ = agent_->summary().round;
+      round_started_s_ = now;
+      done_s_ = -1.0;
+    }
+    const bool finished = agent_->done() && done_s_ < 0.0;
+    if (finished) {
+      done_s_ = now;
+      const auto& s = agent_->summary();
+      spdlog::info("round {} {} after {:.3f} s: sweeps {}/{}/{}, local cost {:.6g}", s.round,
+                   consensus::TerminationName(s.termination), now - round_started_s_,
+                   s.sweeps_rotation, s.sweeps_pose, s.sweeps_refine, s.local_cost);
+    }
+    if (finished || (dirty_ && now - last_persist_s_ >= config_.loop.persist_interval_s)) {
+      CMAP_RETURN_IF_ERROR(Persist());
+      CMAP_RETURN_IF_ERROR(WriteOutputs(true));
+      last_persist_s_ = last_status_s_ = now;
+    } else if (now - last_status_s_ >= config_.loop.status_interval_s) {
+      CMAP_RETURN_IF_ERROR(WriteOutputs(false));
+      last_status_s_ = now;
+    }
+    if (!worked) std::this_thread::sleep_for(std::chrono::duration<double>(config_.loop.idle_sleep_s));
+  }
+  spdlog::info("stopping: round {} {}", agent_->summary().round,
+               consensus::TerminationName(agent_->summary().termination));
+  CMAP_RETURN_IF_ERROR(Persist());
+  return WriteOutputs(true);
+}
+
+}  // namespace cmap::peers

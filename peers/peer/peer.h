@@ -1,0 +1,65 @@
+// Peer: one robot's cmap-peer, a consensus Agent over DdsTransport.
+//
+// Start-up: the persisted state in <output>/state.json when it exists (a
+// restart: incarnation + 1), else the robot's file of the multi-robot g2o
+// folder (ReadMultiRobotFolder's split of <g2o_folder>/<id>.g2o into inner
+// graph and separators). The new incarnation is persisted before the peer
+// joins the domain, so even a peer killed during start-up comes back newer.
+// It publishes its separators (durable, for peers that start later), waits
+// up to loop.startup_wait_s for its neighbours, then runs the Agent.
+//
+// Run loop (one thread): take new separators from the topic (each one that
+// touches this robot and is new is added to the agent, which starts a
+// round), Step the agent with a steady clock, persist and write outputs
+// (peer_outputs.h) on change, sleep briefly when idle. Rounds after a
+// neighbour joins, leaves or restarts are the agent's business.
+#pragma once
+
+#include <atomic>
+#include <memory>
+
+#include "common/status.h"
+#include "consensus/agent.h"
+#include "peers/dds/dds_transport.h"
+#include "peers/peer/peer_config.h"
+#include "peers/peer/peer_outputs.h"
+#include "peers/peer/peer_state.h"
+
+namespace cmap::peers {
+
+class Peer {
+ public:
+  // Fails for an unreadable data folder or state file, a robot the folder
+  // does not hold, an output directory that cannot be created, or a DDS
+  // domain that cannot be joined.
+  static StatusOr<std::unique_ptr<Peer>> Create(const PeerConfig& config);
+  ~Peer();
+
+  // Runs until `stop` becomes true (set from a signal handler). Returns OK
+  // on a clean stop, or the first error writing state or outputs.
+  Status Run(const std::atomic<bool>& stop);
+
+ private:
+  Peer(PeerConfig config, PeerState state, bool recovered);
+  Status Start(const std::atomic<bool>& stop);
+  void TakeSeparators();
+  Status Persist();
+  Status WriteOutputs(bool estimate);
+  double Now() const;
+
+  PeerConfig config_;
+  PeerPaths paths_;
+  PeerState state_;
+  bool recovered_ = false;
+  std::unique_ptr<DdsTransport> transport_;
+  std::unique_ptr<consensus::Agent> agent_;
+  double start_time_ = 0.0;  // steady clock at construction, seconds
+  double last_persist_s_ = -1e9;
+  double last_status_s_ = -1e9;
+  double round_started_s_ = 0.0;
+  double done_s_ = -1.0;
+  std::uint32_t round_ = 0;
+  bool dirty_ = false;  // the estimate changed since the last persist
+};
+
+}  // namespace cmap::peers

@@ -1,0 +1,199 @@
+#include "peers/peer/peer_config.h"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <functional>
+
+#include "io/dataset_yaml.h"
+
+namespace cmap::peers {
+namespace {
+
+using SectionReader = std::function<void(YamlMapReader&)>;
+
+// Reads the optional section `key` of `top` with `read`; absent sections
+// keep their defaults.
+Status ReadSection(YamlMapReader& top, const std::string& key, const SectionReader& read) {
+  const YAML::Node node = top.Child(key, false);
+  if (!node.IsDefined()) return top.status();
+  YamlMapReader section(node, key, top.file());
+  read(section);
+  return section.Finish();
+}
+
+// Reads a string-valued `key` through `parse` (which returns false on an
+// unknown spelling).
+template <typename T>
+void ReadEnum(YamlMapReader& r, const std::string& key, T* out,
+              const std::function<bool(const std::string&, T*)>& parse, const char* choices) {
+  if (!r.Has(key)) return;
+  std::string text;
+  r.Optional(key, &text);
+  if (r.status().ok() && !parse(text, out)) r.Fail(key, fmt::format("must be one of {}", choices));
+}
+
+void ReadDds(YamlMapReader& r, DdsOptions* o) {
+  r.Optional("domain_id", &o->domain_id)
+      .Optional("loopback_only", &o->loopback_only)
+      .Optional("liveliness_lease_s", &o->liveliness_lease_s)
+      .Optional("participant_lease_s", &o->participant_lease_s)
+      .Optional("participant_announcement_s", &o->participant_announcement_s)
+      .Optional("consensus_history_depth", &o->consensus_history_depth)
+      .Optional("heartbeat_period_s", &o->heartbeat_period_s);
+}
+
+void ReadData(YamlMapReader& r, PeerConfig* c) {
+  r.Optional("g2o_folder", &c->g2o_folder);
+  ReadEnum<InformationPolicy>(r, "information", &c->information,
+      [](const std::string& s, InformationPolicy* p) {
+        if (s == "strict") *p = InformationPolicy::kStrict;
+        else if (s == "repair") *p = InformationPolicy::kRepair;
+        else return false;
+        return true;
+      }, "strict, repair");
+}
+
+void ReadConsensus(YamlMapReader& r, consensus::AgentOptions* o) {
+  ReadEnum<consensus::Mode>(r, "mode", &o->mode, [](const std::string& s, consensus::Mode* m) {
+    if (s == "full") *m = consensus::Mode::kFull;
+    else if (s == "dgs") *m = consensus::Mode::kDgs;
+    else return false;
+    return true;
+  }, "full, dgs");
+  ReadEnum<ChordalWeights>(r, "weights", &o->weights, [](const std::string& s, ChordalWeights* w) {
+    if (s == "information") *w = ChordalWeights::kInformation;
+    else if (s == "unit") *w = ChordalWeights::kUnit;
+    else return false;
+    return true;
+  }, "information, unit");
+  r.Optional("flagged_initialisation", &o->flagged_initialisation)
+      .Optional("gamma", &o->gamma)
+      .Optional("rotation_change_tolerance", &o->rotation_change_tolerance)
+      .Optional("pose_change_tolerance", &o->pose_change_tolerance)
+      .Optional("refine_relative_decrease", &o->refine_relative_decrease)
+      .Optional("refine_step_m", &o->refine_step_m)
+      .Optional("max_sweeps_per_phase", &o->max_sweeps_per_phase)
+      .Optional("refine_local_iterations", &o->refine_local_iterations)
+      .Optional("resend_interval_s", &o->resend_interval_s)
+      .Optional("silence_timeout_s", &o->silence_timeout_s);
+  if (r.Has("loss")) {
+    std::string text;
+    r.Optional("loss", &text);
+    auto loss = RobustLoss::Parse(text);
+    if (!loss.ok()) {
+      r.Fail("loss", loss.status().message());
+    } else {
+      o->local_solver.SetLoss(*loss);
+    }
+  }
+}
+
+void ReadLoop(YamlMapReader& r, PeerLoopOptions* o) {
+  r.Optional("idle_sleep_s", &o->idle_sleep_s)
+      .Optional("startup_wait_s", &o->startup_wait_s)
+      .Optional("persist_interval_s", &o->persist_interval_s)
+      .Optional("status_interval_s", &o->status_interval_s);
+}
+
+const char* ModeName(consensus::Mode m) { return m == consensus::Mode::kFull ? "full" : "dgs"; }
+const char* WeightsName(ChordalWeights w) {
+  return w == ChordalWeights::kInformation ? "information" : "unit";
+}
+
+}  // namespace
+
+bool PeerConfig::IsValid(std::string* why) const {
+  auto fail = [why](std::string m) {
+    if (why) *why = std::move(m);
+    return false;
+  };
+  if (robot_id < 0 || robot_id >= kMaxRobots) {
+    return fail(fmt::format("robot.id {} is outside 0..{}", robot_id, kMaxRobots - 1));
+  }
+  std::string inner;
+  if (!dds.IsValid(&inner)) return fail("dds: " + inner);
+  if (!consensus.IsValid(&inner)) return fail("consensus: " + inner);
+  if (!(loop.idle_sleep_s >= 0.0 && loop.idle_sleep_s < 1.0)) {
+    return fail("loop.idle_sleep_s must be in [0, 1)");
+  }
+  if (!(loop.startup_wait_s >= 0.0 && loop.persist_interval_s > 0.0 &&
+        loop.status_interval_s > 0.0)) {
+    return fail("loop intervals must be positive (startup_wait_s may be 0)");
+  }
+  return true;
+}
+
+StatusOr<PeerConfig> LoadPeerConfig(const std::string& path) {
+  auto node = LoadYamlFile(path);
+  if (!node.ok()) return node.status();
+  PeerConfig config;
+  YamlMapReader top(*node, "", path);
+  CMAP_RETURN_IF_ERROR(ReadSection(top, "robot", [&](YamlMapReader& r) {
+    r.Required("id", &config.robot_id).Optional("name", &config.robot_name);
+  }));
+  CMAP_RETURN_IF_ERROR(ReadSection(top, "dds", [&](YamlMapReader& r) { ReadDds(r, &config.dds); }));
+  CMAP_RETURN_IF_ERROR(ReadSection(top, "data", [&](YamlMapReader& r) { ReadData(r, &config); }));
+  CMAP_RETURN_IF_ERROR(ReadSection(top, "consensus", [&](YamlMapReader& r) {
+    ReadConsensus(r, &config.consensus);
+  }));
+  CMAP_RETURN_IF_ERROR(ReadSection(top, "loop", [&](YamlMapReader& r) { ReadLoop(r, &config.loop); }));
+  CMAP_RETURN_IF_ERROR(ReadSection(top, "output", [&](YamlMapReader& r) {
+    r.Optional("dir", &config.output_dir);
+  }));
+  CMAP_RETURN_IF_ERROR(top.Finish());
+  if (!top.Has("robot")) return InvalidArgument(path + ": the robot section (robot.id) is required");
+  if (config.robot_name.empty()) config.robot_name = fmt::format("robot{}", config.robot_id);
+  std::string why;
+  if (!config.IsValid(&why)) return InvalidArgument(fmt::format("{}: {}", path, why));
+  return config;
+}
+
+std::string PeerConfigToYaml(const PeerConfig& c) {
+  const consensus::AgentOptions& a = c.consensus;
+  const DdsOptions& d = c.dds;
+  YAML::Emitter out;
+  out.SetDoublePrecision(15);  // round-trips every value written by hand, without 0.1 -> 0.10000000000000001
+  out << YAML::BeginMap;
+  out << YAML::Key << "robot" << YAML::Value << YAML::BeginMap << YAML::Key << "id" << YAML::Value
+      << c.robot_id << YAML::Key << "name" << YAML::Value << c.robot_name << YAML::EndMap;
+  out << YAML::Key << "dds" << YAML::Value << YAML::BeginMap
+      << YAML::Key << "domain_id" << YAML::Value << d.domain_id
+      << YAML::Key << "loopback_only" << YAML::Value << d.loopback_only
+      << YAML::Key << "liveliness_lease_s" << YAML::Value << d.liveliness_lease_s
+      << YAML::Key << "participant_lease_s" << YAML::Value << d.participant_lease_s
+      << YAML::Key << "participant_announcement_s" << YAML::Value << d.participant_announcement_s
+      << YAML::Key << "consensus_history_depth" << YAML::Value << d.consensus_history_depth
+      << YAML::Key << "heartbeat_period_s" << YAML::Value << d.heartbeat_period_s << YAML::EndMap;
+  out << YAML::Key << "data" << YAML::Value << YAML::BeginMap
+      << YAML::Key << "g2o_folder" << YAML::Value << c.g2o_folder
+      << YAML::Key << "information" << YAML::Value
+      << (c.information == InformationPolicy::kStrict ? "strict" : "repair") << YAML::EndMap;
+  out << YAML::Key << "consensus" << YAML::Value << YAML::BeginMap
+      << YAML::Key << "mode" << YAML::Value << ModeName(a.mode)
+      << YAML::Key << "weights" << YAML::Value << WeightsName(a.weights)
+      << YAML::Key << "flagged_initialisation" << YAML::Value << a.flagged_initialisation
+      << YAML::Key << "gamma" << YAML::Value << a.gamma
+      << YAML::Key << "rotation_change_tolerance" << YAML::Value << a.rotation_change_tolerance
+      << YAML::Key << "pose_change_tolerance" << YAML::Value << a.pose_change_tolerance
+      << YAML::Key << "refine_relative_decrease" << YAML::Value << a.refine_relative_decrease
+      << YAML::Key << "refine_step_m" << YAML::Value << a.refine_step_m
+      << YAML::Key << "max_sweeps_per_phase" << YAML::Value << a.max_sweeps_per_phase
+      << YAML::Key << "refine_local_iterations" << YAML::Value << a.refine_local_iterations
+      << YAML::Key << "resend_interval_s" << YAML::Value << a.resend_interval_s
+      << YAML::Key << "silence_timeout_s" << YAML::Value << a.silence_timeout_s
+      << YAML::Key << "loss" << YAML::Value << a.local_solver.separator_loss.ToString()
+      << YAML::EndMap;
+  out << YAML::Key << "loop" << YAML::Value << YAML::BeginMap
+      << YAML::Key << "idle_sleep_s" << YAML::Value << c.loop.idle_sleep_s
+      << YAML::Key << "startup_wait_s" << YAML::Value << c.loop.startup_wait_s
+      << YAML::Key << "persist_interval_s" << YAML::Value << c.loop.persist_interval_s
+      << YAML::Key << "status_interval_s" << YAML::Value << c.loop.status_interval_s
+      << YAML::EndMap;
+  out << YAML::Key << "output" << YAML::Value << YAML::BeginMap << YAML::Key << "dir"
+      << YAML::Value << c.output_dir << YAML::EndMap;
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace cmap::peers

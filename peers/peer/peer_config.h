@@ -1,0 +1,59 @@
+// PeerConfig: everything one cmap-peer process is told, from
+// configs/peers/<robot>.yaml and the command line. One struct, defaults in
+// one place (the consensus and DDS defaults are those of AgentOptions and
+// DdsOptions), units in the field names.
+//
+// YAML layout: one mapping per section, keys named as the fields:
+//   robot:     {id, name}
+//   dds:       DdsOptions fields
+//   data:      {g2o_folder, information: strict|repair}
+//   consensus: AgentOptions fields; mode: full|dgs, weights: information|unit,
+//              loss: a RobustLoss ("none", "huber:1.5") for the local solves
+//   loop:      {idle_sleep_s, startup_wait_s, persist_interval_s, status_interval_s}
+//   output:    {dir}
+// A key nothing reads is an error naming the key and the file.
+#pragma once
+
+#include <string>
+
+#include "common/status.h"
+#include "consensus/agent.h"
+#include "io/g2o_io.h"
+#include "peers/dds/dds_options.h"
+
+namespace cmap::peers {
+
+struct PeerLoopOptions {
+  // Sleep when a Step did no work; bounds the reaction time to a message.
+  double idle_sleep_s = 0.002;
+  // Before the first round, wait this long for every robot that shares a
+  // separator with this one to come alive, so the team does not start with
+  // one-robot rounds that are thrown away when the others appear.
+  double startup_wait_s = 5.0;
+  // Persist the estimate at most this often while a round runs (separator
+  // changes and finished rounds are persisted at once).
+  double persist_interval_s = 1.0;
+  // Rewrite status.json at least this often.
+  double status_interval_s = 0.5;
+};
+
+struct PeerConfig {
+  RobotId robot_id = 0;
+  std::string robot_name;           // for logs and outputs; default "robot<id>"
+  DdsOptions dds;
+  std::string g2o_folder;           // back-end-only source: <g2o_folder>/<robot_id>.g2o
+  InformationPolicy information = InformationPolicy::kStrict;
+  consensus::AgentOptions consensus;
+  PeerLoopOptions loop;
+  std::string output_dir;           // estimate, status, state and logs
+
+  // Empty when valid; otherwise names the first bad field.
+  bool IsValid(std::string* why) const;
+};
+
+// Reads `path`; NotFound / InvalidArgument naming the file (and key) on failure.
+StatusOr<PeerConfig> LoadPeerConfig(const std::string& path);
+// The effective configuration in the layout LoadPeerConfig reads.
+std::string PeerConfigToYaml(const PeerConfig& config);
+
+}  // namespace cmap::peers

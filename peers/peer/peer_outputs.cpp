@@ -1,0 +1,91 @@
+#include "peers/peer/peer_outputs.h"
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "io/g2o_io.h"
+#include "io/trajectory_io.h"
+
+namespace cmap::peers {
+namespace {
+
+using nlohmann::json;
+
+const char* MessageTypeKey(int type) {
+  switch (static_cast<consensus::MessageType>(type)) {
+    case consensus::MessageType::kRotationEstimates: return "rotation_estimates";
+    case consensus::MessageType::kPoseUpdates: return "pose_updates";
+    case consensus::MessageType::kPoseEstimates: return "pose_estimates";
+    case consensus::MessageType::kPeerStatus: return "peer_status";
+  }
+  return "unknown";
+}
+
+json TopicsJson(const std::map<std::string, TopicStats>& topics) {
+  json out = json::object();
+  for (const auto& [name, t] : topics) {
+    out[name] = {{"samples_sent", t.samples_sent},         {"bytes_sent", t.bytes_sent},
+                 {"samples_received", t.samples_received}, {"bytes_received", t.bytes_received},
+                 {"samples_rejected", t.samples_rejected}};
+  }
+  return out;
+}
+
+}  // namespace
+
+PeerPaths MakePeerPaths(const std::string& output_dir) {
+  const std::filesystem::path dir(output_dir);
+  return {(dir / "estimate.tum").string(), (dir / "estimate.g2o").string(),
+          (dir / "status.json").string(), (dir / "state.json").string()};
+}
+
+Status WriteStatusJson(const std::string& path, const PeerStatusReport& r) {
+  const consensus::AgentSummary& s = r.summary;
+  json agent_bytes = json::object();
+  for (int t = 0; t < consensus::kNumMessageTypes; ++t) {
+    agent_bytes[MessageTypeKey(t)] = s.bytes_sent_by_type[static_cast<std::size_t>(t)];
+  }
+  std::uint64_t dds_bytes = 0;
+  for (const auto& [name, t] : r.topics) dds_bytes += t.bytes_sent;
+  const json j = {
+      {"robot", r.robot},
+      {"name", r.name},
+      {"pid", r.pid},
+      {"incarnation", r.incarnation},
+      {"recovered", r.recovered},
+      {"elapsed_s", r.elapsed_s},
+      {"round", s.round},
+      {"round_started_s", r.round_started_s},
+      {"done_s", r.done_s},
+      {"done", s.termination != consensus::Termination::kRunning},
+      {"termination", consensus::TerminationName(s.termination)},
+      {"message", s.message},
+      {"sweeps", {{"rotation", s.sweeps_rotation}, {"pose", s.sweeps_pose}, {"refine", s.sweeps_refine}}},
+      {"local_cost", s.local_cost},
+      {"live_robots", r.live_robots},
+      {"poses", r.poses},
+      {"separators", r.separators},
+      {"received_separators", r.received_separators},
+      {"bytes_sent", dds_bytes},
+      {"agent_bytes_sent", s.bytes_sent},
+      {"agent_bytes_sent_by_type", agent_bytes},
+      {"agent_messages_rejected", s.messages_rejected},
+      {"samples_rejected", r.samples_rejected},
+      {"topics", TopicsJson(r.topics)}};
+  return WriteFileAtomically(path, j.dump(2) + "\n");
+}
+
+Status WriteEstimate(const PeerPaths& paths, const RobotSubgraph& problem,
+                     const std::map<Key, Pose3>& estimate) {
+  PoseGraph graph = problem.inner;
+  Trajectory trajectory;
+  for (const auto& [key, pose] : estimate) {
+    if (!graph.HasPose(key)) continue;
+    CMAP_RETURN_IF_ERROR(graph.SetPose(key, pose));
+    trajectory.push_back({static_cast<double>(KeyIndex(key)), pose});
+  }
+  CMAP_RETURN_IF_ERROR(WriteTum(paths.estimate_tum, trajectory));
+  return WriteG2o(paths.estimate_g2o, graph);
+}
+
+}  // namespace cmap::peers

@@ -1,0 +1,53 @@
+// What a running peer writes to its output directory, each file atomically
+// so that a reader (cmap swarm, a test) never sees a torn file:
+//   estimate.tum  own poses T_world_pose, stamp = pose index (KeyIndex)
+//   estimate.g2o  own vertices at the estimate with the inner constraints
+//   status.json   see PeerStatusReport
+//   state.json    the persisted state (peer_state.h)
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "consensus/agent.h"
+#include "peers/dds/dds_transport.h"
+
+namespace cmap::peers {
+
+struct PeerPaths {
+  std::string estimate_tum;
+  std::string estimate_g2o;
+  std::string status_json;
+  std::string state_json;
+};
+PeerPaths MakePeerPaths(const std::string& output_dir);
+
+// The contents of status.json: the agent's summary, what the transport saw,
+// and when things happened (seconds since the peer started, steady clock).
+struct PeerStatusReport {
+  RobotId robot = 0;
+  std::string name;
+  long pid = 0;
+  std::uint32_t incarnation = 0;
+  bool recovered = false;        // started from a persisted state
+  double elapsed_s = 0.0;
+  double round_started_s = 0.0;  // when the current round began
+  double done_s = -1.0;          // when the current round finished; -1 while running
+  std::vector<RobotId> live_robots;
+  int poses = 0;
+  int separators = 0;
+  int received_separators = 0;
+  consensus::AgentSummary summary;
+  std::map<std::string, TopicStats> topics;
+  std::uint64_t samples_rejected = 0;
+};
+
+Status WriteStatusJson(const std::string& path, const PeerStatusReport& report);
+// estimate.tum and estimate.g2o of `problem` at `estimate`.
+Status WriteEstimate(const PeerPaths& paths, const RobotSubgraph& problem,
+                     const std::map<Key, Pose3>& estimate);
+
+}  // namespace cmap::peers

@@ -1,0 +1,250 @@
+#include "peers/swarm/launcher.h"
+
+#include <fmt/format.h>
+#include <signal.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "io/trajectory_io.h"
+#include "peers/peer/peer_config.h"
+#include "peers/swarm/process.h"
+#include "peers/swarm/swarm_report.h"
+#include "peers/swarm/team_data.h"
+
+namespace cmap::peers {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct PeerSlot {
+  std::string name;
+  RobotId robot = 0;
+  std::string config_path;
+  std::string out_dir;
+  std::optional<ChildProcess> process;
+  bool paused = false;
+};
+
+struct Event {
+  enum class What { kKill, kStop, kContinue, kRestart } what;
+  double at_s;
+  std::string peer;
+};
+
+std::vector<Event> Schedule(const std::vector<Fault>& faults) {
+  std::vector<Event> events;
+  for (const Fault& f : faults) {
+    switch (f.kind) {
+      case Fault::Kind::kKill: events.push_back({Event::What::kKill, f.at_s, f.peer}); break;
+      case Fault::Kind::kRestart: events.push_back({Event::What::kRestart, f.at_s, f.peer}); break;
+      case Fault::Kind::kPause:
+        events.push_back({Event::What::kStop, f.at_s, f.peer});
+        events.push_back({Event::What::kContinue, f.at_s + f.duration_s, f.peer});
+        break;
+    }
+  }
+  std::stable_sort(events.begin(), events.end(),
+                   [](const Event& a, const Event& b) { return a.at_s < b.at_s; });
+  return events;
+}
+
+class Launcher {
+ public:
+  Launcher(const SwarmScenario& scenario, const SwarmOptions& options, std::string data_folder,
+           int domain)
+      : scenario_(scenario), options_(options), data_folder_(std::move(data_folder)), domain_(domain) {}
+
+  Status AddPeers();
+  Status Start(PeerSlot& slot);
+  // Runs the schedule and waits; true when the team converged.
+  bool Wait(double timeout_s, double* seconds, std::string* message);
+  void StopAll();
+  std::vector<PeerSlot>& slots() { return slots_; }
+
+ private:
+  void Fire(const Event& e);
+  bool Settled(std::string* why);
+  PeerSlot* Find(const std::string& name);
+  double Elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  }
+
+  const SwarmScenario& scenario_;
+  const SwarmOptions& options_;
+  std::string data_folder_;
+  int domain_;
+  std::vector<PeerSlot> slots_;
+  std::chrono::steady_clock::time_point t0_;
+};
+
+Status Launcher::AddPeers() {
+  for (const std::string& name : scenario_.peers) {
+    PeerSlot slot;
+    slot.name = name;
+    slot.config_path = (fs::path(scenario_.peer_config_dir) / (name + ".yaml")).string();
+    auto config = LoadPeerConfig(slot.config_path);
+    if (!config.ok()) return config.status();
+    slot.robot = config->robot_id;
+    slot.out_dir = (fs::path(options_.out_dir) / name).string();
+    std::error_code ec;
+    fs::create_directories(slot.out_dir, ec);
+    if (ec) return IoError(fmt::format("cannot create {}: {}", slot.out_dir, ec.message()));
+    // A fresh run: a state left by an earlier run would make the peer resume it.
+    for (const char* f : {"state.json", "status.json", "estimate.tum", "estimate.g2o", "peer.log"}) {
+      fs::remove(fs::path(slot.out_dir) / f, ec);
+    }
+    slots_.push_back(std::move(slot));
+  }
+  t0_ = std::chrono::steady_clock::now();
+  for (PeerSlot& slot : slots_) CMAP_RETURN_IF_ERROR(Start(slot));
+  return Status::Ok();
+}
+
+Status Launcher::Start(PeerSlot& slot) {
+  const std::vector<std::string> argv = {options_.peer_binary, "--config", slot.config_path,
+                                         "--data", data_folder_, "--out", slot.out_dir,
+                                         "--domain", std::to_string(domain_), "--loopback"};
+  auto child = ChildProcess::Spawn(argv, (fs::path(slot.out_dir) / "peer.log").string());
+  if (!child.ok()) return child.status();
+  spdlog::info("{:7.2f} s  started {} (robot {}) as pid {}", Elapsed(), slot.name, slot.robot,
+               child->pid());
+  slot.process.emplace(std::move(*child));
+  slot.paused = false;
+  return Status::Ok();
+}
+
+PeerSlot* Launcher::Find(const std::string& name) {
+  for (PeerSlot& s : slots_) {
+    if (s.name == name) return &s;
+  }
+  return nullptr;
+}
+
+void Launcher::Fire(const Event& e) {
+  PeerSlot* slot = Find(e.peer);
+  if (!slot || !slot->process) return;
+  ChildProcess& p = *slot->process;
+  switch (e.what) {
+    case Event::What::kKill: p.Signal(SIGKILL); break;
+    case Event::What::kStop: p.Signal(SIGSTOP); slot->paused = true; break;
+    case Event::What::kContinue: p.Signal(SIGCONT); slot->paused = false; break;
+    case Event::What::kRestart:
+      if (p.Running()) p.Stop(3.0);
+      if (Status s = Start(*slot); !s.ok()) spdlog::error("restart {}: {}", slot->name, s.message());
+      return;
+  }
+  spdlog::info("{:7.2f} s  {} {} (pid {})", Elapsed(),
+               e.what == Event::What::kKill ? "SIGKILL" : e.what == Event::What::kStop ? "SIGSTOP" : "SIGCONT",
+               slot->name, p.pid());
+}
+
+// Whether every running peer reports the same finished, converged round
+// with exactly the running peers live.
+bool Launcher::Settled(std::string* why) {
+  std::vector<RobotId> running;
+  for (PeerSlot& s : slots_) {
+    if (s.process && s.process->Running() && !s.paused) running.push_back(s.robot);
+  }
+  std::sort(running.begin(), running.end());
+  std::optional<std::uint32_t> round;
+  for (PeerSlot& s : slots_) {
+    if (!s.process || !s.process->Running() || s.paused) continue;
+    auto text = ReadFileToString((fs::path(s.out_dir) / "status.json").string());
+    if (!text.ok()) return (*why = s.name + " has written no status yet", false);
+    const json j = json::parse(*text, nullptr, false);
+    if (j.is_discarded() || j.value("pid", 0L) != s.process->pid()) {
+      return (*why = s.name + " has no status of its current process yet", false);
+    }
+    const std::string termination = j.value("termination", "");
+    if (!j.value("done", false) || (termination != "CONVERGED" && termination != "PEER_LOST")) {
+      return (*why = fmt::format("{} is {} in round {}", s.name, termination, j.value("round", 0)), false);
+    }
+    if (j.value("live_robots", std::vector<RobotId>{}) != running) {
+      return (*why = s.name + " does not see exactly the running peers", false);
+    }
+    const auto r = j.value("round", 0u);
+    if (round && *round != r) return (*why = "peers finished different rounds", false);
+    round = r;
+  }
+  return !running.empty();
+}
+
+bool Launcher::Wait(double timeout_s, double* seconds, std::string* message) {
+  std::vector<Event> events = Schedule(options_.faults);
+  std::size_t next = 0;
+  double settled_since = -1.0;
+  while (Elapsed() < timeout_s) {
+    while (next < events.size() && events[next].at_s <= Elapsed()) Fire(events[next++]);
+    if (next == events.size() && Settled(message)) {
+      if (settled_since < 0.0) settled_since = Elapsed();
+      if (Elapsed() - settled_since >= scenario_.settle_s) {
+        *seconds = settled_since;
+        return true;
+      }
+    } else {
+      settled_since = -1.0;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  *seconds = Elapsed();
+  if (next < events.size()) *message = "faults still scheduled at the timeout";
+  *message = fmt::format("no convergence within {} s: {}", timeout_s, *message);
+  return false;
+}
+
+void Launcher::StopAll() {
+  for (PeerSlot& s : slots_) {
+    if (s.process) s.process->Stop(5.0);
+  }
+}
+
+}  // namespace
+
+StatusOr<SwarmResult> RunSwarm(const SwarmScenario& scenario, const SwarmOptions& given) {
+  SwarmOptions options = given;
+  options.faults.insert(options.faults.begin(), scenario.faults.begin(), scenario.faults.end());
+  for (const Fault& f : options.faults) {
+    if (std::find(scenario.peers.begin(), scenario.peers.end(), f.peer) == scenario.peers.end()) {
+      return InvalidArgument(fmt::format("fault on '{}', which is not in team.peers", f.peer));
+    }
+  }
+  auto data = PrepareTeamData(scenario, options.data_override, options.out_dir);
+  if (!data.ok()) return data.status();
+  int domain = options.domain_id >= 0 ? options.domain_id : scenario.domain_id;
+  if (domain < 0) domain = 100 + static_cast<int>(::getpid() % 133);  // 100..232
+  spdlog::info("scenario {}: {} peers on DDS domain {}, data {}", scenario.name,
+               scenario.peers.size(), domain, data->folder);
+
+  Launcher launcher(scenario, options, data->folder, domain);
+  SwarmResult result;
+  result.scenario = scenario.name;
+  Status started = launcher.AddPeers();
+  if (started.ok()) {
+    const double timeout = options.timeout_s > 0 ? options.timeout_s : scenario.timeout_s;
+    result.converged = launcher.Wait(timeout, &result.seconds, &result.message);
+    if (result.converged) result.message.clear();
+  }
+  launcher.StopAll();
+  CMAP_RETURN_IF_ERROR(started);
+  std::vector<PeerOutcome> outcomes;
+  for (auto& slot : launcher.slots()) {
+    outcomes.push_back({slot.name, slot.robot, slot.out_dir,
+                        slot.process ? slot.process->ExitStatus().value_or(-1) : -1});
+  }
+  CMAP_RETURN_IF_ERROR(EvaluateSwarm(*data, outcomes, &result));
+  if (options.compare_in_process) {
+    auto config = LoadPeerConfig((fs::path(scenario.peer_config_dir) / (scenario.peers[0] + ".yaml")).string());
+    if (!config.ok()) return config.status();
+    CMAP_RETURN_IF_ERROR(CompareInProcess(*data, config->consensus, &result));
+  }
+  return result;
+}
+
+}  // namespace cmap::peers

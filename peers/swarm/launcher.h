@@ -1,0 +1,82 @@
+// RunSwarm: one cmap-peer process per robot on this host, over DDS on one
+// domain and loopback only, with a fault schedule; waits until the team has
+// converged or a timeout, stops every process it started (by pid: SIGTERM,
+// then SIGKILL), and evaluates the result against the centralised optimum.
+//
+// The team has converged when every fault has fired and, for settle_s
+// without interruption, every peer whose process runs (and is not paused)
+// reports in its status.json (written by that very process) a finished
+// round that ended CONVERGED or PEER_LOST, the same round number as the
+// others, and exactly the running peers as live.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "peers/dds/dds_transport.h"
+#include "peers/swarm/scenario.h"
+
+namespace cmap::peers {
+
+struct SwarmOptions {
+  std::string peer_binary;      // path of cmap-peer
+  std::string data_override;    // --data: replaces the scenario's data
+  std::string out_dir;          // every peer's outputs and logs: <out_dir>/<peer>/
+  int domain_id = -1;           // -1: the scenario's, else derived from the pid
+  double timeout_s = 0.0;       // <= 0: the scenario's
+  std::vector<Fault> faults;    // added to the scenario's
+  bool compare_in_process = false;  // also run the same team on consensus::RunTeam
+};
+
+struct RobotReport {
+  std::string name;
+  RobotId robot = 0;
+  int poses = 0;
+  int separators = 0;
+  std::uint64_t bytes_sent = 0;  // DDS serialised bytes, all topics
+  std::map<std::string, TopicStats> topics;
+  std::optional<double> ate_m;   // RMSE against ground truth after one team-wide SE(3) alignment
+  std::string termination;
+  std::uint32_t incarnation = 0;
+  std::uint32_t round = 0;
+  std::uint64_t samples_rejected = 0;
+  double local_cost = 0.0;
+  double round_seconds = 0.0;    // duration of its last finished round; 0 if unfinished
+  double chi2_share = 0.0;       // local_cost over the sum of all robots' local costs
+  int exit_status = 0;           // of the last process: 0 after a clean SIGTERM, -9 if killed
+};
+
+struct InProcessComparison {
+  double chi2 = 0.0;
+  double wall_s = 0.0;
+  double relative_difference = 0.0;  // |final_chi2 - chi2| / chi2
+};
+
+struct SwarmResult {
+  std::string scenario;
+  bool converged = false;
+  double seconds = 0.0;  // launch of the first peer to the start of the settled state
+  // The longest final round of any peer (its start to its end, as the peer
+  // timed it): the solve over DDS without process start-up and discovery.
+  double round_seconds = 0.0;
+  std::uint32_t rounds = 0;
+  double final_chi2 = 0.0;        // merged graph at the peers' estimates
+  double centralised_chi2 = 0.0;  // SolvePoseGraph on the merged graph
+  double relative_gap = 0.0;      // (final - centralised) / centralised
+  std::vector<RobotReport> robots;
+  std::optional<InProcessComparison> in_process;
+  std::string message;  // why it did not converge, if it did not
+};
+
+// Fails when the scenario's data or peer configs cannot be read, a peer
+// cannot be started, or a peer left no estimate to evaluate. A team that
+// does not converge in time is a result with converged == false.
+StatusOr<SwarmResult> RunSwarm(const SwarmScenario& scenario, const SwarmOptions& options);
+
+std::string SwarmResultToJson(const SwarmResult& result);
+std::string SwarmResultToTable(const SwarmResult& result);
+
+}  // namespace cmap::peers

@@ -1,0 +1,124 @@
+#include "peers/swarm/scenario.h"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <charconv>
+
+#include "io/dataset_yaml.h"
+
+namespace cmap::peers {
+namespace {
+
+bool ParseDouble(const std::string& text, double* out) {
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), *out);
+  return ec == std::errc() && ptr == text.data() + text.size();
+}
+
+StatusOr<Fault::Kind> ParseKind(const std::string& text) {
+  if (text == "kill") return Fault::Kind::kKill;
+  if (text == "pause") return Fault::Kind::kPause;
+  if (text == "restart") return Fault::Kind::kRestart;
+  return InvalidArgument(fmt::format("fault kind '{}' (expected kill, pause or restart)", text));
+}
+
+Status ReadFaults(YamlMapReader& swarm, std::vector<Fault>* faults) {
+  const YAML::Node list = swarm.Child("faults", false);
+  if (!list.IsDefined()) return swarm.status();
+  if (!list.IsSequence()) return InvalidArgument(swarm.Where("faults") + " must be a list");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    YamlMapReader r(list[i], fmt::format("swarm.faults[{}]", i), swarm.file());
+    std::string kind;
+    Fault f;
+    r.Required("kind", &kind).Required("peer", &f.peer).Required("at_s", &f.at_s)
+        .Optional("duration_s", &f.duration_s);
+    CMAP_RETURN_IF_ERROR(r.Finish());
+    auto k = ParseKind(kind);
+    if (!k.ok()) return InvalidArgument(r.Where("kind") + ": " + k.status().message());
+    f.kind = *k;
+    faults->push_back(f);
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+const char* FaultKindName(Fault::Kind kind) {
+  switch (kind) {
+    case Fault::Kind::kKill: return "kill";
+    case Fault::Kind::kPause: return "pause";
+    case Fault::Kind::kRestart: return "restart";
+  }
+  return "unknown";
+}
+
+StatusOr<Fault> ParseFault(Fault::Kind kind, const std::string& text) {
+  Fault f;
+  f.kind = kind;
+  const auto at = text.find('@');
+  if (at == std::string::npos || at == 0) {
+    return InvalidArgument(fmt::format("'{}': expected PEER@SECONDS{}", text,
+                                       kind == Fault::Kind::kPause ? ":DURATION" : ""));
+  }
+  f.peer = text.substr(0, at);
+  std::string when = text.substr(at + 1);
+  if (kind == Fault::Kind::kPause) {
+    const auto colon = when.find(':');
+    if (colon == std::string::npos || !ParseDouble(when.substr(colon + 1), &f.duration_s)) {
+      return InvalidArgument(fmt::format("'{}': expected PEER@SECONDS:DURATION", text));
+    }
+    when = when.substr(0, colon);
+  }
+  if (!ParseDouble(when, &f.at_s)) return InvalidArgument(fmt::format("'{}': bad time", text));
+  return f;
+}
+
+bool SwarmScenario::IsValid(std::string* why) const {
+  auto fail = [why](std::string m) {
+    if (why) *why = std::move(m);
+    return false;
+  };
+  if (g2o_folder.empty() == g2o_file.empty()) return fail("give exactly one of data.g2o_folder and data.g2o_file");
+  if (!g2o_file.empty() && split_robots < 1) return fail("data.g2o_file needs split_robots >= 1");
+  if (peers.empty()) return fail("team.peers is empty");
+  if (domain_id < -1 || domain_id > 232) return fail("swarm.domain_id must be -1 or 0..232");
+  if (!(timeout_s > 0 && settle_s >= 0)) return fail("swarm.timeout_s must be > 0, settle_s >= 0");
+  for (const Fault& f : faults) {
+    if (std::find(peers.begin(), peers.end(), f.peer) == peers.end()) {
+      return fail(fmt::format("fault on '{}', which is not in team.peers", f.peer));
+    }
+    if (!(f.at_s >= 0) || (f.kind == Fault::Kind::kPause && !(f.duration_s > 0))) {
+      return fail(fmt::format("{} fault on '{}': at_s >= 0 (and duration_s > 0 for pause)",
+                              FaultKindName(f.kind), f.peer));
+    }
+  }
+  return true;
+}
+
+StatusOr<SwarmScenario> LoadSwarmScenario(const std::string& path) {
+  auto node = LoadYamlFile(path);
+  if (!node.ok()) return node.status();
+  SwarmScenario s;
+  YamlMapReader top(*node, "", path);
+  top.Required("name", &s.name);
+  YamlMapReader data(top.Child("data", true), "data", path);
+  data.Optional("g2o_folder", &s.g2o_folder).Optional("g2o_file", &s.g2o_file)
+      .Optional("split_robots", &s.split_robots).Optional("ground_truth_g2o", &s.ground_truth_g2o);
+  CMAP_RETURN_IF_ERROR(data.Finish());
+  YamlMapReader team(top.Child("team", true), "team", path);
+  team.Optional("name", &s.team_name).Required("peers", &s.peers);
+  CMAP_RETURN_IF_ERROR(team.Finish());
+  if (const YAML::Node node = top.Child("swarm", false); node.IsDefined()) {
+    YamlMapReader swarm(node, "swarm", path);
+    swarm.Optional("peer_config_dir", &s.peer_config_dir).Optional("domain_id", &s.domain_id)
+        .Optional("timeout_s", &s.timeout_s).Optional("settle_s", &s.settle_s);
+    CMAP_RETURN_IF_ERROR(ReadFaults(swarm, &s.faults));
+    CMAP_RETURN_IF_ERROR(swarm.Finish());
+  }
+  CMAP_RETURN_IF_ERROR(top.Finish());
+  std::string why;
+  if (!s.IsValid(&why)) return InvalidArgument(fmt::format("{}: {}", path, why));
+  return s;
+}
+
+}  // namespace cmap::peers

@@ -1,0 +1,62 @@
+// SwarmScenario: a back-end-only team run for `cmap swarm`, from
+// configs/scenarios/<name>.yaml. Compatible with the simulation's scenario
+// files where they overlap (name, team: {name, peers}); the simulation's own
+// sections (world, robots, ...) are not read here, and unknown keys are an
+// error naming key and file.
+//
+//   name: blocks4
+//   data:                       # exactly one of g2o_folder and g2o_file
+//     g2o_folder: DIR           # DIR/0.g2o .. DIR/N-1.g2o, one per robot
+//     g2o_file: FILE            # one graph, split into split_robots
+//     split_robots: 5           #   contiguous blocks (consensus::SplitContiguous)
+//     ground_truth_g2o: FILE    # optional; same vertex ids as the data
+//   team: {name: blocks4, peers: [robot0, robot1, ...]}   # configs/peers/<peer>.yaml
+//   swarm:
+//     peer_config_dir: configs/peers
+//     domain_id: -1             # -1: one derived from the launcher's pid
+//     timeout_s: 60
+//     settle_s: 1.0             # convergence must hold this long
+//     faults: [{kind: kill|pause|restart, peer: robot1, at_s: 3, duration_s: 2}]
+//
+// Relative paths are relative to the working directory (run from the
+// checkout root, as the tests do).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+
+namespace cmap::peers {
+
+struct Fault {
+  enum class Kind { kKill, kPause, kRestart };
+  Kind kind = Kind::kKill;
+  std::string peer;
+  double at_s = 0.0;        // after the launch of the first peer
+  double duration_s = 0.0;  // pause only: SIGSTOP at at_s, SIGCONT at at_s + duration_s
+};
+const char* FaultKindName(Fault::Kind kind);
+// "robot1@3" (kill, restart) or "robot1@3:2" (pause).
+StatusOr<Fault> ParseFault(Fault::Kind kind, const std::string& text);
+
+struct SwarmScenario {
+  std::string name;
+  std::string g2o_folder;
+  std::string g2o_file;
+  int split_robots = 0;
+  std::string ground_truth_g2o;
+  std::string team_name;
+  std::vector<std::string> peers;
+  std::string peer_config_dir = "configs/peers";
+  int domain_id = -1;
+  double timeout_s = 60.0;
+  double settle_s = 1.0;
+  std::vector<Fault> faults;
+
+  bool IsValid(std::string* why) const;
+};
+
+StatusOr<SwarmScenario> LoadSwarmScenario(const std::string& path);
+
+}  // namespace cmap::peers

@@ -1,0 +1,188 @@
+#include "peers/swarm/swarm_report.h"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "consensus/team.h"
+#include "evaluation/trajectory_metrics.h"
+#include "graph/chi2.h"
+#include "graph/pose_graph_solver.h"
+#include "io/trajectory_io.h"
+
+namespace cmap::peers {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+StatusOr<RobotReport> ReadPeerReport(const PeerOutcome& peer) {
+  const std::string path = (fs::path(peer.out_dir) / "status.json").string();
+  auto text = ReadFileToString(path);
+  if (!text.ok()) return text.status();
+  const json j = json::parse(*text, nullptr, false);
+  if (j.is_discarded()) return InvalidArgument(path + ": malformed JSON");
+  RobotReport r;
+  r.name = peer.name;
+  r.robot = peer.robot;
+  r.exit_status = peer.exit_status;
+  r.poses = j.value("poses", 0);
+  r.separators = j.value("separators", 0);
+  r.bytes_sent = j.value("bytes_sent", std::uint64_t{0});
+  r.termination = j.value("termination", "");
+  r.incarnation = j.value("incarnation", 0u);
+  r.round = j.value("round", 0u);
+  r.samples_rejected = j.value("samples_rejected", std::uint64_t{0});
+  r.local_cost = j.value("local_cost", 0.0);
+  const double done_s = j.value("done_s", -1.0);
+  if (done_s >= 0.0) r.round_seconds = done_s - j.value("round_started_s", 0.0);
+  const json topics = j.value("topics", json::object());  // items() must not outlive it
+  for (const auto& [name, t] : topics.items()) {
+    r.topics[name] = {t.value("samples_sent", std::uint64_t{0}), t.value("bytes_sent", std::uint64_t{0}),
+                      t.value("samples_received", std::uint64_t{0}),
+                      t.value("bytes_received", std::uint64_t{0}),
+                      t.value("samples_rejected", std::uint64_t{0})};
+  }
+  return r;
+}
+
+// Sets the merged graph's poses of `peer` from its estimate.g2o.
+Status ApplyEstimate(const PeerOutcome& peer, PoseGraph* merged) {
+  auto estimate = ReadG2o((fs::path(peer.out_dir) / "estimate.g2o").string());
+  if (!estimate.ok()) return estimate.status();
+  for (const auto& [key, pose] : estimate->graph.poses()) {
+    if (!merged->HasPose(key)) {
+      return InvalidArgument(fmt::format("{}'s estimate holds unknown vertex {}", peer.name, KeyToString(key)));
+    }
+    CMAP_RETURN_IF_ERROR(merged->SetPose(key, pose));
+  }
+  return Status::Ok();
+}
+
+// One SE(3) alignment of the whole team to the ground truth, then the
+// translation RMSE of each robot's poses.
+void FillAte(const std::map<Key, Pose3>& truth, const PoseGraph& merged, std::vector<RobotReport>* robots) {
+  Trajectory gt, est;
+  std::vector<Key> keys;
+  for (const auto& [key, pose] : merged.poses()) {
+    const auto it = truth.find(key);
+    if (it == truth.end()) continue;
+    gt.push_back({static_cast<double>(keys.size()), it->second});
+    est.push_back({static_cast<double>(keys.size()), pose});
+    keys.push_back(key);
+  }
+  EvaluationOptions options;
+  options.alignment = AlignmentMode::kSE3;
+  auto errors = EvaluateTrajectory(gt, est, options);
+  if (!errors.ok()) return;
+  std::map<RobotId, std::pair<double, int>> sums;
+  for (const PoseError& e : errors->poses) {
+    const Key key = keys.at(static_cast<std::size_t>(std::lround(e.stamp_s)));
+    auto& [sum, n] = sums[KeyRobot(key).value_or(-1)];
+    sum += e.translation_error_m.squaredNorm();
+    ++n;
+  }
+  for (RobotReport& r : *robots) {
+    const auto it = sums.find(r.robot);
+    if (it != sums.end() && it->second.second > 0) r.ate_m = std::sqrt(it->second.first / it->second.second);
+  }
+}
+
+}  // namespace
+
+Status EvaluateSwarm(const TeamData& data, const std::vector<PeerOutcome>& peers, SwarmResult* result) {
+  auto merged = MergeSubgraphs(data.team);
+  if (!merged.ok()) return merged.status();
+  PoseGraph central = *merged;
+  const SolverSummary solved = SolvePoseGraph(SolverOptions{}, &central);
+  if (!solved.ok()) return Internal("centralised solve failed: " + solved.message);
+  result->centralised_chi2 = solved.final_chi2;
+  double total_cost = 0.0;
+  for (const PeerOutcome& peer : peers) {
+    auto report = ReadPeerReport(peer);
+    if (!report.ok()) return report.status();
+    CMAP_RETURN_IF_ERROR(ApplyEstimate(peer, &*merged));
+    result->rounds = std::max(result->rounds, report->round);
+    result->round_seconds = std::max(result->round_seconds, report->round_seconds);
+    total_cost += report->local_cost;
+    result->robots.push_back(std::move(*report));
+  }
+  for (RobotReport& r : result->robots) r.chi2_share = total_cost > 0 ? r.local_cost / total_cost : 0.0;
+  result->final_chi2 = GraphChi2(*merged);
+  result->relative_gap = (result->final_chi2 - result->centralised_chi2) /
+                         std::max(result->centralised_chi2, 1e-300);
+  if (!data.ground_truth.empty()) FillAte(data.ground_truth, *merged, &result->robots);
+  return Status::Ok();
+}
+
+Status CompareInProcess(const TeamData& data, const consensus::AgentOptions& options,
+                        SwarmResult* result) {
+  consensus::TeamOptions team;
+  team.agent = options;
+  const auto start = std::chrono::steady_clock::now();
+  auto run = consensus::RunTeam(data.team.robots, team);
+  if (!run.ok()) return run.status();
+  InProcessComparison c;
+  c.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  c.chi2 = GraphChi2(run->estimate);
+  c.relative_difference = std::abs(result->final_chi2 - c.chi2) / std::max(c.chi2, 1e-300);
+  result->in_process = c;
+  return Status::Ok();
+}
+
+std::string SwarmResultToJson(const SwarmResult& r) {
+  json robots = json::array();
+  for (const RobotReport& x : r.robots) {
+    json topics = json::object();
+    for (const auto& [name, t] : x.topics) {
+      topics[name] = {{"bytes_sent", t.bytes_sent}, {"samples_sent", t.samples_sent},
+                      {"samples_rejected", t.samples_rejected}};
+    }
+    robots.push_back({{"name", x.name}, {"robot", x.robot}, {"poses", x.poses},
+                      {"separators", x.separators}, {"bytes_sent", x.bytes_sent},
+                      {"ate_m", x.ate_m ? json(*x.ate_m) : json(nullptr)},
+                      {"termination", x.termination}, {"incarnation", x.incarnation},
+                      {"round", x.round}, {"chi2_share", x.chi2_share},
+                      {"samples_rejected", x.samples_rejected}, {"exit_status", x.exit_status},
+                      {"topics", topics}});
+  }
+  json j = {{"scenario", r.scenario}, {"converged", r.converged}, {"seconds", r.seconds},
+            {"round_seconds", r.round_seconds},
+            {"rounds", r.rounds}, {"final_chi2", r.final_chi2},
+            {"centralised_chi2", r.centralised_chi2}, {"relative_gap", r.relative_gap},
+            {"robots", robots}};
+  if (!r.message.empty()) j["message"] = r.message;
+  if (r.in_process) {
+    j["in_process"] = {{"chi2", r.in_process->chi2}, {"wall_s", r.in_process->wall_s},
+                       {"relative_difference", r.in_process->relative_difference}};
+  }
+  return j.dump(2) + "\n";
+}
+
+std::string SwarmResultToTable(const SwarmResult& r) {
+  std::string out = fmt::format("{}: {} after {:.2f} s (last round {:.2f} s), {} rounds\n",
+                                r.scenario, r.converged ? "converged" : "NOT converged", r.seconds,
+                                r.round_seconds, r.rounds);
+  if (!r.message.empty()) out += "  " + r.message + "\n";
+  out += fmt::format("{:<10} {:>5} {:>6} {:>10} {:>12} {:>10} {:>9} {:>11} {:>5} {:>8}\n", "robot",
+                     "poses", "seps", "chi2 share", "bytes sent", "ATE [m]", "rejected",
+                     "termination", "inc", "exit");
+  for (const RobotReport& x : r.robots) {
+    out += fmt::format("{:<10} {:>5} {:>6} {:>10.4f} {:>12} {:>10} {:>9} {:>11} {:>5} {:>8}\n",
+                       x.name, x.poses, x.separators, x.chi2_share, x.bytes_sent,
+                       x.ate_m ? fmt::format("{:.4f}", *x.ate_m) : "-", x.samples_rejected,
+                       x.termination, x.incarnation, x.exit_status);
+  }
+  out += fmt::format("final chi2 {:.10g}, centralised {:.10g}, relative gap {:.3e}\n", r.final_chi2,
+                     r.centralised_chi2, r.relative_gap);
+  if (r.in_process) {
+    out += fmt::format("in-process bus: chi2 {:.10g} in {:.3f} s, relative difference {:.3e}\n",
+                       r.in_process->chi2, r.in_process->wall_s, r.in_process->relative_difference);
+  }
+  return out;
+}
+
+}  // namespace cmap::peers

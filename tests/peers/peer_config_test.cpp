@@ -1,0 +1,93 @@
+// PeerConfig and SwarmScenario files: every shipped file loads, the printed
+// configuration reads back to the same values, and unknown keys or bad
+// values are errors naming the key and the file.
+#include "peers/peer/peer_config.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "io/trajectory_io.h"
+#include "peers/swarm/scenario.h"
+#include "test_paths.h"
+
+namespace cmap::peers {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string WriteTemp(const std::string& name, const std::string& text) {
+  const auto path = std::filesystem::temp_directory_path() / ("cmap_peer_config_" + name);
+  EXPECT_TRUE(WriteFileAtomically(path.string(), text).ok());
+  return path.string();
+}
+
+TEST(PeerConfig, EveryShippedPeerConfigLoads) {
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(cmap::testing::SourceDir() / "configs/peers")) {
+    auto config = LoadPeerConfig(entry.path().string());
+    EXPECT_TRUE(config.ok()) << config.status().ToString();
+    ++count;
+  }
+  EXPECT_GE(count, 5);
+}
+
+TEST(PeerConfig, PrintedConfigReadsBackIdentically) {
+  auto config = LoadPeerConfig((cmap::testing::SourceDir() / "configs/peers/robot3.yaml").string());
+  ASSERT_TRUE(config.ok()) << config.status().ToString();
+  config->dds.domain_id = 17;
+  config->consensus.gamma = 1.3;
+  config->consensus.refine_relative_decrease = 1e-9;
+  config->loop.idle_sleep_s = 0.001;
+  const std::string yaml = PeerConfigToYaml(*config);
+  auto again = LoadPeerConfig(WriteTemp("roundtrip.yaml", yaml));
+  ASSERT_TRUE(again.ok()) << again.status().ToString() << "\n" << yaml;
+  EXPECT_EQ(PeerConfigToYaml(*again), yaml);
+  EXPECT_EQ(again->robot_id, 3);
+  EXPECT_EQ(again->dds.domain_id, 17);
+  EXPECT_EQ(again->consensus.gamma, 1.3);
+  EXPECT_EQ(again->consensus.refine_relative_decrease, 1e-9);
+}
+
+TEST(PeerConfig, RejectsUnknownKeysAndBadValues) {
+  const std::string unknown = WriteTemp("unknown.yaml", "robot: {id: 1}\ndds: {domian_id: 3}\n");
+  auto s = LoadPeerConfig(unknown);
+  EXPECT_THAT(s.status().message(), HasSubstr("unknown key 'domian_id' in dds"));
+  EXPECT_THAT(s.status().message(), HasSubstr(unknown));
+  EXPECT_THAT(LoadPeerConfig(WriteTemp("top.yaml", "robot: {id: 1}\nsensors: {}\n")).status().message(),
+              HasSubstr("unknown key 'sensors'"));
+  EXPECT_THAT(LoadPeerConfig(WriteTemp("domain.yaml", "robot: {id: 1}\ndds: {domain_id: 240}\n"))
+                  .status().message(), HasSubstr("domain_id 240"));
+  EXPECT_THAT(LoadPeerConfig(WriteTemp("mode.yaml", "robot: {id: 1}\nconsensus: {mode: fast}\n"))
+                  .status().message(), HasSubstr("consensus.mode must be one of full, dgs"));
+  EXPECT_THAT(LoadPeerConfig(WriteTemp("norobot.yaml", "dds: {domain_id: 2}\n")).status().message(),
+              HasSubstr("robot"));
+}
+
+TEST(SwarmScenario, ShippedScenariosLoad) {
+  for (const char* name : {"blocks4.yaml", "sphere2500_5.yaml"}) {
+    auto s = LoadSwarmScenario((cmap::testing::SourceDir() / "configs/scenarios" / name).string());
+    ASSERT_TRUE(s.ok()) << s.status().ToString();
+    EXPECT_FALSE(s->peers.empty());
+  }
+}
+
+TEST(SwarmScenario, ParsesFaultsAndRejectsBadOnes) {
+  auto pause = ParseFault(Fault::Kind::kPause, "robot2@3.5:1.25");
+  ASSERT_TRUE(pause.ok()) << pause.status().ToString();
+  EXPECT_EQ(pause->peer, "robot2");
+  EXPECT_EQ(pause->at_s, 3.5);
+  EXPECT_EQ(pause->duration_s, 1.25);
+  EXPECT_FALSE(ParseFault(Fault::Kind::kKill, "robot2").ok());
+  EXPECT_FALSE(ParseFault(Fault::Kind::kPause, "robot2@3").ok());
+  const std::string bad = WriteTemp("scenario.yaml",
+      "name: x\ndata: {g2o_folder: d}\nteam: {peers: [a]}\n"
+      "swarm: {faults: [{kind: kill, peer: b, at_s: 1}]}\n");
+  EXPECT_THAT(LoadSwarmScenario(bad).status().message(), HasSubstr("not in team.peers"));
+  const std::string typo = WriteTemp("typo.yaml", "name: x\ndata: {g2o_folder: d}\nteam: {peers: [a]}\ntimeout: 3\n");
+  EXPECT_THAT(LoadSwarmScenario(typo).status().message(), HasSubstr("unknown key 'timeout'"));
+}
+
+}  // namespace
+}  // namespace cmap::peers

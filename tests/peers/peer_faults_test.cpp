@@ -1,0 +1,136 @@
+// cmap-peer processes under faults, each test on its own DDS domain over
+// loopback: a peer SIGKILLed mid-round (the others still finish and exit
+// 0), the same peer restarted (it recovers its state from disk, rejoins
+// with a new incarnation, and the team reaches the full-team optimum), and
+// an intruder publishing malformed samples (counted as rejected, ignored).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <limits>
+#include <thread>
+
+#include "ConsensusPubSubTypes.h"
+#include "MappingPubSubTypes.h"
+#include "peer_team.h"
+#include "peers/dds/conversions.h"
+#include "raw_participant.h"
+#include "test_paths.h"
+
+namespace cmap::peers {
+namespace {
+
+using testing::PeerTeam;
+using testing::WaitFor;
+
+TeamData SplitBlocks(const std::string& name, int robots) {
+  SwarmScenario s;
+  s.g2o_file = cmap::testing::SharedData("multirobot_distributed_mapper/blocks_world/4robots/fullGraph.g2o").string();
+  s.split_robots = robots;
+  auto data = PrepareTeamData(s, "", (testing::BinaryDir() / "test_peers" / name).string());
+  EXPECT_TRUE(data.ok()) << data.status().ToString();
+  return data.ok() ? std::move(*data) : TeamData{};
+}
+
+// Waits until robot `r` is inside a round: it has solved but not finished.
+bool WaitMidRound(PeerTeam& team, RobotId r) {
+  return WaitFor([&] {
+    const auto j = team.Status(r);
+    return !j.is_null() && !j.value("done", true) && j["sweeps"].value("rotation", 0) >= 1;
+  }, 20.0);
+}
+
+TEST(PeerFaults, KilledMidRoundTheOthersConvergeAndExitZero) {
+  const TeamData data = SplitBlocks("kill_data", 3);
+  PeerTeam team("kill", 161, data);
+  team.StartAll();
+  ASSERT_TRUE(WaitMidRound(team, 1)) << "robot 1 never started a round";
+  team.Process(1).Signal(SIGKILL);
+  EXPECT_TRUE(WaitFor([&] { return team.Converged({0, 2}); }, 30.0))
+      << team.Status(0).dump() << "\n" << team.Status(2).dump();
+  EXPECT_FALSE(team.Process(1).Running());
+  EXPECT_EQ(team.Process(1).ExitStatus(), -SIGKILL);
+  EXPECT_EQ(team.Stop(0), 0);
+  EXPECT_EQ(team.Stop(2), 0);
+}
+
+TEST(PeerFaults, RestartedPeerRecoversItsStateAndTheTeamReachesTheOptimum) {
+  const TeamData data = SplitBlocks("restart_data", 3);
+  PeerTeam team("restart", 162, data);
+  team.StartAll();
+  ASSERT_TRUE(WaitMidRound(team, 1));
+  team.Process(1).Signal(SIGKILL);
+  ASSERT_TRUE(WaitFor([&] { return team.Converged({0, 2}); }, 30.0));
+
+  ASSERT_TRUE(team.Start(1));
+  ASSERT_TRUE(WaitFor([&] { return team.Converged({0, 1, 2}); }, 30.0))
+      << team.Status(0).dump() << "\n" << team.Status(1).dump();
+  const auto restarted = team.Status(1);
+  EXPECT_TRUE(restarted.value("recovered", false));
+  EXPECT_EQ(restarted.value("incarnation", 0), 2);
+  for (RobotId r : {0, 1, 2}) EXPECT_EQ(team.Stop(r), 0) << "robot " << r;
+  const SwarmResult result = team.Evaluate();
+  ASSERT_TRUE(result.message.empty()) << result.message;
+  EXPECT_LE(result.relative_gap, 1e-4) << "final " << result.final_chi2 << " centralised "
+                                       << result.centralised_chi2;
+}
+
+// Publishes malformed samples in the name of robot 1 until stopped.
+void PublishGarbage(int domain, const std::atomic<bool>& stop) {
+  DdsOptions options;
+  options.domain_id = domain;
+  options.loopback_only = true;
+  testing::RawParticipant intruder(-1, options);  // a participant no peer names
+  consensus::Header h{1, 7, 1, consensus::Phase::kRotation, 1};
+  consensus::PoseEstimates est{h, {{MakeKey(1, 0), Pose3()}, {MakeKey(1, 1), Pose3()}}};
+  idl::PoseEstimates wrong_size = ToIdl(est, idl::kBroadcast);
+  wrong_size.poses().pop_back();
+  consensus::RotationEstimates rot{h, {{MakeKey(1, 0), Eigen::Matrix3d::Identity()}}};
+  idl::RotationEstimates nan = ToIdl(rot, idl::kBroadcast);
+  nan.rotations()[4] = std::numeric_limits<double>::quiet_NaN();
+  consensus::PeerStatus status;
+  status.header = h;
+  idl::PeerStatus bad_status = ToIdl(status, idl::kBroadcast);
+  bad_status.cost(std::numeric_limits<double>::infinity());
+  SeparatorSample sep;
+  sep.constraint.from = MakeKey(0, 0);
+  sep.constraint.to = MakeKey(1, 0);
+  sep.publisher = 1;
+  idl::SeparatorConstraint indefinite = ToIdl(sep);
+  indefinite.information_upper()[20] = -1.0;
+  while (!stop) {
+    intruder.Write<idl::PoseEstimatesPubSubType>(PoseEstimatesQos(options), wrong_size);
+    intruder.Write<idl::RotationEstimatesPubSubType>(RotationEstimatesQos(options), nan);
+    intruder.Write<idl::PeerStatusPubSubType>(PeerStatusQos(options), bad_status);
+    intruder.Write<idl::SeparatorConstraintPubSubType>(SeparatorsQos(), indefinite);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
+
+TEST(PeerFaults, MalformedSamplesAreCountedAndIgnored) {
+  const TeamData data = SplitBlocks("malformed_data", 2);
+  PeerTeam team("malformed", 163, data);
+  std::atomic<bool> stop{false};
+  std::thread intruder(PublishGarbage, 163, std::cref(stop));
+  team.StartAll();
+  const bool converged = WaitFor([&] { return team.Converged({0, 1}); }, 40.0);
+  // Keep publishing a little after convergence: the peers must stay up.
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  stop = true;
+  intruder.join();
+  ASSERT_TRUE(converged) << team.Status(0).dump();
+  for (RobotId r : {0, 1}) {
+    EXPECT_TRUE(team.Process(r).Running()) << "robot " << r;
+    const auto topics = team.Status(r)["topics"];
+    for (const char* topic : {"cmap/pose_estimates", "cmap/rotation_estimates", "cmap/peer_status",
+                              "cmap/separators"}) {
+      EXPECT_GE(topics[topic].value("samples_rejected", 0), 1) << "robot " << r << " " << topic;
+    }
+  }
+  for (RobotId r : {0, 1}) EXPECT_EQ(team.Stop(r), 0);
+  const SwarmResult result = team.Evaluate();
+  ASSERT_TRUE(result.message.empty()) << result.message;
+  EXPECT_LE(result.relative_gap, 1e-4) << "final " << result.final_chi2;
+}
+
+}  // namespace
+}  // namespace cmap::peers

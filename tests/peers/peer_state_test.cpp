@@ -1,0 +1,62 @@
+// The persisted peer state: an exact round trip of a real robot's subgraph,
+// and refusal of damaged files.
+#include "peers/peer/peer_state.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "io/g2o_io.h"
+#include "io/trajectory_io.h"
+#include "test_paths.h"
+
+namespace cmap::peers {
+namespace {
+
+using ::testing::HasSubstr;
+
+TEST(PeerState, RoundTripsARobotSubgraphExactly) {
+  auto team = ReadMultiRobotFolder(cmap::testing::SharedData("multirobot_distributed_mapper/blocks_world/4robots").string());
+  ASSERT_TRUE(team.ok()) << team.status().ToString();
+  PeerState state;
+  state.incarnation = 4;
+  state.problem = team->robots[2];
+  state.received_separators = 3;
+  state.team = {0, 1, 2, 3};
+  ASSERT_TRUE(state.problem.inner.SetFixed(state.problem.inner.poses().begin()->first).ok());
+  const std::string path = (std::filesystem::temp_directory_path() / "cmap_peer_state_test.json").string();
+  ASSERT_TRUE(SavePeerState(path, state).ok());
+  auto loaded = LoadPeerState(path);
+  ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
+  EXPECT_EQ(loaded->incarnation, 4u);
+  EXPECT_EQ(loaded->received_separators, 3);
+  EXPECT_EQ(loaded->team, state.team);
+  EXPECT_EQ(loaded->problem.robot, 2);
+  EXPECT_EQ(FormatG2o(loaded->problem.inner), FormatG2o(state.problem.inner));
+  ASSERT_EQ(loaded->problem.separators.size(), state.problem.separators.size());
+  for (std::size_t i = 0; i < state.problem.separators.size(); ++i) {
+    const auto& a = state.problem.separators[i];
+    const auto& b = loaded->problem.separators[i];
+    EXPECT_EQ(a.from, b.from);
+    EXPECT_EQ(a.to, b.to);
+    EXPECT_EQ(a.T_from_to.translation, b.T_from_to.translation);
+    EXPECT_EQ(a.information, b.information);
+  }
+}
+
+TEST(PeerState, RefusesDamagedFiles) {
+  const auto dir = std::filesystem::temp_directory_path();
+  EXPECT_EQ(LoadPeerState((dir / "cmap_no_such_state.json").string()).status().code(), StatusCode::kNotFound);
+  const std::string torn = (dir / "cmap_torn_state.json").string();
+  ASSERT_TRUE(WriteFileAtomically(torn, "{\"version\": 1, \"incarn").ok());
+  EXPECT_THAT(LoadPeerState(torn).status().message(), HasSubstr("malformed state"));
+  const std::string bad_pose = (dir / "cmap_bad_state.json").string();
+  ASSERT_TRUE(WriteFileAtomically(bad_pose,
+      R"({"version":1,"incarnation":1,"received_separators":0,"robot":0,"team":[0],)"
+      R"("poses":[[1,[0,0,0,0,0,0,3]]],"inner":[],"fixed":[],"separators":[]})").ok());
+  EXPECT_FALSE(LoadPeerState(bad_pose).ok());
+}
+
+}  // namespace
+}  // namespace cmap::peers

@@ -1,0 +1,130 @@
+// A team of cmap-peer processes for multi-process tests: writes each
+// robot's config into a fresh directory under the build tree, starts,
+// kills and stops peers by pid (ChildProcess), and reads their status.json.
+// Every process it started is stopped when it goes out of scope.
+#pragma once
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+
+#include "io/trajectory_io.h"
+#include "peers/swarm/process.h"
+#include "peers/swarm/swarm_report.h"
+#include "peers/swarm/team_data.h"
+
+namespace cmap::peers::testing {
+
+// The build tree: test executables live in <build>/tests (cmap_test), so it
+// is found from the running executable whatever the working directory.
+inline std::filesystem::path BinaryDir() {
+  return std::filesystem::read_symlink("/proc/self/exe").parent_path().parent_path();
+}
+
+class PeerTeam {
+ public:
+  // `name` names the test's directory; `extra_yaml` is appended to every
+  // robot's config (e.g. a consensus section).
+  PeerTeam(const std::string& name, int domain, const TeamData& data, std::string extra_yaml = "")
+      : dir_(BinaryDir() / "test_peers" / name), domain_(domain), data_(data) {
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    for (const auto& sub : data_.team.robots) {
+      const std::string config = (dir_ / fmt::format("robot{}.yaml", sub.robot)).string();
+      (void)WriteFileAtomically(config, fmt::format(
+          "robot: {{id: {0}, name: robot{0}}}\n"
+          "dds: {{domain_id: {1}, loopback_only: true}}\n"
+          "data: {{g2o_folder: {2}}}\n"
+          "loop: {{startup_wait_s: 5.0, status_interval_s: 0.02, persist_interval_s: 0.05}}\n"
+          "output: {{dir: {3}}}\n{4}",
+          sub.robot, domain, data_.folder, OutDir(sub.robot), extra_yaml));
+    }
+  }
+  ~PeerTeam() {
+    for (auto& [robot, p] : processes_) p.Stop(5.0);
+  }
+
+  std::string OutDir(RobotId robot) const { return (dir_ / fmt::format("robot{}", robot)).string(); }
+
+  bool Start(RobotId robot) {
+    const std::vector<std::string> argv = {
+        (BinaryDir() / "bin" / "cmap-peer").string(), "--config",
+        (dir_ / fmt::format("robot{}.yaml", robot)).string()};
+    std::filesystem::create_directories(OutDir(robot));
+    auto child = ChildProcess::Spawn(argv, OutDir(robot) + "/peer.log");
+    if (!child.ok()) return false;
+    processes_.erase(robot);
+    processes_.emplace(robot, std::move(*child));
+    return true;
+  }
+  void StartAll() {
+    for (const auto& sub : data_.team.robots) Start(sub.robot);
+  }
+  ChildProcess& Process(RobotId robot) { return processes_.at(robot); }
+  // SIGTERM then SIGKILL; the exit status (0 for a clean stop).
+  int Stop(RobotId robot) { return processes_.at(robot).Stop(10.0); }
+
+  // The current process's status.json, or null until it wrote one.
+  nlohmann::json Status(RobotId robot) {
+    auto text = ReadFileToString(OutDir(robot) + "/status.json");
+    if (!text.ok()) return nullptr;
+    nlohmann::json j = nlohmann::json::parse(*text, nullptr, false);
+    const auto it = processes_.find(robot);
+    if (j.is_discarded() || it == processes_.end() || j.value("pid", 0L) != it->second.pid()) {
+      return nullptr;
+    }
+    return j;
+  }
+
+  // True when each of `robots` has finished the same round, CONVERGED or
+  // PEER_LOST, seeing exactly `robots` live.
+  bool Converged(const std::vector<RobotId>& robots) {
+    std::optional<unsigned> round;
+    for (RobotId r : robots) {
+      const nlohmann::json j = Status(r);
+      if (j.is_null() || !j.value("done", false)) return false;
+      const std::string t = j.value("termination", "");
+      if (t != "CONVERGED" && t != "PEER_LOST") return false;
+      if (j.value("live_robots", std::vector<RobotId>{}) != robots) return false;
+      if (round && *round != j.value("round", 0u)) return false;
+      round = j.value("round", 0u);
+    }
+    return true;
+  }
+
+  // The team's result from the peers' estimate files (all robots).
+  SwarmResult Evaluate() {
+    std::vector<PeerOutcome> outcomes;
+    for (const auto& sub : data_.team.robots) {
+      outcomes.push_back({fmt::format("robot{}", sub.robot), sub.robot, OutDir(sub.robot), 0});
+    }
+    SwarmResult result;
+    const cmap::Status s = EvaluateSwarm(data_, outcomes, &result);
+    if (!s.ok()) result.message = s.ToString();
+    return result;
+  }
+
+ private:
+  std::filesystem::path dir_;
+  int domain_;
+  const TeamData& data_;
+  std::map<RobotId, ChildProcess> processes_;
+};
+
+// Polls `done` every 20 ms for up to `timeout_s`.
+inline bool WaitFor(const std::function<bool()>& done, double timeout_s) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < end) {
+    if (done()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return done();
+}
+
+}  // namespace cmap::peers::testing
