@@ -67,12 +67,14 @@ void Agent::HandleMessage(const Message& message) {
   if (!peer.in_round && s.scheduled && !s.schedule.colour.count(h.sender)) {
     StartRoundNumber(s.round + 1);  // a robot the schedule does not know joined
   }
-  peer.in_round = true;
   if (const auto* status = std::get_if<PeerStatus>(&message)) {
     if (!std::isfinite(status->change) || !std::isfinite(status->cost)) {
       ++summary_.messages_rejected;
       return;
     }
+    // Only a status carries the sender's adjacency, so only a status admits
+    // it to the schedule: an estimate that overtook it must not.
+    peer.in_round = true;
     peer.adjacency.clear();
     for (const auto& [r, n] : status->neighbours) peer.adjacency[r] = static_cast<int>(n);
     peer.reports[{h.phase, h.sweep}] = {status->change, status->cost};

@@ -105,6 +105,19 @@ TEST(Team, DgsGivesTheSameResultUnderDelayedReorderedAndDuplicatedMessages) {
   EXPECT_GT(noisy->simulated_s, clean->simulated_s);  // the delays were real
 }
 
+TEST(Team, FullModeGivesTheSameResultUnderDelayedReorderedAndDuplicatedMessages) {
+  const auto team = Blocks(4);
+  auto clean = RunTeam(team, Full());
+  TeamOptions faulty = Full();
+  faulty.faults = {0.0, 0.02, 0.3, 0.0, 7};
+  auto noisy = RunTeam(team, faulty);
+  ASSERT_TRUE(clean.ok() && noisy.ok()) << noisy.status().ToString();
+  EXPECT_TRUE(noisy->converged);
+  EXPECT_EQ(clean->sweeps_refine, noisy->sweeps_refine);
+  const double a = GraphChi2(clean->estimate), b = GraphChi2(noisy->estimate);
+  EXPECT_NEAR(a, b, 1e-9 * a);
+}
+
 TEST(Team, AgentsCarryOnWhenARobotDiesMidSolve) {
   const auto team = Blocks(4);
   TeamOptions options = Full();
