@@ -2,9 +2,6 @@
 // host over DDS (loopback, one domain), a fault schedule, and the team's
 // result against the centralised optimum as a table or one JSON object.
 // Exit codes: 0 converged, 1 not converged or a runtime failure, 2 usage.
-#include <spdlog/spdlog.h>
-#include <unistd.h>
-
 #include <filesystem>
 #include <iostream>
 
@@ -56,6 +53,7 @@ int RunSwarmCommand(const SwarmArgs& args) {
   options.domain_id = args.domain;
   options.timeout_s = args.timeout_s;
   options.compare_in_process = args.in_process;
+  options.verbose = !args.json;
   for (const Status& s : {AddFaults(peers::Fault::Kind::kKill, args.kills, &options.faults),
                           AddFaults(peers::Fault::Kind::kPause, args.pauses, &options.faults),
                           AddFaults(peers::Fault::Kind::kRestart, args.restarts, &options.faults)}) {
@@ -64,7 +62,6 @@ int RunSwarmCommand(const SwarmArgs& args) {
       return 2;
     }
   }
-  if (args.json) spdlog::set_level(spdlog::level::warn);  // stdout carries only the JSON
   auto result = peers::RunSwarm(*scenario, options);
   if (!result.ok()) {
     std::cerr << "cmap swarm: " << result.status().ToString() << "\n";

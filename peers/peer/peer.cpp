@@ -104,6 +104,7 @@ Status Peer::Start(const std::atomic<bool>& stop) {
                                         state_.incarnation);
   if (!agent.ok()) return agent.status();
   agent_ = std::move(*agent);
+  live_ = transport_->LiveRobots();
   return Status::Ok();
 }
 
@@ -124,6 +125,24 @@ void Peer::TakeSeparators() {
     ++state_.received_separators;
     dirty_ = true;
     last_persist_s_ = -1e9;  // a new constraint is persisted at once
+  }
+}
+
+void Peer::WatchMembership() {
+  std::vector<RobotId> live = transport_->LiveRobots();
+  const std::uint32_t round = agent_->summary().round;
+  if (!std::includes(live_.begin(), live_.end(), live.begin(), live.end())) {
+    spdlog::info("live robots now [{}] (were [{}])", fmt::join(live, ", "), fmt::join(live_, ", "));
+    join_pending_ = true;
+    join_round_ = round;
+  }
+  live_ = std::move(live);
+  if (!join_pending_) return;
+  if (round > join_round_) {
+    join_pending_ = false;  // a round begun after the join includes the newcomer
+  } else if (agent_->done()) {
+    join_pending_ = false;
+    agent_->StartRound();
   }
 }
 
@@ -164,6 +183,7 @@ Status Peer::Run(const std::atomic<bool>& stop) {
   CMAP_RETURN_IF_ERROR(WriteOutputs(true));
   while (!stop) {
     TakeSeparators();
+    WatchMembership();
     const bool worked = agent_->Step(Now());
     dirty_ |= worked;
     const double now = Now();

@@ -10,9 +10,13 @@
 //
 // Run loop (one thread): take new separators from the topic (each one that
 // touches this robot and is new is added to the agent, which starts a
-// round), Step the agent with a steady clock, persist and write outputs
-// (peer_outputs.h) on change, sleep briefly when idle. Rounds after a
-// neighbour joins, leaves or restarts are the agent's business.
+// round), start a new round once the current one is finished if a robot
+// joined the live set since it began (a late starter, or a paused peer that
+// resumed with its old incarnation; a restarted peer's new incarnation
+// already makes the agents start one), Step the agent with a steady clock,
+// persist and write outputs (peer_outputs.h) on change, sleep briefly when
+// idle. A robot that leaves needs no new round: the agent finishes the
+// current one without it and keeps its last estimates.
 #pragma once
 
 #include <atomic>
@@ -43,6 +47,7 @@ class Peer {
   Peer(PeerConfig config, PeerState state, bool recovered);
   Status Start(const std::atomic<bool>& stop);
   void TakeSeparators();
+  void WatchMembership();
   Status Persist();
   Status WriteOutputs(bool estimate);
   double Now() const;
@@ -60,6 +65,9 @@ class Peer {
   double done_s_ = -1.0;
   std::uint32_t round_ = 0;
   bool dirty_ = false;  // the estimate changed since the last persist
+  std::vector<RobotId> live_;     // LiveRobots() at the last check
+  bool join_pending_ = false;     // a robot joined during round join_round_
+  std::uint32_t join_round_ = 0;
 };
 
 }  // namespace cmap::peers

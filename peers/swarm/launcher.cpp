@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <signal.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -38,6 +39,14 @@ struct Event {
   std::string peer;
 };
 
+// Progress goes to stderr, so stdout carries only the result.
+std::shared_ptr<spdlog::logger> SwarmLogger(bool verbose) {
+  auto logger = spdlog::get("cmap-swarm");
+  if (!logger) logger = spdlog::stderr_color_mt("cmap-swarm");
+  logger->set_level(verbose ? spdlog::level::info : spdlog::level::warn);
+  return logger;
+}
+
 std::vector<Event> Schedule(const std::vector<Fault>& faults) {
   std::vector<Event> events;
   for (const Fault& f : faults) {
@@ -59,7 +68,11 @@ class Launcher {
  public:
   Launcher(const SwarmScenario& scenario, const SwarmOptions& options, std::string data_folder,
            int domain)
-      : scenario_(scenario), options_(options), data_folder_(std::move(data_folder)), domain_(domain) {}
+      : scenario_(scenario),
+        options_(options),
+        data_folder_(std::move(data_folder)),
+        domain_(domain),
+        log_(SwarmLogger(options.verbose)) {}
 
   Status AddPeers();
   Status Start(PeerSlot& slot);
@@ -80,6 +93,7 @@ class Launcher {
   const SwarmOptions& options_;
   std::string data_folder_;
   int domain_;
+  std::shared_ptr<spdlog::logger> log_;
   std::vector<PeerSlot> slots_;
   std::chrono::steady_clock::time_point t0_;
 };
@@ -113,7 +127,7 @@ Status Launcher::Start(PeerSlot& slot) {
                                          "--domain", std::to_string(domain_), "--loopback"};
   auto child = ChildProcess::Spawn(argv, (fs::path(slot.out_dir) / "peer.log").string());
   if (!child.ok()) return child.status();
-  spdlog::info("{:7.2f} s  started {} (robot {}) as pid {}", Elapsed(), slot.name, slot.robot,
+  log_->info("{:7.2f} s  started {} (robot {}) as pid {}", Elapsed(), slot.name, slot.robot,
                child->pid());
   slot.process.emplace(std::move(*child));
   slot.paused = false;
@@ -137,10 +151,10 @@ void Launcher::Fire(const Event& e) {
     case Event::What::kContinue: p.Signal(SIGCONT); slot->paused = false; break;
     case Event::What::kRestart:
       if (p.Running()) p.Stop(3.0);
-      if (Status s = Start(*slot); !s.ok()) spdlog::error("restart {}: {}", slot->name, s.message());
+      if (Status s = Start(*slot); !s.ok()) log_->error("restart {}: {}", slot->name, s.message());
       return;
   }
-  spdlog::info("{:7.2f} s  {} {} (pid {})", Elapsed(),
+  log_->info("{:7.2f} s  {} {} (pid {})", Elapsed(),
                e.what == Event::What::kKill ? "SIGKILL" : e.what == Event::What::kStop ? "SIGSTOP" : "SIGCONT",
                slot->name, p.pid());
 }
@@ -219,7 +233,7 @@ StatusOr<SwarmResult> RunSwarm(const SwarmScenario& scenario, const SwarmOptions
   if (!data.ok()) return data.status();
   int domain = options.domain_id >= 0 ? options.domain_id : scenario.domain_id;
   if (domain < 0) domain = 100 + static_cast<int>(::getpid() % 133);  // 100..232
-  spdlog::info("scenario {}: {} peers on DDS domain {}, data {}", scenario.name,
+  SwarmLogger(options.verbose)->info("scenario {}: {} peers on DDS domain {}, data {}", scenario.name,
                scenario.peers.size(), domain, data->folder);
 
   Launcher launcher(scenario, options, data->folder, domain);

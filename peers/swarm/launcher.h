@@ -29,6 +29,7 @@ struct SwarmOptions {
   double timeout_s = 0.0;       // <= 0: the scenario's
   std::vector<Fault> faults;    // added to the scenario's
   bool compare_in_process = false;  // also run the same team on consensus::RunTeam
+  bool verbose = true;              // progress on stderr; false: warnings only
 };
 
 struct RobotReport {

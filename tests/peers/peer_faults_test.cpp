@@ -74,6 +74,28 @@ TEST(PeerFaults, RestartedPeerRecoversItsStateAndTheTeamReachesTheOptimum) {
                                        << result.centralised_chi2;
 }
 
+TEST(PeerFaults, PausedPeerIsDroppedThenRejoinsTheNextRound) {
+  const TeamData data = SplitBlocks("pause_data", 3);
+  PeerTeam team("pause", 164, data);
+  team.StartAll();
+  ASSERT_TRUE(WaitMidRound(team, 1));
+  team.Process(1).Signal(SIGSTOP);
+  // Its liveliness lapses; the others finish the round without it.
+  ASSERT_TRUE(WaitFor([&] {
+    return !team.Status(0).is_null() && team.Status(0).value("live_robots", std::vector<int>{}) ==
+                                            std::vector<int>{0, 2};
+  }, 10.0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  team.Process(1).Signal(SIGCONT);
+  ASSERT_TRUE(WaitFor([&] { return team.Converged({0, 1, 2}); }, 30.0))
+      << team.Status(0).dump() << "\n" << team.Status(1).dump();
+  EXPECT_EQ(team.Status(1).value("incarnation", 0), 1) << "a paused peer keeps its incarnation";
+  for (RobotId r : {0, 1, 2}) EXPECT_EQ(team.Stop(r), 0) << "robot " << r;
+  const SwarmResult result = team.Evaluate();
+  ASSERT_TRUE(result.message.empty()) << result.message;
+  EXPECT_LE(result.relative_gap, 1e-4);
+}
+
 // Publishes malformed samples in the name of robot 1 until stopped.
 void PublishGarbage(int domain, const std::atomic<bool>& stop) {
   DdsOptions options;
