@@ -13,7 +13,7 @@ preprocess:
 keypoints:
   detector: harris3d
   harris_radius_m: 0.75
-  harris_threshold: 1e-05
+  harris_threshold: 0
   iss_salient_radius_m: 1.5
   iss_non_max_radius_m: 1
   iss_gamma_21: 0.975

@@ -40,8 +40,11 @@ struct KeypointOptions {
   KeypointDetector detector = KeypointDetector::kHarris3d;
   double harris_radius_m = 0.75;  // normal-covariance and non-maximum-suppression radius
   // For unit normals PCL's Harris response is the determinant of the normals'
-  // covariance: 0 on planes and edges, up to 1/27 where three orientations meet.
-  double harris_threshold = 1e-5;
+  // covariance: 0 on planes and edges, up to 1/27 where three orientations
+  // meet. 0 keeps every local maximum, strongest first up to max_keypoints: on
+  // smooth lunar terrain true corners are rare and weak maxima are what there
+  // is (a simulated 16-beam submap matches 8 times in 10 with 0, never with 1e-5).
+  double harris_threshold = 0.0;
   double iss_salient_radius_m = 1.5;
   double iss_non_max_radius_m = 1.0;
   double iss_gamma_21 = 0.975;  // ISS eigenvalue-ratio bounds (Zhong 2009)

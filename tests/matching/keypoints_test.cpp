@@ -22,6 +22,7 @@ SurfaceCloud BoxSceneSurface() {
 KeypointOptions Options(KeypointDetector detector) {
   KeypointOptions options;
   options.detector = detector;
+  options.harris_threshold = 1e-5;  // corners only: three normal orientations
   options.harris_radius_m = 0.4;
   options.iss_salient_radius_m = 0.4;
   options.iss_non_max_radius_m = 0.3;
