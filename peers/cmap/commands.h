@@ -19,5 +19,6 @@ void RegisterSwarmCommand(CLI::App& app, int& exit_code);
 void RegisterBenchSolveCommand(CLI::App& bench, int& exit_code);
 void RegisterBenchConsensusCommand(CLI::App& bench, int& exit_code);
 void RegisterBenchSimCommand(CLI::App& bench, int& exit_code);
+void RegisterBenchMatchCommand(CLI::App& bench, int& exit_code);
 
 }  // namespace cmap::cli
