@@ -2,6 +2,8 @@
 // host over DDS (loopback, one domain), a fault schedule, and the team's
 // result against the centralised optimum as a table or one JSON object.
 // Exit codes: 0 converged, 1 not converged or a runtime failure, 2 usage.
+#include <atomic>
+#include <csignal>
 #include <filesystem>
 #include <iostream>
 
@@ -22,6 +24,20 @@ struct SwarmArgs {
   bool json = false;
   bool in_process = false;
 };
+
+// Set by SIGINT/SIGTERM so the launcher still stops every peer it started;
+// a signal handler can reach nothing else.
+std::atomic<bool> g_interrupted{false};
+
+void OnSignal(int) { g_interrupted = true; }
+
+void InstallSignalHandlers() {
+  struct sigaction action {};
+  action.sa_handler = OnSignal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
 
 // cmap-peer beside the running cmap binary (both land in build/bin).
 std::string DefaultPeerBinary() {
@@ -54,6 +70,8 @@ int RunSwarmCommand(const SwarmArgs& args) {
   options.timeout_s = args.timeout_s;
   options.compare_in_process = args.in_process;
   options.verbose = !args.json;
+  options.interrupted = &g_interrupted;
+  InstallSignalHandlers();
   for (const Status& s : {AddFaults(peers::Fault::Kind::kKill, args.kills, &options.faults),
                           AddFaults(peers::Fault::Kind::kPause, args.pauses, &options.faults),
                           AddFaults(peers::Fault::Kind::kRestart, args.restarts, &options.faults)}) {

@@ -131,15 +131,22 @@ void Peer::TakeSeparators() {
 void Peer::WatchMembership() {
   std::vector<RobotId> live = transport_->LiveRobots();
   const std::uint32_t round = agent_->summary().round;
-  if (!std::includes(live_.begin(), live_.end(), live.begin(), live.end())) {
-    spdlog::info("live robots now [{}] (were [{}])", fmt::join(live, ", "), fmt::join(live_, ", "));
-    join_pending_ = true;
-    join_round_ = round;
+  for (RobotId r : live_) {
+    if (!std::binary_search(live.begin(), live.end(), r)) departed_.insert(r);
+  }
+  for (RobotId r : live) {
+    // A robot seen for the first time is the agent's business (it starts a
+    // round for a robot its schedule lacks); one that comes back is not.
+    if (departed_.erase(r) > 0) {
+      spdlog::info("robot {} is back (live robots [{}])", r, fmt::join(live, ", "));
+      join_pending_ = true;
+      join_round_ = round;
+    }
   }
   live_ = std::move(live);
   if (!join_pending_) return;
   if (round > join_round_) {
-    join_pending_ = false;  // a round begun after the join includes the newcomer
+    join_pending_ = false;  // a round begun after the return includes it
   } else if (agent_->done()) {
     join_pending_ = false;
     agent_->StartRound();

@@ -11,9 +11,9 @@
 // Run loop (one thread): take new separators from the topic (each one that
 // touches this robot and is new is added to the agent, which starts a
 // round), start a new round once the current one is finished if a robot
-// joined the live set since it began (a late starter, or a paused peer that
-// resumed with its old incarnation; a restarted peer's new incarnation
-// already makes the agents start one), Step the agent with a steady clock,
+// that had left the live set came back during it (a paused peer resumed
+// with its old incarnation; a restarted peer's new incarnation and a late
+// starter already make the agents start one), Step the agent with a steady clock,
 // persist and write outputs (peer_outputs.h) on change, sleep briefly when
 // idle. A robot that leaves needs no new round: the agent finishes the
 // current one without it and keeps its last estimates.
@@ -21,6 +21,8 @@
 
 #include <atomic>
 #include <memory>
+#include <set>
+#include <vector>
 
 #include "common/status.h"
 #include "consensus/agent.h"
@@ -66,7 +68,8 @@ class Peer {
   std::uint32_t round_ = 0;
   bool dirty_ = false;  // the estimate changed since the last persist
   std::vector<RobotId> live_;     // LiveRobots() at the last check
-  bool join_pending_ = false;     // a robot joined during round join_round_
+  std::set<RobotId> departed_;    // left the live set and not back yet
+  bool join_pending_ = false;     // a departed robot came back during round join_round_
   std::uint32_t join_round_ = 0;
 };
 

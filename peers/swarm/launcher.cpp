@@ -83,7 +83,7 @@ class Launcher {
 
  private:
   void Fire(const Event& e);
-  bool Settled(std::string* why);
+  bool Settled(std::string* why, bool* converged);
   PeerSlot* Find(const std::string& name);
   double Elapsed() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
@@ -159,9 +159,11 @@ void Launcher::Fire(const Event& e) {
                slot->name, p.pid());
 }
 
-// Whether every running peer reports the same finished, converged round
-// with exactly the running peers live.
-bool Launcher::Settled(std::string* why) {
+// Whether every running peer reports the same finished round with exactly
+// the running peers live; `converged` says whether every one of them ended
+// it CONVERGED or PEER_LOST.
+bool Launcher::Settled(std::string* why, bool* converged) {
+  *converged = true;
   std::vector<RobotId> running;
   for (PeerSlot& s : slots_) {
     if (s.process && s.process->Running() && !s.paused) running.push_back(s.robot);
@@ -177,8 +179,12 @@ bool Launcher::Settled(std::string* why) {
       return (*why = s.name + " has no status of its current process yet", false);
     }
     const std::string termination = j.value("termination", "");
-    if (!j.value("done", false) || (termination != "CONVERGED" && termination != "PEER_LOST")) {
+    if (!j.value("done", false)) {
       return (*why = fmt::format("{} is {} in round {}", s.name, termination, j.value("round", 0)), false);
+    }
+    if (termination != "CONVERGED" && termination != "PEER_LOST") {
+      *converged = false;
+      *why = fmt::format("{} ended round {} {}", s.name, j.value("round", 0), termination);
     }
     if (j.value("live_robots", std::vector<RobotId>{}) != running) {
       return (*why = s.name + " does not see exactly the running peers", false);
@@ -195,12 +201,19 @@ bool Launcher::Wait(double timeout_s, double* seconds, std::string* message) {
   std::size_t next = 0;
   double settled_since = -1.0;
   while (Elapsed() < timeout_s) {
+    if (options_.interrupted && *options_.interrupted) {
+      *seconds = Elapsed();
+      *message = "interrupted";
+      return false;
+    }
     while (next < events.size() && events[next].at_s <= Elapsed()) Fire(events[next++]);
-    if (next == events.size() && Settled(message)) {
+    bool converged = false;
+    if (next == events.size() && Settled(message, &converged)) {
       if (settled_since < 0.0) settled_since = Elapsed();
       if (Elapsed() - settled_since >= scenario_.settle_s) {
         *seconds = settled_since;
-        return true;
+        if (!converged) *message = "finished without converging: " + *message;
+        return converged;
       }
     } else {
       settled_since = -1.0;

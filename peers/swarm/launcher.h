@@ -3,13 +3,15 @@
 // converged or a timeout, stops every process it started (by pid: SIGTERM,
 // then SIGKILL), and evaluates the result against the centralised optimum.
 //
-// The team has converged when every fault has fired and, for settle_s
+// The team has finished when every fault has fired and, for settle_s
 // without interruption, every peer whose process runs (and is not paused)
 // reports in its status.json (written by that very process) a finished
-// round that ended CONVERGED or PEER_LOST, the same round number as the
-// others, and exactly the running peers as live.
+// round, the same round number as the others, and exactly the running
+// peers as live. It has converged if each of those rounds ended CONVERGED
+// or PEER_LOST (not NO_CONVERGENCE or FAILURE).
 #pragma once
 
+#include <atomic>
 #include <map>
 #include <optional>
 #include <string>
@@ -30,6 +32,9 @@ struct SwarmOptions {
   std::vector<Fault> faults;    // added to the scenario's
   bool compare_in_process = false;  // also run the same team on consensus::RunTeam
   bool verbose = true;              // progress on stderr; false: warnings only
+  // When set and it becomes true (a signal), the run stops early: every peer
+  // is still stopped and the result says it was interrupted. Not owned.
+  const std::atomic<bool>* interrupted = nullptr;
 };
 
 struct RobotReport {
