@@ -114,7 +114,7 @@ void Agent::StartRoundNumber(std::uint32_t round) {
   s.no_convergence = false;
   s.lost.clear();
   s.last_estimates.clear();
-  s.last_status.clear();
+  s.recent_status.clear();
   for (const auto& [key, pose] : s.poses) s.relaxed[key] = pose.R();
   for (auto& [r, view] : s.views) view.sweep.clear();
   for (auto& [r, peer] : s.peers) {

@@ -194,20 +194,29 @@ void Agent::Publish(double change, double cost) {
   for (const auto& [n, count] : s.adjacency) status.neighbours.emplace_back(n, count);
   s.transport->Broadcast(status);
   Count(status);
-  s.last_status[s.phase] = status;
+  auto& recent = s.recent_status[s.phase];
+  recent[s.sweep] = status;
+  while (recent.size() > 2) recent.erase(recent.begin());
 }
 
 void Agent::Resend() {
   State& s = *state_;
+  // Everyone has decided every phase before the previous one (its first sweep
+  // needed all their reports), so older phases need no resending.
+  auto wanted = [&](Phase p) { return p == s.phase || NextPhase(p, s.options.mode) == s.phase; };
   for (const auto& [phase, sent] : s.last_estimates) {
+    if (!wanted(phase)) continue;
     for (const auto& [n, m] : sent) {
       s.transport->Send(n, m);
       Count(m);
     }
   }
-  for (const auto& [phase, status] : s.last_status) {
-    s.transport->Broadcast(status);
-    Count(status);
+  for (const auto& [phase, recent] : s.recent_status) {
+    if (!wanted(phase)) continue;
+    for (const auto& [sweep, status] : recent) {
+      s.transport->Broadcast(status);
+      Count(status);
+    }
   }
 }
 

@@ -69,7 +69,10 @@ struct Agent::State {
   double last_activity_s = -1e300;
   double now_s = 0.0;
   std::map<Phase, std::vector<std::pair<RobotId, Message>>> last_estimates;
-  std::map<Phase, PeerStatus> last_status;
+  // The statuses of the two newest sweeps of each phase: a peer that lost
+  // the older one may still be deciding it (nobody gets more than one sweep
+  // past a sweep another robot has not decided), so a resend must cover both.
+  std::map<Phase, std::map<std::uint32_t, PeerStatus>> recent_status;
   std::map<std::pair<Phase, std::uint32_t>, SweepReport> own_reports;  // this round
   bool started = false;
   double start_s = 0.0;

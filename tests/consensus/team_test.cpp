@@ -118,6 +118,25 @@ TEST(Team, FullModeGivesTheSameResultUnderDelayedReorderedAndDuplicatedMessages)
   EXPECT_NEAR(a, b, 1e-9 * a);
 }
 
+// Lost messages only delay a sweep until the resend: every solve still sees
+// exactly the neighbour values of the loss-free run, so the result is the same.
+TEST(Team, GivesTheSameResultWhenFivePercentOfMessagesAreLost) {
+  const auto team = Blocks(4);
+  for (TeamOptions options : {Dgs(1e-2), Full()}) {
+    auto clean = RunTeam(team, options);
+    options.faults = {0.0, 0.005, 0.0, 0.05, 11};
+    auto lossy = RunTeam(team, options);
+    const char* mode = options.agent.mode == Mode::kDgs ? "dgs" : "full";
+    ASSERT_TRUE(clean.ok() && lossy.ok()) << mode << ": " << lossy.status().ToString();
+    EXPECT_TRUE(lossy->converged) << mode;
+    EXPECT_EQ(clean->sweeps_rotation, lossy->sweeps_rotation) << mode;
+    EXPECT_EQ(clean->sweeps_pose, lossy->sweeps_pose) << mode;
+    EXPECT_EQ(clean->sweeps_refine, lossy->sweeps_refine) << mode;
+    const double a = GraphChi2(clean->estimate), b = GraphChi2(lossy->estimate);
+    EXPECT_NEAR(a, b, 1e-9 * a) << mode;
+  }
+}
+
 TEST(Team, AgentsCarryOnWhenARobotDiesMidSolve) {
   const auto team = Blocks(4);
   TeamOptions options = Full();
