@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 #include "consensus/local_problem.h"
 #include "consensus/partition.h"
 #include "graph/chi2.h"
@@ -29,12 +31,15 @@ TeamOptions Dgs(double tolerance) {
 
 // One agent holding the whole graph solves both DGS stages exactly: the
 // centralised two-stage estimate.
-double CentralisedTwoStage(const std::vector<RobotSubgraph>& team) {
+PoseGraph CentralisedTwoStageEstimate(const std::vector<RobotSubgraph>& team) {
   RobotSubgraph one;
   one.inner = *MergeSubgraphs(team);
   auto result = RunTeam({one}, Dgs(1e-9));
   EXPECT_TRUE(result.ok()) << result.status().ToString();
-  return ChordalCost(result->estimate);
+  return result.ok() ? result->estimate : PoseGraph{};
+}
+double CentralisedTwoStage(const std::vector<RobotSubgraph>& team) {
+  return ChordalCost(CentralisedTwoStageEstimate(team));
 }
 
 TEST(Team, DgsMatchesTheCentralisedTwoStageEstimateOnBlocksWorld) {
@@ -45,6 +50,23 @@ TEST(Team, DgsMatchesTheCentralisedTwoStageEstimateOnBlocksWorld) {
     ASSERT_TRUE(result.ok()) << result.status().ToString();
     EXPECT_TRUE(result->converged);
     EXPECT_NEAR(ChordalCost(result->estimate), central, 1e-3 * central) << robots << " robots";
+  }
+}
+
+// The larger teams. DGS minimises the chordal cost, which must match within
+// 1e-3; the g2o chi2 of the two estimates must too, but at distributed-mapper's
+// default threshold (1e-2) it is 1.2e-3 off on 49 robots, and the 1e-3 threshold
+// takes about 50 s there (docs/BENCHMARKS.md), so 49 robots get 2e-3 on chi2.
+TEST(Team, DgsMatchesTheCentralisedTwoStageEstimateOnSixteenAndFortyNineRobots) {
+  for (auto [robots, threshold, chi2_tolerance] : {std::tuple{16, 1e-3, 1e-3}, std::tuple{49, 1e-2, 2e-3}}) {
+    const auto team = Blocks(robots);
+    const PoseGraph central = CentralisedTwoStageEstimate(team);
+    auto result = RunTeam(team, Dgs(threshold));
+    ASSERT_TRUE(result.ok()) << result.status().ToString();
+    EXPECT_TRUE(result->converged) << robots << " robots";
+    const double chordal = ChordalCost(central), chi2 = GraphChi2(central);
+    EXPECT_NEAR(ChordalCost(result->estimate), chordal, 1e-3 * chordal) << robots << " robots";
+    EXPECT_NEAR(GraphChi2(result->estimate), chi2, chi2_tolerance * chi2) << robots << " robots";
   }
 }
 
