@@ -29,6 +29,8 @@ struct BenchConsensusArgs {
   double refine_gamma = 1.8;
   double gamma = 1.0;
   int init_sweeps = 20;
+  int refine_iterations = 10;
+  int max_sweeps = 1000;
   bool json = false;
 };
 
@@ -84,6 +86,8 @@ int RunBenchConsensus(const BenchConsensusArgs& args) {
   options.agent.refine_gamma = args.refine_gamma;
   options.agent.gamma = args.gamma;
   options.agent.full_mode_initialisation_sweeps = args.init_sweeps;
+  options.agent.refine_local_iterations = args.refine_iterations;
+  options.agent.max_sweeps_per_phase = args.max_sweeps;
   auto result = consensus::RunTeam(*team, options);
   if (!result.ok()) {
     std::cerr << "cmap bench consensus: " << result.status().message() << "\n";
@@ -116,7 +120,8 @@ int RunBenchConsensus(const BenchConsensusArgs& args) {
       {"max_pose_error_vs_centralised_m", MaxPoseError(result->estimate, central)},
       {"bytes_total", result->bytes_total},
       {"bytes_max_robot", result->bytes_max_robot},
-      {"seconds", result->wall_s}};
+      {"seconds", result->wall_s},
+      {"centralised_seconds", cs.seconds}};
   if (args.json) {
     std::cout << j.dump() << "\n";
   } else {
@@ -144,6 +149,8 @@ void RegisterBenchConsensusCommand(CLI::App& bench, int& exit_code) {
   cmd->add_option("--refine-gamma", args->refine_gamma, "stage-3 over-relaxation in (0, 2)");
   cmd->add_option("--gamma", args->gamma, "stage-1/2 over-relaxation in (0, 2)");
   cmd->add_option("--init-sweeps", args->init_sweeps, "full mode: cap on stage-1/2 sweeps");
+  cmd->add_option("--refine-iterations", args->refine_iterations, "stage-3 Ceres iterations per local solve");
+  cmd->add_option("--max-sweeps", args->max_sweeps, "cap on sweeps per phase");
   cmd->add_flag("--json", args->json, "print one JSON object");
   cmd->callback([args, &exit_code] { exit_code = RunBenchConsensus(*args); });
 }
