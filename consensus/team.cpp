@@ -1,6 +1,7 @@
 #include "consensus/team.h"
 
 #include <chrono>
+#include <set>
 
 namespace cmap::consensus {
 namespace {
@@ -12,6 +13,25 @@ bool AllDone(const std::vector<std::unique_ptr<Agent>>& agents, const InProcessB
 }
 
 }  // namespace
+
+StatusOr<PoseGraph> MergeTeam(const std::vector<RobotSubgraph>& team) {
+  std::vector<RobotSubgraph> inner = team;
+  std::set<RobotId> robots;
+  for (auto& sub : inner) {
+    sub.separators.clear();
+    robots.insert(sub.robot);
+  }
+  auto merged = MergeSubgraphs(inner);
+  if (!merged.ok()) return merged.status();
+  for (const auto& sub : team) {
+    for (const auto& c : sub.separators) {
+      const auto from_robot = KeyRobot(c.from);
+      const bool owner_absent = !from_robot || !robots.count(*from_robot);
+      if (sub.inner.HasPose(c.from) || owner_absent) CMAP_RETURN_IF_ERROR(merged->AddConstraint(c));
+    }
+  }
+  return merged;
+}
 
 StatusOr<TeamResult> RunTeam(const std::vector<RobotSubgraph>& team, const TeamOptions& options) {
   const auto start = std::chrono::steady_clock::now();
@@ -61,7 +81,7 @@ StatusOr<TeamResult> RunTeam(const std::vector<RobotSubgraph>& team, const TeamO
       CMAP_RETURN_IF_ERROR(final_team[i].inner.SetPose(key, pose));
     }
   }
-  auto merged = MergeSubgraphs(final_team);
+  auto merged = MergeTeam(final_team);
   if (!merged.ok()) return merged.status();
   result.estimate = std::move(*merged);
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

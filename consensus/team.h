@@ -33,6 +33,14 @@ struct TeamResult {
   double wall_s = 0.0;
 };
 
+// The team's graph in one: every robot's vertices, fixed vertices and inner
+// constraints, and each separator once, as the robot that owns its `from`
+// vertex holds it (or the other robot, when that one is not in the team).
+// Unlike MergeSubgraphs it keeps parallel separators, several constraints
+// between one pair of vertices (cubicle has them). Fails like MergeSubgraphs
+// on duplicate vertices.
+StatusOr<PoseGraph> MergeTeam(const std::vector<RobotSubgraph>& team);
+
 // Fails for an inconsistent team (see Agent::Create) or when the simulated
 // time cap is hit before the agents finish.
 StatusOr<TeamResult> RunTeam(const std::vector<RobotSubgraph>& team, const TeamOptions& options);

@@ -93,7 +93,7 @@ int RunBenchConsensus(const BenchConsensusArgs& args) {
     std::cerr << "cmap bench consensus: " << result.status().message() << "\n";
     return 1;
   }
-  auto merged = MergeSubgraphs(*team);
+  auto merged = consensus::MergeTeam(*team);
   if (!merged.ok()) {
     std::cerr << "cmap bench consensus: " << merged.status().message() << "\n";
     return 1;

@@ -202,6 +202,27 @@ TEST(Team, AnAgentWithNoSeparatorsSolvesItsOwnGraph) {
   EXPECT_NEAR(loner_chi2, 6.727882, 1e-3 * 6.727882);  // tinyGrid3D's optimum
 }
 
+TEST(Team, MergeKeepsParallelSeparatorsOnce) {
+  PoseGraph graph;  // two vertices joined by two different constraints, as in cubicle
+  ASSERT_TRUE(graph.AddPose(0, Pose3()).ok());
+  ASSERT_TRUE(graph.AddPose(1, Pose3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(1, 0, 0))).ok());
+  PoseConstraint c;
+  c.from = 0;
+  c.to = 1;
+  c.T_from_to = Pose3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(1, 0, 0));
+  c.information = Matrix6d::Identity();
+  ASSERT_TRUE(graph.AddConstraint(c).ok());
+  c.T_from_to.translation.x() = 1.1;
+  ASSERT_TRUE(graph.AddConstraint(c).ok());
+  const auto team = *SplitContiguous(graph, 2);
+  ASSERT_EQ(team[0].separators.size(), 2u);
+  EXPECT_FALSE(MergeSubgraphs(team).ok());  // why MergeTeam exists
+  auto merged = MergeTeam(team);
+  ASSERT_TRUE(merged.ok()) << merged.status().ToString();
+  EXPECT_EQ(merged->constraints().size(), 2u);
+  EXPECT_NEAR(GraphChi2(*merged), GraphChi2(graph), 1e-12);
+}
+
 TEST(Team, SeparatorNamingAnUnknownRobotIsRejected) {
   auto team = Blocks(2);
   PoseConstraint bad = team[0].separators.front();
