@@ -8,47 +8,10 @@
 #include <unordered_map>
 
 #include "graph/chi2.h"
-#include "graph/se3_error.h"
+#include "graph/se3_cost.h"
 
 namespace cmap {
 namespace {
-
-// Whitened g2o EdgeSE3 error between two pose parameter blocks.
-class RelativePoseCost {
- public:
-  RelativePoseCost(const PoseConstraint& c)
-      : t_(c.T_from_to.translation),
-        q_(c.T_from_to.rotation),
-        sqrt_information_(c.information.llt().matrixU()) {}
-
-  template <typename T>
-  bool operator()(const T* t_i, const T* q_i, const T* t_j, const T* q_j, T* residual) const {
-    const Eigen::Matrix<T, 6, 1> e = G2oSe3Error(t_i, q_i, t_j, q_j, t_, q_);
-    Eigen::Map<Eigen::Matrix<T, 6, 1>> r(residual);
-    r = sqrt_information_.template cast<T>() * e;
-    return true;
-  }
-
- private:
-  Eigen::Vector3d t_;
-  Eigen::Quaterniond q_;
-  Matrix6d sqrt_information_;  // U with U^T U = information
-};
-
-// The same error from the fixed ENU base node (the identity).
-class AbsolutePoseCost {
- public:
-  AbsolutePoseCost(const PoseConstraint& c) : relative_(c) {}
-  template <typename T>
-  bool operator()(const T* t_j, const T* q_j, T* residual) const {
-    const T t0[3] = {T(0), T(0), T(0)};
-    const T q0[4] = {T(0), T(0), T(0), T(1)};
-    return relative_(t0, q0, t_j, q_j, residual);
-  }
-
- private:
-  RelativePoseCost relative_;
-};
 
 class LandmarkCost {
  public:
@@ -108,13 +71,12 @@ void BuildProblem(const SolverOptions& options, const PoseGraph& graph, Paramete
     AddPoseBlock(graph, c.to, p, problem, manifold);
     ceres::LossFunction* loss = MakeLoss(options.LossFor(c.kind));
     if (c.from == kEnuBaseKey) {
-      auto* cost = new ceres::AutoDiffCostFunction<AbsolutePoseCost, 6, 3, 4>(new AbsolutePoseCost(c));
+      auto* cost = new AbsolutePoseCost(c.T_from_to, c.information);
       problem->AddResidualBlock(cost, loss, p->t[c.to].data(), p->q[c.to].data());
       continue;
     }
     AddPoseBlock(graph, c.from, p, problem, manifold);
-    auto* cost =
-        new ceres::AutoDiffCostFunction<RelativePoseCost, 6, 3, 4, 3, 4>(new RelativePoseCost(c));
+    auto* cost = new RelativePoseCost(c.T_from_to, c.information);
     problem->AddResidualBlock(cost, loss, p->t[c.from].data(), p->q[c.from].data(),
                               p->t[c.to].data(), p->q[c.to].data());
   }

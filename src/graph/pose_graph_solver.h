@@ -1,7 +1,7 @@
 // The centralised pose-graph solver: Levenberg-Marquardt in Ceres over
 // translation + EigenQuaternionManifold parameter blocks, sparse normal
-// Cholesky on SuiteSparse, with g2o's EdgeSE3 error (se3_error.h) so the
-// reported chi2 matches the g2o tool.
+// Cholesky on SuiteSparse, with g2o's EdgeSE3 error (se3_error.h; its
+// analytic Jacobians in se3_cost.h) so the reported chi2 matches the g2o tool.
 //
 // The gauge is held by the graph's fixed poses or its absolute constraints;
 // a connected component with neither gets its lowest-key pose fixed. The
