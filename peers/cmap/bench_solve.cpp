@@ -58,7 +58,7 @@ int RunBenchSolve(const BenchSolveArgs& args) {
         std::cerr << "cmap bench solve: " << read.status().message() << "\n";
         return 1;
       }
-      SolverOptions options;
+      SolverOptions options = SolverOptions::Centralised();
       options.initial_guess = *ParseInitialGuess(init);
       options.num_threads = args.threads;
       const SolverSummary s = SolvePoseGraph(options, &read->graph);

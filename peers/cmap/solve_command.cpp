@@ -41,7 +41,7 @@ int RunSolve(const SolveArgs& args) {
     std::cerr << "cmap solve: " << read.status().message() << "\n";
     return 1;
   }
-  SolverOptions options;
+  SolverOptions options = SolverOptions::Centralised();
   options.SetLoss(*loss);
   options.initial_guess = *init;
   options.max_iterations = args.max_iterations;

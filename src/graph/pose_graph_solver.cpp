@@ -166,6 +166,12 @@ StatusOr<InitialGuess> ParseInitialGuess(const std::string& text) {
   return InvalidArgument(fmt::format("unknown initialisation '{}' (chordal, odometry, file)", text));
 }
 
+SolverOptions SolverOptions::Centralised() {
+  SolverOptions options;
+  options.function_tolerance = 1e-6;
+  return options;
+}
+
 void SolverOptions::SetLoss(const RobustLoss& loss) {
   odometry_loss = loop_closure_loss = separator_loss = absolute_loss = loss;
 }
@@ -186,6 +192,7 @@ bool SolverOptions::IsValid(std::string* why) const {
     return false;
   };
   if (max_iterations < 0) return fail("max_iterations must be >= 0");
+  if (!(initial_trust_region_radius > 0)) return fail("initial_trust_region_radius must be > 0");
   if (num_threads < 1) return fail("num_threads must be >= 1");
   if (!(function_tolerance >= 0 && gradient_tolerance >= 0 && parameter_tolerance >= 0)) {
     return fail("tolerances must be >= 0");
@@ -232,7 +239,9 @@ SolverSummary SolvePoseGraph(const SolverOptions& options, PoseGraph* graph) {
   ceres_options.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
   ceres_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   ceres_options.max_num_iterations = options.max_iterations;
+  ceres_options.initial_trust_region_radius = options.initial_trust_region_radius;
   ceres_options.function_tolerance = options.function_tolerance;
+  ceres_options.use_nonmonotonic_steps = options.nonmonotonic_steps;
   ceres_options.gradient_tolerance = options.gradient_tolerance;
   ceres_options.parameter_tolerance = options.parameter_tolerance;
   ceres_options.num_threads = options.num_threads;

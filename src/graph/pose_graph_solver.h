@@ -44,11 +44,27 @@ struct SolverOptions {
   RobustLoss separator_loss;
   RobustLoss absolute_loss;
   int max_iterations = 100;
+  // LM's first radius; lambda starts at its inverse. Large because the
+  // chordal guess is near the optimum: Ceres' default 1e4 damps the long,
+  // weakly curved modes of big loops and costs 3-4x the iterations.
+  double initial_trust_region_radius = 1e8;
+  // Relative cost change that ends the solve. Tight by default because the
+  // distributed refinement (consensus/) compares successive local solves;
+  // Centralised() loosens it.
   double function_tolerance = 1e-10;
   double gradient_tolerance = 1e-12;
   double parameter_tolerance = 1e-10;
+  // Lets the cost rise for a few steps. On parking-garage (slow, curved
+  // valley) it halves the LM iterations; Ceres still returns the best point.
+  bool nonmonotonic_steps = true;
   int num_threads = 1;
   bool log_progress = false;  // Ceres' per-iteration log to stdout
+
+  // For one whole-graph solve (cmap solve, cmap bench solve): stops at a
+  // relative cost change of 1e-6, which leaves the pgo3d benchmarks within
+  // 1e-6 of their optimal chi2 (docs/BENCHMARKS.md) and saves the last few
+  // iterations, each a full factorisation.
+  static SolverOptions Centralised();
 
   // Applies one loss to every constraint kind.
   void SetLoss(const RobustLoss& loss);

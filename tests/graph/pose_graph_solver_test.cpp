@@ -21,15 +21,17 @@ struct Benchmark {
 
 class BenchmarkChi2 : public ::testing::TestWithParam<Benchmark> {};
 
-TEST_P(BenchmarkChi2, ChordalInitialisationEndsWithinATenthOfAPercentOfBestKnown) {
+// The centralised options stop early (function tolerance 1e-6); this is the
+// bound that may cost: 1e-4 relative of the g2o optimum.
+TEST_P(BenchmarkChi2, ChordalInitialisationEndsWithinOneInTenThousandOfBestKnown) {
   auto read = ReadG2o(SharedData(std::string("pgo3d_benchmarks/") + GetParam().file).string());
   ASSERT_TRUE(read.ok()) << read.status().ToString();
-  SolverOptions options;
+  SolverOptions options = SolverOptions::Centralised();
   options.num_threads = 2;
   const SolverSummary s = SolvePoseGraph(options, &read->graph);
   ASSERT_TRUE(s.ok()) << s.message;
-  EXPECT_LE(s.final_chi2, GetParam().best_chi2 * 1.001) << GetParam().file;
-  EXPECT_GE(s.final_chi2, GetParam().best_chi2 * 0.999) << "below the optimum: cost is wrong";
+  EXPECT_LE(s.final_chi2, GetParam().best_chi2 * (1 + 1e-4)) << GetParam().file;
+  EXPECT_GE(s.final_chi2, GetParam().best_chi2 * (1 - 1e-4)) << "below the optimum: cost is wrong";
   EXPECT_NEAR(GraphChi2(read->graph), s.final_chi2, 1e-9 * s.final_chi2);
 }
 
