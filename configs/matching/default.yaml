@@ -30,6 +30,7 @@ landmarks:
   index_cell_size_m: 10
 correspondences:
   window_radius_m: 80
+  prior_radius_m: 0
   mutual_check: true
   max_descriptor_distance: 0.6
   min_correspondences: 3

@@ -8,6 +8,7 @@
 // Pure functions; thread-safe.
 #pragma once
 
+#include <Eigen/Core>
 #include <vector>
 
 #include "matching/options.h"
@@ -49,5 +50,17 @@ std::vector<Correspondence> SelectCorrespondences(const std::vector<NearestRow>&
 std::vector<Correspondence> MatchDescriptors(const DescriptorRows& source,
                                              const DescriptorRows& target,
                                              const CorrespondenceOptions& options);
+
+// Guided matching: as MatchDescriptors, but (i, j) is a candidate only when
+// source_in_frame[i] and target_in_frame[j] (both placed in one frame by the
+// caller's prior) lie within radius_m; both directions of the mutual check
+// see only candidates. A row with no candidate has no pair. The position
+// vectors must have source.rows and target.rows entries (a programmer error
+// otherwise).
+std::vector<Correspondence> MatchDescriptorsNearPrior(const DescriptorRows& source,
+                                                      const std::vector<Eigen::Vector3d>& source_in_frame,
+                                                      const DescriptorRows& target,
+                                                      const std::vector<Eigen::Vector3d>& target_in_frame,
+                                                      double radius_m, const CorrespondenceOptions& options);
 
 }  // namespace cmap::matching

@@ -111,6 +111,7 @@ bool LandmarkStoreOptions::IsValid(std::string* why) const {
 bool CorrespondenceOptions::IsValid(std::string* why) const {
   return Validator("correspondences", why)
       .Positive("window_radius_m", window_radius_m)
+      .NonNegative("prior_radius_m", prior_radius_m)
       .InRange("max_descriptor_distance", max_descriptor_distance, 0.0, 2.0)
       .AtLeast("min_correspondences", min_correspondences, 3)
       .ok();
@@ -188,6 +189,7 @@ MatchingOptions ScaleLengths(const MatchingOptions& options, double factor) {
   s.landmarks.dedup_radius_m *= factor;
   s.landmarks.index_cell_size_m *= factor;
   s.correspondences.window_radius_m *= factor;
+  s.correspondences.prior_radius_m *= factor;
   s.ransac.inlier_threshold_m *= factor;
   s.icp.source_voxel_size_m *= factor;
   s.icp.max_correspondence_distance_m *= factor;

@@ -79,6 +79,13 @@ struct LandmarkStoreOptions {
 // Step 5a: descriptor correspondences within the search window.
 struct CorrespondenceOptions {
   double window_radius_m = 80.0;         // around the scan's estimated position
+  // Guided matching: when > 0, a keypoint may pair only with landmarks within
+  // this distance of where the pose guess puts it (the guess's uncertainty:
+  // odometry drift for loop closures, the team estimate's error for other
+  // robots' keyframes). On terrain whose descriptors are barely distinctive,
+  // the nearest descriptor among a few neighbours is far likelier right than
+  // among a whole window. 0: no prior, every landmark in the window competes.
+  double prior_radius_m = 0.0;
   bool mutual_check = true;              // keep a pair only if each is the other's best
   double max_descriptor_distance = 0.6;  // unit-norm descriptors, in [0, 2]
   int min_correspondences = 3;

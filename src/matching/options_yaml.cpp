@@ -59,6 +59,7 @@ std::vector<Section> Bind(MatchingOptions& o) {
         {"index_cell_size_m", &l.index_cell_size_m}}},
       {"correspondences",
        {{"window_radius_m", &c.window_radius_m},
+        {"prior_radius_m", &c.prior_radius_m},
         {"mutual_check", &c.mutual_check},
         {"max_descriptor_distance", &c.max_descriptor_distance},
         {"min_correspondences", &c.min_correspondences}}},

@@ -143,10 +143,17 @@ SubmapMatcher::WindowPairs SubmapMatcher::FindPairs(const ScanFeatures& scan,
     const std::vector<float>& d = store_.landmark(i).descriptor;
     landmark_rows.insert(landmark_rows.end(), d.begin(), d.end());
   }
-  result.pairs =
-      MatchDescriptors({features.descriptors.data(), static_cast<int>(features.size()), dim},
-                       {landmark_rows.data(), static_cast<int>(result.window.size()), dim},
-                       options_.correspondences);
+  const DescriptorRows scan_rows{features.descriptors.data(), static_cast<int>(features.size()), dim};
+  const DescriptorRows window_rows{landmark_rows.data(), static_cast<int>(result.window.size()), dim};
+  if (options_.correspondences.prior_radius_m > 0.0) {
+    std::vector<Eigen::Vector3d> scan_in_enu, window_in_enu;
+    for (const Eigen::Vector3f& p : features.keypoints) scan_in_enu.push_back(T_enu_scan_guess * p.cast<double>());
+    for (int i : result.window) window_in_enu.push_back(store_.landmark(i).position_in_enu);
+    result.pairs = MatchDescriptorsNearPrior(scan_rows, scan_in_enu, window_rows, window_in_enu,
+                                             options_.correspondences.prior_radius_m, options_.correspondences);
+  } else {
+    result.pairs = MatchDescriptors(scan_rows, window_rows, options_.correspondences);
+  }
   for (const Correspondence& c : result.pairs) {
     result.scan_points.push_back(
         features.keypoints[static_cast<std::size_t>(c.source)].cast<double>());
