@@ -31,9 +31,9 @@ cmap_library(cmap_matching
 target_include_directories(cmap_matching SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 # Debian's precompiled k-d tree search (KdTreeFLANN, behind every PCL search)
 # enters an OpenMP region per query: two futex syscalls, 3.1 us instead of
-# 0.37 us for a nearest-neighbour query. These files instantiate PCL's
-# templates themselves (without -fopenmp) instead. Not descriptors.cpp:
-# instantiating SHOT's static colour tables outside libpcl_features crashes
-# that library's static initialisation.
-set_source_files_properties(preprocess.cpp keypoints.cpp nearest_neighbors.cpp
-                            PROPERTIES COMPILE_DEFINITIONS PCL_NO_PRECOMPILE)
+# 0.37 us for a nearest-neighbour query. nearest_neighbors.cpp instantiates
+# KdTreeFLANN<PointXYZ> from PCL's headers (without -fopenmp); the linker then
+# binds every PCL search in the program, ours and libpcl_*'s, to that copy.
+# Only that file: instantiating e.g. SHOT's static colour tables outside
+# libpcl_features crashes that library's static initialisation.
+set_source_files_properties(nearest_neighbors.cpp PROPERTIES COMPILE_DEFINITIONS PCL_NO_PRECOMPILE)

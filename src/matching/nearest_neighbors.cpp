@@ -1,9 +1,14 @@
-// PCL translation unit (k-d tree only).
+// PCL translation unit (k-d tree only), compiled with PCL_NO_PRECOMPILE: see
+// src/matching/CMakeLists.txt for why this copy of KdTreeFLANN exists.
 #include "matching/nearest_neighbors.h"
 
 #include <pcl/kdtree/kdtree_flann.h>
 
 #include "matching/internal/pcl_conversions.h"
+
+// Every member, so that radius searches elsewhere (normals, Harris, FPFH) use
+// this single-threaded instantiation too.
+template class pcl::KdTreeFLANN<pcl::PointXYZ>;
 
 namespace cmap::matching {
 
