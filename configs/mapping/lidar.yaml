@@ -1,0 +1,19 @@
+# Front end of a lidar REU (src/mapping/robot_front_end.h); absent keys keep
+# the defaults there. Submaps of 10 m: one 16-beam revolution on regolith
+# holds too little structure to describe (docs/BENCHMARKS.md, Matching).
+keyframe_period_s: 1.0
+submap_spacing_m: 5.0
+submap_length_m: 10.0
+loop_closures: true
+loop_min_path_m: 30.0
+detections: true
+# Other robots' keyframes arrive as keypoints only (no cloud for ICP); on
+# lunar_team those matches were 2.2 m off the truth (median), so only ones
+# that agree with the team estimate to the detections' accuracy pass.
+team_matching: true
+team_gate_m: 0.75
+team_gate_rad: 0.05
+matching:
+  correspondences:
+    window_radius_m: 30   # drift after 250 m (2 %) plus the sensor range
+    prior_radius_m: 6     # guided matching: a keypoint pairs only near where odometry puts it

@@ -1,0 +1,15 @@
+# Front end of a stereo REU: colour SHOT descriptors (1344 floats each), so
+# fewer keypoints per keyframe keep its landmark summaries to a few hundred kB.
+keyframe_period_s: 1.0
+submap_spacing_m: 5.0
+submap_length_m: 10.0
+loop_closures: true
+loop_min_path_m: 30.0
+detections: true
+team_matching: true
+team_gate_m: 0.75
+team_gate_rad: 0.05
+matching:
+  preprocess: {max_range_m: 30, voxel_size_m: 0.3, normal_radius_m: 0.75}
+  keypoints: {max_keypoints: 150}
+  correspondences: {window_radius_m: 30, prior_radius_m: 6}

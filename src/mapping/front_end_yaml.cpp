@@ -1,0 +1,110 @@
+#include "mapping/front_end_yaml.h"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <sstream>
+#include <variant>
+#include <vector>
+
+#include "io/trajectory_io.h"
+#include "matching/options_yaml.h"
+
+namespace cmap::mapping {
+namespace {
+
+struct Field {
+  const char* key;
+  std::variant<double*, bool*> target;
+};
+
+// The one table that ties YAML keys to fields, for reading and writing.
+std::vector<Field> Bind(FrontEndOptions& o) {
+  return {{"keyframe_period_s", &o.keyframe_period_s},
+          {"odometry_translation_sigma_per_m", &o.odometry_translation_sigma_per_m},
+          {"odometry_min_translation_sigma_m", &o.odometry_min_translation_sigma_m},
+          {"odometry_rotation_sigma_per_m", &o.odometry_rotation_sigma_per_m},
+          {"odometry_min_rotation_sigma_rad", &o.odometry_min_rotation_sigma_rad},
+          {"submap_spacing_m", &o.submap_spacing_m},
+          {"submap_length_m", &o.submap_length_m},
+          {"loop_closures", &o.loop_closures},
+          {"loop_min_path_m", &o.loop_min_path_m},
+          {"loop_gate_m", &o.loop_gate_m},
+          {"loop_gate_fraction", &o.loop_gate_fraction},
+          {"loop_gate_rad", &o.loop_gate_rad},
+          {"loop_gate_rad_per_m", &o.loop_gate_rad_per_m},
+          {"detections", &o.detections},
+          {"team_matching", &o.team_matching},
+          {"team_gate_m", &o.team_gate_m},
+          {"team_gate_rad", &o.team_gate_rad}};
+}
+
+Status ReadField(const YAML::Node& value, const Field& field, const std::string& where) {
+  try {
+    if (auto* d = std::get_if<double*>(&field.target)) {
+      **d = value.as<double>();
+    } else {
+      *std::get<bool*>(field.target) = value.as<bool>();
+    }
+  } catch (const YAML::Exception&) {
+    return InvalidArgument(fmt::format("{}: '{}' has the wrong type", where, field.key));
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+StatusOr<FrontEndOptions> ParseFrontEndOptions(const std::string& yaml_text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    return InvalidArgument(fmt::format("{}: {}", source, e.what()));
+  }
+  FrontEndOptions options;
+  if (root.IsNull()) return options;
+  if (!root.IsMap()) return InvalidArgument(fmt::format("{}: expected a mapping", source));
+  auto fields = Bind(options);
+  for (const auto& entry : root) {
+    const std::string key = entry.first.as<std::string>();
+    if (key == "matching") {
+      auto matching = entry.second.IsScalar()
+                          ? matching::LoadMatchingOptions(entry.second.as<std::string>())
+                          : matching::ParseMatchingOptions(YAML::Dump(entry.second), source + ": matching");
+      if (!matching.ok()) return matching.status();
+      options.matching = *matching;
+      continue;
+    }
+    const auto field = std::find_if(fields.begin(), fields.end(), [&](const Field& f) { return key == f.key; });
+    if (field == fields.end()) return InvalidArgument(fmt::format("{}: unknown key '{}'", source, key));
+    CMAP_RETURN_IF_ERROR(ReadField(entry.second, *field, source));
+  }
+  std::string why;
+  if (!options.IsValid(&why)) return InvalidArgument(fmt::format("{}: {}", source, why));
+  return options;
+}
+
+StatusOr<FrontEndOptions> LoadFrontEndOptions(const std::string& path) {
+  auto text = ReadFileToString(path);
+  if (!text.ok()) return text.status();
+  return ParseFrontEndOptions(*text, path);
+}
+
+std::string FrontEndOptionsToYaml(const FrontEndOptions& options) {
+  FrontEndOptions copy = options;
+  std::ostringstream out;
+  for (const Field& f : Bind(copy)) {
+    if (auto* d = std::get_if<double*>(&f.target)) {
+      out << f.key << ": " << fmt::format("{}", **d) << "\n";
+    } else {
+      out << f.key << ": " << (*std::get<bool*>(f.target) ? "true" : "false") << "\n";
+    }
+  }
+  out << "matching:\n";
+  std::istringstream matching(matching::MatchingOptionsToYaml(options.matching));
+  for (std::string line; std::getline(matching, line);) out << "  " << line << "\n";
+  return out.str();
+}
+
+}  // namespace cmap::mapping

@@ -1,0 +1,325 @@
+#include "mapping/robot_front_end.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <utility>
+
+#include "graph/key.h"
+
+namespace cmap::mapping {
+namespace {
+
+Matrix6d DiagonalInformation(double sigma_translation_m, double sigma_rotation_rad) {
+  Vector6d d;
+  d << Eigen::Vector3d::Constant(1.0 / (sigma_translation_m * sigma_translation_m)),
+      Eigen::Vector3d::Constant(1.0 / (sigma_rotation_rad * sigma_rotation_rad));
+  return d.asDiagonal();
+}
+
+// A cloud in the body frame from a scan in the sensor frame.
+matching::PointCloud ToBody(const ScanCloud& scan, const Pose3& T_body_sensor) {
+  matching::PointCloud cloud;
+  const Eigen::Matrix3f R = T_body_sensor.R().cast<float>();
+  const Eigen::Vector3f t = T_body_sensor.translation.cast<float>();
+  cloud.points.reserve(static_cast<std::size_t>(scan.xyz.cols()));
+  for (Eigen::Index i = 0; i < scan.xyz.cols(); ++i) cloud.points.push_back(R * scan.xyz.col(i) + t);
+  if (scan.has_rgb()) {
+    cloud.colors.reserve(cloud.points.size());
+    for (Eigen::Index i = 0; i < scan.rgb.cols(); ++i) {
+      cloud.colors.push_back({scan.rgb(0, i), scan.rgb(1, i), scan.rgb(2, i)});
+    }
+  }
+  cloud.sensor_origin = t;
+  return cloud;
+}
+
+// Whether `measured` lies within the translation and rotation bounds of `expected`.
+bool WithinGate(const Pose3& measured, const Pose3& expected, double gate_m, double gate_rad) {
+  return TranslationDistance(measured, expected) <= gate_m && RotationAngle(measured, expected) <= gate_rad;
+}
+
+}  // namespace
+
+bool FrontEndOptions::IsValid(std::string* why) const {
+  auto fail = [&](const char* field) {
+    if (why) *why = fmt::format("front_end.{} must be positive", field);
+    return false;
+  };
+  if (!(keyframe_period_s > 0)) return fail("keyframe_period_s");
+  if (!(odometry_translation_sigma_per_m > 0)) return fail("odometry_translation_sigma_per_m");
+  if (!(odometry_min_translation_sigma_m > 0)) return fail("odometry_min_translation_sigma_m");
+  if (!(odometry_rotation_sigma_per_m > 0)) return fail("odometry_rotation_sigma_per_m");
+  if (!(odometry_min_rotation_sigma_rad > 0)) return fail("odometry_min_rotation_sigma_rad");
+  if (!(submap_spacing_m > 0)) return fail("submap_spacing_m");
+  if (!(submap_length_m > 0)) return fail("submap_length_m");
+  if (!(loop_min_path_m > 0)) return fail("loop_min_path_m");
+  if (!(loop_gate_m > 0)) return fail("loop_gate_m");
+  if (!(loop_gate_fraction >= 0)) return fail("loop_gate_fraction");
+  if (!(loop_gate_rad > 0)) return fail("loop_gate_rad");
+  if (!(loop_gate_rad_per_m >= 0)) return fail("loop_gate_rad_per_m");
+  if (!(team_gate_m > 0)) return fail("team_gate_m");
+  if (!(team_gate_rad > 0)) return fail("team_gate_rad");
+  std::string inner;
+  if (!matching.IsValid(&inner)) {
+    if (why) *why = "front_end.matching: " + inner;
+    return false;
+  }
+  return true;
+}
+
+StatusOr<std::unique_ptr<RobotFrontEnd>> RobotFrontEnd::Create(const Dataset& dataset,
+                                                               const std::string& robot_name,
+                                                               const FrontEndOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) return InvalidArgument(why);
+  std::map<std::string, RobotId> ids;
+  const RobotDataset* robot = nullptr;
+  for (const RobotDataset& r : dataset.robots) {
+    ids[r.name] = r.id;
+    if (r.name == robot_name) robot = &r;
+  }
+  if (robot == nullptr) return NotFound(fmt::format("dataset {} has no robot '{}'", dataset.name, robot_name));
+  if (robot->scan_paths.empty()) return InvalidArgument(fmt::format("robot '{}' has no scans", robot_name));
+  if (robot->id < 0 || robot->id >= kMaxRobots) {
+    return InvalidArgument(fmt::format("robot '{}' has id {}, outside [0, {})", robot_name, robot->id, kMaxRobots));
+  }
+  auto matcher = matching::SubmapMatcher::Create(options.matching, static_cast<std::uint32_t>(robot->id));
+  if (!matcher.ok()) return matcher.status();
+  return std::unique_ptr<RobotFrontEnd>(new RobotFrontEnd(options, *robot, std::move(ids), std::move(*matcher)));
+}
+
+RobotFrontEnd::RobotFrontEnd(const FrontEndOptions& options, RobotDataset robot,
+                             std::map<std::string, RobotId> ids,
+                             std::unique_ptr<matching::SubmapMatcher> matcher)
+    : options_(options),
+      robot_(std::move(robot)),
+      robot_ids_(std::move(ids)),
+      robot_id_(robot_.id),
+      matcher_(std::move(matcher)) {
+  subgraph_.robot = robot_id_;
+}
+
+Key RobotFrontEnd::VertexKey(int vertex) const {
+  return MakeKey(robot_id_, static_cast<std::uint64_t>(
+                                std::llround(vertices_[static_cast<std::size_t>(vertex)].stamp_s /
+                                             options_.keyframe_period_s)));
+}
+
+// Step 1: the scans whose stamps fall on the keyframe_period_s grid (within
+// 1 ms, the tolerance the simulator's detections use).
+void RobotFrontEnd::SelectVertices() {
+  double path_m = 0.0;
+  const Pose3* previous = nullptr;
+  for (std::size_t i = 0; i < robot_.odometry.size(); ++i) {
+    const StampedPose& p = robot_.odometry[i];
+    if (previous) path_m += (p.T_world_body.translation - previous->translation).norm();
+    previous = &p.T_world_body;
+    const double cell = p.stamp_s / options_.keyframe_period_s;
+    const auto index = static_cast<std::uint64_t>(std::llround(cell));
+    if (std::abs(cell - std::round(cell)) * options_.keyframe_period_s > 1e-3) continue;
+    if (vertex_by_index_.count(index)) continue;
+    vertex_by_index_[index] = static_cast<int>(vertices_.size());
+    vertices_.push_back({static_cast<int>(i), p.stamp_s, path_m, p.T_world_body});
+  }
+  stats_.vertices = static_cast<int>(vertices_.size());
+}
+
+Status RobotFrontEnd::AddOdometry() {
+  PoseGraph& graph = subgraph_.inner;
+  for (std::size_t v = 0; v < vertices_.size(); ++v) {
+    const int vi = static_cast<int>(v);
+    CMAP_RETURN_IF_ERROR(graph.AddPose(VertexKey(vi), vertices_[v].T_odom_body));
+    if (v == 0) continue;
+    const Vertex& a = vertices_[v - 1];
+    const Vertex& b = vertices_[v];
+    const double d = b.path_m - a.path_m;
+    PoseConstraint c;
+    c.from = VertexKey(vi - 1);
+    c.to = VertexKey(vi);
+    c.T_from_to = a.T_odom_body.Inverse() * b.T_odom_body;
+    c.information = DiagonalInformation(
+        std::max(options_.odometry_min_translation_sigma_m, options_.odometry_translation_sigma_per_m * d),
+        std::max(options_.odometry_min_rotation_sigma_rad, options_.odometry_rotation_sigma_per_m * d));
+    c.kind = ConstraintKind::kOdometry;
+    CMAP_RETURN_IF_ERROR(graph.AddConstraint(c));
+  }
+  return Status::Ok();
+}
+
+// Step 4: a detection at a vertex stamp of both robots is a separator
+// T_observer_target between them; its covariance comes with it.
+void RobotFrontEnd::AddDetections() {
+  for (const RobotDetection& d : robot_.detections) {
+    const auto target = robot_ids_.find(d.target);
+    const double cell = d.stamp_s / options_.keyframe_period_s;
+    const auto index = static_cast<std::uint64_t>(std::llround(cell));
+    Eigen::LDLT<Matrix6d> ldlt(d.covariance);
+    if (target == robot_ids_.end() || target->second == robot_id_ || !vertex_by_index_.count(index) ||
+        ldlt.info() != Eigen::Success || !ldlt.isPositive()) {
+      ++stats_.detections_skipped;
+      continue;
+    }
+    PoseConstraint c;
+    c.from = MakeKey(robot_id_, index);
+    c.to = MakeKey(target->second, index);
+    c.T_from_to = d.T_observer_target;
+    c.information = ldlt.solve(Matrix6d::Identity());
+    c.information = 0.5 * (c.information + c.information.transpose()).eval();
+    c.kind = ConstraintKind::kSeparator;
+    subgraph_.separators.push_back(c);
+    ++stats_.detection_separators;
+  }
+}
+
+// Step 2: the vertex scans of the last submap_length_m of driving, in the
+// body frame of `vertex` (odometry is accurate over so short a stretch).
+StatusOr<matching::PointCloud> RobotFrontEnd::BuildSubmap(int vertex) {
+  const Vertex& anchor = vertices_[static_cast<std::size_t>(vertex)];
+  matching::PointCloud submap;
+  const Pose3 T_body_odom = anchor.T_odom_body.Inverse();
+  for (int v = vertex; v >= 0; --v) {
+    const Vertex& source = vertices_[static_cast<std::size_t>(v)];
+    if (anchor.path_m - source.path_m > options_.submap_length_m) break;
+    auto cached = scan_cache_.find(v);
+    if (cached == scan_cache_.end()) {
+      auto scan = ReadScan(robot_.scan_paths[static_cast<std::size_t>(source.scan)]);
+      if (!scan.ok()) return scan.status();
+      cached = scan_cache_.emplace(v, ToBody(*scan, robot_.sensor.T_body_sensor)).first;
+    }
+    const Pose3 T_anchor_source = T_body_odom * source.T_odom_body;
+    const Eigen::Matrix3f R = T_anchor_source.R().cast<float>();
+    const Eigen::Vector3f t = T_anchor_source.translation.cast<float>();
+    for (const Eigen::Vector3f& p : cached->second.points) submap.points.push_back(R * p + t);
+    submap.colors.insert(submap.colors.end(), cached->second.colors.begin(), cached->second.colors.end());
+  }
+  submap.sensor_origin = robot_.sensor.T_body_sensor.translation.cast<float>();
+  // Scans older than any future submap can use are not needed again.
+  for (auto it = scan_cache_.begin(); it != scan_cache_.end();) {
+    it = anchor.path_m - vertices_[static_cast<std::size_t>(it->first)].path_m > options_.submap_length_m
+             ? scan_cache_.erase(it)
+             : std::next(it);
+  }
+  return submap;
+}
+
+void RobotFrontEnd::AddSubmap(int vertex) {
+  auto submap = BuildSubmap(vertex);
+  matching::StageTimings timings;
+  auto features = submap.ok() ? matcher_->ExtractFeatures(*submap, &timings)
+                              : StatusOr<matching::ScanFeatures>(submap.status());
+  stats_.features_cpu_s += timings.total_ms() / 1e3;
+  if (!features.ok()) {
+    ++stats_.scans_rejected;
+    return;
+  }
+  if (options_.loop_closures) TryLoopClosure(vertex, *features);
+  const Vertex& v = vertices_[static_cast<std::size_t>(vertex)];
+  const auto index = KeyIndex(VertexKey(vertex));
+  if (!matcher_->AddKeyframe(index, v.stamp_s, v.T_odom_body, *features).ok()) {
+    ++stats_.scans_rejected;
+    return;
+  }
+  keyframes_.push_back({vertex, std::move(*features)});
+  stats_.keyframes = static_cast<int>(keyframes_.size());
+}
+
+// Step 3, against own keyframes placed by odometry.
+void RobotFrontEnd::TryLoopClosure(int vertex, const matching::ScanFeatures& features) {
+  const Vertex& current = vertices_[static_cast<std::size_t>(vertex)];
+  const auto old_enough = [&](const matching::KeyframeId& k) {
+    if (static_cast<RobotId>(k.robot_id) != robot_id_) return false;
+    const auto it = vertex_by_index_.find(k.keyframe_id);
+    return it != vertex_by_index_.end() &&
+           current.path_m - vertices_[static_cast<std::size_t>(it->second)].path_m >= options_.loop_min_path_m;
+  };
+  matching::StageTimings timings;
+  const matching::MatchConstraint m = matcher_->Match(features, current.T_odom_body, &timings, old_enough);
+  stats_.matching_cpu_s += timings.total_ms() / 1e3;
+  ++stats_.match_terminations[matching::MatchTerminationName(m.termination)];
+  if (!m.accepted() || !old_enough(m.matched_keyframe)) return;
+  const Vertex& old = vertices_[static_cast<std::size_t>(vertex_by_index_.at(m.matched_keyframe.keyframe_id))];
+  const double path = current.path_m - old.path_m;
+  if (!WithinGate(m.T_keyframe_scan, old.T_odom_body.Inverse() * current.T_odom_body,
+                  options_.loop_gate_m + options_.loop_gate_fraction * path,
+                  options_.loop_gate_rad + options_.loop_gate_rad_per_m * path)) {
+    ++stats_.loop_closures_gated;
+    return;
+  }
+  PoseConstraint c;
+  c.from = MakeKey(robot_id_, m.matched_keyframe.keyframe_id);
+  c.to = VertexKey(vertex);
+  c.T_from_to = m.T_keyframe_scan;
+  c.information = m.information;
+  c.kind = ConstraintKind::kLoopClosure;
+  if (subgraph_.inner.AddConstraint(c).ok()) ++stats_.loop_closures;
+}
+
+Status RobotFrontEnd::ProcessRecording() {
+  SelectVertices();
+  CMAP_RETURN_IF_ERROR(AddOdometry());
+  if (options_.detections) AddDetections();
+  double next_submap_m = options_.submap_length_m;  // the first submap needs a full length
+  for (std::size_t v = 0; v < vertices_.size(); ++v) {
+    if (vertices_[v].path_m < next_submap_m) continue;
+    AddSubmap(static_cast<int>(v));
+    next_submap_m = vertices_[v].path_m + options_.submap_spacing_m;
+  }
+  return Status::Ok();
+}
+
+std::vector<matching::LandmarkSummary> RobotFrontEnd::Summaries(const std::map<Key, Pose3>& estimate) {
+  std::vector<matching::LandmarkSummary> out;
+  for (const Keyframe& k : keyframes_) {
+    const Key key = VertexKey(k.vertex);
+    const matching::KeyframeId id{static_cast<std::uint32_t>(robot_id_), KeyIndex(key)};
+    const auto it = estimate.find(key);
+    if (it != estimate.end()) (void)matcher_->UpdateKeyframePose(id, it->second);
+    const Pose3* pose = matcher_->landmarks().KeyframePose(id);
+    out.push_back(matching::MakeLandmarkSummary(id.robot_id, id.keyframe_id,
+                                                vertices_[static_cast<std::size_t>(k.vertex)].stamp_s,
+                                                pose ? *pose : Pose3(), k.features.features));
+    stats_.summary_bytes += out.back().payload_bytes();
+  }
+  return out;
+}
+
+Status RobotFrontEnd::AddSummary(const matching::LandmarkSummary& summary) {
+  if (static_cast<RobotId>(summary.robot_id) == robot_id_) {
+    return InvalidArgument(fmt::format("a summary of keyframe {} claims to be robot {}'s own",
+                                       summary.keyframe_id, robot_id_));
+  }
+  auto added = matcher_->AddSummary(summary);
+  return added.ok() ? Status::Ok() : added.status();
+}
+
+std::optional<PoseConstraint> RobotFrontEnd::MatchAgainstTeam(int i, const std::map<Key, Pose3>& estimate) {
+  if (i < 0 || i >= num_keyframes()) return std::nullopt;
+  const Keyframe& k = keyframes_[static_cast<std::size_t>(i)];
+  const Key key = VertexKey(k.vertex);
+  const auto own = estimate.find(key);
+  if (own == estimate.end()) return std::nullopt;
+  const auto others = [&](const matching::KeyframeId& id) { return static_cast<RobotId>(id.robot_id) != robot_id_; };
+  matching::StageTimings timings;
+  const matching::MatchConstraint m = matcher_->Match(k.features, own->second, &timings, others);
+  stats_.matching_cpu_s += timings.total_ms() / 1e3;
+  ++stats_.match_terminations[matching::MatchTerminationName(m.termination)];
+  if (!m.accepted() || !others(m.matched_keyframe)) return std::nullopt;
+  const Pose3* T_team_matched = matcher_->landmarks().KeyframePose(m.matched_keyframe);
+  if (T_team_matched == nullptr ||
+      !WithinGate(m.T_keyframe_scan, T_team_matched->Inverse() * own->second, options_.team_gate_m,
+                  options_.team_gate_rad)) {
+    ++stats_.team_matches_gated;
+    return std::nullopt;
+  }
+  PoseConstraint c;
+  c.from = MakeKey(static_cast<RobotId>(m.matched_keyframe.robot_id), m.matched_keyframe.keyframe_id);
+  c.to = key;
+  c.T_from_to = m.T_keyframe_scan;
+  c.information = m.information;
+  c.kind = ConstraintKind::kSeparator;
+  ++stats_.team_matches;
+  return c;
+}
+
+}  // namespace cmap::mapping

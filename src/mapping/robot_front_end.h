@@ -1,0 +1,170 @@
+// RobotFrontEnd: one robot's path from its recorded data (docs/DATASET.md)
+// to its share of the team pose graph, in the offline mode of the seed paper
+// (match the whole run, then optimise):
+//
+//   1. vertices: one pose per keyframe_period_s of the robot's clock, at its
+//      odometry (T_odom_body), joined by odometry constraints whose noise
+//      grows with the distance driven;
+//   2. submaps: every submap_spacing_m of driving, the vertex scans of the
+//      last submap_length_m are merged into that vertex's body frame (one
+//      16-beam revolution holds too little structure on regolith to
+//      describe), and the matcher's steps 1-3 turn it into a keyframe;
+//   3. loop closures: each new keyframe is matched against the robot's own
+//      keyframes at least loop_min_path_m of driving older, in a window
+//      around its odometry pose, and kept when it agrees with odometry
+//      within the drift it could have accumulated;
+//   4. detections of other robots (detections.csv) become separators
+//      between the two robots' vertices at the detection stamp;
+//   5. once the team estimate has put every robot in one frame, Summaries()
+//      gives the landmark summaries to publish at that estimate, AddSummary()
+//      takes the other robots', and MatchAgainstTeam() matches each own
+//      keyframe against them: separators "from matching".
+//
+// Frames: a robot's vertices start in its own odometry frame; after the
+// team's first consensus round, the poses passed to Summaries() and
+// MatchAgainstTeam() are in the team frame (the gauge robot's). The front
+// end never reads ground truth or T_world_odom.
+//
+// Not thread-safe; one owner (the peer's loop). Never aborts on data: a bad
+// scan is counted and skipped, a bad summary is rejected with a Status.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "graph/robot_subgraph.h"
+#include "io/dataset.h"
+#include "matching/options.h"
+#include "matching/submap_matcher.h"
+
+namespace cmap::mapping {
+
+struct FrontEndOptions {
+  // A vertex every this many seconds. Detections (1 Hz in the simulation)
+  // land on vertices when this divides their period.
+  double keyframe_period_s = 1.0;
+  // Odometry constraint noise between consecutive vertices: sigma =
+  // max(min, per_m * distance driven). Wheel odometry drifts by about 2 %.
+  double odometry_translation_sigma_per_m = 0.02;
+  double odometry_min_translation_sigma_m = 0.005;
+  double odometry_rotation_sigma_per_m = 0.002;  // rad per metre
+  double odometry_min_rotation_sigma_rad = 0.002;
+  // Submaps (keyframes for matching).
+  double submap_spacing_m = 5.0;
+  double submap_length_m = 10.0;
+  // Loop closures against the robot's own keyframes.
+  bool loop_closures = true;
+  double loop_min_path_m = 30.0;
+  // Accept a loop closure only within gate_m + gate_fraction * path of what
+  // odometry says (translation), and gate_rad + gate_rad_per_m * path
+  // (rotation): drift bounds, so a false match on look-alike terrain is refused.
+  double loop_gate_m = 1.0;
+  double loop_gate_fraction = 0.05;
+  double loop_gate_rad = 0.1;
+  double loop_gate_rad_per_m = 0.002;
+  // Separators from this robot's detections of the others.
+  bool detections = true;
+  // Separators from matching against other robots' landmarks, accepted
+  // within these bounds of the team estimate (which detections already
+  // align to about a metre).
+  bool team_matching = true;
+  double team_gate_m = 3.0;
+  double team_gate_rad = 0.2;
+  matching::MatchingOptions matching;
+
+  bool IsValid(std::string* why) const;
+};
+
+struct FrontEndStats {
+  int vertices = 0;
+  int keyframes = 0;
+  int scans_rejected = 0;  // unreadable, or too little structure for features
+  int loop_closures = 0;
+  int loop_closures_gated = 0;  // matched but refused by the odometry gate
+  int detection_separators = 0;
+  int detections_skipped = 0;  // off the vertex grid, or an unknown target
+  int team_matches = 0;
+  int team_matches_gated = 0;
+  std::uint64_t summary_bytes = 0;  // keypoint and descriptor payload published
+  // Why matches ended, by MatchTerminationName (loop closures and team matching).
+  std::map<std::string, int> match_terminations;
+  double features_cpu_s = 0.0;      // thread CPU time in steps 1-3
+  double matching_cpu_s = 0.0;      // thread CPU time in steps 5-6
+};
+
+class RobotFrontEnd {
+ public:
+  // `robot_name` must name a robot of `dataset`. Fails on invalid options,
+  // an unknown robot, or a robot with no scans.
+  static StatusOr<std::unique_ptr<RobotFrontEnd>> Create(const Dataset& dataset,
+                                                         const std::string& robot_name,
+                                                         const FrontEndOptions& options);
+
+  // Steps 1-4 over the whole recording. Scans that cannot be read or
+  // described are counted in stats() and skipped; fails only when the
+  // resulting graph cannot be built (e.g. a non-finite odometry pose).
+  Status ProcessRecording();
+
+  // The robot's subgraph: vertices at odometry, odometry constraints, loop
+  // closures, and separators from its own detections.
+  const RobotSubgraph& subgraph() const { return subgraph_; }
+
+  // Step 5. The summaries of every own keyframe at `estimate` (T_team_body
+  // by vertex key; keyframes missing from it keep their last pose). Also
+  // moves the robot's own landmarks there.
+  std::vector<matching::LandmarkSummary> Summaries(const std::map<Key, Pose3>& estimate);
+  // Another robot's summary; INVALID_ARGUMENT (nothing stored) when it fails
+  // validation or claims to be this robot's.
+  Status AddSummary(const matching::LandmarkSummary& summary);
+  int num_keyframes() const { return static_cast<int>(keyframes_.size()); }
+  // Landmarks in the store, own and received.
+  int num_landmarks() const { return matcher_->landmarks().size(); }
+  // Matches own keyframe `i` (0 <= i < num_keyframes()) against the other
+  // robots' landmarks around its pose in `estimate`; a separator from the
+  // matched keyframe's vertex to this one when accepted and within the gate.
+  std::optional<PoseConstraint> MatchAgainstTeam(int i, const std::map<Key, Pose3>& estimate);
+
+  const FrontEndStats& stats() const { return stats_; }
+  RobotId robot() const { return robot_id_; }
+
+ private:
+  struct Keyframe {
+    int vertex = 0;  // index into vertices_
+    matching::ScanFeatures features;
+  };
+  struct Vertex {
+    int scan = 0;  // index into the recording
+    double stamp_s = 0.0;
+    double path_m = 0.0;  // distance driven since the start (odometry)
+    Pose3 T_odom_body;
+  };
+
+  RobotFrontEnd(const FrontEndOptions& options, RobotDataset robot, std::map<std::string, RobotId> ids,
+                std::unique_ptr<matching::SubmapMatcher> matcher);
+  void SelectVertices();
+  Status AddOdometry();
+  void AddDetections();
+  StatusOr<matching::PointCloud> BuildSubmap(int vertex);
+  void AddSubmap(int vertex);
+  void TryLoopClosure(int vertex, const matching::ScanFeatures& features);
+  Key VertexKey(int vertex) const;
+
+  FrontEndOptions options_;
+  RobotDataset robot_;
+  std::map<std::string, RobotId> robot_ids_;  // every robot of the dataset, by name
+  RobotId robot_id_ = 0;
+  std::unique_ptr<matching::SubmapMatcher> matcher_;
+  std::vector<Vertex> vertices_;
+  std::map<std::uint64_t, int> vertex_by_index_;  // key index -> vertices_
+  std::vector<Keyframe> keyframes_;
+  std::map<int, matching::PointCloud> scan_cache_;  // vertex -> scan in body frame
+  RobotSubgraph subgraph_;
+  FrontEndStats stats_;
+};
+
+}  // namespace cmap::mapping

@@ -1,0 +1,154 @@
+#include "mapping/robot_front_end.h"
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "simulation/simulator.h"
+#include "test_paths.h"
+
+namespace cmap::mapping {
+namespace {
+
+namespace fs = std::filesystem;
+
+// 25 s of lunar_team: REU-3 starts 20 m south of REU-1 facing it, so the
+// recording holds detections from the first second on. One per process
+// (ctest runs each test of this file as its own process, in parallel),
+// removed when the process ends (scans are read lazily until then).
+struct TempRecording {
+  fs::path dir = fs::temp_directory_path() / ("cmap_front_end_test_" + std::to_string(::getpid()));
+  Dataset dataset;
+  TempRecording() {
+    auto scenario = sim::LoadScenario((cmap::testing::SourceDir() / "configs/scenarios/lunar_team.yaml").string());
+    EXPECT_TRUE(scenario.ok()) << scenario.status().ToString();
+    scenario->duration_s = 25.0;
+    scenario->world.size_m = 200;
+    fs::remove_all(dir);
+    sim::SimulationOptions options;
+    options.out_dir = dir.string();
+    options.num_threads = 2;
+    EXPECT_TRUE(sim::RunSimulation(*scenario, options).ok());
+    auto read = ReadDataset(dir.string());
+    EXPECT_TRUE(read.ok()) << read.status().ToString();
+    if (read.ok()) dataset = std::move(*read);
+  }
+  ~TempRecording() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+};
+
+const Dataset& Recording() {
+  static const TempRecording recording;
+  return recording.dataset;
+}
+
+const RobotDataset& Robot(const std::string& name) {
+  for (const auto& r : Recording().robots) {
+    if (r.name == name) return r;
+  }
+  throw std::runtime_error("no robot " + name);
+}
+
+Pose3 TruthAt(const RobotDataset& robot, double stamp_s) {
+  for (const auto& p : robot.groundtruth) {
+    if (std::abs(p.stamp_s - stamp_s) < 1e-3) return p.T_world_body;
+  }
+  ADD_FAILURE() << robot.name << " has no pose at " << stamp_s;
+  return {};
+}
+
+std::unique_ptr<RobotFrontEnd> Processed(const std::string& name) {
+  FrontEndOptions options;
+  options.matching.correspondences.window_radius_m = 30;
+  options.matching.correspondences.prior_radius_m = 6;
+  auto front_end = RobotFrontEnd::Create(Recording(), name, options);
+  EXPECT_TRUE(front_end.ok()) << front_end.status().ToString();
+  EXPECT_TRUE((*front_end)->ProcessRecording().ok());
+  return std::move(*front_end);
+}
+
+TEST(RobotFrontEnd, OneVertexPerSecondAtOdometryJoinedByOdometry) {
+  const auto front_end = Processed("reu1");
+  const RobotDataset& robot = Robot("reu1");
+  const PoseGraph& graph = front_end->subgraph().inner;
+  ASSERT_EQ(graph.num_poses(), 26);  // stamps 0, 1, ..., 25
+  for (int i = 0; i <= 25; ++i) {
+    const Key key = MakeKey(robot.id, static_cast<std::uint64_t>(i));
+    ASSERT_TRUE(graph.HasPose(key)) << KeyToString(key);
+    const Pose3& odometry = robot.odometry[static_cast<std::size_t>(10 * i)].T_world_body;
+    EXPECT_LT(TranslationDistance(graph.pose(key), odometry), 1e-9);
+  }
+  int odometry_edges = 0;
+  for (const auto& c : graph.constraints()) odometry_edges += c.kind == ConstraintKind::kOdometry;
+  EXPECT_EQ(odometry_edges, 25);
+  // About 21 m driven: submaps at 10, 15 and 20 m.
+  EXPECT_EQ(front_end->num_keyframes(), 3);
+  EXPECT_EQ(front_end->stats().scans_rejected, 0);
+}
+
+TEST(RobotFrontEnd, DetectionsBecomeSeparatorsCloseToTheTruth) {
+  const auto front_end = Processed("reu3");
+  const RobotDataset& observer = Robot("reu3");
+  ASSERT_FALSE(observer.detections.empty());
+  const auto& separators = front_end->subgraph().separators;
+  EXPECT_EQ(separators.size(), observer.detections.size());
+  for (const PoseConstraint& c : separators) {
+    EXPECT_EQ(c.kind, ConstraintKind::kSeparator);
+    EXPECT_EQ(KeyRobot(c.from), observer.id);
+    const RobotDataset* target = nullptr;
+    for (const auto& r : Recording().robots) target = r.id == KeyRobot(c.to) ? &r : target;
+    ASSERT_NE(target, nullptr);
+    const double stamp = static_cast<double>(KeyIndex(c.from));
+    const Pose3 truth = TruthAt(observer, stamp).Inverse() * TruthAt(*target, stamp);
+    // 5 cm + 0.5 % of range, 0.02 rad per axis: 4 sigma.
+    EXPECT_LT(TranslationDistance(c.T_from_to, truth), 0.6) << KeyToString(c.from) << "->" << KeyToString(c.to);
+    EXPECT_LT(RotationAngle(c.T_from_to, truth), 0.14);
+    EXPECT_GT(c.information(0, 0), 0.0);
+  }
+}
+
+TEST(RobotFrontEnd, SummariesTravelAndAnotherRobotsKeyframesCanBeMatched) {
+  const auto reu1 = Processed("reu1");
+  const auto reu2 = Processed("reu2");
+  // The ground truth as the team estimate: every robot in one frame.
+  std::map<Key, Pose3> truth;
+  for (const char* name : {"reu1", "reu2"}) {
+    const RobotDataset& r = Robot(name);
+    for (int i = 0; i <= 25; ++i) truth[MakeKey(r.id, static_cast<std::uint64_t>(i))] = TruthAt(r, i);
+  }
+  const auto summaries = reu2->Summaries(truth);
+  ASSERT_EQ(static_cast<int>(summaries.size()), reu2->num_keyframes());
+  for (const auto& s : summaries) {
+    EXPECT_TRUE(matching::ValidateSummary(s).ok());
+    EXPECT_GT(s.num_keypoints(), 0u);
+    EXPECT_TRUE(reu1->AddSummary(s).ok());
+    // A robot never takes its own keyframes back as another's.
+    EXPECT_EQ(reu2->AddSummary(s).code(), StatusCode::kInvalidArgument);
+  }
+  EXPECT_GT(reu2->stats().summary_bytes, 0u);
+  // Any separator reu1 finds against reu2 must agree with the truth.
+  for (int k = 0; k < reu1->num_keyframes(); ++k) {
+    const auto c = reu1->MatchAgainstTeam(k, truth);
+    if (!c) continue;
+    const Pose3 expected = truth.at(c->from).Inverse() * truth.at(c->to);
+    EXPECT_LT(TranslationDistance(c->T_from_to, expected), 0.75);
+  }
+  EXPECT_FALSE(reu1->MatchAgainstTeam(-1, truth).has_value());
+  EXPECT_FALSE(reu1->MatchAgainstTeam(reu1->num_keyframes(), truth).has_value());
+}
+
+TEST(RobotFrontEnd, RefusesAnUnknownRobotAndInvalidOptions) {
+  EXPECT_EQ(RobotFrontEnd::Create(Recording(), "reu9", {}).status().code(), StatusCode::kNotFound);
+  FrontEndOptions bad;
+  bad.submap_length_m = 0;
+  const auto refused = RobotFrontEnd::Create(Recording(), "reu1", bad);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("submap_length_m"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace cmap::mapping
