@@ -1,0 +1,46 @@
+// Accuracy of a team estimate against a dataset's ground truth: what the
+// seed paper reports per robot (ATE of odometry, ATE after optimisation,
+// distance travelled).
+//
+// Frames: the team estimate is in the team frame (the gauge robot's odometry
+// frame, which no estimator can relate to the world). It is aligned onto
+// ground truth with ONE rigid transform for the whole team (Umeyama over
+// every robot's poses), so an error between robots is never aligned away.
+// Odometry is compared as dead reckoning from each robot's true start pose
+// (T_world_odom * T_odom_body), the drift a robot has without the team.
+// Both are evaluated at the estimate's poses only; a vertex's stamp is its
+// key index * keyframe_period_s. Pure functions, thread-safe.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "geometry/pose3.h"
+#include "graph/key.h"
+#include "io/dataset.h"
+
+namespace cmap {
+
+struct RobotAccuracy {
+  std::string name;
+  RobotId robot = 0;
+  int poses = 0;                  // estimate poses matched to ground truth
+  double distance_m = 0.0;        // ground-truth path length over the matched poses
+  double ate_odometry_m = 0.0;    // RMSE of dead reckoning from the true start
+  double ate_m = 0.0;             // RMSE of the aligned team estimate
+  double drift_odometry_percent = 0.0;  // final odometry error / distance
+};
+
+struct TeamAccuracy {
+  Pose3 T_world_team;  // the alignment applied to the estimate
+  std::vector<RobotAccuracy> robots;  // dataset order; robots without estimate poses are absent
+};
+
+// Fails when no estimate pose matches a ground-truth stamp (within 1 ms) or
+// fewer than 3 match in all (no alignment).
+StatusOr<TeamAccuracy> EvaluateTeam(const Dataset& dataset, const std::map<Key, Pose3>& estimate,
+                                    double keyframe_period_s);
+
+}  // namespace cmap
