@@ -1,7 +1,7 @@
 # cmap-peer: the per-robot process (issue 4).
 cmap_library(cmap_peer
   SOURCES peer_config.cpp peer_state.cpp peer_outputs.cpp peer.cpp
-  DEPS cmap_dds cmap_consensus cmap_io cmap_graph
+  DEPS cmap_dds cmap_consensus cmap_io cmap_graph cmap_mapping
   PRIVATE_DEPS cmap_dataset yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt)
 
 add_executable(cmap-peer main.cpp)

@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <csignal>
+#include <filesystem>
 #include <iostream>
 
 #include "peers/peer/peer.h"
@@ -34,7 +35,9 @@ int main(int argc, char** argv) {
   int domain = -1;
   bool loopback = false, print_config = false;
   app.add_option("--config", config_path, "configs/peers/<robot>.yaml")->required();
-  app.add_option("--data", data, "multi-robot g2o folder (overrides data.g2o_folder)");
+  app.add_option("--data", data,
+                 "a recording (a folder with dataset.yaml; overrides data.dataset) or a multi-robot "
+                 "g2o folder (overrides data.g2o_folder)");
   app.add_option("--out", out, "output directory (overrides output.dir)");
   app.add_option("--domain", domain, "DDS domain id 0..232 (overrides dds.domain_id)");
   app.add_flag("--loopback", loopback, "DDS over 127.0.0.1 only (sets dds.loopback_only)");
@@ -46,7 +49,11 @@ int main(int argc, char** argv) {
     std::cerr << config.status().ToString() << "\n";
     return 2;
   }
-  if (!data.empty()) config->g2o_folder = data;
+  if (!data.empty()) {
+    const bool recording = std::filesystem::exists(std::filesystem::path(data) / "dataset.yaml");
+    config->dataset = recording ? data : "";
+    config->g2o_folder = recording ? "" : data;
+  }
   if (!out.empty()) config->output_dir = out;
   if (domain >= 0) config->dds.domain_id = domain;
   if (loopback) config->dds.loopback_only = true;

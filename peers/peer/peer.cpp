@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "io/dataset.h"
 #include "io/g2o_io.h"
 
 namespace cmap::peers {
@@ -42,6 +43,35 @@ StatusOr<PeerState> StateFromData(const PeerConfig& config) {
   return state;
 }
 
+// The robot's recording run through the front end; the team is every robot
+// of the dataset.
+StatusOr<PeerState> StateFromRecording(const PeerConfig& config,
+                                       std::unique_ptr<mapping::RobotFrontEnd>* front_end) {
+  auto dataset = ReadDataset(config.dataset);
+  if (!dataset.ok()) return dataset.status();
+  PeerState state;
+  for (const RobotDataset& r : dataset->robots) {
+    state.team.insert(r.id);
+    if (r.name == config.robot_name && r.id != config.robot_id) {
+      return InvalidArgument(fmt::format("robot.id is {}, but {} gives '{}' id {}", config.robot_id,
+                                         config.dataset, r.name, r.id));
+    }
+  }
+  auto created = mapping::RobotFrontEnd::Create(*dataset, config.robot_name, config.front_end);
+  if (!created.ok()) return created.status();
+  const auto t0 = SteadySeconds();
+  CMAP_RETURN_IF_ERROR((*created)->ProcessRecording());
+  const mapping::FrontEndStats& f = (*created)->stats();
+  spdlog::info("front end: {} vertices, {} keyframes ({} scans rejected), {} loop closures ({} refused "
+               "by the odometry gate), {} separators from detections, in {:.1f} s ({:.1f} s CPU in "
+               "features, {:.1f} s in matching)",
+               f.vertices, f.keyframes, f.scans_rejected, f.loop_closures, f.loop_closures_gated,
+               f.detection_separators, SteadySeconds() - t0, f.features_cpu_s, f.matching_cpu_s);
+  state.problem = (*created)->subgraph();
+  *front_end = std::move(*created);
+  return state;
+}
+
 }  // namespace
 
 StatusOr<std::unique_ptr<Peer>> Peer::Create(const PeerConfig& config) {
@@ -57,10 +87,17 @@ StatusOr<std::unique_ptr<Peer>> Peer::Create(const PeerConfig& config) {
     return InvalidArgument(fmt::format("{} belongs to robot {}, not {}", paths.state_json,
                                        persisted->problem.robot, config.robot_id));
   }
-  auto state = recovered ? std::move(persisted) : StateFromData(config);
+  std::unique_ptr<mapping::RobotFrontEnd> front_end;
+  auto state = recovered              ? std::move(persisted)
+               : config.dataset.empty() ? StateFromData(config)
+                                        : StateFromRecording(config, &front_end);
   if (!state.ok()) return state.status();
   state->incarnation += 1;
   std::unique_ptr<Peer> peer(new Peer(config, std::move(*state), recovered));
+  if (front_end) {
+    peer->front_end_ = std::move(front_end);
+    peer->team_matching_ = config.front_end.team_matching ? TeamMatching::kWaitingForRound : TeamMatching::kOff;
+  }
   CMAP_RETURN_IF_ERROR(peer->Persist());
   auto transport = DdsTransport::Create(config.robot_id, peer->state_.team, config.dds);
   if (!transport.ok()) return transport.status();
@@ -128,6 +165,66 @@ void Peer::TakeSeparators() {
   }
 }
 
+void Peer::StepTeamMatching() {
+  if (!front_end_) return;
+  const double now = Now();
+  for (const matching::LandmarkSummary& summary : transport_->TakeLandmarks()) {
+    if (Status st = front_end_->AddSummary(summary); !st.ok()) {
+      spdlog::warn("landmark summary of robot {} keyframe {} dropped: {}", summary.robot_id,
+                   summary.keyframe_id, st.message());
+      continue;
+    }
+    summary_senders_.insert(static_cast<RobotId>(summary.robot_id));
+    last_summary_s_ = now;
+  }
+  switch (team_matching_) {
+    case TeamMatching::kOff:
+    case TeamMatching::kDone:
+      return;
+    case TeamMatching::kWaitingForRound: {
+      if (!agent_->done()) return;
+      const auto summaries = front_end_->Summaries(agent_->estimate());
+      for (const auto& summary : summaries) transport_->PublishLandmarks(summary);
+      summaries_published_s_ = now;
+      team_matching_ = TeamMatching::kCollecting;
+      spdlog::info("published {} landmark summaries ({} kB of keypoints and descriptors) at the round-{} estimate",
+                   summaries.size(), front_end_->stats().summary_bytes / 1000, agent_->summary().round);
+      return;
+    }
+    case TeamMatching::kCollecting: {
+      bool everyone = true;
+      for (RobotId r : transport_->LiveRobots()) everyone &= r == config_.robot_id || summary_senders_.count(r) > 0;
+      const double quiet = now - std::max(summaries_published_s_, last_summary_s_);
+      const double waited = now - summaries_published_s_;
+      if (quiet < config_.loop.team_matching_quiet_s) return;
+      if (!everyone && waited < config_.loop.team_matching_timeout_s) return;
+      matching_estimate_ = agent_->estimate();
+      next_keyframe_ = 0;
+      team_matching_ = TeamMatching::kMatching;
+      spdlog::info("matching {} keyframes against the {} landmarks held, with summaries from robots [{}]",
+                   front_end_->num_keyframes(), front_end_->num_landmarks(), fmt::join(summary_senders_, ", "));
+      return;
+    }
+    case TeamMatching::kMatching:
+      if (next_keyframe_ < front_end_->num_keyframes()) {
+        if (auto c = front_end_->MatchAgainstTeam(next_keyframe_++, matching_estimate_)) matched_.push_back(*c);
+        return;
+      }
+      for (const PoseConstraint& c : matched_) {
+        transport_->PublishSeparator({c, config_.robot_id, SeparatorOrigin::kMatching, 1.0f});
+        if (Status st = agent_->AddSeparator(c); !st.ok()) {
+          spdlog::warn("matched separator {}->{} not added: {}", KeyToString(c.from), KeyToString(c.to), st.message());
+        }
+      }
+      spdlog::info("team matching: {} separators ({} more refused by the gate against the team estimate)",
+                   matched_.size(), front_end_->stats().team_matches_gated);
+      dirty_ = true;
+      last_persist_s_ = -1e9;
+      team_matching_ = TeamMatching::kDone;
+      return;
+  }
+}
+
 void Peer::WatchMembership() {
   std::vector<RobotId> live = transport_->LiveRobots();
   const std::uint32_t round = agent_->summary().round;
@@ -182,6 +279,13 @@ Status Peer::WriteOutputs(bool estimate) {
   r.summary = agent_->summary();
   r.topics = transport_->stats();
   r.samples_rejected = transport_->samples_rejected();
+  if (front_end_) {
+    static constexpr const char* kPhase[] = {"off", "waiting_for_round", "collecting_summaries", "matching", "done"};
+    r.front_end = front_end_->stats();
+    r.keyframe_period_s = config_.front_end.keyframe_period_s;
+    r.front_end_phase = kPhase[static_cast<int>(team_matching_)];
+    r.busy = team_matching_ != TeamMatching::kOff && team_matching_ != TeamMatching::kDone;
+  }
   return WriteStatusJson(paths_.status_json, r);
 }
 
@@ -191,6 +295,7 @@ Status Peer::Run(const std::atomic<bool>& stop) {
   while (!stop) {
     TakeSeparators();
     WatchMembership();
+    StepTeamMatching();
     const bool worked = agent_->Step(Now());
     dirty_ |= worked;
     const double now = Now();

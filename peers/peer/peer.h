@@ -3,7 +3,9 @@
 // Start-up: the persisted state in <output>/state.json when it exists (a
 // restart: incarnation + 1), else the robot's file of the multi-robot g2o
 // folder (ReadMultiRobotFolder's split of <g2o_folder>/<id>.g2o into inner
-// graph and separators). The new incarnation is persisted before the peer
+// graph and separators), else the robot's recording in a dataset, run
+// through the front end (mapping/robot_front_end.h: odometry, loop
+// closures, separators from its detections). The new incarnation is persisted before the peer
 // joins the domain, so even a peer killed during start-up comes back newer.
 // It publishes its separators (durable, for peers that start later), waits
 // up to loop.startup_wait_s for its neighbours, then runs the Agent.
@@ -15,17 +17,24 @@
 // with its old incarnation; a restarted peer's new incarnation and a late
 // starter already make the agents start one), Step the agent with a steady clock,
 // persist and write outputs (peer_outputs.h) on change, sleep briefly when
-// idle. A robot that leaves needs no new round: the agent finishes the
+// idle. With a recording, team matching follows the first finished round:
+// publish the keyframes' landmark summaries at the team estimate, collect the
+// others' until they stop arriving, match each own keyframe against them
+// (one per loop pass, so the agent keeps answering), then publish the new
+// separators, which starts the next round everywhere. Until then the status
+// says busy, so nobody mistakes the first round for the end. A robot that leaves needs no new round: the agent finishes the
 // current one without it and keeps its last estimates.
 #pragma once
 
 #include <atomic>
+#include <map>
 #include <memory>
 #include <set>
 #include <vector>
 
 #include "common/status.h"
 #include "consensus/agent.h"
+#include "mapping/robot_front_end.h"
 #include "peers/dds/dds_transport.h"
 #include "peers/peer/peer_config.h"
 #include "peers/peer/peer_outputs.h"
@@ -38,6 +47,8 @@ class Peer {
   // Fails for an unreadable data folder or state file, a robot the folder
   // does not hold, an output directory that cannot be created, or a DDS
   // domain that cannot be joined.
+  // With a recording, the front end runs here, before the peer joins the
+  // domain (tens of seconds for a few hundred metres of driving).
   static StatusOr<std::unique_ptr<Peer>> Create(const PeerConfig& config);
   ~Peer();
 
@@ -49,6 +60,7 @@ class Peer {
   Peer(PeerConfig config, PeerState state, bool recovered);
   Status Start(const std::atomic<bool>& stop);
   void TakeSeparators();
+  void StepTeamMatching();
   void WatchMembership();
   Status Persist();
   Status WriteOutputs(bool estimate);
@@ -60,6 +72,16 @@ class Peer {
   bool recovered_ = false;
   std::unique_ptr<DdsTransport> transport_;
   std::unique_ptr<consensus::Agent> agent_;
+  // Recording runs only (null for a g2o folder or a recovered state).
+  std::unique_ptr<mapping::RobotFrontEnd> front_end_;
+  enum class TeamMatching { kOff, kWaitingForRound, kCollecting, kMatching, kDone };
+  TeamMatching team_matching_ = TeamMatching::kOff;
+  double summaries_published_s_ = 0.0;
+  double last_summary_s_ = 0.0;
+  std::set<RobotId> summary_senders_;
+  std::map<Key, Pose3> matching_estimate_;  // the team estimate matching runs against
+  int next_keyframe_ = 0;
+  std::vector<PoseConstraint> matched_;
   double start_time_ = 0.0;  // steady clock at construction, seconds
   double last_persist_s_ = -1e9;
   double last_status_s_ = -1e9;

@@ -6,6 +6,7 @@
 #include <functional>
 
 #include "io/dataset_yaml.h"
+#include "mapping/front_end_yaml.h"
 
 namespace cmap::peers {
 namespace {
@@ -44,7 +45,9 @@ void ReadDds(YamlMapReader& r, DdsOptions* o) {
 }
 
 void ReadData(YamlMapReader& r, PeerConfig* c) {
-  r.Optional("g2o_folder", &c->g2o_folder);
+  r.Optional("g2o_folder", &c->g2o_folder)
+      .Optional("dataset", &c->dataset)
+      .Optional("front_end", &c->front_end_config);
   ReadEnum<InformationPolicy>(r, "information", &c->information,
       [](const std::string& s, InformationPolicy* p) {
         if (s == "strict") *p = InformationPolicy::kStrict;
@@ -75,6 +78,8 @@ void ReadConsensus(YamlMapReader& r, consensus::AgentOptions* o) {
       .Optional("refine_step_m", &o->refine_step_m)
       .Optional("max_sweeps_per_phase", &o->max_sweeps_per_phase)
       .Optional("refine_local_iterations", &o->refine_local_iterations)
+      .Optional("refine_gamma", &o->refine_gamma)
+      .Optional("full_mode_initialisation_sweeps", &o->full_mode_initialisation_sweeps)
       .Optional("resend_interval_s", &o->resend_interval_s)
       .Optional("silence_timeout_s", &o->silence_timeout_s);
   if (r.Has("loss")) {
@@ -93,7 +98,9 @@ void ReadLoop(YamlMapReader& r, PeerLoopOptions* o) {
   r.Optional("idle_sleep_s", &o->idle_sleep_s)
       .Optional("startup_wait_s", &o->startup_wait_s)
       .Optional("persist_interval_s", &o->persist_interval_s)
-      .Optional("status_interval_s", &o->status_interval_s);
+      .Optional("status_interval_s", &o->status_interval_s)
+      .Optional("team_matching_quiet_s", &o->team_matching_quiet_s)
+      .Optional("team_matching_timeout_s", &o->team_matching_timeout_s);
 }
 
 const char* ModeName(consensus::Mode m) { return m == consensus::Mode::kFull ? "full" : "dgs"; }
@@ -121,6 +128,11 @@ bool PeerConfig::IsValid(std::string* why) const {
         loop.status_interval_s > 0.0)) {
     return fail("loop intervals must be positive (startup_wait_s may be 0)");
   }
+  if (!(loop.team_matching_quiet_s >= 0.0 && loop.team_matching_timeout_s >= loop.team_matching_quiet_s)) {
+    return fail("loop.team_matching_quiet_s must be >= 0 and <= team_matching_timeout_s");
+  }
+  if (!g2o_folder.empty() && !dataset.empty()) return fail("data: give g2o_folder or dataset, not both");
+  if (!front_end.IsValid(&inner)) return fail(inner);
   return true;
 }
 
@@ -144,6 +156,11 @@ StatusOr<PeerConfig> LoadPeerConfig(const std::string& path) {
   CMAP_RETURN_IF_ERROR(top.Finish());
   if (!top.Has("robot")) return InvalidArgument(path + ": the robot section (robot.id) is required");
   if (config.robot_name.empty()) config.robot_name = fmt::format("robot{}", config.robot_id);
+  if (!config.front_end_config.empty()) {
+    auto front_end = mapping::LoadFrontEndOptions(config.front_end_config);
+    if (!front_end.ok()) return InvalidArgument(fmt::format("{}: data.front_end: {}", path, front_end.status().message()));
+    config.front_end = *front_end;
+  }
   std::string why;
   if (!config.IsValid(&why)) return InvalidArgument(fmt::format("{}: {}", path, why));
   return config;
@@ -167,6 +184,8 @@ std::string PeerConfigToYaml(const PeerConfig& c) {
       << YAML::Key << "heartbeat_period_s" << YAML::Value << d.heartbeat_period_s << YAML::EndMap;
   out << YAML::Key << "data" << YAML::Value << YAML::BeginMap
       << YAML::Key << "g2o_folder" << YAML::Value << c.g2o_folder
+      << YAML::Key << "dataset" << YAML::Value << c.dataset
+      << YAML::Key << "front_end" << YAML::Value << c.front_end_config
       << YAML::Key << "information" << YAML::Value
       << (c.information == InformationPolicy::kStrict ? "strict" : "repair") << YAML::EndMap;
   out << YAML::Key << "consensus" << YAML::Value << YAML::BeginMap
@@ -180,6 +199,8 @@ std::string PeerConfigToYaml(const PeerConfig& c) {
       << YAML::Key << "refine_step_m" << YAML::Value << a.refine_step_m
       << YAML::Key << "max_sweeps_per_phase" << YAML::Value << a.max_sweeps_per_phase
       << YAML::Key << "refine_local_iterations" << YAML::Value << a.refine_local_iterations
+      << YAML::Key << "refine_gamma" << YAML::Value << a.refine_gamma
+      << YAML::Key << "full_mode_initialisation_sweeps" << YAML::Value << a.full_mode_initialisation_sweeps
       << YAML::Key << "resend_interval_s" << YAML::Value << a.resend_interval_s
       << YAML::Key << "silence_timeout_s" << YAML::Value << a.silence_timeout_s
       << YAML::Key << "loss" << YAML::Value << a.local_solver.separator_loss.ToString()
@@ -189,6 +210,8 @@ std::string PeerConfigToYaml(const PeerConfig& c) {
       << YAML::Key << "startup_wait_s" << YAML::Value << c.loop.startup_wait_s
       << YAML::Key << "persist_interval_s" << YAML::Value << c.loop.persist_interval_s
       << YAML::Key << "status_interval_s" << YAML::Value << c.loop.status_interval_s
+      << YAML::Key << "team_matching_quiet_s" << YAML::Value << c.loop.team_matching_quiet_s
+      << YAML::Key << "team_matching_timeout_s" << YAML::Value << c.loop.team_matching_timeout_s
       << YAML::EndMap;
   out << YAML::Key << "output" << YAML::Value << YAML::BeginMap << YAML::Key << "dir"
       << YAML::Value << c.output_dir << YAML::EndMap;

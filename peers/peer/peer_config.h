@@ -6,7 +6,9 @@
 // YAML layout: one mapping per section, keys named as the fields:
 //   robot:     {id, name}
 //   dds:       DdsOptions fields
-//   data:      {g2o_folder, information: strict|repair}
+//   data:      {g2o_folder, information: strict|repair} for a back-end-only
+//              run, or {dataset, front_end} for a recording (docs/DATASET.md)
+//              run through the front end (front_end: configs/mapping/*.yaml)
 //   consensus: AgentOptions fields; mode: full|dgs, weights: information|unit,
 //              loss: a RobustLoss ("none", "huber:1.5") for the local solves
 //   loop:      {idle_sleep_s, startup_wait_s, persist_interval_s, status_interval_s}
@@ -19,6 +21,7 @@
 #include "common/status.h"
 #include "consensus/agent.h"
 #include "io/g2o_io.h"
+#include "mapping/robot_front_end.h"
 #include "peers/dds/dds_options.h"
 
 namespace cmap::peers {
@@ -35,6 +38,11 @@ struct PeerLoopOptions {
   double persist_interval_s = 1.0;
   // Rewrite status.json at least this often.
   double status_interval_s = 0.5;
+  // Recording runs: after the first round, landmark summaries are exchanged;
+  // matching starts once none has arrived for team_matching_quiet_s (and
+  // every live robot sent some, or team_matching_timeout_s passed).
+  double team_matching_quiet_s = 3.0;
+  double team_matching_timeout_s = 60.0;
 };
 
 struct PeerConfig {
@@ -42,10 +50,13 @@ struct PeerConfig {
   std::string robot_name;           // for logs and outputs; default "robot<id>"
   DdsOptions dds;
   std::string g2o_folder;           // back-end-only source: <g2o_folder>/<robot_id>.g2o
+  std::string dataset;              // or a recording; robot_name names the robot in it
+  std::string front_end_config;     // FrontEndOptions YAML; empty: the defaults
   InformationPolicy information = InformationPolicy::kStrict;
   consensus::AgentOptions consensus;
   PeerLoopOptions loop;
   std::string output_dir;           // estimate, status, state and logs
+  mapping::FrontEndOptions front_end;  // loaded from front_end_config
 
   // Empty when valid; otherwise names the first bad field.
   bool IsValid(std::string* why) const;

@@ -47,7 +47,7 @@ Status WriteStatusJson(const std::string& path, const PeerStatusReport& r) {
   }
   std::uint64_t dds_bytes = 0;
   for (const auto& [name, t] : r.topics) dds_bytes += t.bytes_sent;
-  const json j = {
+  json j = {
       {"robot", r.robot},
       {"name", r.name},
       {"pid", r.pid},
@@ -57,7 +57,8 @@ Status WriteStatusJson(const std::string& path, const PeerStatusReport& r) {
       {"round", s.round},
       {"round_started_s", r.round_started_s},
       {"done_s", r.done_s},
-      {"done", s.termination != consensus::Termination::kRunning},
+      {"done", s.termination != consensus::Termination::kRunning && !r.busy},
+      {"busy", r.busy},
       {"termination", consensus::TerminationName(s.termination)},
       {"message", s.message},
       {"sweeps", {{"rotation", s.sweeps_rotation}, {"pose", s.sweeps_pose}, {"refine", s.sweeps_refine}}},
@@ -72,6 +73,23 @@ Status WriteStatusJson(const std::string& path, const PeerStatusReport& r) {
       {"agent_messages_rejected", s.messages_rejected},
       {"samples_rejected", r.samples_rejected},
       {"topics", TopicsJson(r.topics)}};
+  if (r.front_end) {
+    const mapping::FrontEndStats& f = *r.front_end;
+    j["front_end"] = {{"phase", r.front_end_phase},
+                      {"keyframe_period_s", r.keyframe_period_s},
+                      {"vertices", f.vertices},
+                      {"keyframes", f.keyframes},
+                      {"scans_rejected", f.scans_rejected},
+                      {"loop_closures", f.loop_closures},
+                      {"loop_closures_gated", f.loop_closures_gated},
+                      {"detection_separators", f.detection_separators},
+                      {"detections_skipped", f.detections_skipped},
+                      {"team_matches", f.team_matches},
+                      {"team_matches_gated", f.team_matches_gated},
+                      {"summary_bytes", f.summary_bytes},
+                      {"features_cpu_s", f.features_cpu_s},
+                      {"matching_cpu_s", f.matching_cpu_s}};
+  }
   return WriteFileAtomically(path, j.dump(2) + "\n");
 }
 

@@ -2,17 +2,19 @@
 // so that a reader (cmap swarm, a test) never sees a torn file:
 //   estimate.tum  own poses T_world_pose, stamp = pose index (KeyIndex)
 //   estimate.g2o  own vertices at the estimate with the inner constraints
-//   status.json   see PeerStatusReport
+//   status.json   see PeerStatusReport (front-end counts under "front_end")
 //   state.json    the persisted state (peer_state.h)
 #pragma once
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "common/status.h"
 #include "consensus/agent.h"
+#include "mapping/robot_front_end.h"
 #include "peers/dds/dds_transport.h"
 
 namespace cmap::peers {
@@ -43,6 +45,12 @@ struct PeerStatusReport {
   consensus::AgentSummary summary;
   std::map<std::string, TopicStats> topics;
   std::uint64_t samples_rejected = 0;
+  // Recording runs: team matching is still to come or under way, so a
+  // finished round is not the end (status.json's "done" stays false).
+  bool busy = false;
+  std::string front_end_phase;  // empty without a front end
+  std::optional<mapping::FrontEndStats> front_end;
+  double keyframe_period_s = 0.0;  // vertex stamp = key index * this
 };
 
 Status WriteStatusJson(const std::string& path, const PeerStatusReport& report);

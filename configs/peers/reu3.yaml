@@ -1,0 +1,22 @@
+# cmap-peer for REU-3 of the lunar_team recording (cmap sim --scenario
+# configs/scenarios/lunar_team.yaml): the front end builds its graph from the
+# stereo recording, then it optimises with the team over DDS.
+robot:
+  id: 3
+  name: reu3             # the robot's name in the recording's dataset.yaml
+
+data:
+  front_end: configs/mapping/stereo.yaml   # dataset: given by --data
+
+consensus:
+  mode: full
+  weights: information
+  # Stage 3 on ~900 poses: stop at 5 mm moves and 1e-5 relative decrease
+  # (the defaults, 0.1 mm and 1e-7, take over 1000 block sweeps here).
+  refine_step_m: 0.005
+  refine_relative_decrease: 1.0e-5
+
+loop:
+  startup_wait_s: 120     # the front ends finish at different times; wait for the neighbours
+  team_matching_quiet_s: 3
+  team_matching_timeout_s: 60
