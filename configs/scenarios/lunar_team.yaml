@@ -69,3 +69,8 @@ robots:
 team:
   name: corobx
   peers: [reu1, reu2, reu3]
+
+swarm:                    # cmap swarm --scenario this --data <cmap sim output>
+  peer_config_dir: configs/peers
+  timeout_s: 900          # front ends (about a minute each on 2 cores) + two rounds
+  settle_s: 2.0

@@ -31,6 +31,7 @@ struct PeerSlot {
   std::string out_dir;
   std::optional<ChildProcess> process;
   bool paused = false;
+  bool killed = false;  // by a fault: its exit is expected
 };
 
 struct Event {
@@ -84,6 +85,7 @@ class Launcher {
  private:
   void Fire(const Event& e);
   bool Settled(std::string* why, bool* converged);
+  bool PeerFailed(std::string* why);
   PeerSlot* Find(const std::string& name);
   double Elapsed() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
@@ -131,6 +133,7 @@ Status Launcher::Start(PeerSlot& slot) {
                child->pid());
   slot.process.emplace(std::move(*child));
   slot.paused = false;
+  slot.killed = false;
   return Status::Ok();
 }
 
@@ -146,7 +149,7 @@ void Launcher::Fire(const Event& e) {
   if (!slot || !slot->process) return;
   ChildProcess& p = *slot->process;
   switch (e.what) {
-    case Event::What::kKill: p.Signal(SIGKILL); break;
+    case Event::What::kKill: p.Signal(SIGKILL); slot->killed = true; break;
     case Event::What::kStop: p.Signal(SIGSTOP); slot->paused = true; break;
     case Event::What::kContinue: p.Signal(SIGCONT); slot->paused = false; break;
     case Event::What::kRestart:
@@ -157,6 +160,22 @@ void Launcher::Fire(const Event& e) {
   log_->info("{:7.2f} s  {} {} (pid {})", Elapsed(),
                e.what == Event::What::kKill ? "SIGKILL" : e.what == Event::What::kStop ? "SIGSTOP" : "SIGCONT",
                slot->name, p.pid());
+}
+
+// Whether a peer exited on its own (not by a fault): a configuration or data
+// error that no waiting will cure. `why` gets its exit status and the last
+// line of its log.
+bool Launcher::PeerFailed(std::string* why) {
+  for (PeerSlot& s : slots_) {
+    if (!s.process || s.killed || s.process->Running()) continue;
+    const auto text = ReadFileToString((fs::path(s.out_dir) / "peer.log").string());
+    const std::string log = text.ok() ? *text : "";
+    std::string last = log.substr(0, log.find_last_not_of('\n') + 1);
+    last = last.substr(last.find_last_of('\n') + 1);
+    *why = fmt::format("{} exited with status {}: {}", s.name, s.process->ExitStatus().value_or(-1), last);
+    return true;
+  }
+  return false;
 }
 
 // Whether every running peer reports the same finished round with exactly
@@ -207,6 +226,10 @@ bool Launcher::Wait(double timeout_s, double* seconds, std::string* message) {
       return false;
     }
     while (next < events.size() && events[next].at_s <= Elapsed()) Fire(events[next++]);
+    if (PeerFailed(message)) {
+      *seconds = Elapsed();
+      return false;
+    }
     bool converged = false;
     if (next == events.size() && Settled(message, &converged)) {
       if (settled_since < 0.0) settled_since = Elapsed();

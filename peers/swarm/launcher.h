@@ -45,6 +45,12 @@ struct RobotReport {
   std::uint64_t bytes_sent = 0;  // DDS serialised bytes, all topics
   std::map<std::string, TopicStats> topics;
   std::optional<double> ate_m;   // RMSE against ground truth after one team-wide SE(3) alignment
+  // Recordings only (the front end's and the dataset's figures):
+  std::optional<double> ate_odometry_m;  // dead reckoning from the true start pose
+  std::optional<double> distance_m;      // ground-truth path over the estimate's poses
+  std::optional<double> drift_odometry_percent;  // dead reckoning's final error / distance
+  int separators_found = 0;              // detections and team matches this robot made
+  int loop_closures = 0;
   std::string termination;
   std::uint32_t incarnation = 0;
   std::uint32_t round = 0;

@@ -78,7 +78,9 @@ bool SwarmScenario::IsValid(std::string* why) const {
     if (why) *why = std::move(m);
     return false;
   };
-  if (g2o_folder.empty() == g2o_file.empty()) return fail("give exactly one of data.g2o_folder and data.g2o_file");
+  const int sources = !g2o_folder.empty() + !g2o_file.empty() + !dataset.empty();
+  if (sources > 1) return fail("give only one of data.g2o_folder, data.g2o_file and data.dataset");
+  if (sources == 0 && !simulation) return fail("give one of data.g2o_folder, data.g2o_file and data.dataset");
   if (!g2o_file.empty() && split_robots < 1) return fail("data.g2o_file needs split_robots >= 1");
   if (peers.empty()) return fail("team.peers is empty");
   if (domain_id < -1 || domain_id > 232) return fail("swarm.domain_id must be -1 or 0..232");
@@ -101,10 +103,19 @@ StatusOr<SwarmScenario> LoadSwarmScenario(const std::string& path) {
   SwarmScenario s;
   YamlMapReader top(*node, "", path);
   top.Required("name", &s.name);
-  YamlMapReader data(top.Child("data", true), "data", path);
-  data.Optional("g2o_folder", &s.g2o_folder).Optional("g2o_file", &s.g2o_file)
-      .Optional("split_robots", &s.split_robots).Optional("ground_truth_g2o", &s.ground_truth_g2o);
-  CMAP_RETURN_IF_ERROR(data.Finish());
+  // A simulation scenario (src/simulation/scenario.h): its own sections are
+  // cmap sim's business; the swarm runs on the recording cmap sim made of it.
+  s.simulation = top.Has("robots");
+  for (const char* key : {"seed", "duration_s", "world", "robots"}) {
+    if (s.simulation) (void)top.Child(key, false);
+  }
+  if (const YAML::Node node = top.Child("data", !s.simulation); node.IsDefined()) {
+    YamlMapReader data(node, "data", path);
+    data.Optional("g2o_folder", &s.g2o_folder).Optional("g2o_file", &s.g2o_file)
+        .Optional("split_robots", &s.split_robots).Optional("ground_truth_g2o", &s.ground_truth_g2o)
+        .Optional("dataset", &s.dataset);
+    CMAP_RETURN_IF_ERROR(data.Finish());
+  }
   YamlMapReader team(top.Child("team", true), "team", path);
   team.Optional("name", &s.team_name).Required("peers", &s.peers);
   CMAP_RETURN_IF_ERROR(team.Finish());

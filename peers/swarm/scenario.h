@@ -5,8 +5,9 @@
 // error naming key and file.
 //
 //   name: blocks4
-//   data:                       # exactly one of g2o_folder and g2o_file
+//   data:                       # exactly one of g2o_folder, g2o_file and dataset
 //     g2o_folder: DIR           # DIR/0.g2o .. DIR/N-1.g2o, one per robot
+//     dataset: DIR              # a recording (docs/DATASET.md): peers run the front end
 //     g2o_file: FILE            # one graph, split into split_robots
 //     split_robots: 5           #   contiguous blocks (consensus::SplitContiguous)
 //     ground_truth_g2o: FILE    # optional; same vertex ids as the data
@@ -17,6 +18,10 @@
 //     timeout_s: 60
 //     settle_s: 1.0             # convergence must hold this long
 //     faults: [{kind: kill|pause|restart, peer: robot1, at_s: 3, duration_s: 2}]
+//
+// A simulation scenario (configs/scenarios/lunar_*.yaml, with `robots`) is
+// read too: its simulation sections are skipped, and the recording comes
+// from `--data` (what `cmap sim` wrote) unless data.dataset names it.
 //
 // Relative paths are relative to the working directory (run from the
 // checkout root, as the tests do).
@@ -46,6 +51,8 @@ struct SwarmScenario {
   std::string g2o_file;
   int split_robots = 0;
   std::string ground_truth_g2o;
+  std::string dataset;
+  bool simulation = false;  // a cmap sim scenario: data comes from --data
   std::string team_name;
   std::vector<std::string> peers;
   std::string peer_config_dir = "configs/peers";

@@ -8,10 +8,12 @@
 #include <nlohmann/json.hpp>
 
 #include "consensus/team.h"
+#include "evaluation/team_accuracy.h"
 #include "evaluation/trajectory_metrics.h"
 #include "graph/chi2.h"
 #include "graph/pose_graph_solver.h"
 #include "io/trajectory_io.h"
+#include "peers/peer/peer_state.h"
 
 namespace cmap::peers {
 namespace {
@@ -37,6 +39,11 @@ StatusOr<RobotReport> ReadPeerReport(const PeerOutcome& peer) {
   r.round = j.value("round", 0u);
   r.samples_rejected = j.value("samples_rejected", std::uint64_t{0});
   r.local_cost = j.value("local_cost", 0.0);
+  if (j.contains("front_end")) {
+    const json& f = j["front_end"];
+    r.separators_found = f.value("detection_separators", 0) + f.value("team_matches", 0);
+    r.loop_closures = f.value("loop_closures", 0);
+  }
   const double done_s = j.value("done_s", -1.0);
   if (done_s >= 0.0) r.round_seconds = done_s - j.value("round_started_s", 0.0);
   const json topics = j.value("topics", json::object());  // items() must not outlive it
@@ -91,13 +98,41 @@ void FillAte(const std::map<Key, Pose3>& truth, const PoseGraph& merged, std::ve
   }
 }
 
+// A recording's team graph is what the peers built: their persisted subgraphs.
+StatusOr<PoseGraph> MergePeerStates(const std::vector<PeerOutcome>& peers) {
+  std::vector<RobotSubgraph> team;
+  for (const PeerOutcome& peer : peers) {
+    auto state = LoadPeerState((fs::path(peer.out_dir) / "state.json").string());
+    if (!state.ok()) return state.status();
+    team.push_back(std::move(state->problem));
+  }
+  return consensus::MergeTeam(team);
+}
+
+// The seed paper's figures per robot: ATE of dead reckoning and of the team
+// estimate, and the distance driven.
+void FillRecordingAccuracy(const Dataset& dataset, const PoseGraph& merged, double keyframe_period_s,
+                           std::vector<RobotReport>* robots) {
+  auto accuracy = EvaluateTeam(dataset, merged.poses(), keyframe_period_s);
+  if (!accuracy.ok()) return;
+  for (RobotReport& r : *robots) {
+    for (const RobotAccuracy& a : accuracy->robots) {
+      if (a.robot != r.robot) continue;
+      r.ate_m = a.ate_m;
+      r.ate_odometry_m = a.ate_odometry_m;
+      r.distance_m = a.distance_m;
+      r.drift_odometry_percent = a.drift_odometry_percent;
+    }
+  }
+}
+
 }  // namespace
 
 Status EvaluateSwarm(const TeamData& data, const std::vector<PeerOutcome>& peers, SwarmResult* result) {
-  auto merged = MergeSubgraphs(data.team);
+  auto merged = data.recording ? MergePeerStates(peers) : MergeSubgraphs(data.team);
   if (!merged.ok()) return merged.status();
   PoseGraph central = *merged;
-  const SolverSummary solved = SolvePoseGraph(SolverOptions{}, &central);
+  const SolverSummary solved = SolvePoseGraph(SolverOptions::Centralised(), &central);
   if (!solved.ok()) return Internal("centralised solve failed: " + solved.message);
   result->centralised_chi2 = solved.final_chi2;
   double total_cost = 0.0;
@@ -115,11 +150,22 @@ Status EvaluateSwarm(const TeamData& data, const std::vector<PeerOutcome>& peers
   result->relative_gap = (result->final_chi2 - result->centralised_chi2) /
                          std::max(result->centralised_chi2, 1e-300);
   if (!data.ground_truth.empty()) FillAte(data.ground_truth, *merged, &result->robots);
+  if (data.recording) {
+    auto text = ReadFileToString((fs::path(peers.front().out_dir) / "status.json").string());
+    const json j = text.ok() ? json::parse(*text, nullptr, false) : json();
+    const double period = j.is_object() && j.contains("front_end")
+                              ? j["front_end"].value("keyframe_period_s", 1.0) : 1.0;
+    FillRecordingAccuracy(*data.recording, *merged, period, &result->robots);
+  }
   return Status::Ok();
 }
 
 Status CompareInProcess(const TeamData& data, const consensus::AgentOptions& options,
                         SwarmResult* result) {
+  if (data.recording) {
+    return FailedPrecondition("--compare-in-process needs a g2o team; for a recording, cmap map runs "
+                              "the whole pipeline in one process");
+  }
   consensus::TeamOptions team;
   team.agent = options;
   const auto start = std::chrono::steady_clock::now();
@@ -144,6 +190,10 @@ std::string SwarmResultToJson(const SwarmResult& r) {
     robots.push_back({{"name", x.name}, {"robot", x.robot}, {"poses", x.poses},
                       {"separators", x.separators}, {"bytes_sent", x.bytes_sent},
                       {"ate_m", x.ate_m ? json(*x.ate_m) : json(nullptr)},
+                      {"ate_odometry_m", x.ate_odometry_m ? json(*x.ate_odometry_m) : json(nullptr)},
+                      {"distance_m", x.distance_m ? json(*x.distance_m) : json(nullptr)},
+                      {"drift_odometry_percent", x.drift_odometry_percent ? json(*x.drift_odometry_percent) : json(nullptr)},
+                      {"separators_found", x.separators_found}, {"loop_closures", x.loop_closures},
                       {"termination", x.termination}, {"incarnation", x.incarnation},
                       {"round", x.round}, {"chi2_share", x.chi2_share},
                       {"samples_rejected", x.samples_rejected}, {"exit_status", x.exit_status},
@@ -167,14 +217,27 @@ std::string SwarmResultToTable(const SwarmResult& r) {
                                 r.scenario, r.converged ? "converged" : "NOT converged", r.seconds,
                                 r.round_seconds, r.rounds);
   if (!r.message.empty()) out += "  " + r.message + "\n";
-  out += fmt::format("{:<10} {:>5} {:>6} {:>10} {:>12} {:>10} {:>9} {:>11} {:>5} {:>8}\n", "robot",
+  const bool recording = !r.robots.empty() && r.robots.front().ate_odometry_m.has_value();
+  out += fmt::format("{:<10} {:>5} {:>6} {:>10} {:>12} {:>10} {:>9} {:>11} {:>5} {:>8}", "robot",
                      "poses", "seps", "chi2 share", "bytes sent", "ATE [m]", "rejected",
                      "termination", "inc", "exit");
+  if (recording) {
+    out += fmt::format(" {:>8} {:>7} {:>9} {:>6} {:>6} {:>6}", "dist [m]", "drift", "odom ATE", "ratio", "found",
+                       "loops");
+  }
+  out += "\n";
   for (const RobotReport& x : r.robots) {
-    out += fmt::format("{:<10} {:>5} {:>6} {:>10.4f} {:>12} {:>10} {:>9} {:>11} {:>5} {:>8}\n",
+    out += fmt::format("{:<10} {:>5} {:>6} {:>10.4f} {:>12} {:>10} {:>9} {:>11} {:>5} {:>8}",
                        x.name, x.poses, x.separators, x.chi2_share, x.bytes_sent,
                        x.ate_m ? fmt::format("{:.4f}", *x.ate_m) : "-", x.samples_rejected,
                        x.termination, x.incarnation, x.exit_status);
+    if (recording && x.ate_odometry_m && x.distance_m) {
+      out += fmt::format(" {:>8.1f} {:>6.2f}% {:>9.3f} {:>5.0f}% {:>6} {:>6}", *x.distance_m,
+                         x.drift_odometry_percent.value_or(0.0), *x.ate_odometry_m,
+                         x.ate_m && *x.ate_odometry_m > 0 ? 100.0 * *x.ate_m / *x.ate_odometry_m : 0.0,
+                         x.separators_found, x.loop_closures);
+    }
+    out += "\n";
   }
   out += fmt::format("final chi2 {:.10g}, centralised {:.10g}, relative gap {:.3e}\n", r.final_chi2,
                      r.centralised_chi2, r.relative_gap);

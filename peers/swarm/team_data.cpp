@@ -72,6 +72,21 @@ StatusOr<TeamData> PrepareTeamData(const SwarmScenario& scenario, const std::str
   TeamData data;
   std::string file = scenario.g2o_file;
   data.folder = scenario.g2o_folder;
+  std::string recording = scenario.dataset;
+  if (!data_override.empty()) {
+    recording = fs::exists(fs::path(data_override) / "dataset.yaml") ? data_override : "";
+  }
+  if (!recording.empty()) {
+    auto dataset = ReadDataset(recording);
+    if (!dataset.ok()) return dataset.status();
+    data.folder = fs::absolute(recording).string();
+    data.recording = std::move(*dataset);
+    return data;
+  }
+  if (scenario.simulation && data_override.empty()) {
+    return InvalidArgument(fmt::format("scenario {} is a simulation: pass --data DIR, a recording made by "
+                                       "cmap sim --scenario", scenario.name));
+  }
   if (!data_override.empty()) {
     const bool is_file = fs::is_regular_file(data_override);
     file = is_file ? data_override : "";

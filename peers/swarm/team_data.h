@@ -8,6 +8,7 @@
 #include <string>
 
 #include "common/status.h"
+#include "io/dataset.h"
 #include "io/g2o_io.h"
 #include "peers/swarm/scenario.h"
 
@@ -15,13 +16,15 @@ namespace cmap::peers {
 
 struct TeamData {
   std::string folder;    // what the peers get as --data
-  MultiRobotGraph team;  // ReadMultiRobotFolder(folder)
+  MultiRobotGraph team;  // ReadMultiRobotFolder(folder); empty for a recording
+  // A recording (the peers build their graphs from it); ground truth comes with it.
+  std::optional<Dataset> recording;
   // T_world_pose of every vertex, by team key; empty without ground truth.
   std::map<Key, Pose3> ground_truth;
 };
 
-// `data_override` replaces the scenario's g2o_folder (or g2o_file, if it
-// names a file). A single graph is split with consensus::SplitContiguous
+// `data_override` replaces the scenario's data: a file is a g2o_file, a
+// folder with dataset.yaml a recording, any other folder a g2o_folder. A single graph is split with consensus::SplitContiguous
 // into <out_dir>/data/<robot>.g2o.
 StatusOr<TeamData> PrepareTeamData(const SwarmScenario& scenario, const std::string& data_override,
                                    const std::string& out_dir);

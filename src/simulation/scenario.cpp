@@ -292,6 +292,8 @@ StatusOr<Scenario> LoadScenario(const std::string& path) {
     t.Optional("name", &s.team.name).Optional("peers", &s.team.peers);
     return Status::Ok();
   }));
+  // `swarm` configures cmap swarm's run of the recording (peers/swarm/scenario.h).
+  (void)r.Child("swarm", false);
   CMAP_RETURN_IF_ERROR(r.Finish());
   if (!robots.IsSequence()) return InvalidArgument(fmt::format("{}: robots must be a list", path));
   for (size_t i = 0; i < robots.size(); ++i) {
