@@ -80,9 +80,15 @@ TEST(DdsTransport, DeliversAddressedAndBroadcastMessages) {
                                    c->LiveRobots().size() == 3; }));
   EXPECT_THAT(a->LiveRobots(), ElementsAre(0, 1, 2));
 
-  // Large enough to be fragmented: 3000 poses, 168 kB.
-  a->Send(1, Estimates(0, 3000));
-  const auto got = ReceiveN(*b, 1);
+  // Large enough to be fragmented: 3000 poses, 168 kB. The liveliness match
+  // can precede the match of this topic's endpoints (volatile: a sample
+  // written before it is lost), so send until it arrives, as agents resend.
+  std::vector<consensus::Message> got;
+  ASSERT_TRUE(WaitFor([&] {
+    a->Send(1, Estimates(0, 3000));
+    got = ReceiveN(*b, 1, 0.2);
+    return !got.empty();
+  }));
   ASSERT_EQ(got.size(), 1u);
   const auto& est = std::get<consensus::PoseEstimates>(got[0]);
   EXPECT_EQ(est.header.sender, 0);
@@ -92,18 +98,23 @@ TEST(DdsTransport, DeliversAddressedAndBroadcastMessages) {
   consensus::PeerStatus status;
   status.header = Header(0);
   status.neighbours = {{1, 2}};
-  a->Broadcast(status);
-  EXPECT_EQ(ReceiveN(*b, 1).size(), 1u);
-  const auto at_c = ReceiveN(*c, 1);
-  ASSERT_EQ(at_c.size(), 1u) << "the broadcast did not reach robot 2";
+  std::vector<consensus::Message> at_b, at_c;
+  ASSERT_TRUE(WaitFor([&] {
+    a->Broadcast(status);
+    if (at_b.empty()) at_b = ReceiveN(*b, 1, 0.2);
+    if (at_c.empty()) at_c = ReceiveN(*c, 1, 0.2);
+    return !at_b.empty() && !at_c.empty();
+  }));
+  ASSERT_GE(at_c.size(), 1u) << "the broadcast did not reach robot 2";
   EXPECT_TRUE(std::holds_alternative<consensus::PeerStatus>(at_c[0]))
       << "robot 2 received the message addressed to robot 1";
   EXPECT_FALSE(a->Receive().has_value()) << "a peer must not receive its own messages";
 
   const auto stats = a->stats();
-  EXPECT_EQ(stats.at("cmap/pose_estimates").samples_sent, 1u);
-  EXPECT_GT(stats.at("cmap/pose_estimates").bytes_sent, 3000u * 56);
-  EXPECT_EQ(b->stats().at("cmap/pose_estimates").samples_received, 1u);
+  const auto sent = stats.at("cmap/pose_estimates").samples_sent;
+  EXPECT_GE(sent, 1u);
+  EXPECT_GT(stats.at("cmap/pose_estimates").bytes_sent, sent * 3000u * 56);
+  EXPECT_GE(b->stats().at("cmap/pose_estimates").samples_received, 1u);
 }
 
 TEST(DdsTransport, DropsAPeerThatLeaves) {
