@@ -1,16 +1,26 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds, and runs CMAP's main job on its embedded
-# default. Until the team run lands, that is the centralised solver on the
-# real parking-garage pose graph from ../shared/data.
+# default: the lunar_team scenario. It simulates the three rovers once (into
+# out/lunar_team/dataset, reused on later runs), then runs one cmap-peer per
+# rover over DDS on loopback with `cmap swarm`: each peer runs its front end
+# over its own recording, the team optimises, and the table shows per robot
+# the distance driven, odometry drift and ATE, the ATE after optimisation,
+# the separators it found and the bytes it sent. Outputs land in out/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/deps.sh
 scripts/build.sh
-data="${CMAP_SHARED_DATA:-$(cd .. && pwd)/shared/data}"
-input="${1:-$data/pgo3d_benchmarks/parking-garage.g2o}"
-mkdir -p out
+scenario="${1:-configs/scenarios/lunar_team.yaml}"
+name="$(basename "$scenario" .yaml)"
+dataset="out/$name/dataset"
+if [[ ! -f "$dataset/dataset.yaml" ]]; then
+  echo
+  echo "== cmap sim $name (about 3 minutes on 2 cores; once) =="
+  rm -rf "$dataset"
+  build/bin/cmap sim --scenario "$scenario" --out "$dataset" --threads 2
+fi
 echo
-echo "== cmap solve $(basename "$input") (chordal initialisation, Levenberg-Marquardt) =="
-build/bin/cmap solve "$input" --init chordal --threads 2 --out out/solved.g2o
+echo "== cmap swarm $name: one cmap-peer per robot over DDS (loopback) =="
+build/bin/cmap swarm --scenario "$scenario" --data "$dataset" --out "out/$name/swarm"
 echo
-echo "optimised graph written to out/solved.g2o"
+echo "per-peer logs, estimates (TUM, g2o) and status: out/$name/swarm/<robot>/"
