@@ -87,7 +87,12 @@ std::optional<Message> InProcessBus::Take(RobotId robot) {
     }
   }
   if (best == q.end()) return std::nullopt;
-  Message m = std::move(best->message);
+  // GCC 12 reports a moved std::variant's inactive members as "maybe
+  // uninitialized" here (a known false positive); every member has a default.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+  std::optional<Message> m(std::move(best->message));
+#pragma GCC diagnostic pop
   q.erase(best);
   return m;
 }
