@@ -21,6 +21,14 @@ if [[ ! -f "$dataset/dataset.yaml" ]]; then
 fi
 echo
 echo "== cmap swarm $name: one cmap-peer per robot over DDS (loopback) =="
-build/bin/cmap swarm --scenario "$scenario" --data "$dataset" --out "out/$name/swarm"
+status=0
+build/bin/cmap swarm --scenario "$scenario" --data "$dataset" --out "out/$name/swarm" || status=$?
 echo
 echo "per-peer logs, estimates (TUM, g2o) and status: out/$name/swarm/<robot>/"
+if [[ $status -ne 0 ]]; then
+  # Known (docs/BENCHMARKS.md, "Team run"): stage 3 of the distributed solver
+  # stops at its sweep cap on lunar_team, so the peers report NO_CONVERGENCE;
+  # the table above is still their final estimate.
+  echo "cmap swarm exited with status $status: the team did not meet its own convergence rule (see docs/BENCHMARKS.md, Team run)"
+fi
+exit $status

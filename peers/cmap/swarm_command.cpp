@@ -95,7 +95,7 @@ void RegisterSwarmCommand(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<SwarmArgs>();
   CLI::App* cmd = app.add_subcommand("swarm", "Run one cmap-peer per robot over DDS on this host");
   cmd->add_option("--scenario", args->scenario, "configs/scenarios/<name>.yaml")->required();
-  cmd->add_option("--data", args->data, "multi-robot g2o folder or single g2o file (overrides the scenario)");
+  cmd->add_option("--data", args->data, "a recording (cmap sim output), a multi-robot g2o folder or a single g2o file (overrides the scenario)");
   cmd->add_option("--out", args->out, "outputs and logs of every peer (default out/swarm/<name>)");
   cmd->add_option("--kill", args->kills, "SIGKILL a peer: ROBOT@SECONDS");
   cmd->add_option("--pause", args->pauses, "SIGSTOP/SIGCONT a peer: ROBOT@SECONDS:DURATION");
