@@ -17,10 +17,12 @@ double SteadySeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-// A separator's identity regardless of direction.
-std::pair<Key, Key> Identity(const PoseConstraint& c) {
-  return c.from < c.to ? std::make_pair(c.from, c.to) : std::make_pair(c.to, c.from);
-}
+// A separator's identity: its directed pair of poses, as the topic keys it.
+// Not regardless of direction: when two robots see each other at the same
+// stamp, A's measurement A->B and B's B->A are two constraints, and a robot
+// that kept only its own would optimise a different team graph than the
+// other, so the team could never agree.
+std::pair<Key, Key> Identity(const PoseConstraint& c) { return {c.from, c.to}; }
 
 // The robot's share of the multi-robot folder, as ReadMultiRobotFolder
 // splits it; the team is every robot with a file there.
