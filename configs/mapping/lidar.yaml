@@ -5,7 +5,7 @@ keyframe_period_s: 1.0
 submap_spacing_m: 5.0
 submap_length_m: 10.0
 loop_closures: true
-loop_min_path_m: 30.0
+loop_min_path_m: 20.0
 detections: true
 # Other robots' keyframes arrive as keypoints only (no cloud for ICP); on
 # lunar_team those matches were 2.2 m off the truth (median), so only ones
@@ -17,3 +17,8 @@ matching:
   correspondences:
     window_radius_m: 30   # drift after 250 m (2 %) plus the sensor range
     prior_radius_m: 6     # guided matching: a keypoint pairs only near where odometry puts it
+  # Submaps of one robot seen from rows 15 m apart overlap little; these gates
+  # doubled the loop closures on lunar_team (4, all within 0.32 m of the truth),
+  # and the odometry gate still refuses a closure that drift cannot explain.
+  constraint: {min_overlap: 0.15, min_icp_inliers: 50, max_fitness_rmse_m: 0.2}
+  icp: {max_correspondence_distance_m: 1.0}

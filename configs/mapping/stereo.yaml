@@ -4,7 +4,7 @@ keyframe_period_s: 1.0
 submap_spacing_m: 5.0
 submap_length_m: 10.0
 loop_closures: true
-loop_min_path_m: 30.0
+loop_min_path_m: 20.0
 detections: true
 team_matching: true
 team_gate_m: 0.75
@@ -13,3 +13,4 @@ matching:
   preprocess: {max_range_m: 30, voxel_size_m: 0.3, normal_radius_m: 0.75}
   keypoints: {max_keypoints: 150}
   correspondences: {window_radius_m: 30, prior_radius_m: 6}
+  constraint: {min_overlap: 0.15, min_icp_inliers: 50, max_fitness_rmse_m: 0.2}

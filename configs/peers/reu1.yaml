@@ -10,7 +10,12 @@ data:
 
 consensus:
   mode: full
-  weights: information
+  # Stages 1-2 only initialise stage 3: with unit weights, as distributed-mapper,
+  # and up to 100 sweeps. With the information matrices (odometry rotations
+  # 100x stiffer than detections) the chordal initialisation on lunar_team was
+  # metres off and stage 3 never converged from it.
+  weights: unit
+  full_mode_initialisation_sweeps: 100
   # Stage 3 on ~900 poses: stop at 5 mm moves and 1e-5 relative decrease
   # (the defaults, 0.1 mm and 1e-7, take over 1000 block sweeps here).
   refine_step_m: 0.005
