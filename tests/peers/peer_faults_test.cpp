@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <limits>
+#include <sstream>
 #include <thread>
 
 #include "ConsensusPubSubTypes.h"
@@ -72,6 +73,55 @@ TEST(PeerFaults, RestartedPeerRecoversItsStateAndTheTeamReachesTheOptimum) {
   ASSERT_TRUE(result.message.empty()) << result.message;
   EXPECT_LE(result.relative_gap, 1e-4) << "final " << result.final_chi2 << " centralised "
                                        << result.centralised_chi2;
+}
+
+// Two robots that measure each other at one stamp hold two constraints
+// between the same poses, A->B and B->A, each known at first only to the
+// robot that made it. Both must end up holding both: a peer that took the
+// other's as a duplicate of its own optimised a different team graph
+// (lunar_team never converged over DDS that way).
+TEST(PeerFaults, OppositeSeparatorsBetweenOnePairOfPosesReachBothRobots) {
+  TeamData data = SplitBlocks("mutual_data", 2);
+  const std::string file1 = data.folder + "/1.g2o";
+  auto text = ReadFileToString(file1);
+  ASSERT_TRUE(text.ok()) << text.status().ToString();
+  // The first separator of robot 1's file, reversed: its endpoints swapped
+  // and its measurement inverted, appended to robot 1's file only.
+  std::istringstream lines(*text);
+  std::string extra;
+  for (std::string line; std::getline(lines, line) && extra.empty();) {
+    std::istringstream in(line);
+    std::string tag;
+    Key from = 0, to = 0;
+    double v[7];
+    in >> tag >> from >> to;
+    if (tag != "EDGE_SE3:QUAT" || KeyRobot(from) == KeyRobot(to)) continue;
+    for (double& x : v) in >> x;
+    const Pose3 T = Pose3(Eigen::Quaterniond(v[6], v[3], v[4], v[5]).normalized(),
+                          Eigen::Vector3d(v[0], v[1], v[2])).Inverse();
+    extra = fmt::format("EDGE_SE3:QUAT {} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}", to, from,
+                        T.translation.x(), T.translation.y(), T.translation.z(), T.rotation.x(),
+                        T.rotation.y(), T.rotation.z(), T.rotation.w());
+    for (int i = 0; i < 6; ++i) {
+      for (int j = i; j < 6; ++j) extra += i == j ? " 100" : " 0";
+    }
+  }
+  ASSERT_FALSE(extra.empty()) << file1 << " holds no separator";
+  ASSERT_TRUE(WriteFileAtomically(file1, *text + extra + "\n").ok());
+  auto reread = ReadMultiRobotFolder(data.folder);
+  ASSERT_TRUE(reread.ok()) << reread.status().ToString();
+  data.team = std::move(*reread);
+  const std::size_t seps0 = data.team.robots[0].separators.size();
+  ASSERT_EQ(data.team.robots[1].separators.size(), seps0 + 1);
+
+  PeerTeam team("mutual", 165, data);
+  team.StartAll();
+  ASSERT_TRUE(WaitFor([&] { return team.Converged({0, 1}); }, 30.0))
+      << team.Status(0).dump() << "\n" << team.Status(1).dump();
+  EXPECT_EQ(team.Status(0).value("separators", 0), static_cast<int>(seps0 + 1))
+      << "robot 0 dropped robot 1's opposite measurement";
+  EXPECT_EQ(team.Status(1).value("separators", 0), static_cast<int>(seps0 + 1));
+  for (RobotId r : {0, 1}) EXPECT_EQ(team.Stop(r), 0) << "robot " << r;
 }
 
 TEST(PeerFaults, PausedPeerIsDroppedThenRejoinsTheNextRound) {
