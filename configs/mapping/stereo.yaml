@@ -1,5 +1,6 @@
 # Front end of a stereo REU: colour SHOT descriptors (1344 floats each), so
-# fewer keypoints per keyframe keep its landmark summaries to a few hundred kB.
+# fewer keypoints per keyframe keep its landmark summaries near 270 kB (no lidar robot
+# can use them: descriptor kinds do not match across sensors).
 keyframe_period_s: 1.0
 submap_spacing_m: 5.0
 submap_length_m: 10.0
@@ -11,6 +12,6 @@ team_gate_m: 0.75
 team_gate_rad: 0.05
 matching:
   preprocess: {max_range_m: 30, voxel_size_m: 0.3, normal_radius_m: 0.75}
-  keypoints: {max_keypoints: 150}
+  keypoints: {max_keypoints: 50}
   correspondences: {window_radius_m: 30, prior_radius_m: 6}
   constraint: {min_overlap: 0.15, min_icp_inliers: 50, max_fitness_rmse_m: 0.2}
