@@ -114,8 +114,9 @@ nlohmann::json AccuracyJson(const TeamAccuracy& a) {
                       {"poses", r.poses},
                       {"distance_m", r.distance_m},
                       {"ate_odometry_m", r.ate_odometry_m},
-                      {"ate_m", r.ate_m},
-                      {"ate_ratio", r.ate_odometry_m > 0 ? r.ate_m / r.ate_odometry_m : 0.0},
+                      {"ate_m", r.ate_m ? nlohmann::json(*r.ate_m) : nlohmann::json(nullptr)},
+                      {"ate_ratio", r.ate_m && r.ate_odometry_m > 0 ? nlohmann::json(*r.ate_m / r.ate_odometry_m)
+                                                                    : nlohmann::json(nullptr)},
                       {"drift_odometry_percent", r.drift_odometry_percent}});
   }
   return robots;

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include "consensus/team.h"
@@ -113,12 +114,16 @@ StatusOr<PoseGraph> MergePeerStates(const std::vector<PeerOutcome>& peers) {
 // estimate, and the distance driven.
 void FillRecordingAccuracy(const Dataset& dataset, const PoseGraph& merged, double keyframe_period_s,
                            std::vector<RobotReport>* robots) {
-  auto accuracy = EvaluateTeam(dataset, merged.poses(), keyframe_period_s);
+  std::set<RobotId> connected;
+  for (const RobotReport& r : *robots) {
+    if (r.separators > 0) connected.insert(r.robot);
+  }
+  auto accuracy = EvaluateTeam(dataset, merged.poses(), keyframe_period_s, connected);
   if (!accuracy.ok()) return;
   for (RobotReport& r : *robots) {
     for (const RobotAccuracy& a : accuracy->robots) {
       if (a.robot != r.robot) continue;
-      r.ate_m = a.ate_m;
+      r.ate_m = a.ate_m;  // none for a robot with no separator: not in the team's frame
       r.ate_odometry_m = a.ate_odometry_m;
       r.distance_m = a.distance_m;
       r.drift_odometry_percent = a.drift_odometry_percent;

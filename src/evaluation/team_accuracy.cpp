@@ -37,7 +37,7 @@ double Rmse(const std::vector<Match>& matches, const Pose3& T_world_team, bool o
 }  // namespace
 
 StatusOr<TeamAccuracy> EvaluateTeam(const Dataset& dataset, const std::map<Key, Pose3>& estimate,
-                                    double keyframe_period_s) {
+                                    double keyframe_period_s, const std::set<RobotId>& align_on) {
   std::vector<std::vector<Match>> per_robot(dataset.robots.size());
   std::vector<Eigen::Vector3d> p_gt, p_est;
   for (const auto& [key, T_team_body] : estimate) {
@@ -50,6 +50,7 @@ StatusOr<TeamAccuracy> EvaluateTeam(const Dataset& dataset, const std::map<Key, 
       const std::size_t k = static_cast<std::size_t>(i);
       per_robot[r].push_back({data.groundtruth[k].T_world_body,
                               data.T_world_odom * data.odometry[k].T_world_body, T_team_body});
+      if (!align_on.empty() && !align_on.count(data.id)) break;
       p_gt.push_back(data.groundtruth[k].T_world_body.translation);
       p_est.push_back(T_team_body.translation);
     }
@@ -73,7 +74,7 @@ StatusOr<TeamAccuracy> EvaluateTeam(const Dataset& dataset, const std::map<Key, 
       a.distance_m += (matches[k].T_world_body.translation - matches[k - 1].T_world_body.translation).norm();
     }
     a.ate_odometry_m = Rmse(matches, result.T_world_team, true);
-    a.ate_m = Rmse(matches, result.T_world_team, false);
+    if (align_on.empty() || align_on.count(a.robot)) a.ate_m = Rmse(matches, result.T_world_team, false);
     const Match& last = matches.back();
     a.drift_odometry_percent = a.distance_m > 0
         ? 100.0 * (last.T_world_dead_reckoning.translation - last.T_world_body.translation).norm() / a.distance_m

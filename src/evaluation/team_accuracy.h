@@ -13,6 +13,8 @@
 #pragma once
 
 #include <map>
+#include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -29,7 +31,9 @@ struct RobotAccuracy {
   int poses = 0;                  // estimate poses matched to ground truth
   double distance_m = 0.0;        // ground-truth path length over the matched poses
   double ate_odometry_m = 0.0;    // RMSE of dead reckoning from the true start
-  double ate_m = 0.0;             // RMSE of the aligned team estimate
+  // RMSE of the aligned team estimate; nullopt for a robot outside
+  // `align_on` (not connected to the team, so its frame is its own).
+  std::optional<double> ate_m;
   double drift_odometry_percent = 0.0;  // final odometry error / distance
 };
 
@@ -39,8 +43,10 @@ struct TeamAccuracy {
 };
 
 // Fails when no estimate pose matches a ground-truth stamp (within 1 ms) or
-// fewer than 3 match in all (no alignment).
+// fewer than 3 match in all (no alignment). The alignment uses the robots in
+// `align_on` (empty: all): a robot with no separator to the others sits in a
+// frame of its own, and aligning it with the team would spoil everyone's ATE.
 StatusOr<TeamAccuracy> EvaluateTeam(const Dataset& dataset, const std::map<Key, Pose3>& estimate,
-                                    double keyframe_period_s);
+                                    double keyframe_period_s, const std::set<RobotId>& align_on = {});
 
 }  // namespace cmap

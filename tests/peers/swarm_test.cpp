@@ -1,11 +1,15 @@
 // `cmap swarm`'s launcher end to end: three cmap-peer processes over DDS
 // (loopback, own domain) on blocks world split into three robots converge
-// to the centralised optimum, and every process exits 0 after SIGTERM.
+// to the centralised optimum, and every process exits 0 after SIGTERM; and
+// three peers playing a short simulated recording through their front ends.
 #include "peers/swarm/launcher.h"
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "peer_team.h"
+#include "simulation/simulator.h"
 #include "test_paths.h"
 
 namespace cmap::peers {
@@ -43,6 +47,57 @@ TEST(Swarm, ThreePeersConvergeToTheCentralisedOptimum) {
   const std::string json = SwarmResultToJson(*result);
   for (const char* key : {"\"converged\"", "\"seconds\"", "\"rounds\"", "\"final_chi2\"",
                           "\"centralised_chi2\"", "\"relative_gap\"", "\"ate_m\"", "\"bytes_sent\""}) {
+    EXPECT_NE(json.find(key), std::string::npos) << key;
+  }
+}
+
+// The demo's path on a short recording: cmap sim's 25 s of lunar_team, one
+// cmap-peer per rover running its front end, team matching, two rounds.
+TEST(Swarm, RecordingPeersRunTheirFrontEndsAndConverge) {
+  auto sim_scenario = sim::LoadScenario((cmap::testing::SourceDir() / "configs/scenarios/lunar_team.yaml").string());
+  ASSERT_TRUE(sim_scenario.ok()) << sim_scenario.status().ToString();
+  sim_scenario->duration_s = 25.0;
+  sim_scenario->world.size_m = 200;
+  const auto recording = testing::BinaryDir() / "test_peers" / "swarm_recording" / "dataset";
+  std::filesystem::remove_all(recording);
+  sim::SimulationOptions sim_options;
+  sim_options.out_dir = recording.string();
+  sim_options.num_threads = 2;
+  ASSERT_TRUE(sim::RunSimulation(*sim_scenario, sim_options).ok());
+
+  auto scenario = LoadSwarmScenario((cmap::testing::SourceDir() / "configs/scenarios/lunar_team.yaml").string());
+  ASSERT_TRUE(scenario.ok()) << scenario.status().ToString();
+  scenario->peer_config_dir = (cmap::testing::SourceDir() / "configs/peers").string();
+  SwarmOptions options;
+  options.peer_binary = (testing::BinaryDir() / "bin" / "cmap-peer").string();
+  options.data_override = recording.string();
+  options.out_dir = (testing::BinaryDir() / "test_peers" / "swarm_recording" / "out").string();
+  options.domain_id = 166;
+  options.timeout_s = 120;
+  auto result = RunSwarm(*scenario, options);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  SCOPED_TRACE(SwarmResultToTable(*result));
+  EXPECT_TRUE(result->converged) << result->message;
+  EXPECT_LE(result->relative_gap, 1e-2);
+  ASSERT_EQ(result->robots.size(), 3u);
+  int found = 0, connected = 0;
+  for (const RobotReport& r : result->robots) {
+    EXPECT_EQ(r.exit_status, 0) << r.name;
+    EXPECT_EQ(r.poses, 26) << r.name;  // one vertex a second, stamps 0..25
+    ASSERT_TRUE(r.ate_odometry_m && r.distance_m) << r.name;
+    EXPECT_GT(*r.distance_m, 15.0) << r.name;
+    found += r.separators_found;
+    // In 25 s REU-2 meets nobody: no separator, no place in the team's frame,
+    // so no team ATE (and it must not spoil the others' alignment).
+    EXPECT_EQ(r.ate_m.has_value(), r.separators > 0) << r.name;
+    if (!r.ate_m) continue;
+    ++connected;
+    EXPECT_LT(*r.ate_m, 0.5) << r.name;
+  }
+  EXPECT_GE(connected, 2) << "REU-3 sees REU-1 from the start";
+  EXPECT_GT(found, 0) << "detections must become separators";
+  const std::string json = SwarmResultToJson(*result);
+  for (const char* key : {"\"ate_odometry_m\"", "\"distance_m\"", "\"separators_found\""}) {
     EXPECT_NE(json.find(key), std::string::npos) << key;
   }
 }
