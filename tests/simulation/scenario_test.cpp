@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 
@@ -32,7 +34,9 @@ team: {name: pair, peers: [a, b]}
 )";
 
 std::string WriteTemp(const std::string& name, const std::string& text) {
-  const fs::path path = fs::temp_directory_path() / ("cmap_scenario_test_" + name + ".yaml");
+  // Per process: ctest runs the tests of this file in parallel processes.
+  const fs::path path = fs::temp_directory_path() /
+                        ("cmap_scenario_test_" + std::to_string(::getpid()) + "_" + name + ".yaml");
   std::ofstream(path) << text;
   return path.string();
 }
