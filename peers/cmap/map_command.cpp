@@ -75,10 +75,8 @@ std::optional<Pose3> TruthAt(const Dataset& dataset, Key key, double period_s) {
   const auto robot = KeyRobot(key);
   for (const RobotDataset& r : dataset.robots) {
     if (!robot || r.id != *robot) continue;
-    const double stamp = static_cast<double>(KeyIndex(key)) * period_s;
-    for (const StampedPose& p : r.groundtruth) {
-      if (std::abs(p.stamp_s - stamp) < 1e-3) return p.T_world_body;
-    }
+    const int i = PoseIndexAtStamp(r.groundtruth, static_cast<double>(KeyIndex(key)) * period_s);
+    if (i >= 0) return r.groundtruth[static_cast<std::size_t>(i)].T_world_body;
   }
   return std::nullopt;
 }

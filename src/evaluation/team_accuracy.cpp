@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "evaluation/alignment.h"
@@ -16,14 +17,6 @@ struct Match {
   Pose3 T_team_body;  // the estimate
 };
 
-// Index of the recording's pose at `stamp_s`, or -1 (stamps ascend).
-int FindStamp(const Trajectory& trajectory, double stamp_s) {
-  auto it = std::lower_bound(trajectory.begin(), trajectory.end(), stamp_s - 1e-3,
-                             [](const StampedPose& p, double s) { return p.stamp_s < s; });
-  if (it == trajectory.end() || std::abs(it->stamp_s - stamp_s) > 1e-3) return -1;
-  return static_cast<int>(it - trajectory.begin());
-}
-
 double Rmse(const std::vector<Match>& matches, const Pose3& T_world_team, bool odometry) {
   double sum = 0.0;
   for (const Match& m : matches) {
@@ -36,6 +29,13 @@ double Rmse(const std::vector<Match>& matches, const Pose3& T_world_team, bool o
 
 }  // namespace
 
+int PoseIndexAtStamp(const Trajectory& trajectory, double stamp_s) {
+  auto it = std::lower_bound(trajectory.begin(), trajectory.end(), stamp_s - 1e-3,
+                             [](const StampedPose& p, double s) { return p.stamp_s < s; });
+  if (it == trajectory.end() || std::abs(it->stamp_s - stamp_s) > 1e-3) return -1;
+  return static_cast<int>(it - trajectory.begin());
+}
+
 StatusOr<TeamAccuracy> EvaluateTeam(const Dataset& dataset, const std::map<Key, Pose3>& estimate,
                                     double keyframe_period_s, const std::set<RobotId>& align_on) {
   std::vector<std::vector<Match>> per_robot(dataset.robots.size());
@@ -45,7 +45,7 @@ StatusOr<TeamAccuracy> EvaluateTeam(const Dataset& dataset, const std::map<Key, 
     for (std::size_t r = 0; robot && r < dataset.robots.size(); ++r) {
       const RobotDataset& data = dataset.robots[r];
       if (data.id != *robot) continue;
-      const int i = FindStamp(data.groundtruth, static_cast<double>(KeyIndex(key)) * keyframe_period_s);
+      const int i = PoseIndexAtStamp(data.groundtruth, static_cast<double>(KeyIndex(key)) * keyframe_period_s);
       if (i < 0 || i >= static_cast<int>(data.odometry.size())) break;
       const std::size_t k = static_cast<std::size_t>(i);
       per_robot[r].push_back({data.groundtruth[k].T_world_body,

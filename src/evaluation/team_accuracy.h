@@ -42,6 +42,10 @@ struct TeamAccuracy {
   std::vector<RobotAccuracy> robots;  // dataset order; robots without estimate poses are absent
 };
 
+// Index of `trajectory`'s pose at `stamp_s` (within 1 ms), or -1. Stamps
+// must ascend (binary search).
+int PoseIndexAtStamp(const Trajectory& trajectory, double stamp_s);
+
 // Fails when no estimate pose matches a ground-truth stamp (within 1 ms) or
 // fewer than 3 match in all (no alignment). The alignment uses the robots in
 // `align_on` (empty: all): a robot with no separator to the others sits in a

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <optional>
 #include <utility>
 
 #include "graph/key.h"
@@ -32,6 +33,15 @@ matching::PointCloud ToBody(const ScanCloud& scan, const Pose3& T_body_sensor) {
   }
   cloud.sensor_origin = t;
   return cloud;
+}
+
+// The vertex index of `stamp_s` on the keyframe_period_s grid, or nullopt
+// when it is more than 1 ms off it (the simulator's detection tolerance), so
+// a detection between two vertices is never pinned to the nearer one.
+std::optional<std::uint64_t> GridIndex(double stamp_s, double period_s) {
+  const double cell = stamp_s / period_s;
+  if (!(cell >= 0.0) || std::abs(cell - std::round(cell)) * period_s > 1e-3) return std::nullopt;
+  return static_cast<std::uint64_t>(std::llround(cell));
 }
 
 // Whether `measured` lies within the translation and rotation bounds of `expected`.
@@ -101,9 +111,7 @@ RobotFrontEnd::RobotFrontEnd(const FrontEndOptions& options, RobotDataset robot,
 }
 
 Key RobotFrontEnd::VertexKey(int vertex) const {
-  return MakeKey(robot_id_, static_cast<std::uint64_t>(
-                                std::llround(vertices_[static_cast<std::size_t>(vertex)].stamp_s /
-                                             options_.keyframe_period_s)));
+  return MakeKey(robot_id_, vertices_[static_cast<std::size_t>(vertex)].index);
 }
 
 // Step 1: the scans whose stamps fall on the keyframe_period_s grid (within
@@ -115,12 +123,10 @@ void RobotFrontEnd::SelectVertices() {
     const StampedPose& p = robot_.odometry[i];
     if (previous) path_m += (p.T_world_body.translation - previous->translation).norm();
     previous = &p.T_world_body;
-    const double cell = p.stamp_s / options_.keyframe_period_s;
-    const auto index = static_cast<std::uint64_t>(std::llround(cell));
-    if (std::abs(cell - std::round(cell)) * options_.keyframe_period_s > 1e-3) continue;
-    if (vertex_by_index_.count(index)) continue;
-    vertex_by_index_[index] = static_cast<int>(vertices_.size());
-    vertices_.push_back({static_cast<int>(i), p.stamp_s, path_m, p.T_world_body});
+    const auto index = GridIndex(p.stamp_s, options_.keyframe_period_s);
+    if (!index || vertex_by_index_.count(*index)) continue;
+    vertex_by_index_[*index] = static_cast<int>(vertices_.size());
+    vertices_.push_back({*index, static_cast<int>(i), p.stamp_s, path_m, p.T_world_body});
   }
   stats_.vertices = static_cast<int>(vertices_.size());
 }
@@ -152,17 +158,16 @@ Status RobotFrontEnd::AddOdometry() {
 void RobotFrontEnd::AddDetections() {
   for (const RobotDetection& d : robot_.detections) {
     const auto target = robot_ids_.find(d.target);
-    const double cell = d.stamp_s / options_.keyframe_period_s;
-    const auto index = static_cast<std::uint64_t>(std::llround(cell));
+    const auto index = GridIndex(d.stamp_s, options_.keyframe_period_s);
     Eigen::LDLT<Matrix6d> ldlt(d.covariance);
-    if (target == robot_ids_.end() || target->second == robot_id_ || !vertex_by_index_.count(index) ||
+    if (target == robot_ids_.end() || target->second == robot_id_ || !index || !vertex_by_index_.count(*index) ||
         ldlt.info() != Eigen::Success || !ldlt.isPositive()) {
       ++stats_.detections_skipped;
       continue;
     }
     PoseConstraint c;
-    c.from = MakeKey(robot_id_, index);
-    c.to = MakeKey(target->second, index);
+    c.from = MakeKey(robot_id_, *index);
+    c.to = MakeKey(target->second, *index);
     c.T_from_to = d.T_observer_target;
     c.information = ldlt.solve(Matrix6d::Identity());
     c.information = 0.5 * (c.information + c.information.transpose()).eval();

@@ -138,7 +138,8 @@ class RobotFrontEnd {
     matching::ScanFeatures features;
   };
   struct Vertex {
-    int scan = 0;  // index into the recording
+    std::uint64_t index = 0;  // key index: stamp / keyframe_period_s
+    int scan = 0;             // index into the recording
     double stamp_s = 0.0;
     double path_m = 0.0;  // distance driven since the start (odometry)
     Pose3 T_odom_body;

@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "simulation/simulator.h"
@@ -76,14 +77,31 @@ TEST(RobotFrontEnd, OneVertexPerSecondAtOdometryJoinedByOdometry) {
   const RobotDataset& robot = Robot("reu1");
   const PoseGraph& graph = front_end->subgraph().inner;
   ASSERT_EQ(graph.num_poses(), 26);  // stamps 0, 1, ..., 25
+  const auto scans_per_vertex = static_cast<std::size_t>(std::lround(robot.sensor.rate_hz));
+  auto odometry_at = [&](int i) -> const Pose3& {
+    return robot.odometry[scans_per_vertex * static_cast<std::size_t>(i)].T_world_body;
+  };
   for (int i = 0; i <= 25; ++i) {
     const Key key = MakeKey(robot.id, static_cast<std::uint64_t>(i));
     ASSERT_TRUE(graph.HasPose(key)) << KeyToString(key);
-    const Pose3& odometry = robot.odometry[static_cast<std::size_t>(10 * i)].T_world_body;
-    EXPECT_LT(TranslationDistance(graph.pose(key), odometry), 1e-9);
+    EXPECT_LT(TranslationDistance(graph.pose(key), odometry_at(i)), 1e-9);
+    EXPECT_LT(RotationAngle(graph.pose(key), odometry_at(i)), 1e-9);
   }
   int odometry_edges = 0;
-  for (const auto& c : graph.constraints()) odometry_edges += c.kind == ConstraintKind::kOdometry;
+  for (const auto& c : graph.constraints()) {
+    if (c.kind != ConstraintKind::kOdometry) continue;
+    ++odometry_edges;
+    // Consecutive vertices, measured as odometry says, with a noise that
+    // grows with the distance driven (never below the floor).
+    const int i = static_cast<int>(KeyIndex(c.from));
+    ASSERT_EQ(KeyIndex(c.to), KeyIndex(c.from) + 1);
+    const Pose3 expected = odometry_at(i).Inverse() * odometry_at(i + 1);
+    EXPECT_LT(TranslationDistance(c.T_from_to, expected), 1e-9);
+    EXPECT_LT(RotationAngle(c.T_from_to, expected), 1e-9);
+    const double sigma_m = 1.0 / std::sqrt(c.information(0, 0));
+    EXPECT_GE(sigma_m, FrontEndOptions{}.odometry_min_translation_sigma_m - 1e-12);
+    EXPECT_LE(sigma_m, FrontEndOptions{}.odometry_translation_sigma_per_m * 2.0);  // < 2 m between vertices
+  }
   EXPECT_EQ(odometry_edges, 25);
   // About 21 m driven: submaps at 10, 15 and 20 m.
   EXPECT_EQ(front_end->num_keyframes(), 3);
