@@ -13,6 +13,8 @@
 //   3. refinement (full mode only): each agent solves its own subgraph with
 //      Ceres and the constraints' robust losses, neighbours' separator poses
 //      fixed, until the team cost stops decreasing.
+// A later round (new separators, a robot back) in which every live agent
+// already holds a refined estimate starts at stage 3 (warm_start_rounds).
 // Sweep order comes from a rule every agent computes from the live set and
 // the exchanged adjacency (ordering.h), so no agent is special; robots not
 // adjacent update in the same sweep. Termination is decided by each agent
@@ -70,6 +72,13 @@ struct AgentOptions {
   // Over-relaxation of each stage-3 step (1 = plain block Gauss-Seidel;
   // 1.8 cut blocks_world/4robots from 1000+ sweeps to about 150).
   double refine_gamma = 1.8;
+  // Full mode: a new round in which every live agent is warm (PeerStatus)
+  // skips stages 1-2 and refines from the current estimates. Re-running the
+  // chordal initialisation throws a refined estimate away for a DGS one,
+  // which stage 3 may not bring back within its stopping rule (lunar_team
+  // seed 12 in `cmap map`, whose second round starts cold: one robot's ATE
+  // went from 51 % to 107 % of odometry's after a few separators were added).
+  bool warm_start_rounds = true;
   // Resend the latest state when nothing has arrived for this long, which
   // covers lost messages.
   double resend_interval_s = 0.5;
@@ -147,6 +156,7 @@ class Agent {
   Status Solve(std::uint32_t sweep, double* change, double* cost);
   void EnterPhase(Phase phase, bool converged);
   void Publish(double change, double cost);
+  bool Warm() const;
   void Resend();
   void Count(const Message& message);
   std::unique_ptr<State> state_;

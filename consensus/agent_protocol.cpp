@@ -64,6 +64,14 @@ void Agent::HandleMessage(const Message& message) {
   peer.heard_at_s = s.now_s;
   if (h.round > s.round) StartRoundNumber(h.round);
   if (h.round < s.round) return;  // stale content; liveness is all it tells
+  if (s.lost.count(h.sender)) {
+    // This round went on without it (it was paused, or its link or our view
+    // of it lapsed), so it can no longer follow the sweeps it missed, and
+    // the two sides may have judged a sweep with different reports. Only a
+    // new round puts everyone back in lockstep.
+    StartRoundNumber(s.round + 1);
+    return;
+  }
   if (!peer.in_round && s.scheduled && !s.schedule.colour.count(h.sender)) {
     StartRoundNumber(s.round + 1);  // a robot the schedule does not know joined
   }
@@ -75,6 +83,7 @@ void Agent::HandleMessage(const Message& message) {
     // Only a status carries the sender's adjacency, so only a status admits
     // it to the schedule: an estimate that overtook it must not.
     peer.in_round = true;
+    peer.warm = status->warm;
     peer.adjacency.clear();
     for (const auto& [r, n] : status->neighbours) peer.adjacency[r] = static_cast<int>(n);
     peer.reports[{h.phase, h.sweep}] = {status->change, status->cost};
@@ -150,6 +159,14 @@ bool Agent::TrySchedule(const std::set<RobotId>& live) {
   }
   s.schedule = ComputeSchedule(live, adjacency, s.options.mode == Mode::kDgs);
   s.scheduled = true;
+  // Every agent sees the same statuses here, so all skip or none does.
+  bool warm = s.options.mode == Mode::kFull && s.options.warm_start_rounds && Warm();
+  for (RobotId r : live) warm &= r == s.problem.robot || s.peers.at(r).warm;
+  if (warm) {
+    s.phase = Phase::kRefine;
+    s.sweep = 0;
+    s.decided = true;
+  }
   return true;
 }
 
@@ -182,34 +199,38 @@ bool Agent::TrySolve(const std::set<RobotId>& live) {
 
 bool Agent::TryDecide(const std::set<RobotId>& live) {
   State& s = *state_;
-  std::vector<SweepReport> reports{s.own_reports.at({s.phase, s.sweep})};
-  std::vector<SweepReport> previous;
-  if (s.sweep > 1) previous.push_back(s.own_reports.at({s.phase, s.sweep - 1}));
+  // Keyed by robot so that every agent sums the costs in the same order: the
+  // decision compares a cost decrease with a tolerance, and sums taken in
+  // different orders differ in the last bits, which once let one agent stop
+  // a sweep before the others and left them waiting for it.
+  std::map<RobotId, SweepReport> reports{{s.problem.robot, s.own_reports.at({s.phase, s.sweep})}};
+  std::map<RobotId, SweepReport> previous;
+  if (s.sweep > 1) previous[s.problem.robot] = s.own_reports.at({s.phase, s.sweep - 1});
   for (RobotId r : s.schedule.sequence) {
     if (r == s.problem.robot || !live.count(r)) continue;
     const auto& peer = s.peers[r];
     const auto it = peer.reports.find({s.phase, s.sweep});
     if (it == peer.reports.end()) return false;
-    reports.push_back(it->second);
+    reports[r] = it->second;
     const auto prev = peer.reports.find({s.phase, s.sweep - 1});
-    if (prev != peer.reports.end()) previous.push_back(prev->second);
+    if (prev != peer.reports.end()) previous[r] = prev->second;
     if (s.adjacency.count(r) && s.views[r].sweep[s.phase] < s.sweep) return false;
   }
   bool final = false;
   const AgentOptions& o = s.options;
   if (s.phase == Phase::kRefine) {
     double cost = 0, before = 0, step = 0;
-    for (const auto& r : reports) {
-      cost += r.cost;
-      step = std::max(step, r.change);
+    for (const auto& [r, report] : reports) {
+      cost += report.cost;
+      step = std::max(step, report.change);
     }
-    for (const auto& r : previous) before += r.cost;
+    for (const auto& [r, report] : previous) before += report.cost;
     final = s.sweep >= 2 && previous.size() == reports.size() &&
             before - cost <= o.refine_relative_decrease * cost && step <= o.refine_step_m;
   } else {
     const double tol = s.phase == Phase::kRotation ? o.rotation_change_tolerance : o.pose_change_tolerance;
     final = s.sweep >= 2 && std::all_of(reports.begin(), reports.end(),
-                                        [tol](const SweepReport& r) { return r.change <= tol; });
+                                        [tol](const auto& r) { return r.second.change <= tol; });
   }
   const bool initialising = o.mode == Mode::kFull && s.phase != Phase::kRefine;
   const bool capped = static_cast<int>(s.sweep) >= o.max_sweeps_per_phase;

@@ -1,5 +1,6 @@
 // The agent's local solves for each phase, its phase transitions and what it
 // publishes. See agent.h for the method.
+#include <algorithm>
 #include <cmath>
 
 #include "consensus/agent.h"
@@ -141,6 +142,11 @@ void Agent::EnterPhase(Phase phase, bool converged) {
         if (s.R_star.count(key)) view.poses[key] = RetractUpdate(s.R_star.at(key), d);
     }
   }
+  if (s.phase == Phase::kRefine) {
+    s.refined = true;
+    s.refined_with.clear();
+    for (const auto& [n, count] : s.adjacency) s.refined_with.insert(n);
+  }
   s.phase = phase;
   s.sweep = 0;
   s.decided = true;
@@ -156,6 +162,15 @@ void Agent::EnterPhase(Phase phase, bool converged) {
     summary_.local_cost = LocalCost(s.problem, s.poses, neighbours);
     Publish(0.0, summary_.local_cost);
   }
+}
+
+bool Agent::Warm() const {
+  const State& s = *state_;
+  if (!s.refined) return false;
+  // A robot met for the first time may sit in another frame entirely; only
+  // the chordal initialisation brings it in from arbitrarily far.
+  return std::all_of(s.adjacency.begin(), s.adjacency.end(),
+                     [&](const auto& a) { return s.refined_with.count(a.first) > 0; });
 }
 
 void Agent::Publish(double change, double cost) {
@@ -189,6 +204,7 @@ void Agent::Publish(double change, double cost) {
   const double tol = s.phase == Phase::kRotation ? s.options.rotation_change_tolerance
                                                  : s.options.pose_change_tolerance;
   status.converged = s.phase == Phase::kDone || (s.sweep > 0 && change <= tol);
+  status.warm = Warm();
   status.num_poses = static_cast<std::uint32_t>(s.problem.inner.num_poses());
   status.num_separators = static_cast<std::uint32_t>(s.problem.separators.size());
   for (const auto& [n, count] : s.adjacency) status.neighbours.emplace_back(n, count);

@@ -56,6 +56,7 @@ struct Agent::State {
     std::map<RobotId, int> adjacency;
     std::map<std::pair<Phase, std::uint32_t>, SweepReport> reports;  // this round
     bool in_round = false;  // has said anything in the current round
+    bool warm = false;      // its latest status said so
   };
   std::map<RobotId, PeerView> peers;
 
@@ -78,6 +79,10 @@ struct Agent::State {
   double start_s = 0.0;
   bool announced = false;
   bool no_convergence = false;
+  // Set when a refinement ends: the neighbour robots the refined estimate
+  // was solved with (warm while the adjacency has no robot beyond them).
+  bool refined = false;
+  std::set<RobotId> refined_with;
 };
 
 

@@ -49,8 +49,9 @@ std::size_t WireBytes(const Message& m) {
       return kHeaderBytes + kSequenceBytes + v.values.size() * (kKeyBytes + 7 * kDoubleBytes);
     }
     std::size_t operator()(const PeerStatus& v) const {
-      // change, cost (8 each), converged (1), sizes (4 + 4), neighbours (4 + 8 each).
-      return kHeaderBytes + 2 * kDoubleBytes + 1 + 8 + kSequenceBytes + v.neighbours.size() * 8;
+      // change, cost (8 each), converged and warm (1 each), sizes (4 + 4),
+      // neighbours (4 + 8 each).
+      return kHeaderBytes + 2 * kDoubleBytes + 2 + 8 + kSequenceBytes + v.neighbours.size() * 8;
     }
   };
   return std::visit(Visitor{}, m);

@@ -59,6 +59,10 @@ struct PeerStatus {
   double change = 0.0;       // relative change of the sender's estimate in this sweep
   double cost = 0.0;         // sender's share of the team cost (see Agent)
   bool converged = false;    // sender's own view: its change is below tolerance
+  // The sender's estimate is the refined outcome of an earlier round and it
+  // has no neighbour robot it did not have then: a round in which every live
+  // agent is warm starts at stage 3 (AgentOptions::warm_start_rounds).
+  bool warm = false;
   std::uint32_t num_poses = 0;
   std::uint32_t num_separators = 0;
   // Separator counts to each neighbour robot, so every agent can compute the

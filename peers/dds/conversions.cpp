@@ -177,6 +177,7 @@ idl::PeerStatus ToIdl(const consensus::PeerStatus& m, std::uint16_t destination)
   out.change(m.change);
   out.cost(m.cost);
   out.converged(m.converged);
+  out.warm(m.warm);
   out.num_poses(m.num_poses);
   out.num_separators(m.num_separators);
   for (const auto& [robot, count] : m.neighbours) {
@@ -232,6 +233,7 @@ StatusOr<consensus::PeerStatus> FromIdl(const idl::PeerStatus& m,
   out.change = m.change();
   out.cost = m.cost();
   out.converged = m.converged();
+  out.warm = m.warm();
   out.num_poses = m.num_poses();
   out.num_separators = m.num_separators();
   std::set<RobotId> seen;

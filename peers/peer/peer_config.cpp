@@ -80,6 +80,7 @@ void ReadConsensus(YamlMapReader& r, consensus::AgentOptions* o) {
       .Optional("refine_local_iterations", &o->refine_local_iterations)
       .Optional("refine_gamma", &o->refine_gamma)
       .Optional("full_mode_initialisation_sweeps", &o->full_mode_initialisation_sweeps)
+      .Optional("warm_start_rounds", &o->warm_start_rounds)
       .Optional("resend_interval_s", &o->resend_interval_s)
       .Optional("silence_timeout_s", &o->silence_timeout_s);
   if (r.Has("loss")) {
@@ -201,6 +202,7 @@ std::string PeerConfigToYaml(const PeerConfig& c) {
       << YAML::Key << "refine_local_iterations" << YAML::Value << a.refine_local_iterations
       << YAML::Key << "refine_gamma" << YAML::Value << a.refine_gamma
       << YAML::Key << "full_mode_initialisation_sweeps" << YAML::Value << a.full_mode_initialisation_sweeps
+      << YAML::Key << "warm_start_rounds" << YAML::Value << a.warm_start_rounds
       << YAML::Key << "resend_interval_s" << YAML::Value << a.resend_interval_s
       << YAML::Key << "silence_timeout_s" << YAML::Value << a.silence_timeout_s
       << YAML::Key << "loss" << YAML::Value << a.local_solver.separator_loss.ToString()

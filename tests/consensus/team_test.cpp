@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <memory>
 #include <tuple>
 
 #include "consensus/local_problem.h"
@@ -110,6 +112,88 @@ TEST(Team, FullModeReachesTheCentralisedOptimum) {
     EXPECT_LE(gap, 1e-4);
     EXPECT_GE(gap, -1e-9) << "below the centralised optimum: the costs disagree";
   }
+}
+
+// Steps every agent on one bus until all have finished their round.
+void RunUntilDone(InProcessBus& bus, std::vector<std::unique_ptr<Agent>>& agents, double* t) {
+  const double cap = *t + 1000.0;
+  auto done = [&] {
+    return std::all_of(agents.begin(), agents.end(), [](const auto& a) { return a->done(); }) && bus.Idle();
+  };
+  while (!done() && *t < cap) {
+    bus.SetTime(*t);
+    for (auto& a : agents) a->Step(*t);
+    *t += 1e-3;
+  }
+}
+
+struct TwoRounds {
+  std::vector<AgentSummary> round2;
+  double gap = 0.0;
+};
+
+// Round 1 on blocks_world/4robots without one separator between robots 0
+// and 1; then both learn it (as team matching delivers one) and round 2 runs.
+TwoRounds RunWithALateSeparator(bool warm_start) {
+  std::vector<RobotSubgraph> team = Blocks(4);
+  const double central = CentralChi2(team);
+  auto late = std::find_if(team[0].separators.begin(), team[0].separators.end(),
+                           [](const PoseConstraint& c) { return KeyRobot(c.to) == 1 || KeyRobot(c.from) == 1; });
+  EXPECT_NE(late, team[0].separators.end());
+  const PoseConstraint separator = *late;
+  team[0].separators.erase(late);
+  auto& other = team[1].separators;
+  const auto before = other.size();
+  other.erase(std::remove_if(other.begin(), other.end(),
+                             [&](const PoseConstraint& c) { return c.from == separator.from && c.to == separator.to; }),
+              other.end());
+  EXPECT_EQ(other.size() + 1, before) << "robot 1 holds the same separator";
+
+  TeamOptions options = Full();
+  options.agent.warm_start_rounds = warm_start;
+  InProcessBus bus({0, 1, 2, 3});
+  std::vector<std::unique_ptr<Agent>> agents;
+  for (const auto& sub : team) {
+    auto agent = Agent::Create(sub, options.agent, bus.Endpoint(sub.robot));
+    EXPECT_TRUE(agent.ok()) << agent.status().ToString();
+    agents.push_back(std::move(*agent));
+  }
+  double t = 0.0;
+  RunUntilDone(bus, agents, &t);
+  for (const auto& a : agents) EXPECT_EQ(a->summary().termination, Termination::kConverged);
+  EXPECT_TRUE(agents[0]->AddSeparator(separator).ok());
+  EXPECT_TRUE(agents[1]->AddSeparator(separator).ok());
+  RunUntilDone(bus, agents, &t);
+
+  TwoRounds out;
+  std::vector<RobotSubgraph> final_team;
+  for (const auto& a : agents) {
+    out.round2.push_back(a->summary());
+    RobotSubgraph sub = a->problem();
+    for (const auto& [key, pose] : a->estimate()) EXPECT_TRUE(sub.inner.SetPose(key, pose).ok());
+    final_team.push_back(std::move(sub));
+  }
+  out.gap = (GraphChi2(*MergeTeam(final_team)) - central) / central;
+  return out;
+}
+
+TEST(Team, ARoundAfterARefinedOneStartsAtStageThree) {
+  const TwoRounds warm = RunWithALateSeparator(true);
+  for (const auto& a : warm.round2) {
+    EXPECT_EQ(a.round, 2u);
+    EXPECT_EQ(a.termination, Termination::kConverged);
+    EXPECT_EQ(a.sweeps_rotation, 0);
+    EXPECT_EQ(a.sweeps_pose, 0);
+    EXPECT_GT(a.sweeps_refine, 0);
+  }
+  EXPECT_LE(warm.gap, 1e-4);
+  EXPECT_GE(warm.gap, -1e-9);
+
+  const TwoRounds cold = RunWithALateSeparator(false);
+  for (const auto& a : cold.round2) EXPECT_GT(a.sweeps_rotation, 0) << "the option must switch it off";
+  EXPECT_LE(cold.gap, 1e-4);
+  EXPECT_LT(warm.round2[0].sweeps_refine, cold.round2[0].sweeps_refine)
+      << "starting from the refined estimate should need fewer refinement sweeps";
 }
 
 TEST(Team, DgsGivesTheSameResultUnderDelayedReorderedAndDuplicatedMessages) {

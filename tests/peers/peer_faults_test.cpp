@@ -124,13 +124,18 @@ TEST(PeerFaults, OppositeSeparatorsBetweenOnePairOfPosesReachBothRobots) {
   for (RobotId r : {0, 1}) EXPECT_EQ(team.Stop(r), 0) << "robot " << r;
 }
 
-// DISABLED: fails about one run in three on 2 loaded cores. In the round
-// after the resume, the resumed robot ended stage 2 one sweep before the
-// others (robot 1 at pose sweep 9 -> refine, robot 0 still at pose sweep 10)
-// and the team deadlocked in RUNNING. Suspect: the resumed agent judges its
-// peers silent from statuses older than silence_timeout_s and decides a
-// sweep on fewer reports than they do. Run it with
-// --gtest_also_run_disabled_tests while fixing that (issue 3/4 notes).
+// DISABLED: failed about one run in three; two protocol faults behind that
+// are fixed (an agent starts a new round when a robot it went on without
+// speaks again; sweep decisions sum the costs in robot order, where sums in
+// different orders once let one agent stop a sweep early). What is left
+// fails about one run in twenty under ctest -j2: after SIGCONT, robots 0
+// and 1 never rediscovered each other's endpoints (each one's live set lacked
+// the other for 30 s) while robot 2 saw both. That is the Fast DDS failure
+// of eProsima/Fast-DDS#155 and #457: one side's participant lease expired and
+// the other's did not, so the side that never dropped the participant never
+// resends its endpoint announcements. A peer that notices it was stopped for
+// longer than the participant lease should recreate its participant; not
+// done yet. Run with --gtest_also_run_disabled_tests.
 TEST(PeerFaults, DISABLED_PausedPeerIsDroppedThenRejoinsTheNextRound) {
   const TeamData data = SplitBlocks("pause_data", 3);
   PeerTeam team("pause", 164, data);
