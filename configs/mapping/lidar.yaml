@@ -2,6 +2,13 @@
 # the defaults there. Submaps of 10 m: one 16-beam revolution on regolith
 # holds too little structure to describe (docs/BENCHMARKS.md, Matching).
 keyframe_period_s: 1.0
+# Wheel odometry drifts by a scale error and a heading bias that hold for the
+# whole drive, which one independent noise per 1 m edge over-trusts over the
+# tens of metres between detections. 5 %/m (2.5 times the per-edge error)
+# brought every robot of lunar_team seed 11 under 25 % of odometry's ATE
+# (3 %/m: 25.8 % for reu1; 8 %/m: detections' noise leaks in; BENCHMARKS,
+# Team run).
+odometry_translation_sigma_per_m: 0.05
 submap_spacing_m: 5.0
 submap_length_m: 10.0
 loop_closures: true
