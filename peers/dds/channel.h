@@ -15,6 +15,7 @@
 #include <fastdds/rtps/common/Guid.h>
 
 #include <string>
+#include <vector>
 
 #include "common/status.h"
 #include "peers/dds/conversions.h"
@@ -30,6 +31,8 @@ class Channel {
 
   // Registers the type and creates topic, writer and reader. `listener`
   // (may be null, not owned) receives the reader's statuses in `mask`.
+  // May be called again on a new participant once the old one is deleted
+  // (stats and remembered samples carry over).
   Status Open(eprosima::fastdds::dds::DomainParticipant* participant,
               eprosima::fastdds::dds::Publisher* publisher,
               eprosima::fastdds::dds::Subscriber* subscriber, const TopicQos& qos,
@@ -55,6 +58,15 @@ class Channel {
       ++stats.samples_sent;
       stats.bytes_sent += SerializedBytes(sample);
     }
+    if (remember_) published_.push_back(std::move(sample));
+  }
+
+  // Keep every sample written, for Republish(): on transient-local topics
+  // the writer's history is what late readers get, and it dies with the
+  // participant.
+  void RememberWrites() { remember_ = true; }
+  void Republish() {
+    for (Idl sample : published_) writer_->write(&sample);
   }
 
   // The next sample with data not written by participant `own`; its
@@ -76,6 +88,8 @@ class Channel {
  private:
   using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
   std::string name_;
+  bool remember_ = false;
+  std::vector<Idl> published_;
   eprosima::fastdds::dds::Topic* topic_ = nullptr;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;

@@ -94,10 +94,12 @@ struct DdsTransport::Impl {
     context.self = self;
     context.known_robots = std::move(team);
   }
-  ~Impl() {
+  ~Impl() { Close(); }
+  void Close() {
     if (!participant) return;
     participant->delete_contained_entities();
     dds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+    participant = nullptr;
   }
 
   Status Open();
@@ -214,6 +216,9 @@ StatusOr<std::unique_ptr<DdsTransport>> DdsTransport::Create(RobotId self, std::
   if (!options.IsValid(&why)) return InvalidArgument("DDS options: " + why);
   if (self < 0 || self >= kMaxRobots) return InvalidArgument(fmt::format("robot id {}", self));
   auto impl = std::make_unique<Impl>(self, std::move(team), options);
+  impl->separators.RememberWrites();
+  impl->landmarks.RememberWrites();
+  impl->chunks.RememberWrites();
   CMAP_RETURN_IF_ERROR(impl->Open());
   return std::unique_ptr<DdsTransport>(new DdsTransport(std::move(impl)));
 }
@@ -272,6 +277,16 @@ std::vector<matching::LandmarkSummary> DdsTransport::TakeLandmarks() {
 }
 std::vector<MapChunk> DdsTransport::TakeMapChunks() {
   return TakeAll<MapChunk>([this] { return impl_->TakeValid<MapChunk>(impl_->chunks); });
+}
+
+Status DdsTransport::Rejoin() {
+  impl_->Close();
+  impl_->live.Clear();
+  CMAP_RETURN_IF_ERROR(impl_->Open());
+  impl_->separators.Republish();
+  impl_->landmarks.Republish();
+  impl_->chunks.Republish();
+  return Status::Ok();
 }
 
 RobotId DdsTransport::self() const { return impl_->context.self; }

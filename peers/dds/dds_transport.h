@@ -71,6 +71,16 @@ class DdsTransport : public consensus::Transport {
   void PublishMapChunk(const MapChunk& chunk);
   std::vector<MapChunk> TakeMapChunks();
 
+  // Leaves the domain and joins it again with a new participant, then
+  // writes again every separator, landmark summary and map chunk published
+  // so far. For a peer that was stopped (SIGSTOP, a frozen computer) for
+  // longer than the participant lease: the peers whose lease on it expired
+  // rediscover its participant, but it never dropped theirs and so never
+  // announces its endpoints again (eProsima/Fast-DDS#155, #457), and the two
+  // sides stay deaf to each other. A new participant is discovered from
+  // scratch by everyone. Consensus messages not yet taken are lost.
+  Status Rejoin();
+
   RobotId self() const;
   // Per topic name ("cmap/peer_status", ...).
   std::map<std::string, TopicStats> stats() const;

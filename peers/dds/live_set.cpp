@@ -34,6 +34,12 @@ void LiveSet::WriterLiveliness(const Guid& writer, bool alive) {
   if (it != writers_alive_.end()) it->second = alive;
 }
 
+void LiveSet::Clear() {
+  std::lock_guard lock(mutex_);
+  participants_.clear();
+  writers_alive_.clear();
+}
+
 RobotId LiveSet::RobotOf(const GuidPrefix& participant) const {
   std::lock_guard lock(mutex_);
   const auto it = participants_.find(participant);

@@ -33,6 +33,9 @@ class LiveSet {
   void WriterMatched(const Guid& writer, bool matched);
   void WriterLiveliness(const Guid& writer, bool alive);
 
+  // Forgets every participant and writer (this peer rejoins the domain).
+  void Clear();
+
   // The robot whose participant `participant` is, or -1 if unknown.
   RobotId RobotOf(const GuidPrefix& participant) const;
   // Alive robots, always including this one.

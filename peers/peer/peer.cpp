@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <ctime>
 #include <filesystem>
 #include <thread>
 
@@ -15,6 +16,12 @@ namespace {
 
 double SteadySeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+double ProcessCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 // A separator's identity: its directed pair of poses, as the topic keys it.
@@ -252,6 +259,25 @@ void Peer::WatchMembership() {
   }
 }
 
+// A gap in the loop longer than the participant lease in which the process
+// used almost no CPU means it was stopped (a long solve uses CPU, and DDS's
+// own threads keep the participant alive through it). The others may have
+// dropped its participant while it, frozen, dropped nobody; Fast DDS then
+// never re-matches the endpoints (DdsTransport::Rejoin), so rejoin afresh.
+Status Peer::RejoinAfterStop() {
+  const double wall = SteadySeconds(), cpu = ProcessCpuSeconds();
+  const double gap = wall - last_loop_s_, used = cpu - last_loop_cpu_s_;
+  const bool stopped = last_loop_s_ >= 0.0 && gap > config_.dds.participant_lease_s && used < 0.25 * gap;
+  if (stopped) {
+    spdlog::warn("the process was stopped for {:.1f} s (longer than the {:.1f} s participant lease): "
+                 "rejoining the domain with a new participant", gap, config_.dds.participant_lease_s);
+    CMAP_RETURN_IF_ERROR(transport_->Rejoin());
+  }
+  last_loop_s_ = SteadySeconds();
+  last_loop_cpu_s_ = ProcessCpuSeconds();
+  return Status::Ok();
+}
+
 Status Peer::Persist() {
   if (agent_) {
     state_.problem = agent_->problem();
@@ -295,6 +321,7 @@ Status Peer::Run(const std::atomic<bool>& stop) {
   CMAP_RETURN_IF_ERROR(Start(stop));
   CMAP_RETURN_IF_ERROR(WriteOutputs(true));
   while (!stop) {
+    CMAP_RETURN_IF_ERROR(RejoinAfterStop());
     TakeSeparators();
     WatchMembership();
     StepTeamMatching();

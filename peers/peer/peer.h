@@ -62,6 +62,7 @@ class Peer {
   void TakeSeparators();
   void StepTeamMatching();
   void WatchMembership();
+  Status RejoinAfterStop();
   Status Persist();
   Status WriteOutputs(bool estimate);
   double Now() const;
@@ -85,6 +86,8 @@ class Peer {
   double start_time_ = 0.0;  // steady clock at construction, seconds
   double last_persist_s_ = -1e9;
   double last_status_s_ = -1e9;
+  double last_loop_s_ = -1.0;      // wall and process CPU time of the previous
+  double last_loop_cpu_s_ = -1.0;  // loop iteration, to notice being stopped
   double round_started_s_ = 0.0;
   double done_s_ = -1.0;
   std::uint32_t round_ = 0;

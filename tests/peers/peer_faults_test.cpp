@@ -124,19 +124,14 @@ TEST(PeerFaults, OppositeSeparatorsBetweenOnePairOfPosesReachBothRobots) {
   for (RobotId r : {0, 1}) EXPECT_EQ(team.Stop(r), 0) << "robot " << r;
 }
 
-// DISABLED: failed about one run in three; two protocol faults behind that
-// are fixed (an agent starts a new round when a robot it went on without
-// speaks again; sweep decisions sum the costs in robot order, where sums in
-// different orders once let one agent stop a sweep early). What is left
-// fails about one run in twenty under ctest -j2: after SIGCONT, robots 0
-// and 1 never rediscovered each other's endpoints (each one's live set lacked
-// the other for 30 s) while robot 2 saw both. That is the Fast DDS failure
-// of eProsima/Fast-DDS#155 and #457: one side's participant lease expired and
-// the other's did not, so the side that never dropped the participant never
-// resends its endpoint announcements. A peer that notices it was stopped for
-// longer than the participant lease should recreate its participant; not
-// done yet. Run with --gtest_also_run_disabled_tests.
-TEST(PeerFaults, DISABLED_PausedPeerIsDroppedThenRejoinsTheNextRound) {
+// Once failed about one run in three, for three reasons now fixed: the
+// resumed agent judged a sweep without a peer it thought silent (an agent
+// now starts a new round when a robot it went on without speaks again);
+// agents summed sweep costs in different orders and one stopped a sweep
+// early; and, about one run in twenty under load, Fast DDS never re-matched
+// the endpoints of the resumed peer and one whose lease on it had expired
+// (the peer now rejoins with a new participant, DdsTransport::Rejoin).
+TEST(PeerFaults, PausedPeerIsDroppedThenRejoinsTheNextRound) {
   const TeamData data = SplitBlocks("pause_data", 3);
   PeerTeam team("pause", 164, data);
   team.StartAll();
