@@ -70,6 +70,14 @@ struct AgentOptions {
   // Over-relaxation of each stage-3 step (1 = plain block Gauss-Seidel;
   // 1.8 cut blocks_world/4robots from 1000+ sweeps to about 150).
   double refine_gamma = 1.8;
+  // Every this many stage-3 sweeps, a coarse sweep instead of a local solve:
+  // each robot moves rigidly by the team's Gauss-Newton step over one rigid
+  // motion per robot (coarse.h), which block Gauss-Seidel alone barely
+  // moves. 0 turns it off; 1 is not allowed (sweep 1 must be a local solve).
+  int coarse_interval = 0;
+  // The coarse motions: one per this many consecutive key indices of each
+  // robot (0: one per robot, which leaves every inner constraint alone).
+  int coarse_chunk_poses = 0;
   // Resend the latest state when nothing has arrived for this long, which
   // covers lost messages.
   double resend_interval_s = 0.5;
@@ -94,7 +102,8 @@ struct AgentSummary {
   std::string message;
   int sweeps_rotation = 0;
   int sweeps_pose = 0;
-  int sweeps_refine = 0;
+  int sweeps_refine = 0;  // including coarse sweeps
+  int sweeps_coarse = 0;
   double local_cost = 0.0;  // chi2 of inner constraints + half of each separator
   std::uint64_t bytes_sent = 0;
   std::array<std::uint64_t, kNumMessageTypes> bytes_sent_by_type{};
@@ -144,6 +153,10 @@ class Agent {
   bool TrySchedule(const std::set<RobotId>& live);
   bool TrySolve(const std::set<RobotId>& live);
   bool TryDecide(const std::set<RobotId>& live);
+  bool TryCoarse(const std::set<RobotId>& live, std::uint32_t sweep);
+  bool IsCoarseSweep(std::uint32_t sweep) const;
+  void FinishSweep(std::uint32_t sweep, double change, double cost);
+  std::map<Key, Pose3> NeighbourPoses() const;
   Status Solve(std::uint32_t sweep, double* change, double* cost);
   void EnterPhase(Phase phase, bool converged);
   void Publish(double change, double cost);

@@ -26,6 +26,21 @@ bool FiniteValues(const PoseEstimates& m) {
                      [](const auto& v) { return ValidatePose(v.second).ok(); });
 }
 
+// Finite, variables of valid robots, pinned ones the sender's, and every
+// off-diagonal block between one of the sender's variables and another: a
+// sender only knows of its own constraints.
+bool WellFormed(const CoarseContribution& m) {
+  auto mine = [&](Key v) { return KeyRobot(v) == m.header.sender; };
+  for (const auto& b : m.hessian) {
+    if (!KeyRobot(b.row) || !KeyRobot(b.col) || b.row > b.col) return false;
+    if (b.row != b.col && !mine(b.row) && !mine(b.col)) return false;
+    if (!b.H.allFinite()) return false;
+  }
+  return std::all_of(m.pinned.begin(), m.pinned.end(), mine) &&
+         std::all_of(m.gradient.begin(), m.gradient.end(),
+                     [&](const auto& g) { return KeyRobot(g.first) && g.second.allFinite(); });
+}
+
 }  // namespace
 
 std::set<RobotId> Agent::LiveSet() const {
@@ -80,6 +95,14 @@ void Agent::HandleMessage(const Message& message) {
     peer.reports[{h.phase, h.sweep}] = {status->change, status->cost};
     return;
   }
+  if (const auto* coarse = std::get_if<CoarseContribution>(&message)) {
+    if (!WellFormed(*coarse) || h.phase != Phase::kRefine || h.sweep == 0) {
+      ++summary_.messages_rejected;
+      return;
+    }
+    peer.coarse[h.sweep] = *coarse;  // from every robot, neighbour or not
+    return;
+  }
   if (!s.adjacency.count(h.sender)) return;  // not a neighbour: nothing to use
   State::NeighbourView& view = s.views[h.sender];
   auto accept = [&](const auto& m, auto& store) {
@@ -119,8 +142,10 @@ void Agent::StartRoundNumber(std::uint32_t round) {
   for (auto& [r, view] : s.views) view.sweep.clear();
   for (auto& [r, peer] : s.peers) {
     peer.reports.clear();
+    peer.coarse.clear();
     peer.in_round = false;
   }
+  s.coarse_sent = 0;
   s.own_reports.clear();
   const auto bytes = summary_.bytes_sent;
   const auto by_type = summary_.bytes_sent_by_type;
@@ -156,6 +181,7 @@ bool Agent::TrySchedule(const std::set<RobotId>& live) {
 bool Agent::TrySolve(const std::set<RobotId>& live) {
   State& s = *state_;
   const std::uint32_t next = s.sweep + 1;
+  if (IsCoarseSweep(next)) return TryCoarse(live, next);
   const int mine = s.schedule.colour.at(s.problem.robot);
   for (const auto& [n, count] : s.adjacency) {
     const auto c = s.schedule.colour.find(n);
@@ -170,14 +196,19 @@ bool Agent::TrySolve(const std::set<RobotId>& live) {
     summary_.message = st.message();
     return false;
   }
-  s.sweep = next;
-  s.decided = false;
-  s.own_reports[{s.phase, next}] = {change, cost};
-  if (s.phase == Phase::kRotation) summary_.sweeps_rotation = static_cast<int>(next);
-  if (s.phase == Phase::kPose) summary_.sweeps_pose = static_cast<int>(next);
-  if (s.phase == Phase::kRefine) summary_.sweeps_refine = static_cast<int>(next);
-  Publish(change, cost);
+  FinishSweep(next, change, cost);
   return true;
+}
+
+void Agent::FinishSweep(std::uint32_t sweep, double change, double cost) {
+  State& s = *state_;
+  s.sweep = sweep;
+  s.decided = false;
+  s.own_reports[{s.phase, sweep}] = {change, cost};
+  if (s.phase == Phase::kRotation) summary_.sweeps_rotation = static_cast<int>(sweep);
+  if (s.phase == Phase::kPose) summary_.sweeps_pose = static_cast<int>(sweep);
+  if (s.phase == Phase::kRefine) summary_.sweeps_refine = static_cast<int>(sweep);
+  Publish(change, cost);
 }
 
 bool Agent::TryDecide(const std::set<RobotId>& live) {
@@ -204,7 +235,8 @@ bool Agent::TryDecide(const std::set<RobotId>& live) {
       step = std::max(step, r.change);
     }
     for (const auto& r : previous) before += r.cost;
-    final = s.sweep >= 2 && previous.size() == reports.size() &&
+    // A coarse sweep only says the rigid modes are settled, not the team.
+    final = s.sweep >= 2 && !IsCoarseSweep(s.sweep) && previous.size() == reports.size() &&
             before - cost <= o.refine_relative_decrease * cost && step <= o.refine_step_m;
   } else {
     const double tol = s.phase == Phase::kRotation ? o.rotation_change_tolerance : o.pose_change_tolerance;

@@ -4,6 +4,7 @@
 
 #include "consensus/agent.h"
 #include "consensus/agent_state.h"
+#include "consensus/coarse.h"
 #include "consensus/local_problem.h"
 #include "geometry/so3.h"
 
@@ -21,6 +22,8 @@ LocalAnchors Anchors(const RobotSubgraph& problem, bool gauge_holder) {
   }
   return anchors;
 }
+
+std::uint64_t ChunkPoses(const AgentOptions& o) { return static_cast<std::uint64_t>(o.coarse_chunk_poses); }
 
 template <typename Value>
 double ChangeNorm(const std::map<Key, Value>& before, const std::map<Key, Value>& after) {
@@ -85,9 +88,7 @@ Status Agent::Solve(std::uint32_t sweep, double* change, double* cost) {
     Relax(s.options.gamma, *next, &s.updates);
     return Status::Ok();
   }
-  std::map<Key, Pose3> neighbours;
-  for (auto& [n, view] : s.views)
-    if (s.adjacency.count(n)) neighbours.insert(view.poses.begin(), view.poses.end());
+  const std::map<Key, Pose3> neighbours = NeighbourPoses();
   auto result = SolveLocalRefinement(s.problem, anchors, s.options.local_solver, s.poses, neighbours);
   if (!result.ok()) return result.status();
   // Over-relaxation on the manifold: block Gauss-Seidel crawls along weakly
@@ -107,6 +108,65 @@ Status Agent::Solve(std::uint32_t sweep, double* change, double* cost) {
   *change = step;
   *cost = LocalCost(s.problem, s.poses, neighbours);
   return Status::Ok();
+}
+
+std::map<Key, Pose3> Agent::NeighbourPoses() const {
+  std::map<Key, Pose3> neighbours;
+  for (const auto& [n, view] : state_->views)
+    if (state_->adjacency.count(n)) neighbours.insert(view.poses.begin(), view.poses.end());
+  return neighbours;
+}
+
+bool Agent::IsCoarseSweep(std::uint32_t sweep) const {
+  const int k = state_->options.coarse_interval;
+  return state_->phase == Phase::kRefine && k > 0 && sweep % static_cast<std::uint32_t>(k) == 0;
+}
+
+// A coarse sweep has two steps: broadcast this agent's share of the coarse
+// system (at everyone's poses of the previous sweep, which nobody changes
+// before it has every share), then, once the shares of every live robot
+// are in, solve the same system as everyone else and move rigidly by its
+// own delta. Neighbours' views move by theirs, which is what they publish.
+bool Agent::TryCoarse(const std::set<RobotId>& live, std::uint32_t sweep) {
+  State& s = *state_;
+  const RobotId me = s.problem.robot;
+  if (s.coarse_sent != sweep) {
+    const LocalAnchors anchors = Anchors(s.problem, s.schedule.gauge_holders.count(me) > 0);
+    s.own_coarse = ComputeCoarseContribution(s.problem, anchors.fixed, ChunkPoses(s.options),
+                                             s.options.local_solver, s.poses, NeighbourPoses());
+    s.own_coarse.header = Header{me, s.incarnation, s.round, s.phase, sweep};
+    s.coarse_sent = sweep;
+    s.transport->Broadcast(s.own_coarse);
+    Count(s.own_coarse);
+    return true;
+  }
+  std::map<RobotId, CoarseContribution> shares{{me, s.own_coarse}};
+  std::set<RobotId> team;
+  for (RobotId r : s.schedule.sequence) {
+    if (!live.count(r)) continue;
+    team.insert(r);
+    if (r == me) continue;
+    auto& coarse = s.peers[r].coarse;
+    const auto it = coarse.find(sweep);
+    if (it == coarse.end()) return false;
+    shares[r] = it->second;
+    coarse.erase(coarse.begin(), it);
+  }
+  auto delta = SolveCoarse(shares, team);
+  if (!delta.ok()) {
+    summary_.termination = Termination::kFailure;
+    summary_.message = delta.status().message();
+    return false;
+  }
+  const std::map<Key, Pose3> before = s.poses;
+  ApplyCoarseCorrection(*delta, ChunkPoses(s.options), &s.poses);
+  double step = 0.0;
+  for (const auto& [key, pose] : s.poses) step = std::max(step, TranslationDistance(before.at(key), pose));
+  for (auto& [n, view] : s.views)
+    if (s.adjacency.count(n) && team.count(n)) ApplyCoarseCorrection(*delta, ChunkPoses(s.options), &view.poses);
+  ++summary_.sweeps_coarse;
+  FinishSweep(sweep, step, LocalCost(s.problem, s.poses, NeighbourPoses()));
+  return true;
 }
 
 void Agent::EnterPhase(Phase phase, bool converged) {
@@ -210,6 +270,11 @@ void Agent::Resend() {
       s.transport->Send(n, m);
       Count(m);
     }
+  }
+  // A peer still waiting for this share keeps everyone at this sweep.
+  if (s.phase == Phase::kRefine && s.coarse_sent != 0 && s.coarse_sent >= s.sweep) {
+    s.transport->Broadcast(s.own_coarse);
+    Count(s.own_coarse);
   }
   for (const auto& [phase, recent] : s.recent_status) {
     if (!wanted(phase)) continue;

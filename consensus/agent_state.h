@@ -56,6 +56,7 @@ struct Agent::State {
     std::map<RobotId, int> adjacency;
     std::map<std::pair<Phase, std::uint32_t>, SweepReport> reports;  // this round
     bool in_round = false;  // has said anything in the current round
+    std::map<std::uint32_t, CoarseContribution> coarse;  // by refine sweep, this round
   };
   std::map<RobotId, PeerView> peers;
 
@@ -74,6 +75,10 @@ struct Agent::State {
   // past a sweep another robot has not decided), so a resend must cover both.
   std::map<Phase, std::map<std::uint32_t, PeerStatus>> recent_status;
   std::map<std::pair<Phase, std::uint32_t>, SweepReport> own_reports;  // this round
+  // Own coarse contribution, for the refine sweep `coarse_sent` (0: none
+  // this round); kept for resending until every peer has used it.
+  std::uint32_t coarse_sent = 0;
+  CoarseContribution own_coarse;
   bool started = false;
   double start_s = 0.0;
   bool announced = false;

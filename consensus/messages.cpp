@@ -29,6 +29,7 @@ const char* MessageTypeName(MessageType type) {
     case MessageType::kPoseUpdates: return "pose_updates";
     case MessageType::kPoseEstimates: return "pose_estimates";
     case MessageType::kPeerStatus: return "peer_status";
+    case MessageType::kCoarseContribution: return "coarse_contributions";
   }
   return "unknown";
 }
@@ -51,6 +52,13 @@ std::size_t WireBytes(const Message& m) {
     std::size_t operator()(const PeerStatus& v) const {
       // change, cost (8 each), converged (1), sizes (4 + 4), neighbours (4 + 8 each).
       return kHeaderBytes + 2 * kDoubleBytes + 1 + 8 + kSequenceBytes + v.neighbours.size() * 8;
+    }
+    std::size_t operator()(const CoarseContribution& v) const {
+      // Five sequences: pinned, block rows and cols (keys), 36 doubles a
+      // block, gradient variables (keys), 6 doubles each.
+      return kHeaderBytes + 5 * kSequenceBytes + v.pinned.size() * kKeyBytes +
+             v.hessian.size() * (2 * kKeyBytes + 36 * kDoubleBytes) +
+             v.gradient.size() * (kKeyBytes + 6 * kDoubleBytes);
     }
   };
   return std::visit(Visitor{}, m);

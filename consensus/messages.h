@@ -66,10 +66,34 @@ struct PeerStatus {
   std::vector<std::pair<RobotId, std::uint32_t>> neighbours;
 };
 
-using Message = std::variant<RotationEstimates, PoseUpdates, PoseEstimates, PeerStatus>;
+// Stage 3, coarse sweeps only: the sender's share of the Gauss-Newton system
+// of one rigid motion per chunk of vertices (consensus/coarse.h), broadcast,
+// so every agent sums the same shares and solves the same small system. A
+// coarse variable is named by the key of its chunk's first possible vertex.
+struct CoarseContribution {
+  Header header;
+  std::vector<Key> pinned;  // variables holding fixed vertices: their motion is zero
+  // H blocks d2(cost)/d(delta_row)d(delta_col), row <= col; the block
+  // (col, row) is the transpose. Off-diagonal blocks involve the sender.
+  struct Block {
+    Key row = 0;
+    Key col = 0;
+    Matrix6d H = Matrix6d::Zero();
+  };
+  std::vector<Block> hessian;
+  std::vector<std::pair<Key, Vector6d>> gradient;  // d(cost)/d(delta_variable)
+};
 
-enum class MessageType : int { kRotationEstimates = 0, kPoseUpdates, kPoseEstimates, kPeerStatus };
-inline constexpr int kNumMessageTypes = 4;
+using Message = std::variant<RotationEstimates, PoseUpdates, PoseEstimates, PeerStatus, CoarseContribution>;
+
+enum class MessageType : int {
+  kRotationEstimates = 0,
+  kPoseUpdates,
+  kPoseEstimates,
+  kPeerStatus,
+  kCoarseContribution,
+};
+inline constexpr int kNumMessageTypes = 5;
 MessageType TypeOf(const Message& m);
 const char* MessageTypeName(MessageType type);
 const Header& HeaderOf(const Message& m);

@@ -75,6 +75,7 @@ StatusOr<TeamResult> RunTeam(const std::vector<RobotSubgraph>& team, const TeamO
     result.sweeps_rotation = std::max(result.sweeps_rotation, s.sweeps_rotation);
     result.sweeps_pose = std::max(result.sweeps_pose, s.sweeps_pose);
     result.sweeps_refine = std::max(result.sweeps_refine, s.sweeps_refine);
+    result.sweeps_coarse = std::max(result.sweeps_coarse, s.sweeps_coarse);
     result.bytes_total += s.bytes_sent;
     result.bytes_max_robot = std::max<std::uint64_t>(result.bytes_max_robot, s.bytes_sent);
     for (const auto& [key, pose] : agents[i]->estimate()) {

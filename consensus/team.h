@@ -27,6 +27,7 @@ struct TeamResult {
   int sweeps_rotation = 0;
   int sweeps_pose = 0;
   int sweeps_refine = 0;
+  int sweeps_coarse = 0;
   std::uint64_t bytes_total = 0;
   std::uint64_t bytes_max_robot = 0;
   double simulated_s = 0.0;

@@ -31,6 +31,8 @@ struct BenchConsensusArgs {
   int init_sweeps = 20;
   int refine_iterations = 10;
   int max_sweeps = 1000;
+  int coarse_interval = 0;
+  int coarse_chunk = 0;
   bool json = false;
 };
 
@@ -88,6 +90,8 @@ int RunBenchConsensus(const BenchConsensusArgs& args) {
   options.agent.full_mode_initialisation_sweeps = args.init_sweeps;
   options.agent.refine_local_iterations = args.refine_iterations;
   options.agent.max_sweeps_per_phase = args.max_sweeps;
+  options.agent.coarse_interval = args.coarse_interval;
+  options.agent.coarse_chunk_poses = args.coarse_chunk;
   auto result = consensus::RunTeam(*team, options);
   if (!result.ok()) {
     std::cerr << "cmap bench consensus: " << result.status().message() << "\n";
@@ -112,6 +116,7 @@ int RunBenchConsensus(const BenchConsensusArgs& args) {
       {"sweeps_rotation", result->sweeps_rotation},
       {"sweeps_pose", result->sweeps_pose},
       {"sweeps_refine", result->sweeps_refine},
+      {"sweeps_coarse", result->sweeps_coarse},
       {"initial_chordal_cost", consensus::ChordalCost(*merged)},
       {"final_chordal_cost", consensus::ChordalCost(result->estimate)},
       {"final_chi2", GraphChi2(result->estimate)},
@@ -151,6 +156,10 @@ void RegisterBenchConsensusCommand(CLI::App& bench, int& exit_code) {
   cmd->add_option("--init-sweeps", args->init_sweeps, "full mode: cap on stage-1/2 sweeps");
   cmd->add_option("--refine-iterations", args->refine_iterations, "stage-3 Ceres iterations per local solve");
   cmd->add_option("--max-sweeps", args->max_sweeps, "cap on sweeps per phase");
+  cmd->add_option("--coarse-interval", args->coarse_interval,
+                  "stage 3: a coarse (rigid per-chunk) sweep every N sweeps, 0 = off");
+  cmd->add_option("--coarse-chunk", args->coarse_chunk,
+                  "stage 3: key indices per coarse rigid motion, 0 = one per robot");
   cmd->add_flag("--json", args->json, "print one JSON object");
   cmd->callback([args, &exit_code] { exit_code = RunBenchConsensus(*args); });
 }

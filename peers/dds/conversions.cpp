@@ -246,6 +246,77 @@ StatusOr<consensus::PeerStatus> FromIdl(const idl::PeerStatus& m,
   return out;
 }
 
+idl::CoarseContributions ToIdl(const consensus::CoarseContribution& m, std::uint16_t destination) {
+  idl::CoarseContributions out;
+  out.sender(static_cast<std::uint16_t>(m.header.sender));
+  out.destination(destination);
+  out.header(HeaderToIdl(m.header));
+  out.pinned(m.pinned);
+  for (const auto& b : m.hessian) {
+    out.block_rows().push_back(b.row);
+    out.block_cols().push_back(b.col);
+    const Eigen::Matrix<double, 6, 6, Eigen::RowMajor> H = b.H;
+    out.hessian().insert(out.hessian().end(), H.data(), H.data() + 36);
+  }
+  for (const auto& [variable, g] : m.gradient) {
+    out.gradient_keys().push_back(variable);
+    Append(g, &out.gradient());
+  }
+  return out;
+}
+
+StatusOr<consensus::CoarseContribution> FromIdl(const idl::CoarseContributions& m,
+                                                const ValidationContext& context) {
+  auto header = HeaderFromIdl(m.sender(), m.header(), context);
+  if (!header.ok()) return header.status();
+  if (header->phase != Phase::kRefine || header->sweep == 0) {
+    return InvalidArgument(fmt::format("coarse contribution in phase {} sweep {}",
+                                       PhaseName(header->phase), header->sweep));
+  }
+  const std::size_t blocks = m.block_rows().size(), entries = m.gradient_keys().size();
+  if (m.block_cols().size() != blocks || m.hessian().size() != 36 * blocks ||
+      m.gradient().size() != 6 * entries) {
+    return InvalidArgument(fmt::format("{} block rows, {} block cols, {} hessian values, {} gradient "
+                                       "keys, {} gradient values", blocks, m.block_cols().size(),
+                                       m.hessian().size(), entries, m.gradient().size()));
+  }
+  if (!AllFinite(m.hessian()) || !AllFinite(m.gradient())) return InvalidArgument("non-finite value");
+  const RobotId sender = header->sender;
+  auto check = [&](Key v, const char* what) -> Status {
+    const auto robot = KeyRobot(v);
+    if (!robot) return InvalidArgument(fmt::format("{} {} names no robot", what, v));
+    return CheckRobot(*robot, context, what);
+  };
+  consensus::CoarseContribution out;
+  out.header = *header;
+  for (Key v : m.pinned()) {
+    CMAP_RETURN_IF_ERROR(check(v, "pinned variable"));
+    if (KeyRobot(v) != sender) return InvalidArgument(fmt::format("pinned {} is not the sender's", KeyToString(v)));
+    out.pinned.push_back(v);
+  }
+  std::set<std::pair<Key, Key>> seen_blocks;
+  for (std::size_t i = 0; i < blocks; ++i) {
+    const Key row = m.block_rows()[i], col = m.block_cols()[i];
+    CMAP_RETURN_IF_ERROR(check(row, "block row"));
+    CMAP_RETURN_IF_ERROR(check(col, "block col"));
+    const bool involves_sender = KeyRobot(row) == sender || KeyRobot(col) == sender;
+    if (row > col || (row != col && !involves_sender) || !seen_blocks.insert({row, col}).second) {
+      return InvalidArgument(fmt::format("block ({}, {}) is repeated, below the diagonal, or off the "
+                                         "diagonal without the sender", KeyToString(row), KeyToString(col)));
+    }
+    const Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> H(m.hessian().data() + 36 * i);
+    out.hessian.push_back({row, col, Matrix6d(H)});
+  }
+  std::set<Key> seen;
+  for (std::size_t i = 0; i < entries; ++i) {
+    const Key v = m.gradient_keys()[i];
+    CMAP_RETURN_IF_ERROR(check(v, "gradient variable"));
+    if (!seen.insert(v).second) return InvalidArgument(fmt::format("gradient {} appears twice", KeyToString(v)));
+    out.gradient.emplace_back(v, Eigen::Map<const Vector6d>(m.gradient().data() + 6 * i));
+  }
+  return out;
+}
+
 idl::SeparatorConstraint ToIdl(const SeparatorSample& s) {
   const PoseConstraint& c = s.constraint;
   idl::SeparatorConstraint out;

@@ -37,6 +37,7 @@ idl::RotationEstimates ToIdl(const consensus::RotationEstimates& m, std::uint16_
 idl::PoseUpdates ToIdl(const consensus::PoseUpdates& m, std::uint16_t destination);
 idl::PoseEstimates ToIdl(const consensus::PoseEstimates& m, std::uint16_t destination);
 idl::PeerStatus ToIdl(const consensus::PeerStatus& m, std::uint16_t destination);
+idl::CoarseContributions ToIdl(const consensus::CoarseContribution& m, std::uint16_t destination);
 idl::SeparatorConstraint ToIdl(const SeparatorSample& s);
 idl::LandmarkSummary ToIdl(const matching::LandmarkSummary& s);
 idl::MapChunk ToIdl(const MapChunk& c);
@@ -52,6 +53,12 @@ StatusOr<consensus::PoseEstimates> FromIdl(const idl::PoseEstimates& m,
                                            const ValidationContext& context);
 StatusOr<consensus::PeerStatus> FromIdl(const idl::PeerStatus& m,
                                         const ValidationContext& context);
+// Sequence sizes (36 values a block, 6 a gradient entry), finite values,
+// variables of known robots, pinned ones the sender's, row <= col, every
+// off-diagonal block involving one of the sender's variables, no block or
+// gradient variable twice, phase refine and a sweep >= 1.
+StatusOr<consensus::CoarseContribution> FromIdl(const idl::CoarseContributions& m,
+                                                const ValidationContext& context);
 // Both robots known and different, the publisher one of them, a valid
 // pose, positive-definite information, a known origin, a finite score.
 StatusOr<SeparatorSample> FromIdl(const idl::SeparatorConstraint& s,

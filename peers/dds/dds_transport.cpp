@@ -82,6 +82,7 @@ int ClaimedRobot(const idl::RotationEstimates& m) { return m.sender(); }
 int ClaimedRobot(const idl::PoseUpdates& m) { return m.sender(); }
 int ClaimedRobot(const idl::PoseEstimates& m) { return m.sender(); }
 int ClaimedRobot(const idl::PeerStatus& m) { return m.sender(); }
+int ClaimedRobot(const idl::CoarseContributions& m) { return m.sender(); }
 int ClaimedRobot(const idl::SeparatorConstraint& s) { return s.publisher(); }
 int ClaimedRobot(const idl::LandmarkSummary& s) { return s.robot(); }
 int ClaimedRobot(const idl::MapChunk& c) { return c.robot(); }
@@ -118,6 +119,7 @@ struct DdsTransport::Impl {
   Channel<idl::PoseUpdates, idl::PoseUpdatesPubSubType> updates;
   Channel<idl::PoseEstimates, idl::PoseEstimatesPubSubType> estimates;
   Channel<idl::PeerStatus, idl::PeerStatusPubSubType> status;
+  Channel<idl::CoarseContributions, idl::CoarseContributionsPubSubType> coarse;
   Channel<idl::SeparatorConstraint, idl::SeparatorConstraintPubSubType> separators;
   Channel<idl::LandmarkSummary, idl::LandmarkSummaryPubSubType> landmarks;
   Channel<idl::MapChunk, idl::MapChunkPubSubType> chunks;
@@ -142,6 +144,7 @@ Status DdsTransport::Impl::Open() {
   CMAP_RETURN_IF_ERROR(estimates.Open(participant, pub, sub, PoseEstimatesQos(options), options));
   CMAP_RETURN_IF_ERROR(status.Open(participant, pub, sub, PeerStatusQos(options), options,
                                    &status_listener, status_mask));
+  CMAP_RETURN_IF_ERROR(coarse.Open(participant, pub, sub, CoarseContributionsQos(options), options));
   CMAP_RETURN_IF_ERROR(separators.Open(participant, pub, sub, SeparatorsQos(), options));
   CMAP_RETURN_IF_ERROR(landmarks.Open(participant, pub, sub, LandmarksQos(), options));
   return chunks.Open(participant, pub, sub, MapChunksQos(), options);
@@ -184,7 +187,8 @@ std::optional<consensus::Message> DdsTransport::Impl::TakeConsensus(int channel)
     case 0: return wrap(TakeValid<consensus::RotationEstimates>(rotations));
     case 1: return wrap(TakeValid<consensus::PoseUpdates>(updates));
     case 2: return wrap(TakeValid<consensus::PoseEstimates>(estimates));
-    default: return wrap(TakeValid<consensus::PeerStatus>(status));
+    case 3: return wrap(TakeValid<consensus::PeerStatus>(status));
+    default: return wrap(TakeValid<consensus::CoarseContribution>(coarse));
   }
 }
 
@@ -198,8 +202,11 @@ void DdsTransport::Impl::Write(std::uint16_t destination, const consensus::Messa
           updates.Write(ToIdl(m, destination));
         } else if constexpr (std::is_same_v<T, consensus::PoseEstimates>) {
           estimates.Write(ToIdl(m, destination));
-        } else {
+        } else if constexpr (std::is_same_v<T, consensus::PeerStatus>) {
           status.Write(ToIdl(m, destination));
+        } else {
+          static_assert(std::is_same_v<T, consensus::CoarseContribution>);
+          coarse.Write(ToIdl(m, destination));
         }
       },
       message);
@@ -280,6 +287,7 @@ std::map<std::string, TopicStats> DdsTransport::stats() const {
   const Impl& i = *impl_;
   return {{i.rotations.name(), i.rotations.stats},   {i.updates.name(), i.updates.stats},
           {i.estimates.name(), i.estimates.stats},   {i.status.name(), i.status.stats},
+          {i.coarse.name(), i.coarse.stats},
           {i.separators.name(), i.separators.stats}, {i.landmarks.name(), i.landmarks.stats},
           {i.chunks.name(), i.chunks.stats}};
 }

@@ -57,6 +57,9 @@ TopicQos PoseEstimatesQos(const DdsOptions& o) {
 TopicQos PeerStatusQos(const DdsOptions& o) {
   return {"cmap/peer_status", false, o.consensus_history_depth, true};
 }
+TopicQos CoarseContributionsQos(const DdsOptions& o) {
+  return {"cmap/coarse_contributions", false, o.consensus_history_depth, true};
+}
 TopicQos LandmarksQos() { return {"cmap/landmarks", true, 1, false}; }
 TopicQos SeparatorsQos() { return {"cmap/separators", true, 1, false}; }
 TopicQos MapChunksQos() { return {"cmap/map_chunks", true, 1, false}; }

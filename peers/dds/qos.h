@@ -28,6 +28,7 @@ TopicQos RotationEstimatesQos(const DdsOptions& options);
 TopicQos PoseUpdatesQos(const DdsOptions& options);
 TopicQos PoseEstimatesQos(const DdsOptions& options);
 TopicQos PeerStatusQos(const DdsOptions& options);
+TopicQos CoarseContributionsQos(const DdsOptions& options);
 TopicQos LandmarksQos();
 TopicQos SeparatorsQos();
 TopicQos MapChunksQos();

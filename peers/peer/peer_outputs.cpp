@@ -17,6 +17,7 @@ const char* MessageTypeKey(int type) {
     case consensus::MessageType::kPoseUpdates: return "pose_updates";
     case consensus::MessageType::kPoseEstimates: return "pose_estimates";
     case consensus::MessageType::kPeerStatus: return "peer_status";
+    case consensus::MessageType::kCoarseContribution: return "coarse_contributions";
   }
   return "unknown";
 }

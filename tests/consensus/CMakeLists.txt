@@ -1,1 +1,2 @@
 cmap_test(team_test team_test.cpp DEPS cmap_consensus cmap_io)
+cmap_test(coarse_test coarse_test.cpp DEPS cmap_consensus cmap_io)

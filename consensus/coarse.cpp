@@ -1,0 +1,167 @@
+#include "consensus/coarse.h"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+
+#include "geometry/so3.h"
+#include "graph/chi2.h"
+
+namespace cmap::consensus {
+namespace {
+
+// Relative ridge on the coarse system: invisible next to any constraint,
+// enough to keep a robot that nothing ties to the team from making it singular.
+constexpr double kRidge = 1e-9;
+
+using BlockKey = std::pair<Key, Key>;
+
+struct CoarseSums {
+  std::map<BlockKey, Matrix6d> H;  // row <= col
+  std::map<Key, Vector6d> g;
+};
+
+void AddBlock(CoarseSums* sums, Key a, Key b, const Matrix6d& H) {
+  auto [it, inserted] = sums->H.try_emplace(a <= b ? BlockKey{a, b} : BlockKey{b, a}, Matrix6d::Zero());
+  it->second += a <= b ? H : Matrix6d(H.transpose());
+}
+
+void AddGradient(CoarseSums* sums, Key r, const Vector6d& g) {
+  auto [it, inserted] = sums->g.try_emplace(r, Vector6d::Zero());
+  it->second += g;
+}
+
+// One constraint's weighted Gauss-Newton terms between the variables of its
+// ends. `from_var` is kEnuBaseKey for an absolute constraint (the base does
+// not move).
+void AddConstraint(const PoseConstraint& c, Key from_var, Key to_var, const Pose3& Ti,
+                   const Pose3& Tj, double share, const RobustLoss& loss, CoarseSums* sums) {
+  const Vector6d e = ConstraintError(c, Ti, Tj);
+  const double w = share * RobustWeight(loss, e.dot(c.information * e));
+  const Matrix6d J = CoarseJacobian(c, Ti, Tj);
+  const Matrix6d JtWJ = w * J.transpose() * c.information * J;
+  const Vector6d JtWe = w * J.transpose() * c.information * e;
+  // e moves by J (delta_to - delta_from).
+  AddBlock(sums, to_var, to_var, JtWJ);
+  AddGradient(sums, to_var, JtWe);
+  if (from_var == kEnuBaseKey) return;
+  AddBlock(sums, from_var, from_var, JtWJ);
+  AddBlock(sums, from_var, to_var, -JtWJ);
+  AddGradient(sums, from_var, -JtWe);
+}
+
+}  // namespace
+
+Matrix6d CoarseJacobian(const PoseConstraint& c, const Pose3& T_world_from, const Pose3& T_world_to) {
+  // T_from^-1 Exp(-xi_from) Exp(xi_to) T_to = (T_from^-1 T_to) Exp(Ad(T_to^-1) (xi_to - xi_from))
+  // to first order, so delta = Z^-1 T_from^-1 T_to moves by right-multiplying
+  // Exp(Ad(T_to^-1) d). The g2o error [t(delta); vec(q(delta))] then moves by
+  // R(delta) rho in translation and by 1/2 (w I + [v]x) phi in the vector part
+  // of the quaternion (sign-flipped with it when w < 0, as g2o normalises).
+  const Pose3 from = c.from == kEnuBaseKey ? Pose3::Identity() : T_world_from;
+  const Pose3 delta = c.T_from_to.Inverse() * (from.Inverse() * T_world_to);
+  const Eigen::Quaterniond& q = delta.rotation;
+  const double sign = q.w() < 0.0 ? -1.0 : 1.0;
+  Matrix6d De = Matrix6d::Zero();
+  De.topLeftCorner<3, 3>() = delta.R();
+  De.bottomRightCorner<3, 3>() = 0.5 * sign * (q.w() * Eigen::Matrix3d::Identity() + Hat(q.vec()));
+  return De * Adjoint(T_world_to.Inverse());
+}
+
+double RobustWeight(const RobustLoss& loss, double s) {
+  const double b2 = loss.scale * loss.scale;
+  switch (loss.type) {
+    case RobustLoss::Type::kNone: return 1.0;
+    case RobustLoss::Type::kHuber: return s <= b2 ? 1.0 : std::sqrt(b2 / s);
+    case RobustLoss::Type::kCauchy: return 1.0 / (1.0 + s / b2);
+  }
+  return 1.0;
+}
+
+Key CoarseVariable(Key key, std::uint64_t chunk_poses) {
+  if (chunk_poses == 0) return MakeKey(*KeyRobot(key), 0);
+  return key - KeyIndex(key) % chunk_poses;
+}
+
+CoarseContribution ComputeCoarseContribution(const RobotSubgraph& problem, const std::set<Key>& fixed,
+                                             std::uint64_t chunk_poses, const SolverOptions& losses,
+                                             const std::map<Key, Pose3>& own,
+                                             const std::map<Key, Pose3>& neighbours) {
+  auto var = [&](Key k) { return k == kEnuBaseKey ? kEnuBaseKey : CoarseVariable(k, chunk_poses); };
+  CoarseSums sums;
+  for (const auto& [key, pose] : own) {  // so every chunk has a row
+    AddBlock(&sums, var(key), var(key), Matrix6d::Zero());
+    AddGradient(&sums, var(key), Vector6d::Zero());
+  }
+  const Pose3 identity;
+  for (const auto& c : problem.inner.constraints()) {
+    if (var(c.from) == var(c.to)) continue;  // a rigid motion of a chunk leaves it alone
+    const Pose3& Ti = c.from == kEnuBaseKey ? identity : own.at(c.from);
+    AddConstraint(c, var(c.from), var(c.to), Ti, own.at(c.to), 1.0, losses.LossFor(c.kind), &sums);
+  }
+  for (const auto& c : problem.separators) {
+    const bool from_own = own.count(c.from) > 0;
+    const auto it = neighbours.find(from_own ? c.to : c.from);
+    if (it == neighbours.end()) continue;
+    const Pose3& Ti = from_own ? own.at(c.from) : it->second;
+    const Pose3& Tj = from_own ? it->second : own.at(c.to);
+    AddConstraint(c, var(c.from), var(c.to), Ti, Tj, 0.5, losses.LossFor(c.kind), &sums);
+  }
+  CoarseContribution out;
+  for (Key k : fixed) out.pinned.push_back(var(k));
+  std::sort(out.pinned.begin(), out.pinned.end());
+  out.pinned.erase(std::unique(out.pinned.begin(), out.pinned.end()), out.pinned.end());
+  for (const auto& [rc, H] : sums.H) out.hessian.push_back({rc.first, rc.second, H});
+  for (const auto& [r, g] : sums.g) out.gradient.emplace_back(r, g);
+  return out;
+}
+
+StatusOr<std::map<Key, Vector6d>> SolveCoarse(
+    const std::map<RobotId, CoarseContribution>& contributions, const std::set<RobotId>& live) {
+  std::set<Key> pinned;
+  for (const auto& [sender, c] : contributions)
+    if (live.count(sender)) pinned.insert(c.pinned.begin(), c.pinned.end());
+  std::map<Key, int> index;  // free variables of live robots, in key order
+  for (const auto& [sender, c] : contributions) {
+    if (!live.count(sender)) continue;
+    for (const auto& b : c.hessian)
+      for (Key v : {b.row, b.col})
+        if (live.count(*KeyRobot(v)) && !pinned.count(v)) index.emplace(v, 0);
+  }
+  int next = 0;
+  for (auto& [v, i] : index) i = 6 * next++;
+  const int n = 6 * next;
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+  for (const auto& [sender, c] : contributions) {
+    if (!live.count(sender)) continue;
+    for (const auto& b : c.hessian) {
+      const auto i = index.find(b.row), j = index.find(b.col);
+      if (i == index.end() || j == index.end()) continue;  // pinned, dead or silent: delta 0
+      H.block<6, 6>(i->second, j->second) += b.H;
+      if (b.row != b.col) H.block<6, 6>(j->second, i->second) += b.H.transpose();
+    }
+    for (const auto& [v, gv] : c.gradient) {
+      const auto i = index.find(v);
+      if (i != index.end()) g.segment<6>(i->second) += gv;
+    }
+  }
+  if (n == 0) return std::map<Key, Vector6d>{};
+  const double scale = std::max(H.diagonal().maxCoeff(), 1.0);
+  H.diagonal().array() += kRidge * scale;
+  const Eigen::VectorXd d = H.ldlt().solve(-g);
+  if (!d.allFinite()) return Internal("coarse system solve is not finite");
+  std::map<Key, Vector6d> out;
+  for (const auto& [v, i] : index) out[v] = d.segment<6>(i);
+  return out;
+}
+
+void ApplyCoarseCorrection(const std::map<Key, Vector6d>& delta, std::uint64_t chunk_poses,
+                           std::map<Key, Pose3>* poses) {
+  for (auto& [key, pose] : *poses) {
+    const auto d = delta.find(CoarseVariable(key, chunk_poses));
+    if (d != delta.end()) pose = (ExpSE3(d->second) * pose).Normalized();
+  }
+}
+
+}  // namespace cmap::consensus
