@@ -12,7 +12,14 @@
 //      IJRR 2017);
 //   3. refinement (full mode only): each agent solves its own subgraph with
 //      Ceres and the constraints' robust losses, neighbours' separator poses
-//      fixed, until the team cost stops decreasing.
+//      fixed, until the team cost stops decreasing. Every
+//      `coarse_interval`-th sweep is a coarse sweep instead (coarse.h): each
+//      agent broadcasts its share of the Gauss-Newton system of one rigid
+//      motion per chunk of `coarse_chunk_poses` key indices, every agent
+//      sums the same shares of the live robots in robot order, solves the
+//      same small sparse system and moves its own chunks. This moves the
+//      soft modes spread over several robots that the local solves barely
+//      touch; no agent leads and none reads another's graph.
 // Sweep order comes from a rule every agent computes from the live set and
 // the exchanged adjacency (ordering.h), so no agent is special; robots not
 // adjacent update in the same sweep. Termination is decided by each agent
@@ -70,14 +77,15 @@ struct AgentOptions {
   // Over-relaxation of each stage-3 step (1 = plain block Gauss-Seidel;
   // 1.8 cut blocks_world/4robots from 1000+ sweeps to about 150).
   double refine_gamma = 1.8;
-  // Every this many stage-3 sweeps, a coarse sweep instead of a local solve:
-  // each robot moves rigidly by the team's Gauss-Newton step over one rigid
-  // motion per robot (coarse.h), which block Gauss-Seidel alone barely
-  // moves. 0 turns it off; 1 is not allowed (sweep 1 must be a local solve).
-  int coarse_interval = 0;
+  // Every this many stage-3 sweeps, a coarse sweep instead of a local solve
+  // (see above). 0 turns it off; 1 is not allowed (sweep 1 must be a local
+  // solve). 2 and 5-pose chunks took sphere2500 (5 robots) from 300+ sweeps
+  // and 5 m off the optimum to 57 sweeps and 0.3 mm (docs/BENCHMARKS.md);
+  // one rigid motion per robot did not help there.
+  int coarse_interval = 2;
   // The coarse motions: one per this many consecutive key indices of each
   // robot (0: one per robot, which leaves every inner constraint alone).
-  int coarse_chunk_poses = 0;
+  int coarse_chunk_poses = 5;
   // Resend the latest state when nothing has arrived for this long, which
   // covers lost messages.
   double resend_interval_s = 0.5;

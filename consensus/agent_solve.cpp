@@ -162,8 +162,14 @@ bool Agent::TryCoarse(const std::set<RobotId>& live, std::uint32_t sweep) {
   ApplyCoarseCorrection(*delta, ChunkPoses(s.options), &s.poses);
   double step = 0.0;
   for (const auto& [key, pose] : s.poses) step = std::max(step, TranslationDistance(before.at(key), pose));
-  for (auto& [n, view] : s.views)
-    if (s.adjacency.count(n) && team.count(n)) ApplyCoarseCorrection(*delta, ChunkPoses(s.options), &view.poses);
+  for (auto& [n, view] : s.views) {
+    // A neighbour that finished this sweep first has sent its moved poses already.
+    const auto newest = view.sweep.find(Phase::kRefine);
+    const bool moved = newest != view.sweep.end() && newest->second >= sweep;
+    if (s.adjacency.count(n) && team.count(n) && !moved) {
+      ApplyCoarseCorrection(*delta, ChunkPoses(s.options), &view.poses);
+    }
+  }
   ++summary_.sweeps_coarse;
   FinishSweep(sweep, step, LocalCost(s.problem, s.poses, NeighbourPoses()));
   return true;

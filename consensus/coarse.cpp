@@ -1,6 +1,6 @@
 #include "consensus/coarse.h"
 
-#include <Eigen/Cholesky>
+#include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
 
@@ -131,15 +131,21 @@ StatusOr<std::map<Key, Vector6d>> SolveCoarse(
   int next = 0;
   for (auto& [v, i] : index) i = 6 * next++;
   const int n = 6 * next;
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+  // Sparse: a chunk couples only to the chunks its constraints reach.
+  std::vector<Eigen::Triplet<double>> triplets;
   Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+  double scale = 1.0;
   for (const auto& [sender, c] : contributions) {
     if (!live.count(sender)) continue;
     for (const auto& b : c.hessian) {
       const auto i = index.find(b.row), j = index.find(b.col);
       if (i == index.end() || j == index.end()) continue;  // pinned, dead or silent: delta 0
-      H.block<6, 6>(i->second, j->second) += b.H;
-      if (b.row != b.col) H.block<6, 6>(j->second, i->second) += b.H.transpose();
+      for (int r = 0; r < 6; ++r)
+        for (int k = 0; k < 6; ++k) {
+          triplets.emplace_back(i->second + r, j->second + k, b.H(r, k));
+          if (b.row != b.col) triplets.emplace_back(j->second + k, i->second + r, b.H(r, k));
+        }
+      if (b.row == b.col) scale = std::max(scale, b.H.diagonal().maxCoeff());
     }
     for (const auto& [v, gv] : c.gradient) {
       const auto i = index.find(v);
@@ -147,9 +153,12 @@ StatusOr<std::map<Key, Vector6d>> SolveCoarse(
     }
   }
   if (n == 0) return std::map<Key, Vector6d>{};
-  const double scale = std::max(H.diagonal().maxCoeff(), 1.0);
-  H.diagonal().array() += kRidge * scale;
-  const Eigen::VectorXd d = H.ldlt().solve(-g);
+  for (int i = 0; i < n; ++i) triplets.emplace_back(i, i, kRidge * scale);
+  Eigen::SparseMatrix<double> H(n, n);
+  H.setFromTriplets(triplets.begin(), triplets.end());
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(H);
+  if (solver.info() != Eigen::Success) return Internal("coarse system factorisation failed");
+  const Eigen::VectorXd d = solver.solve(-g);
   if (!d.allFinite()) return Internal("coarse system solve is not finite");
   std::map<Key, Vector6d> out;
   for (const auto& [v, i] : index) out[v] = d.segment<6>(i);

@@ -57,7 +57,7 @@ CoarseContribution ComputeCoarseContribution(const RobotSubgraph& problem, const
 
 // Sums `contributions` (one per robot of the live team, in robot order, so
 // every agent gets bit-identical sums), drops pinned variables and those of
-// robots outside `live`, and solves H delta = -g (dense LDLT, a 1e-9
+// robots outside `live`, and solves H delta = -g (sparse LDLT, a 1e-9
 // relative ridge for variables nothing constrains). Returns delta for every
 // free variable of a live robot (absent: zero); fails when the solve is not
 // finite.

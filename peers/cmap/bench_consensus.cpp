@@ -31,8 +31,8 @@ struct BenchConsensusArgs {
   int init_sweeps = 20;
   int refine_iterations = 10;
   int max_sweeps = 1000;
-  int coarse_interval = 0;
-  int coarse_chunk = 0;
+  int coarse_interval = consensus::AgentOptions{}.coarse_interval;
+  int coarse_chunk = consensus::AgentOptions{}.coarse_chunk_poses;
   bool json = false;
 };
 

@@ -79,6 +79,8 @@ void ReadConsensus(YamlMapReader& r, consensus::AgentOptions* o) {
       .Optional("max_sweeps_per_phase", &o->max_sweeps_per_phase)
       .Optional("refine_local_iterations", &o->refine_local_iterations)
       .Optional("refine_gamma", &o->refine_gamma)
+      .Optional("coarse_interval", &o->coarse_interval)
+      .Optional("coarse_chunk_poses", &o->coarse_chunk_poses)
       .Optional("full_mode_initialisation_sweeps", &o->full_mode_initialisation_sweeps)
       .Optional("resend_interval_s", &o->resend_interval_s)
       .Optional("silence_timeout_s", &o->silence_timeout_s);
@@ -200,6 +202,8 @@ std::string PeerConfigToYaml(const PeerConfig& c) {
       << YAML::Key << "max_sweeps_per_phase" << YAML::Value << a.max_sweeps_per_phase
       << YAML::Key << "refine_local_iterations" << YAML::Value << a.refine_local_iterations
       << YAML::Key << "refine_gamma" << YAML::Value << a.refine_gamma
+      << YAML::Key << "coarse_interval" << YAML::Value << a.coarse_interval
+      << YAML::Key << "coarse_chunk_poses" << YAML::Value << a.coarse_chunk_poses
       << YAML::Key << "full_mode_initialisation_sweeps" << YAML::Value << a.full_mode_initialisation_sweeps
       << YAML::Key << "resend_interval_s" << YAML::Value << a.resend_interval_s
       << YAML::Key << "silence_timeout_s" << YAML::Value << a.silence_timeout_s

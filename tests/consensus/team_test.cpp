@@ -89,6 +89,14 @@ TeamOptions Full() {
   return options;
 }
 
+// Stage 3 as block Gauss-Seidel alone, without the coarse sweeps Full()
+// has by default.
+TeamOptions FullWithoutCoarse() {
+  TeamOptions options = Full();
+  options.agent.coarse_interval = 0;
+  return options;
+}
+
 double CentralChi2(const std::vector<RobotSubgraph>& team) {
   PoseGraph central = *MergeSubgraphs(team);
   const SolverSummary s = SolvePoseGraph(SolverOptions{}, &central);
@@ -129,31 +137,60 @@ TEST(Team, DgsGivesTheSameResultUnderDelayedReorderedAndDuplicatedMessages) {
 
 TEST(Team, FullModeGivesTheSameResultUnderDelayedReorderedAndDuplicatedMessages) {
   const auto team = Blocks(4);
-  auto clean = RunTeam(team, Full());
-  TeamOptions faulty = Full();
-  faulty.faults = {0.0, 0.02, 0.3, 0.0, 7};
-  auto noisy = RunTeam(team, faulty);
-  ASSERT_TRUE(clean.ok() && noisy.ok()) << noisy.status().ToString();
-  EXPECT_TRUE(noisy->converged);
-  EXPECT_EQ(clean->sweeps_refine, noisy->sweeps_refine);
-  const double a = GraphChi2(clean->estimate), b = GraphChi2(noisy->estimate);
-  EXPECT_NEAR(a, b, 1e-9 * a);
+  for (const TeamOptions& options : {FullWithoutCoarse(), Full()}) {
+    const bool coarse = options.agent.coarse_interval > 0;
+    auto clean = RunTeam(team, options);
+    TeamOptions faulty = options;
+    faulty.faults = {0.0, 0.02, 0.3, 0.0, 7};
+    auto noisy = RunTeam(team, faulty);
+    ASSERT_TRUE(clean.ok() && noisy.ok()) << noisy.status().ToString();
+    EXPECT_TRUE(noisy->converged) << coarse;
+    EXPECT_EQ(clean->sweeps_refine, noisy->sweeps_refine) << coarse;
+    EXPECT_EQ(clean->sweeps_coarse, noisy->sweeps_coarse) << coarse;
+    const double a = GraphChi2(clean->estimate), b = GraphChi2(noisy->estimate);
+    EXPECT_NEAR(a, b, 1e-9 * a) << coarse;
+  }
+}
+
+// The soft inter-robot modes that block Gauss-Seidel crawls along: with
+// coarse sweeps blocks_world/16robots needs about a tenth of the refine
+// sweeps (docs/BENCHMARKS.md: 51 against 513) and ends nearer the optimum.
+TEST(Team, CoarseSweepsReachTheOptimumInFewerSweeps) {
+  const auto team = Blocks(16);
+  PoseGraph central = *MergeTeam(team);
+  ASSERT_TRUE(SolvePoseGraph(SolverOptions{}, &central).ok());
+  const double optimum = GraphChi2(central);
+  auto plain = RunTeam(team, FullWithoutCoarse());
+  auto coarse = RunTeam(team, Full());
+  ASSERT_TRUE(plain.ok() && coarse.ok()) << coarse.status().ToString();
+  EXPECT_TRUE(coarse->converged);
+  EXPECT_GT(coarse->sweeps_coarse, 0);
+  EXPECT_LT(coarse->sweeps_refine, plain->sweeps_refine / 3);
+  const double gap = (GraphChi2(coarse->estimate) - optimum) / optimum;
+  EXPECT_LE(gap, 1e-5);
+  EXPECT_GE(gap, -1e-9) << "below the centralised optimum: the costs disagree";
+  double worst = 0.0;
+  for (const auto& [key, pose] : central.poses())
+    worst = std::max(worst, TranslationDistance(pose, coarse->estimate.pose(key)));
+  EXPECT_LT(worst, 0.01) << "largest pose error vs centralised (m)";
 }
 
 // Lost messages only delay a sweep until the resend: every solve still sees
 // exactly the neighbour values of the loss-free run, so the result is the same.
 TEST(Team, GivesTheSameResultWhenFivePercentOfMessagesAreLost) {
   const auto team = Blocks(4);
-  for (TeamOptions options : {Dgs(1e-2), Full()}) {
+  for (TeamOptions options : {Dgs(1e-2), FullWithoutCoarse(), Full()}) {
     auto clean = RunTeam(team, options);
     options.faults = {0.0, 0.005, 0.0, 0.05, 11};
     auto lossy = RunTeam(team, options);
-    const char* mode = options.agent.mode == Mode::kDgs ? "dgs" : "full";
+    const char* mode = options.agent.mode == Mode::kDgs ? "dgs"
+                       : options.agent.coarse_interval > 0 ? "full+coarse" : "full";
     ASSERT_TRUE(clean.ok() && lossy.ok()) << mode << ": " << lossy.status().ToString();
     EXPECT_TRUE(lossy->converged) << mode;
     EXPECT_EQ(clean->sweeps_rotation, lossy->sweeps_rotation) << mode;
     EXPECT_EQ(clean->sweeps_pose, lossy->sweeps_pose) << mode;
     EXPECT_EQ(clean->sweeps_refine, lossy->sweeps_refine) << mode;
+    EXPECT_EQ(clean->sweeps_coarse, lossy->sweeps_coarse) << mode;
     const double a = GraphChi2(clean->estimate), b = GraphChi2(lossy->estimate);
     EXPECT_NEAR(a, b, 1e-9 * a) << mode;
   }
@@ -171,6 +208,29 @@ TEST(Team, AgentsCarryOnWhenARobotDiesMidSolve) {
     EXPECT_EQ(result->agents[r].termination, Termination::kPeerLost) << r;
   }
   // What the survivors can see is consistent: their inner edges fit.
+  double inner = 0;
+  for (int r = 0; r < 3; ++r)
+    for (const auto& c : team[r].inner.constraints())
+      inner += ConstraintChi2(c, result->estimate.pose(c.from), result->estimate.pose(c.to));
+  EXPECT_LT(inner, 10.0);
+}
+
+// A robot dying during stage 3: the coarse sweeps carry on over the live set.
+TEST(Team, CoarseSweepsCarryOnWhenARobotDiesInStageThree) {
+  const auto team = Blocks(4);
+  TeamOptions options = Full();
+  auto clean = RunTeam(team, options);
+  ASSERT_TRUE(clean.ok());
+  options.agent.silence_timeout_s = 0.5;
+  options.kill_at_s[3] = 0.7 * clean->simulated_s;  // stage 3 is most of the run
+  auto result = RunTeam(team, options);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_FALSE(result->alive[3]);
+  EXPECT_GT(result->agents[3].sweeps_coarse, 0) << "died before stage 3";
+  for (int r = 0; r < 3; ++r) {
+    EXPECT_EQ(result->agents[r].termination, Termination::kPeerLost) << r;
+    EXPECT_GT(result->agents[r].sweeps_coarse, result->agents[3].sweeps_coarse) << r;
+  }
   double inner = 0;
   for (int r = 0; r < 3; ++r)
     for (const auto& c : team[r].inner.constraints())

@@ -236,6 +236,72 @@ TEST(Conversions, RejectsMalformedStatus) {
   EXPECT_THAT(FromIdl(m, Context()).status().message(), HasSubstr("is the sender"));
 }
 
+consensus::CoarseContribution Coarse() {
+  std::mt19937 rng(9);
+  std::normal_distribution<double> n(0.0, 1.0);
+  consensus::CoarseContribution c;
+  c.header = Header(1);
+  c.header.phase = consensus::Phase::kRefine;
+  c.pinned = {MakeKey(1, 0)};
+  Matrix6d H;
+  for (int i = 0; i < 36; ++i) H(i / 6, i % 6) = n(rng);
+  c.hessian = {{MakeKey(1, 0), MakeKey(1, 0), H}, {MakeKey(1, 5), MakeKey(2, 0), H.transpose()},
+               {MakeKey(2, 0), MakeKey(2, 0), H}};
+  Vector6d g;
+  for (int i = 0; i < 6; ++i) g(i) = n(rng);
+  c.gradient = {{MakeKey(1, 0), g}, {MakeKey(2, 0), -g}};
+  return c;
+}
+
+TEST(Conversions, CoarseContributionRoundTrips) {
+  const consensus::CoarseContribution c = Coarse();
+  const idl::CoarseContributions m = ToIdl(c, idl::kBroadcast);
+  auto back = FromIdl(m, Context());
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ExpectHeaderEq(back->header, c.header);
+  EXPECT_EQ(back->pinned, c.pinned);
+  ASSERT_EQ(back->hessian.size(), c.hessian.size());
+  for (std::size_t i = 0; i < c.hessian.size(); ++i) {
+    EXPECT_EQ(back->hessian[i].row, c.hessian[i].row);
+    EXPECT_EQ(back->hessian[i].col, c.hessian[i].col);
+    EXPECT_EQ(back->hessian[i].H, c.hessian[i].H) << i;  // exact: doubles travel unchanged
+  }
+  ASSERT_EQ(back->gradient.size(), 2u);
+  EXPECT_EQ(back->gradient[1].first, MakeKey(2, 0));
+  EXPECT_EQ(back->gradient[1].second, c.gradient[1].second);
+}
+
+TEST(Conversions, RejectsMalformedCoarseContributions) {
+  const idl::CoarseContributions good = ToIdl(Coarse(), idl::kBroadcast);
+  auto reason = [](const idl::CoarseContributions& m) { return FromIdl(m, Context()).status().message(); };
+  idl::CoarseContributions m = good;
+  m.hessian().pop_back();
+  EXPECT_THAT(reason(m), HasSubstr("107 hessian values"));
+  m = good;
+  m.gradient()[3] = kNaN;
+  EXPECT_THAT(reason(m), HasSubstr("non-finite"));
+  m = good;
+  m.block_rows()[1] = MakeKey(2, 0);  // off the diagonal, without the sender
+  m.block_cols()[1] = MakeKey(2, 3);
+  EXPECT_THAT(reason(m), HasSubstr("without the sender"));
+  m = good;
+  m.block_rows()[1] = MakeKey(2, 0);  // below the diagonal
+  m.block_cols()[1] = MakeKey(1, 5);
+  EXPECT_THAT(reason(m), HasSubstr("below the diagonal"));
+  m = good;
+  m.gradient_keys()[1] = MakeKey(7, 0);
+  EXPECT_THAT(reason(m), HasSubstr("not a robot of this team"));
+  m = good;
+  m.pinned()[0] = MakeKey(2, 0);
+  EXPECT_THAT(reason(m), HasSubstr("not the sender's"));
+  m = good;
+  m.gradient_keys()[1] = m.gradient_keys()[0];
+  EXPECT_THAT(reason(m), HasSubstr("appears twice"));
+  m = good;
+  m.header().phase(static_cast<std::uint8_t>(consensus::Phase::kPose));
+  EXPECT_THAT(reason(m), HasSubstr("coarse contribution in phase pose"));
+}
+
 TEST(Conversions, RejectsMalformedSeparators) {
   std::mt19937 rng(5);
   const idl::SeparatorConstraint good = ToIdl(Separator(rng));
