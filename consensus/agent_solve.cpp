@@ -125,8 +125,8 @@ bool Agent::IsCoarseSweep(std::uint32_t sweep) const {
 // A coarse sweep has two steps: broadcast this agent's share of the coarse
 // system (at everyone's poses of the previous sweep, which nobody changes
 // before it has every share), then, once the shares of every live robot
-// are in, solve the same system as everyone else and move rigidly by its
-// own delta. Neighbours' views move by theirs, which is what they publish.
+// are in, solve the same system as everyone else and move its own chunks.
+// Neighbours' views move by their chunks' motions, which is what they publish.
 bool Agent::TryCoarse(const std::set<RobotId>& live, std::uint32_t sweep) {
   State& s = *state_;
   const RobotId me = s.problem.robot;
