@@ -11,7 +11,7 @@ namespace cmap::consensus {
 namespace {
 
 // Relative ridge on the coarse system: invisible next to any constraint,
-// enough to keep a robot that nothing ties to the team from making it singular.
+// enough to keep a chunk that nothing ties to the team from making it singular.
 constexpr double kRidge = 1e-9;
 
 using BlockKey = std::pair<Key, Key>;
