@@ -12,7 +12,14 @@
 //      IJRR 2017);
 //   3. refinement (full mode only): each agent solves its own subgraph with
 //      Ceres and the constraints' robust losses, neighbours' separator poses
-//      fixed, until the team cost stops decreasing.
+//      fixed, until the team cost stops decreasing. Every
+//      `coarse_interval`-th sweep is a coarse sweep instead (coarse.h): each
+//      agent broadcasts its share of the Gauss-Newton system of one rigid
+//      motion per chunk of `coarse_chunk_poses` key indices, every agent
+//      sums the same shares of the live robots in robot order, solves the
+//      same small sparse system and moves its own chunks. This moves the
+//      soft modes spread over several robots that the local solves barely
+//      touch; no agent leads and none reads another's graph.
 // A later round (new separators, a robot back) in which every live agent
 // already holds a refined estimate starts at stage 3 (warm_start_rounds).
 // Sweep order comes from a rule every agent computes from the live set and
@@ -79,6 +86,15 @@ struct AgentOptions {
   // seed 12 in `cmap map`, whose second round starts cold: one robot's ATE
   // went from 51 % to 107 % of odometry's after a few separators were added).
   bool warm_start_rounds = true;
+  // Every this many stage-3 sweeps, a coarse sweep instead of a local solve
+  // (see above). 0 turns it off; 1 is not allowed (sweep 1 must be a local
+  // solve). 2 and 5-pose chunks took sphere2500 (5 robots) from 300+ sweeps
+  // and 5 m off the optimum to 57 sweeps and 0.3 mm (docs/BENCHMARKS.md);
+  // one rigid motion per robot did not help there.
+  int coarse_interval = 2;
+  // The coarse motions: one per this many consecutive key indices of each
+  // robot (0: one per robot, which leaves every inner constraint alone).
+  int coarse_chunk_poses = 5;
   // Resend the latest state when nothing has arrived for this long, which
   // covers lost messages.
   double resend_interval_s = 0.5;
@@ -103,7 +119,8 @@ struct AgentSummary {
   std::string message;
   int sweeps_rotation = 0;
   int sweeps_pose = 0;
-  int sweeps_refine = 0;
+  int sweeps_refine = 0;  // including coarse sweeps
+  int sweeps_coarse = 0;
   double local_cost = 0.0;  // chi2 of inner constraints + half of each separator
   std::uint64_t bytes_sent = 0;
   std::array<std::uint64_t, kNumMessageTypes> bytes_sent_by_type{};
@@ -153,6 +170,10 @@ class Agent {
   bool TrySchedule(const std::set<RobotId>& live);
   bool TrySolve(const std::set<RobotId>& live);
   bool TryDecide(const std::set<RobotId>& live);
+  bool TryCoarse(const std::set<RobotId>& live, std::uint32_t sweep);
+  bool IsCoarseSweep(std::uint32_t sweep) const;
+  void FinishSweep(std::uint32_t sweep, double change, double cost);
+  std::map<Key, Pose3> NeighbourPoses() const;
   Status Solve(std::uint32_t sweep, double* change, double* cost);
   void EnterPhase(Phase phase, bool converged);
   void Publish(double change, double cost);
