@@ -14,5 +14,5 @@ team:
 
 swarm:
   peer_config_dir: configs/peers
-  timeout_s: 900           # the refine stage runs ~1000 sweeps of 500-pose local solves
+  timeout_s: 300           # converges in 20-40 s on 2 cores (docs/BENCHMARKS.md, DDS section)
   settle_s: 1.0

@@ -201,7 +201,8 @@ int RunMap(const MapArgs& args) {
     return 1;
   }
   PoseGraph central = *merged;
-  const SolverSummary central_summary = SolvePoseGraph(SolverOptions::Centralised(), &central);
+  // The reference the distributed rounds are compared with: the tight default.
+  const SolverSummary central_summary = SolvePoseGraph(SolverOptions{}, &central);
   auto acc_central = EvaluateTeam(*dataset, central.poses(), period);
   auto acc1 = EvaluateTeam(*dataset, estimate1, period);
   auto acc2 = EvaluateTeam(*dataset, Poses(round2->estimate), period);

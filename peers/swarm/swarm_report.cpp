@@ -137,7 +137,10 @@ Status EvaluateSwarm(const TeamData& data, const std::vector<PeerOutcome>& peers
   auto merged = data.recording ? MergePeerStates(peers) : MergeSubgraphs(data.team);
   if (!merged.ok()) return merged.status();
   PoseGraph central = *merged;
-  const SolverSummary solved = SolvePoseGraph(SolverOptions::Centralised(), &central);
+  // The reference for relative_gap, so solved to the tight default: the
+  // 1e-6 stop of SolverOptions::Centralised() left it above the team's own
+  // result on blocks4 (gap -2e-8).
+  const SolverSummary solved = SolvePoseGraph(SolverOptions{}, &central);
   if (!solved.ok()) return Internal("centralised solve failed: " + solved.message);
   result->centralised_chi2 = solved.final_chi2;
   double total_cost = 0.0;
