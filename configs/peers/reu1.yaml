@@ -16,10 +16,11 @@ consensus:
   # metres off and stage 3 never converged from it.
   weights: unit
   full_mode_initialisation_sweeps: 100
-  # Stage 3 on ~900 poses: stop at 5 mm moves and 1e-5 relative decrease
-  # (the defaults, 0.1 mm and 1e-7, take over 1000 block sweeps here).
-  refine_step_m: 0.005
-  refine_relative_decrease: 1.0e-5
+  # Stage 3 stops at 1 mm moves and 1e-6 relative decrease: with coarse
+  # sweeps (the default) that lands within 1e-5 of the optimum in about 10 s
+  # on lunar_team (5 mm and 1e-5 left a 1e-3 gap; docs/BENCHMARKS.md).
+  refine_step_m: 0.001
+  refine_relative_decrease: 1.0e-6
 
 loop:
   startup_wait_s: 120     # the front ends finish at different times; wait for the neighbours
