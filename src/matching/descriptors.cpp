@@ -1,11 +1,13 @@
 // PCL translation unit: FPFH and colour SHOT estimation.
 #include "matching/descriptors.h"
 
+#include <pcl/console/print.h>
 #include <pcl/features/fpfh.h>
 #include <pcl/features/shot.h>
 #include <pcl/search/kdtree.h>
 
 #include <cmath>
+#include <mutex>
 
 #include "matching/internal/pcl_conversions.h"
 
@@ -64,7 +66,19 @@ FeatureSet ShotColor(const SurfaceCloud& surface, const std::vector<int>& keypoi
   shot.setSearchMethod(pcl::make_shared<pcl::search::KdTree<pcl::PointXYZRGB>>());
   shot.setRadiusSearch(options.shot_radius_m);
   pcl::PointCloud<pcl::SHOT1344> signatures;
-  shot.compute(signatures);
+  {
+    // SHOT logs an error for every keypoint whose local reference frame is
+    // degenerate (on flat regolith, thousands per run, drowning the peers'
+    // logs) and gives it NaN values, which Collect drops. PCL's verbosity is
+    // process-wide, hence the lock: concurrent callers must not restore it
+    // out of order.
+    static std::mutex console_mutex;
+    std::lock_guard lock(console_mutex);
+    const pcl::console::VERBOSITY_LEVEL level = pcl::console::getVerbosityLevel();
+    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+    shot.compute(signatures);
+    pcl::console::setVerbosityLevel(level);
+  }
   return Collect<pcl::SHOT1344>(
       signatures, surface, keypoint_indices, DescriptorKind::kShotColor1344,
       [](const pcl::SHOT1344& s) -> const float* { return s.descriptor; });
