@@ -47,10 +47,11 @@ struct RobotReport {
   std::optional<double> ate_m;   // RMSE against ground truth after one team-wide SE(3) alignment
   // Recordings only (the front end's and the dataset's figures):
   std::optional<double> ate_odometry_m;  // dead reckoning from the true start pose
-  std::optional<double> distance_m;      // ground-truth path over the estimate's poses
+  std::optional<double> distance_m;      // ground-truth path from its first evaluated pose to the last
   std::optional<double> drift_odometry_percent;  // dead reckoning's final error / distance
   int separators_found = 0;              // detections and team matches this robot made
   int loop_closures = 0;
+  double keyframe_period_s = 1.0;        // its vertices' stamps: key index * this
   std::string termination;
   std::uint32_t incarnation = 0;
   std::uint32_t round = 0;

@@ -8,8 +8,10 @@
 // every robot's poses), so an error between robots is never aligned away.
 // Odometry is compared as dead reckoning from each robot's true start pose
 // (T_world_odom * T_odom_body), the drift a robot has without the team.
-// Both are evaluated at the estimate's poses only; a vertex's stamp is its
-// key index * keyframe_period_s. Pure functions, thread-safe.
+// Both are evaluated at the estimate's poses only, by EvaluateTrajectory
+// (trajectory_metrics.h), so ATE, distance and drift mean what `cmap eval`
+// reports; a vertex's stamp is its key index * keyframe_period_s. Pure
+// functions, thread-safe.
 #pragma once
 
 #include <map>
@@ -29,7 +31,7 @@ struct RobotAccuracy {
   std::string name;
   RobotId robot = 0;
   int poses = 0;                  // estimate poses matched to ground truth
-  double distance_m = 0.0;        // ground-truth path length over the matched poses
+  double distance_m = 0.0;        // ground-truth path length from the first matched pose to the last
   double ate_odometry_m = 0.0;    // RMSE of dead reckoning from the true start
   // RMSE of the aligned team estimate; nullopt for a robot outside
   // `align_on` (not connected to the team, so its frame is its own).
