@@ -3,11 +3,11 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
-#include <algorithm>
 #include <sstream>
 #include <variant>
 #include <vector>
 
+#include "io/dataset_yaml.h"
 #include "io/trajectory_io.h"
 #include "matching/options_yaml.h"
 
@@ -40,19 +40,6 @@ std::vector<Field> Bind(FrontEndOptions& o) {
           {"team_gate_rad", &o.team_gate_rad}};
 }
 
-Status ReadField(const YAML::Node& value, const Field& field, const std::string& where) {
-  try {
-    if (auto* d = std::get_if<double*>(&field.target)) {
-      **d = value.as<double>();
-    } else {
-      *std::get<bool*>(field.target) = value.as<bool>();
-    }
-  } catch (const YAML::Exception&) {
-    return InvalidArgument(fmt::format("{}: '{}' has the wrong type", where, field.key));
-  }
-  return Status::Ok();
-}
-
 }  // namespace
 
 StatusOr<FrontEndOptions> ParseFrontEndOptions(const std::string& yaml_text, const std::string& source) {
@@ -64,22 +51,18 @@ StatusOr<FrontEndOptions> ParseFrontEndOptions(const std::string& yaml_text, con
   }
   FrontEndOptions options;
   if (root.IsNull()) return options;
-  if (!root.IsMap()) return InvalidArgument(fmt::format("{}: expected a mapping", source));
-  auto fields = Bind(options);
-  for (const auto& entry : root) {
-    const std::string key = entry.first.as<std::string>();
-    if (key == "matching") {
-      auto matching = entry.second.IsScalar()
-                          ? matching::LoadMatchingOptions(entry.second.as<std::string>())
-                          : matching::ParseMatchingOptions(YAML::Dump(entry.second), source + ": matching");
-      if (!matching.ok()) return matching.status();
-      options.matching = *matching;
-      continue;
-    }
-    const auto field = std::find_if(fields.begin(), fields.end(), [&](const Field& f) { return key == f.key; });
-    if (field == fields.end()) return InvalidArgument(fmt::format("{}: unknown key '{}'", source, key));
-    CMAP_RETURN_IF_ERROR(ReadField(entry.second, *field, source));
+  YamlMapReader r(root, "", source);
+  for (const Field& f : Bind(options)) {
+    std::visit([&](auto* target) { r.Optional(f.key, target); }, f.target);
   }
+  if (const YAML::Node matching_node = r.Child("matching", false); matching_node.IsDefined() && r.status().ok()) {
+    auto matching = matching_node.IsScalar()
+                        ? matching::LoadMatchingOptions(matching_node.as<std::string>())
+                        : matching::ParseMatchingOptions(YAML::Dump(matching_node), source + ": matching");
+    if (!matching.ok()) return matching.status();
+    options.matching = *matching;
+  }
+  CMAP_RETURN_IF_ERROR(r.Finish());
   std::string why;
   if (!options.IsValid(&why)) return InvalidArgument(fmt::format("{}: {}", source, why));
   return options;
