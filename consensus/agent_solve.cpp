@@ -209,9 +209,8 @@ void Agent::EnterPhase(Phase phase, bool converged) {
     }
   }
   if (s.phase == Phase::kRefine) {
-    s.refined = true;
-    s.refined_with.clear();
-    for (const auto& [n, count] : s.adjacency) s.refined_with.insert(n);
+    s.refined_with.emplace();
+    for (const auto& [n, count] : s.adjacency) s.refined_with->insert(n);
   }
   s.phase = phase;
   s.sweep = 0;
@@ -232,11 +231,11 @@ void Agent::EnterPhase(Phase phase, bool converged) {
 
 bool Agent::Warm() const {
   const State& s = *state_;
-  if (!s.refined) return false;
+  if (!s.refined_with) return false;
   // A robot met for the first time may sit in another frame entirely; only
   // the chordal initialisation brings it in from arbitrarily far.
   return std::all_of(s.adjacency.begin(), s.adjacency.end(),
-                     [&](const auto& a) { return s.refined_with.count(a.first) > 0; });
+                     [&](const auto& a) { return s.refined_with->count(a.first) > 0; });
 }
 
 void Agent::Publish(double change, double cost) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <set>
 #include <vector>
 
@@ -86,8 +87,7 @@ struct Agent::State {
   bool no_convergence = false;
   // Set when a refinement ends: the neighbour robots the refined estimate
   // was solved with (warm while the adjacency has no robot beyond them).
-  bool refined = false;
-  std::set<RobotId> refined_with;
+  std::optional<std::set<RobotId>> refined_with;
 };
 
 

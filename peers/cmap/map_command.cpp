@@ -21,6 +21,7 @@
 #include "io/dataset.h"
 #include "mapping/front_end_yaml.h"
 #include "peers/peer/peer_config.h"
+#include "peers/peer/peer_outputs.h"
 
 namespace cmap::cli {
 namespace {
@@ -67,8 +68,6 @@ std::vector<RobotSubgraph> Distribute(const std::vector<RobotRun>& runs,
   }
   return team;
 }
-
-std::map<Key, Pose3> Poses(const PoseGraph& graph) { return graph.poses(); }
 
 // Ground truth T_world_body at a vertex (evaluation only), or nullopt.
 std::optional<Pose3> TruthAt(const Dataset& dataset, Key key, double period_s) {
@@ -167,7 +166,7 @@ int RunMap(const MapArgs& args) {
     std::cerr << "cmap map: round 1: " << round1.status().message() << "\n";
     return 1;
   }
-  const std::map<Key, Pose3> estimate1 = Poses(round1->estimate);
+  const std::map<Key, Pose3> estimate1 = round1->estimate.poses();
 
   // Step 5: summaries at the round-1 estimate, exchanged, then matching.
   for (std::size_t i = 0; i < runs.size(); ++i) {
@@ -205,28 +204,16 @@ int RunMap(const MapArgs& args) {
   const SolverSummary central_summary = SolvePoseGraph(SolverOptions{}, &central);
   auto acc_central = EvaluateTeam(*dataset, central.poses(), period);
   auto acc1 = EvaluateTeam(*dataset, estimate1, period);
-  auto acc2 = EvaluateTeam(*dataset, Poses(round2->estimate), period);
+  auto acc2 = EvaluateTeam(*dataset, round2->estimate.poses(), period);
   if (!acc1.ok() || !acc2.ok()) {
     std::cerr << "cmap map: evaluation: " << (acc1.ok() ? acc2 : acc1).status().message() << "\n";
     return 1;
   }
   nlohmann::json stats = nlohmann::json::array();
   for (const auto& r : runs) {
-    const auto& s = r.front_end->stats();
-    stats.push_back({{"robot", r.front_end->robot()},
-                     {"vertices", s.vertices},
-                     {"keyframes", s.keyframes},
-                     {"scans_rejected", s.scans_rejected},
-                     {"loop_closures", s.loop_closures},
-                     {"loop_closures_gated", s.loop_closures_gated},
-                     {"detection_separators", s.detection_separators},
-                     {"detections_skipped", s.detections_skipped},
-                     {"team_matches", s.team_matches},
-                     {"team_matches_gated", s.team_matches_gated},
-                     {"summary_bytes", s.summary_bytes},
-                     {"features_cpu_s", s.features_cpu_s},
-                     {"matching_cpu_s", s.matching_cpu_s},
-                     {"match_terminations", s.match_terminations}});
+    nlohmann::json s = peers::FrontEndStatsJson(r.front_end->stats());
+    s["robot"] = r.front_end->robot();
+    stats.push_back(std::move(s));
   }
   auto agents = [](const consensus::TeamResult& t) {
     nlohmann::json a = nlohmann::json::array();

@@ -1,8 +1,8 @@
 # cmap-peer: the per-robot process (issue 4).
 cmap_library(cmap_peer
   SOURCES peer_config.cpp peer_state.cpp peer_outputs.cpp peer.cpp
-  DEPS cmap_dds cmap_consensus cmap_io cmap_graph cmap_mapping
-  PRIVATE_DEPS cmap_dataset yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt)
+  DEPS cmap_dds cmap_consensus cmap_io cmap_graph cmap_mapping nlohmann_json::nlohmann_json
+  PRIVATE_DEPS cmap_dataset yaml-cpp spdlog::spdlog fmt::fmt)
 
 add_executable(cmap-peer main.cpp)
 target_link_libraries(cmap-peer PRIVATE cmap_peer CLI11::CLI11 spdlog::spdlog cmap_warnings)

@@ -266,14 +266,15 @@ void Peer::WatchMembership() {
 // never re-matches the endpoints (DdsTransport::Rejoin), so rejoin afresh.
 Status Peer::RejoinAfterStop() {
   const double wall = SteadySeconds(), cpu = ProcessCpuSeconds();
+  const bool first = last_loop_s_ < 0.0;
   const double gap = wall - last_loop_s_, used = cpu - last_loop_cpu_s_;
-  const bool stopped = last_loop_s_ >= 0.0 && gap > config_.dds.participant_lease_s && used < 0.25 * gap;
-  if (stopped) {
-    spdlog::warn("the process was stopped for {:.1f} s (longer than the {:.1f} s participant lease): "
-                 "rejoining the domain with a new participant", gap, config_.dds.participant_lease_s);
-    CMAP_RETURN_IF_ERROR(transport_->Rejoin());
-  }
-  last_loop_s_ = SteadySeconds();
+  last_loop_s_ = wall;
+  last_loop_cpu_s_ = cpu;
+  if (first || gap <= config_.dds.participant_lease_s || used >= 0.25 * gap) return Status::Ok();
+  spdlog::warn("the process was stopped for {:.1f} s (longer than the {:.1f} s participant lease): "
+               "rejoining the domain with a new participant", gap, config_.dds.participant_lease_s);
+  CMAP_RETURN_IF_ERROR(transport_->Rejoin());
+  last_loop_s_ = SteadySeconds();  // the rejoin's own time is not a stop
   last_loop_cpu_s_ = ProcessCpuSeconds();
   return Status::Ok();
 }

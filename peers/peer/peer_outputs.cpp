@@ -11,17 +11,6 @@ namespace {
 
 using nlohmann::json;
 
-const char* MessageTypeKey(int type) {
-  switch (static_cast<consensus::MessageType>(type)) {
-    case consensus::MessageType::kRotationEstimates: return "rotation_estimates";
-    case consensus::MessageType::kPoseUpdates: return "pose_updates";
-    case consensus::MessageType::kPoseEstimates: return "pose_estimates";
-    case consensus::MessageType::kPeerStatus: return "peer_status";
-    case consensus::MessageType::kCoarseContribution: return "coarse_contributions";
-  }
-  return "unknown";
-}
-
 json TopicsJson(const std::map<std::string, TopicStats>& topics) {
   json out = json::object();
   for (const auto& [name, t] : topics) {
@@ -34,6 +23,22 @@ json TopicsJson(const std::map<std::string, TopicStats>& topics) {
 
 }  // namespace
 
+nlohmann::json FrontEndStatsJson(const mapping::FrontEndStats& f) {
+  return {{"vertices", f.vertices},
+          {"keyframes", f.keyframes},
+          {"scans_rejected", f.scans_rejected},
+          {"loop_closures", f.loop_closures},
+          {"loop_closures_gated", f.loop_closures_gated},
+          {"detection_separators", f.detection_separators},
+          {"detections_skipped", f.detections_skipped},
+          {"team_matches", f.team_matches},
+          {"team_matches_gated", f.team_matches_gated},
+          {"summary_bytes", f.summary_bytes},
+          {"features_cpu_s", f.features_cpu_s},
+          {"matching_cpu_s", f.matching_cpu_s},
+          {"match_terminations", f.match_terminations}};
+}
+
 PeerPaths MakePeerPaths(const std::string& output_dir) {
   const std::filesystem::path dir(output_dir);
   return {(dir / "estimate.tum").string(), (dir / "estimate.g2o").string(),
@@ -44,7 +49,7 @@ Status WriteStatusJson(const std::string& path, const PeerStatusReport& r) {
   const consensus::AgentSummary& s = r.summary;
   json agent_bytes = json::object();
   for (int t = 0; t < consensus::kNumMessageTypes; ++t) {
-    agent_bytes[MessageTypeKey(t)] = s.bytes_sent_by_type[static_cast<std::size_t>(t)];
+    agent_bytes[consensus::MessageTypeName(static_cast<consensus::MessageType>(t))] = s.bytes_sent_by_type[static_cast<std::size_t>(t)];
   }
   std::uint64_t dds_bytes = 0;
   for (const auto& [name, t] : r.topics) dds_bytes += t.bytes_sent;
@@ -75,21 +80,10 @@ Status WriteStatusJson(const std::string& path, const PeerStatusReport& r) {
       {"samples_rejected", r.samples_rejected},
       {"topics", TopicsJson(r.topics)}};
   if (r.front_end) {
-    const mapping::FrontEndStats& f = *r.front_end;
-    j["front_end"] = {{"phase", r.front_end_phase},
-                      {"keyframe_period_s", r.keyframe_period_s},
-                      {"vertices", f.vertices},
-                      {"keyframes", f.keyframes},
-                      {"scans_rejected", f.scans_rejected},
-                      {"loop_closures", f.loop_closures},
-                      {"loop_closures_gated", f.loop_closures_gated},
-                      {"detection_separators", f.detection_separators},
-                      {"detections_skipped", f.detections_skipped},
-                      {"team_matches", f.team_matches},
-                      {"team_matches_gated", f.team_matches_gated},
-                      {"summary_bytes", f.summary_bytes},
-                      {"features_cpu_s", f.features_cpu_s},
-                      {"matching_cpu_s", f.matching_cpu_s}};
+    json f = FrontEndStatsJson(*r.front_end);
+    f["phase"] = r.front_end_phase;
+    f["keyframe_period_s"] = r.keyframe_period_s;
+    j["front_end"] = std::move(f);
   }
   return WriteFileAtomically(path, j.dump(2) + "\n");
 }

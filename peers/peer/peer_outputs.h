@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -54,6 +55,10 @@ struct PeerStatusReport {
 };
 
 Status WriteStatusJson(const std::string& path, const PeerStatusReport& report);
+
+// The front end's counters as status.json's "front_end" holds them (and
+// `cmap map` prints them).
+nlohmann::json FrontEndStatsJson(const mapping::FrontEndStats& stats);
 // estimate.tum and estimate.g2o of `problem` at `estimate`.
 Status WriteEstimate(const PeerPaths& paths, const RobotSubgraph& problem,
                      const std::map<Key, Pose3>& estimate);

@@ -44,6 +44,7 @@ StatusOr<RobotReport> ReadPeerReport(const PeerOutcome& peer) {
     const json& f = j["front_end"];
     r.separators_found = f.value("detection_separators", 0) + f.value("team_matches", 0);
     r.loop_closures = f.value("loop_closures", 0);
+    r.keyframe_period_s = f.value("keyframe_period_s", 1.0);
   }
   const double done_s = j.value("done_s", -1.0);
   if (done_s >= 0.0) r.round_seconds = done_s - j.value("round_started_s", 0.0);
@@ -158,12 +159,8 @@ Status EvaluateSwarm(const TeamData& data, const std::vector<PeerOutcome>& peers
   result->relative_gap = (result->final_chi2 - result->centralised_chi2) /
                          std::max(result->centralised_chi2, 1e-300);
   if (!data.ground_truth.empty()) FillAte(data.ground_truth, *merged, &result->robots);
-  if (data.recording) {
-    auto text = ReadFileToString((fs::path(peers.front().out_dir) / "status.json").string());
-    const json j = text.ok() ? json::parse(*text, nullptr, false) : json();
-    const double period = j.is_object() && j.contains("front_end")
-                              ? j["front_end"].value("keyframe_period_s", 1.0) : 1.0;
-    FillRecordingAccuracy(*data.recording, *merged, period, &result->robots);
+  if (data.recording && !result->robots.empty()) {
+    FillRecordingAccuracy(*data.recording, *merged, result->robots.front().keyframe_period_s, &result->robots);
   }
   return Status::Ok();
 }

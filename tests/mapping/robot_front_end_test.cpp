@@ -72,7 +72,7 @@ std::unique_ptr<RobotFrontEnd> Processed(const std::string& name) {
   return std::move(*front_end);
 }
 
-TEST(RobotFrontEnd, OneVertexPerSecondAtOdometryJoinedByOdometry) {
+TEST(RobotFrontEnd, VerticesEverySecondAtTheirOdometryPosesAndOdometryEdgesBetweenThem) {
   const auto front_end = Processed("reu1");
   const RobotDataset& robot = Robot("reu1");
   const PoseGraph& graph = front_end->subgraph().inner;
