@@ -9,6 +9,12 @@ keyframe_period_s: 1.0
 # (3 %/m: 25.8 % for reu1; 8 %/m: detections' noise leaks in; BENCHMARKS,
 # Team run).
 odometry_translation_sigma_per_m: 0.05
+# Each 1 s increment also measured by registering the vertex's scan to the
+# scans of the last 3 m (src/mapping/scan_odometry.h), which does not share
+# the wheels' heading drift. information_scale 0.1 keeps the fused
+# increments consistent with their errors on lunar_team (mean NEES 3.4 lidar,
+# 5.4 stereo; 0.3 gives 17 and 14); BENCHMARKS, Team run, for its effect.
+scan_odometry: {enabled: true, map_length_m: 3.0, information_scale: 0.1}
 submap_spacing_m: 5.0
 submap_length_m: 10.0
 loop_closures: true

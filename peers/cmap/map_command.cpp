@@ -213,6 +213,14 @@ int RunMap(const MapArgs& args) {
   for (const auto& r : runs) {
     nlohmann::json s = peers::FrontEndStatsJson(r.front_end->stats());
     s["robot"] = r.front_end->robot();
+    // The front end's own dead reckoning (wheels, or wheels and scans fused):
+    // what the team's information adds is measured against this.
+    for (const RobotDataset& data : dataset->robots) {
+      if (data.id != r.front_end->robot()) continue;
+      if (auto ate = DeadReckoningAte(data, r.front_end->subgraph().inner.poses(), period); ate.ok()) {
+        s["ate_dead_reckoning_m"] = *ate;
+      }
+    }
     stats.push_back(std::move(s));
   }
   auto agents = [](const consensus::TeamResult& t) {

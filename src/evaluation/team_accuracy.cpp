@@ -96,4 +96,19 @@ StatusOr<TeamAccuracy> EvaluateTeam(const Dataset& dataset, const std::map<Key, 
   return result;
 }
 
+StatusOr<double> DeadReckoningAte(const RobotDataset& data, const std::map<Key, Pose3>& T_odom_body,
+                                  double keyframe_period_s) {
+  Trajectory dead_reckoning;
+  for (const auto& [key, pose] : T_odom_body) {
+    if (KeyRobot(key) == data.id) {
+      dead_reckoning.push_back({static_cast<double>(KeyIndex(key)) * keyframe_period_s, data.T_world_odom * pose});
+    }
+  }
+  EvaluationOptions options;
+  options.max_time_diff_s = kStampTolerance_s;
+  auto evaluation = EvaluateTrajectory(data.groundtruth, dead_reckoning, options);
+  if (!evaluation.ok()) return evaluation.status();
+  return evaluation->ate_rmse_m;
+}
+
 }  // namespace cmap

@@ -55,4 +55,11 @@ int PoseIndexAtStamp(const Trajectory& trajectory, double stamp_s);
 StatusOr<TeamAccuracy> EvaluateTeam(const Dataset& dataset, const std::map<Key, Pose3>& estimate,
                                     double keyframe_period_s, const std::set<RobotId>& align_on = {});
 
+// RMSE of a robot's own dead reckoning (poses in its odometry frame, by
+// vertex key; e.g. a front end's initial graph) started from the true start
+// pose, as ate_odometry_m is for the recorded odometry. Fails when fewer
+// than 3 poses match ground-truth stamps.
+StatusOr<double> DeadReckoningAte(const RobotDataset& data, const std::map<Key, Pose3>& T_odom_body,
+                                  double keyframe_period_s);
+
 }  // namespace cmap

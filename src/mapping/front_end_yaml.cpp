@@ -40,6 +40,31 @@ std::vector<Field> Bind(FrontEndOptions& o) {
           {"team_gate_rad", &o.team_gate_rad}};
 }
 
+std::vector<Field> Bind(ScanOdometryOptions& o) {
+  return {{"enabled", &o.enabled},
+          {"map_length_m", &o.map_length_m},
+          {"information_scale", &o.information_scale},
+          {"gate_m", &o.gate_m},
+          {"gate_rad", &o.gate_rad}};
+}
+
+void Read(YamlMapReader& r, const std::vector<Field>& fields) {
+  for (const Field& f : fields) {
+    std::visit([&](auto* target) { r.Optional(f.key, target); }, f.target);
+  }
+}
+
+void Write(const std::vector<Field>& fields, const std::string& indent, std::ostringstream& out) {
+  for (const Field& f : fields) {
+    out << indent << f.key << ": ";
+    if (auto* d = std::get_if<double*>(&f.target)) {
+      out << fmt::format("{}", **d) << "\n";
+    } else {
+      out << (*std::get<bool*>(f.target) ? "true" : "false") << "\n";
+    }
+  }
+}
+
 }  // namespace
 
 StatusOr<FrontEndOptions> ParseFrontEndOptions(const std::string& yaml_text, const std::string& source) {
@@ -52,8 +77,15 @@ StatusOr<FrontEndOptions> ParseFrontEndOptions(const std::string& yaml_text, con
   FrontEndOptions options;
   if (root.IsNull()) return options;
   YamlMapReader r(root, "", source);
-  for (const Field& f : Bind(options)) {
-    std::visit([&](auto* target) { r.Optional(f.key, target); }, f.target);
+  Read(r, Bind(options));
+  if (const YAML::Node scan = r.Child("scan_odometry", false); scan.IsDefined() && r.status().ok()) {
+    if (!scan.IsMap()) {
+      r.Fail("scan_odometry", "must be a map");
+    } else {
+      YamlMapReader inner(scan, "scan_odometry", source);
+      Read(inner, Bind(options.scan_odometry));
+      CMAP_RETURN_IF_ERROR(inner.Finish());
+    }
   }
   if (const YAML::Node matching_node = r.Child("matching", false); matching_node.IsDefined() && r.status().ok()) {
     auto matching = matching_node.IsScalar()
@@ -77,13 +109,9 @@ StatusOr<FrontEndOptions> LoadFrontEndOptions(const std::string& path) {
 std::string FrontEndOptionsToYaml(const FrontEndOptions& options) {
   FrontEndOptions copy = options;
   std::ostringstream out;
-  for (const Field& f : Bind(copy)) {
-    if (auto* d = std::get_if<double*>(&f.target)) {
-      out << f.key << ": " << fmt::format("{}", **d) << "\n";
-    } else {
-      out << f.key << ": " << (*std::get<bool*>(f.target) ? "true" : "false") << "\n";
-    }
-  }
+  Write(Bind(copy), "", out);
+  out << "scan_odometry:\n";
+  Write(Bind(copy.scan_odometry), "  ", out);
   out << "matching:\n";
   std::istringstream matching(matching::MatchingOptionsToYaml(options.matching));
   for (std::string line; std::getline(matching, line);) out << "  " << line << "\n";

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <ctime>
+#include <deque>
 #include <optional>
 #include <utility>
 
@@ -44,6 +46,12 @@ std::optional<std::uint64_t> GridIndex(double stamp_s, double period_s) {
   return static_cast<std::uint64_t>(std::llround(cell));
 }
 
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 // Whether `measured` lies within the translation and rotation bounds of `expected`.
 bool WithinGate(const Pose3& measured, const Pose3& expected, double gate_m, double gate_rad) {
   return TranslationDistance(measured, expected) <= gate_m && RotationAngle(measured, expected) <= gate_rad;
@@ -71,6 +79,7 @@ bool FrontEndOptions::IsValid(std::string* why) const {
   if (!(team_gate_m > 0)) return fail("team_gate_m");
   if (!(team_gate_rad > 0)) return fail("team_gate_rad");
   std::string inner;
+  if (!scan_odometry.IsValid(why)) return false;
   if (!matching.IsValid(&inner)) {
     if (why) *why = "front_end.matching: " + inner;
     return false;
@@ -131,22 +140,104 @@ void RobotFrontEnd::SelectVertices() {
   stats_.vertices = static_cast<int>(vertices_.size());
 }
 
+// The wheel increments, with a noise that grows with the distance driven.
+void RobotFrontEnd::WheelIncrements() {
+  increments_.assign(vertices_.size(), Increment{});
+  for (std::size_t v = 1; v < vertices_.size(); ++v) {
+    const Vertex& a = vertices_[v - 1];
+    const Vertex& b = vertices_[v];
+    const double d = b.path_m - a.path_m;
+    increments_[v].T_previous_current = a.T_odom_body.Inverse() * b.T_odom_body;
+    increments_[v].information = DiagonalInformation(
+        std::max(options_.odometry_min_translation_sigma_m, options_.odometry_translation_sigma_per_m * d),
+        std::max(options_.odometry_min_rotation_sigma_rad, options_.odometry_rotation_sigma_per_m * d));
+  }
+}
+
+// The scan of `vertex` in its body frame, read once while submaps need it.
+StatusOr<matching::PointCloud> RobotFrontEnd::VertexScan(int vertex) {
+  auto cached = scan_cache_.find(vertex);
+  if (cached != scan_cache_.end()) return cached->second;
+  const Vertex& v = vertices_[static_cast<std::size_t>(vertex)];
+  auto scan = ReadScan(robot_.scan_paths[static_cast<std::size_t>(v.scan)]);
+  if (!scan.ok()) return scan.status();
+  return ToBody(*scan, robot_.sensor.T_body_sensor);
+}
+
+// Step 1b: each increment registered too, fused, and dead reckoning rebuilt
+// from the fused chain. The target is a local map, the scans of the last
+// scan_odometry.map_length_m of driving placed by that chain in the frame of
+// the newest of them: one 16-beam revolution alone overlaps the next too
+// little. A vertex whose scan cannot be read or registered keeps its wheel
+// increment.
+void RobotFrontEnd::ScanOdometry() {
+  if (vertices_.empty()) return;
+  const double cpu0 = ThreadCpuSeconds();
+  std::deque<std::pair<std::size_t, matching::PointCloud>> recent;  // body-frame scans, oldest first
+  for (std::size_t v = 0; v < vertices_.size(); ++v) {
+    if (v > 0) vertices_[v].T_odom_body = vertices_[v - 1].T_odom_body * increments_[v].T_previous_current;
+    auto scan = VertexScan(static_cast<int>(v));
+    if (!scan.ok()) {
+      if (v > 0) ++stats_.scan_odometry_refused;
+      continue;
+    }
+    if (v > 0 && !recent.empty() && RegisterIncrement(v, recent, *scan)) {
+      ++stats_.scan_odometry_fused;
+    } else if (v > 0) {
+      ++stats_.scan_odometry_refused;
+    }
+    recent.emplace_back(v, std::move(*scan));
+    while (vertices_[v].path_m - vertices_[recent.front().first].path_m > options_.scan_odometry.map_length_m) {
+      recent.pop_front();
+    }
+  }
+  stats_.scan_odometry_cpu_s += ThreadCpuSeconds() - cpu0;
+}
+
+// Registers vertex v's scan to the local map of `recent` and, when accepted,
+// fuses the measured increment v-1 -> v into increments_[v] and moves
+// vertex v's dead-reckoning pose with it.
+bool RobotFrontEnd::RegisterIncrement(std::size_t v,
+                                      const std::deque<std::pair<std::size_t, matching::PointCloud>>& recent,
+                                      const matching::PointCloud& scan) {
+  const std::size_t a = recent.back().first;  // the local map's frame
+  const Pose3 T_a_odom = vertices_[a].T_odom_body.Inverse();
+  matching::PointCloud map;
+  for (const auto& [u, cloud] : recent) {
+    const Pose3 T_a_u = T_a_odom * vertices_[u].T_odom_body;
+    const Eigen::Matrix3f R = T_a_u.R().cast<float>();
+    const Eigen::Vector3f t = T_a_u.translation.cast<float>();
+    for (const Eigen::Vector3f& p : cloud.points) map.points.push_back(R * p + t);
+    map.colors.insert(map.colors.end(), cloud.colors.begin(), cloud.colors.end());
+  }
+  map.sensor_origin = recent.back().second.sensor_origin;
+  auto target = ScanSurface(map, options_.matching.preprocess);
+  auto source = ScanSurface(scan, options_.matching.preprocess);
+  if (!target.ok() || !source.ok()) return false;
+  const matching::IcpTarget icp_target(std::move(*target));
+  const Pose3 T_a_v_wheel = T_a_odom * vertices_[v].T_odom_body;
+  const ScanRegistration r = RegisterConsecutive(icp_target, *source, T_a_v_wheel, options_.scan_odometry,
+                                                 options_.matching.icp, options_.matching.constraint);
+  if (!r.accepted) return false;
+  const Pose3 T_previous_a = vertices_[v - 1].T_odom_body.Inverse() * vertices_[a].T_odom_body;
+  const FusedIncrement f = FuseIncrements(increments_[v].T_previous_current, increments_[v].information,
+                                          T_previous_a * r.T_previous_current, r.information);
+  increments_[v] = {f.T_previous_current, f.information};
+  vertices_[v].T_odom_body = vertices_[v - 1].T_odom_body * f.T_previous_current;
+  return true;
+}
+
 Status RobotFrontEnd::AddOdometry() {
   PoseGraph& graph = subgraph_.inner;
   for (std::size_t v = 0; v < vertices_.size(); ++v) {
     const int vi = static_cast<int>(v);
     CMAP_RETURN_IF_ERROR(graph.AddPose(VertexKey(vi), vertices_[v].T_odom_body));
     if (v == 0) continue;
-    const Vertex& a = vertices_[v - 1];
-    const Vertex& b = vertices_[v];
-    const double d = b.path_m - a.path_m;
     PoseConstraint c;
     c.from = VertexKey(vi - 1);
     c.to = VertexKey(vi);
-    c.T_from_to = a.T_odom_body.Inverse() * b.T_odom_body;
-    c.information = DiagonalInformation(
-        std::max(options_.odometry_min_translation_sigma_m, options_.odometry_translation_sigma_per_m * d),
-        std::max(options_.odometry_min_rotation_sigma_rad, options_.odometry_rotation_sigma_per_m * d));
+    c.T_from_to = increments_[v].T_previous_current;
+    c.information = increments_[v].information;
     c.kind = ConstraintKind::kOdometry;
     CMAP_RETURN_IF_ERROR(graph.AddConstraint(c));
   }
@@ -188,9 +279,9 @@ StatusOr<matching::PointCloud> RobotFrontEnd::BuildSubmap(int vertex) {
     if (anchor.path_m - source.path_m > options_.submap_length_m) break;
     auto cached = scan_cache_.find(v);
     if (cached == scan_cache_.end()) {
-      auto scan = ReadScan(robot_.scan_paths[static_cast<std::size_t>(source.scan)]);
+      auto scan = VertexScan(v);
       if (!scan.ok()) return scan.status();
-      cached = scan_cache_.emplace(v, ToBody(*scan, robot_.sensor.T_body_sensor)).first;
+      cached = scan_cache_.emplace(v, std::move(*scan)).first;
     }
     const Pose3 T_anchor_source = T_body_odom * source.T_odom_body;
     const Eigen::Matrix3f R = T_anchor_source.R().cast<float>();
@@ -262,6 +353,8 @@ void RobotFrontEnd::TryLoopClosure(int vertex, const matching::ScanFeatures& fea
 
 Status RobotFrontEnd::ProcessRecording() {
   SelectVertices();
+  WheelIncrements();
+  if (options_.scan_odometry.enabled) ScanOdometry();
   CMAP_RETURN_IF_ERROR(AddOdometry());
   if (options_.detections) AddDetections();
   double next_submap_m = options_.submap_length_m;  // the first submap needs a full length

@@ -5,6 +5,9 @@
 //   1. vertices: one pose per keyframe_period_s of the robot's clock, at its
 //      odometry (T_odom_body), joined by odometry constraints whose noise
 //      grows with the distance driven;
+//  1b. optionally (scan_odometry), each increment also measured by
+//      registering the vertex's scan to the previous vertex's, and fused
+//      with the wheel increment (scan_odometry.h);
 //   2. submaps: every submap_spacing_m of driving, the vertex scans of the
 //      last submap_length_m are merged into that vertex's body frame (one
 //      16-beam revolution holds too little structure on regolith to
@@ -30,6 +33,7 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <memory>
 #include <optional>
@@ -41,6 +45,7 @@
 #include "io/dataset.h"
 #include "matching/options.h"
 #include "matching/submap_matcher.h"
+#include "mapping/scan_odometry.h"
 
 namespace cmap::mapping {
 
@@ -54,6 +59,10 @@ struct FrontEndOptions {
   double odometry_min_translation_sigma_m = 0.005;
   double odometry_rotation_sigma_per_m = 0.002;  // rad per metre
   double odometry_min_rotation_sigma_rad = 0.002;
+  // Step 1b: consecutive vertices' scans registered and fused with the wheel
+  // increment (scan_odometry.h); the scans use matching.preprocess and
+  // matching.icp, and pass matching.constraint's gates.
+  ScanOdometryOptions scan_odometry;
   // Submaps (keyframes for matching).
   double submap_spacing_m = 5.0;
   double submap_length_m = 10.0;
@@ -84,6 +93,8 @@ struct FrontEndStats {
   int vertices = 0;
   int keyframes = 0;
   int scans_rejected = 0;  // unreadable, or too little structure for features
+  int scan_odometry_fused = 0;    // increments measured by registration too
+  int scan_odometry_refused = 0;  // registration failed a gate: wheel alone
   int loop_closures = 0;
   int loop_closures_gated = 0;  // matched but refused by the odometry gate
   int detection_separators = 0;
@@ -93,6 +104,7 @@ struct FrontEndStats {
   std::uint64_t summary_bytes = 0;  // keypoint and descriptor payload published
   // Why matches ended, by MatchTerminationName (loop closures and team matching).
   std::map<std::string, int> match_terminations;
+  double scan_odometry_cpu_s = 0.0;  // thread CPU time in step 1b
   double features_cpu_s = 0.0;      // thread CPU time in steps 1-3
   double matching_cpu_s = 0.0;      // thread CPU time in steps 5-6
 };
@@ -141,13 +153,24 @@ class RobotFrontEnd {
     std::uint64_t index = 0;  // key index: stamp / keyframe_period_s
     int scan = 0;             // index into the recording
     double stamp_s = 0.0;
-    double path_m = 0.0;  // distance driven since the start (odometry)
+    double path_m = 0.0;  // distance driven since the start (wheel odometry)
+    // Dead reckoning: wheel odometry, or with scan odometry the chain of
+    // fused increments from the first wheel pose.
     Pose3 T_odom_body;
+  };
+  struct Increment {  // from the previous vertex to this one
+    Pose3 T_previous_current;
+    Matrix6d information = Matrix6d::Zero();
   };
 
   RobotFrontEnd(const FrontEndOptions& options, RobotDataset robot, std::map<std::string, RobotId> ids,
                 std::unique_ptr<matching::SubmapMatcher> matcher);
   void SelectVertices();
+  void WheelIncrements();
+  void ScanOdometry();
+  bool RegisterIncrement(std::size_t v, const std::deque<std::pair<std::size_t, matching::PointCloud>>& recent,
+                         const matching::PointCloud& scan);
+  StatusOr<matching::PointCloud> VertexScan(int vertex);
   Status AddOdometry();
   void AddDetections();
   StatusOr<matching::PointCloud> BuildSubmap(int vertex);
@@ -161,6 +184,7 @@ class RobotFrontEnd {
   RobotId robot_id_ = 0;
   std::unique_ptr<matching::SubmapMatcher> matcher_;
   std::vector<Vertex> vertices_;
+  std::vector<Increment> increments_;  // increments_[v]: vertex v-1 -> v; [0] unused
   std::map<std::uint64_t, int> vertex_by_index_;  // key index -> vertices_
   std::vector<Keyframe> keyframes_;
   std::map<int, matching::PointCloud> scan_cache_;  // vertex -> scan in body frame

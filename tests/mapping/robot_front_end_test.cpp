@@ -4,9 +4,12 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <Eigen/Eigenvalues>
 #include <filesystem>
 
+#include "mapping/front_end_yaml.h"
 #include "simulation/simulator.h"
 #include "test_paths.h"
 
@@ -62,6 +65,13 @@ Pose3 TruthAt(const RobotDataset& robot, double stamp_s) {
   return {};
 }
 
+std::unique_ptr<RobotFrontEnd> Processed(const std::string& name, const FrontEndOptions& options) {
+  auto front_end = RobotFrontEnd::Create(Recording(), name, options);
+  EXPECT_TRUE(front_end.ok()) << front_end.status().ToString();
+  EXPECT_TRUE((*front_end)->ProcessRecording().ok());
+  return std::move(*front_end);
+}
+
 std::unique_ptr<RobotFrontEnd> Processed(const std::string& name) {
   FrontEndOptions options;
   options.matching.correspondences.window_radius_m = 30;
@@ -106,6 +116,66 @@ TEST(RobotFrontEnd, VerticesEverySecondAtTheirOdometryPosesAndOdometryEdgesBetwe
   // About 21 m driven: submaps at 10, 15 and 20 m.
   EXPECT_EQ(front_end->num_keyframes(), 3);
   EXPECT_EQ(front_end->stats().scans_rejected, 0);
+}
+
+// Registering the scans measures each 1 s increment's rotation better than
+// the wheels do (their heading drifts), on a lidar and on a stereo robot;
+// the translation comes out a little worse at this scale, and heading is
+// what the drift over hundreds of metres grows from. Measured, RMS per
+// increment, fused against wheel: rotation 2.4 / 3.9 mrad lidar, 1.4 / 5.0
+// stereo; translation 2.2 / 1.6 cm lidar, 2.3 / 1.8 stereo.
+TEST(RobotFrontEnd, ScanOdometryMeasuresHeadingBetterThanWheelsAndConsistently) {
+  for (const char* name : {"reu1", "reu3"}) {
+    SCOPED_TRACE(name);
+    const RobotDataset& robot = Robot(name);
+    const std::string config = name == std::string("reu3") ? "stereo" : "lidar";
+    auto options = LoadFrontEndOptions((cmap::testing::SourceDir() / "configs/mapping" / (config + ".yaml")).string());
+    ASSERT_TRUE(options.ok()) << options.status().ToString();
+    ASSERT_TRUE(options->scan_odometry.enabled);  // as shipped
+    const auto scan = Processed(name, *options);
+    options->scan_odometry.enabled = false;
+    const auto wheel = Processed(name, *options);
+    // RMS over the odometry edges of the translation and rotation error
+    // against the true increment.
+    double nees = 0.0;  // of the fused increments, against their information
+    auto rms_errors = [&](const RobotFrontEnd& f) {
+      double sum_m2 = 0.0, sum_rad2 = 0.0;
+      int n = 0;
+      nees = 0.0;
+      for (const auto& c : f.subgraph().inner.constraints()) {
+        if (c.kind != ConstraintKind::kOdometry) continue;
+        const Pose3 truth = TruthAt(robot, static_cast<double>(KeyIndex(c.from))).Inverse() *
+                            TruthAt(robot, static_cast<double>(KeyIndex(c.to)));
+        sum_m2 += std::pow(TranslationDistance(c.T_from_to, truth), 2);
+        sum_rad2 += std::pow(RotationAngle(c.T_from_to, truth), 2);
+        const Vector6d error = LogSE3(c.T_from_to.Inverse() * truth);
+        nees += error.dot(c.information * error);
+        ++n;
+      }
+      nees /= n;
+      return std::pair(std::sqrt(sum_m2 / n), std::sqrt(sum_rad2 / n));
+    };
+    const auto [wheel_m, wheel_rad] = rms_errors(*wheel);
+    const auto [scan_m, scan_rad] = rms_errors(*scan);
+    // Consistent (6 on average for 6 degrees of freedom, measured 3.4 lidar
+    // and 5.4 stereo), not overconfident: information_scale 0.3 gave 17 and 14.
+    EXPECT_LT(nees, 10.0);
+    EXPECT_GT(nees, 1.0);
+    EXPECT_LT(scan_rad, 0.85 * wheel_rad) << "wheel " << wheel_rad;
+    EXPECT_LT(scan_m, 1.6 * wheel_m) << "wheel " << wheel_m;
+    EXPECT_GE(scan->stats().scan_odometry_fused, 20);  // of 25 increments
+    EXPECT_EQ(scan->stats().scan_odometry_fused + scan->stats().scan_odometry_refused, 25);
+    // Fused information is the wheel's plus the registration's: never below the wheel's.
+    for (const auto& c : scan->subgraph().inner.constraints()) {
+      if (c.kind != ConstraintKind::kOdometry) continue;
+      const auto& others = wheel->subgraph().inner.constraints();
+      const auto w = std::find_if(others.begin(), others.end(),
+                                  [&](const PoseConstraint& o) { return o.from == c.from && o.to == c.to; });
+      ASSERT_NE(w, others.end());
+      EXPECT_GT(Eigen::SelfAdjointEigenSolver<Matrix6d>(c.information - w->information).eigenvalues().minCoeff(),
+                -1e-6 * c.information.norm());
+    }
+  }
 }
 
 TEST(RobotFrontEnd, DetectionsBecomeSeparatorsCloseToTheTruth) {
