@@ -10,8 +10,15 @@
 namespace cmap::consensus {
 namespace {
 
-// Relative ridge on the coarse system: invisible next to any constraint,
-// enough to keep a chunk that nothing ties to the team from making it singular.
+// Ridge on the coarse system, as a fraction of each chunk's own 6 x 6
+// diagonal block (its stiffness against its neighbours held still). It keeps
+// a group of chunks that nothing ties to a pinned one from making the system
+// singular, and is invisible unless a mode of the team is over 1e9 times
+// softer than its chunks are on their own. A ridge relative to the largest
+// diagonal of the whole system, as before, was not: rotations of chunks far
+// from the world origin carry its lever arm squared (1e6 on parking-garage,
+// 250 m out), and it damped the garage's soft deformation (a 4 m bend for
+// 7e-4 of chi2) to a few per cent of the Gauss-Newton step per coarse sweep.
 constexpr double kRidge = 1e-9;
 
 using BlockKey = std::pair<Key, Key>;
@@ -134,7 +141,7 @@ StatusOr<std::map<Key, Vector6d>> SolveCoarse(
   // Sparse: a chunk couples only to the chunks its constraints reach.
   std::vector<Eigen::Triplet<double>> triplets;
   Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
-  double scale = 1.0;
+  std::map<int, Matrix6d> diagonal;  // by variable offset
   for (const auto& [sender, c] : contributions) {
     if (!live.count(sender)) continue;
     for (const auto& b : c.hessian) {
@@ -145,7 +152,7 @@ StatusOr<std::map<Key, Vector6d>> SolveCoarse(
           triplets.emplace_back(i->second + r, j->second + k, b.H(r, k));
           if (b.row != b.col) triplets.emplace_back(j->second + k, i->second + r, b.H(r, k));
         }
-      if (b.row == b.col) scale = std::max(scale, b.H.diagonal().maxCoeff());
+      if (b.row == b.col) diagonal.try_emplace(i->second, Matrix6d::Zero()).first->second += b.H;
     }
     for (const auto& [v, gv] : c.gradient) {
       const auto i = index.find(v);
@@ -153,7 +160,16 @@ StatusOr<std::map<Key, Vector6d>> SolveCoarse(
     }
   }
   if (n == 0) return std::map<Key, Vector6d>{};
-  for (int i = 0; i < n; ++i) triplets.emplace_back(i, i, kRidge * scale);
+  for (const auto& [v, i] : index) {
+    // A chunk no constraint reaches across its border has no gradient
+    // either: any ridge leaves it at zero.
+    const auto it = diagonal.find(i);
+    const bool reached = it != diagonal.end() && it->second.trace() > 0.0;
+    const Matrix6d ridge = reached ? Matrix6d(kRidge * it->second) : Matrix6d::Identity();
+    for (int r = 0; r < 6; ++r)
+      for (int k = 0; k < 6; ++k)
+        if (ridge(r, k) != 0.0) triplets.emplace_back(i + r, i + k, ridge(r, k));
+  }
   Eigen::SparseMatrix<double> H(n, n);
   H.setFromTriplets(triplets.begin(), triplets.end());
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(H);

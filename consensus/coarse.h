@@ -57,8 +57,10 @@ CoarseContribution ComputeCoarseContribution(const RobotSubgraph& problem, const
 
 // Sums `contributions` (one per robot of the live team, in robot order, so
 // every agent gets bit-identical sums), drops pinned variables and those of
-// robots outside `live`, and solves H delta = -g (sparse LDLT, a 1e-9
-// relative ridge for variables nothing constrains). Returns delta for every
+// robots outside `live`, and solves H delta = -g (sparse LDLT; a ridge of
+// 1e-9 times each chunk's own diagonal block keeps chunks nothing ties to a
+// pinned one regular without damping soft modes, whatever the units or the
+// distance from the world origin). Returns delta for every
 // free variable of a live robot (absent: zero); fails when the solve is not
 // finite.
 StatusOr<std::map<Key, Vector6d>> SolveCoarse(

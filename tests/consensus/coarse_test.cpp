@@ -81,16 +81,28 @@ TEST(Coarse, RobustWeightIsTheDerivativeOfTheLoss) {
 // The team at its optimum with one robot moved rigidly: the coarse step
 // (iterated, since the motion is large) must put it back, because only
 // rigid motions separate the perturbed team from the optimum.
-TEST(Coarse, UndoesARigidMotionOfOneRobot) {
+// smallGrid3D at its optimum, split into three robots, with every pose
+// moved by `T_world_grid` (the optimum of the moved graph is the moved optimum).
+std::vector<RobotSubgraph> GridTeamAtTheOptimum(const Pose3& T_world_grid) {
   auto grid = ReadG2o(testing::SharedData("pgo3d_benchmarks/smallGrid3D.g2o").string());
-  ASSERT_TRUE(grid.ok());
+  EXPECT_TRUE(grid.ok());
   PoseGraph optimum = grid->graph;
-  ASSERT_TRUE(SolvePoseGraph(SolverOptions{}, &optimum).ok());
-  auto team = *SplitContiguous(optimum, 3);
+  EXPECT_TRUE(SolvePoseGraph(SolverOptions{}, &optimum).ok());
+  for (const auto& [key, pose] : grid->graph.poses())
+    EXPECT_TRUE(optimum.SetPose(key, (T_world_grid * optimum.pose(key)).Normalized()).ok());
+  return *SplitContiguous(optimum, 3);
+}
+
+// Five coarse steps on the grid team after robot 1 was moved rigidly off the
+// optimum (the same motion in the grid's frame wherever the grid is); returns
+// the largest translation left from the optimum (m).
+double ErrorAfterUndoingARigidMotionOfRobotOne(const Pose3& T_world_grid) {
+  const std::vector<RobotSubgraph> team = GridTeamAtTheOptimum(T_world_grid);
   std::map<RobotId, std::map<Key, Pose3>> poses;
   for (const auto& sub : team) poses[sub.robot] = sub.inner.poses();
   const auto reference = poses;
-  const Pose3 motion = ExpSE3((Vector6d() << 0.5, -0.3, 0.2, 0.05, -0.04, 0.03).finished());
+  const Pose3 motion = T_world_grid * ExpSE3((Vector6d() << 0.5, -0.3, 0.2, 0.05, -0.04, 0.03).finished()) *
+                       T_world_grid.Inverse();
   for (auto& [key, pose] : poses[1]) pose = motion * pose;
 
   const std::set<RobotId> live{0, 1, 2};
@@ -106,7 +118,8 @@ TEST(Coarse, UndoesARigidMotionOfOneRobot) {
                                                     neighbours);
     }
     auto delta = SolveCoarse(shares, live);
-    ASSERT_TRUE(delta.ok()) << delta.status().ToString();
+    EXPECT_TRUE(delta.ok()) << delta.status().ToString();
+    if (!delta.ok()) return 1e300;
     EXPECT_FALSE(delta->count(MakeKey(0, 0))) << "the pinned robot moved";
     EXPECT_EQ(delta->size(), 2u);
     for (auto& [r, p] : poses) ApplyCoarseCorrection(*delta, 0, &p);
@@ -114,7 +127,56 @@ TEST(Coarse, UndoesARigidMotionOfOneRobot) {
   double worst = 0.0;
   for (const auto& [r, p] : poses)
     for (const auto& [key, pose] : p) worst = std::max(worst, TranslationDistance(pose, reference.at(r).at(key)));
-  EXPECT_LT(worst, 1e-6);
+  return worst;
+}
+
+TEST(Coarse, UndoesARigidMotionOfOneRobot) {
+  EXPECT_LT(ErrorAfterUndoingARigidMotionOfRobotOne(Pose3::Identity()), 1e-6);
+}
+
+// The step must not depend on where the world origin is: far from it a
+// chunk's rotation carries the lever arm squared in H, and a ridge scaled by
+// the largest diagonal then damps the step (it stalled parking-garage).
+TEST(Coarse, UndoesARigidMotionOfOneRobotTwentyKilometresFromTheOrigin) {
+  const Pose3 far(Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())),
+                  Eigen::Vector3d(2e4, -1e4, 300.0));
+  EXPECT_LT(ErrorAfterUndoingARigidMotionOfRobotOne(far), 1e-6);
+}
+
+// Two free chunks: `a` tied to a pinned chunk by a stiff link (1e6), `b`
+// tied to `a` by a soft one (1e-6) that wants it 1 m along x. The exact
+// Gauss-Newton step is a = 0, b = 1 m; a mode 1e12 times softer than the
+// stiffest link is what parking-garage's bend looks like to the coarse system.
+TEST(Coarse, TakesTheFullStepAlongAModeFarSofterThanTheStiffestLink) {
+  const Key pinned = MakeKey(0, 0), a = MakeKey(1, 0), b = MakeKey(2, 0);
+  const Matrix6d stiff = 1e6 * Matrix6d::Identity(), soft = 1e-6 * Matrix6d::Identity();
+  const Vector6d x_unit = Vector6d::Unit(0);
+  std::map<RobotId, CoarseContribution> shares;
+  shares[0].pinned = {pinned};
+  shares[0].hessian = {{pinned, pinned, stiff}, {pinned, a, -stiff}};
+  shares[1].hessian = {{a, a, stiff + soft}, {a, b, -soft}};
+  shares[1].gradient = {{a, soft * x_unit}};
+  shares[2].hessian = {{b, b, soft}};
+  shares[2].gradient = {{b, -soft * x_unit}};
+  auto delta = SolveCoarse(shares, {0, 1, 2});
+  ASSERT_TRUE(delta.ok()) << delta.status().ToString();
+  EXPECT_LT((delta->at(b) - x_unit).norm(), 1e-6) << "b moved by " << delta->at(b).transpose();
+  EXPECT_LT(delta->at(a).norm(), 1e-9) << "a moved by " << delta->at(a).transpose();
+}
+
+// A chunk with no constraint across its border neither moves nor makes the
+// system singular.
+TEST(Coarse, LeavesAnUntiedChunkAlone) {
+  const Key a = MakeKey(1, 0), lone = MakeKey(1, 5);
+  std::map<RobotId, CoarseContribution> shares;
+  shares[0].pinned = {MakeKey(0, 0)};
+  shares[0].hessian = {{MakeKey(0, 0), a, -Matrix6d::Identity()}};
+  shares[1].hessian = {{a, a, Matrix6d::Identity()}, {lone, lone, Matrix6d::Zero()}};
+  shares[1].gradient = {{a, Vector6d::Ones()}, {lone, Vector6d::Zero()}};
+  auto delta = SolveCoarse(shares, {0, 1});
+  ASSERT_TRUE(delta.ok()) << delta.status().ToString();
+  EXPECT_LT((delta->at(a) + Vector6d::Ones()).norm(), 1e-6) << delta->at(a).transpose();
+  EXPECT_EQ(delta->at(lone), Vector6d::Zero());
 }
 
 }  // namespace
