@@ -51,6 +51,20 @@ void SetUnitInformation(std::vector<RobotSubgraph>* team) {
   }
 }
 
+// The centralised reference in the team's gauge (consensus/ordering.h: the
+// lowest robot id's lowest vertex keeps its pose). Left to itself the
+// centralised solver fixes the lowest key, which beyond 26 robots belongs to
+// robot 26 (Symbol 'A' sorts before 'a'), and the pose errors then compared
+// two gauges: blocks_world/49robots showed 21 m between estimates that differ
+// by a rigid motion to 0.2 mm.
+void UseTheTeamsGauge(const std::vector<RobotSubgraph>& team, PoseGraph* central) {
+  if (!central->fixed().empty() || central->HasAbsoluteConstraints()) return;
+  const RobotSubgraph* holder = nullptr;
+  for (const auto& sub : team)
+    if (sub.inner.num_poses() > 0 && (!holder || sub.robot < holder->robot)) holder = &sub;
+  if (holder) (void)central->SetFixed(holder->inner.poses().begin()->first);
+}
+
 double MaxPoseError(const PoseGraph& a, const PoseGraph& b) {
   double worst = 0.0;
   for (const auto& [key, pose] : a.poses()) worst = std::max(worst, TranslationDistance(pose, b.pose(key)));
@@ -103,6 +117,7 @@ int RunBenchConsensus(const BenchConsensusArgs& args) {
     return 1;
   }
   PoseGraph central = *merged;
+  UseTheTeamsGauge(*team, &central);
   SolverOptions central_options;
   central_options.chordal_weights = options.agent.weights;
   const SolverSummary cs = SolvePoseGraph(central_options, &central);
