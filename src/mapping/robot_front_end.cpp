@@ -5,6 +5,7 @@
 #include <cmath>
 #include <ctime>
 #include <deque>
+#include <limits>
 #include <optional>
 #include <utility>
 
@@ -164,32 +165,27 @@ StatusOr<matching::PointCloud> RobotFrontEnd::VertexScan(int vertex) {
   return ToBody(*scan, robot_.sensor.T_body_sensor);
 }
 
-// Step 1b: each increment registered too, fused, and dead reckoning rebuilt
-// from the fused chain. The target is a local map, the scans of the last
-// scan_odometry.map_length_m of driving placed by that chain in the frame of
-// the newest of them: one 16-beam revolution alone overlaps the next too
-// little. A vertex whose scan cannot be read or registered keeps its wheel
-// increment.
-void RobotFrontEnd::ScanOdometry() {
-  if (vertices_.empty()) return;
+// Step 1b: increment v registered too, fused, and vertex v's dead
+// reckoning moved to the fused chain. The target is a local map, the scans
+// of the last scan_odometry.map_length_m of driving placed by that chain in
+// the frame of the newest of them: one 16-beam revolution alone overlaps the
+// next too little. A vertex whose scan cannot be read or registered keeps
+// its wheel increment.
+void RobotFrontEnd::ScanOdometryStep(std::size_t v) {
   const double cpu0 = ThreadCpuSeconds();
-  std::deque<std::pair<std::size_t, matching::PointCloud>> recent;  // body-frame scans, oldest first
-  for (std::size_t v = 0; v < vertices_.size(); ++v) {
-    if (v > 0) vertices_[v].T_odom_body = vertices_[v - 1].T_odom_body * increments_[v].T_previous_current;
-    auto scan = VertexScan(static_cast<int>(v));
-    if (!scan.ok()) {
-      if (v > 0) ++stats_.scan_odometry_refused;
-      continue;
+  if (v > 0) vertices_[v].T_odom_body = vertices_[v - 1].T_odom_body * increments_[v].T_previous_current;
+  auto scan = VertexScan(static_cast<int>(v));
+  if (scan.ok()) {
+    if (v > 0) {
+      const bool fused = !recent_scans_.empty() && RegisterIncrement(v, recent_scans_, *scan);
+      ++(fused ? stats_.scan_odometry_fused : stats_.scan_odometry_refused);
     }
-    if (v > 0 && !recent.empty() && RegisterIncrement(v, recent, *scan)) {
-      ++stats_.scan_odometry_fused;
-    } else if (v > 0) {
-      ++stats_.scan_odometry_refused;
+    recent_scans_.emplace_back(v, std::move(*scan));
+    while (vertices_[v].path_m - vertices_[recent_scans_.front().first].path_m > options_.scan_odometry.map_length_m) {
+      recent_scans_.pop_front();
     }
-    recent.emplace_back(v, std::move(*scan));
-    while (vertices_[v].path_m - vertices_[recent.front().first].path_m > options_.scan_odometry.map_length_m) {
-      recent.pop_front();
-    }
+  } else if (v > 0) {
+    ++stats_.scan_odometry_refused;
   }
   stats_.scan_odometry_cpu_s += ThreadCpuSeconds() - cpu0;
 }
@@ -227,32 +223,57 @@ bool RobotFrontEnd::RegisterIncrement(std::size_t v,
   return true;
 }
 
-Status RobotFrontEnd::AddOdometry() {
-  PoseGraph& graph = subgraph_.inner;
-  for (std::size_t v = 0; v < vertices_.size(); ++v) {
-    const int vi = static_cast<int>(v);
-    CMAP_RETURN_IF_ERROR(graph.AddPose(VertexKey(vi), vertices_[v].T_odom_body));
-    if (v == 0) continue;
-    PoseConstraint c;
-    c.from = VertexKey(vi - 1);
-    c.to = VertexKey(vi);
-    c.T_from_to = increments_[v].T_previous_current;
-    c.information = increments_[v].information;
-    c.kind = ConstraintKind::kOdometry;
-    CMAP_RETURN_IF_ERROR(graph.AddConstraint(c));
+// Vertex v at its predicted pose, joined to v-1 by its increment.
+Status RobotFrontEnd::AddVertex(std::size_t v, const std::map<Key, Pose3>& estimate) {
+  const int vi = static_cast<int>(v);
+  CMAP_RETURN_IF_ERROR(subgraph_.inner.AddPose(VertexKey(vi), Predicted(vi, estimate)));
+  if (v == 0) return Status::Ok();
+  PoseConstraint c;
+  c.from = VertexKey(vi - 1);
+  c.to = VertexKey(vi);
+  c.T_from_to = increments_[v].T_previous_current;
+  c.information = increments_[v].information;
+  c.kind = ConstraintKind::kOdometry;
+  return subgraph_.inner.AddConstraint(c);
+}
+
+// The newest estimated vertex at or before `vertex`, carried forward by dead
+// reckoning; dead reckoning alone when nothing is estimated yet.
+Pose3 RobotFrontEnd::Predicted(int vertex, const std::map<Key, Pose3>& estimate) const {
+  const Vertex& v = vertices_[static_cast<std::size_t>(vertex)];
+  if (estimate.empty()) return v.T_odom_body;
+  for (int u = vertex; u >= 0; --u) {
+    const auto it = estimate.find(VertexKey(u));
+    if (it == estimate.end()) continue;
+    return it->second * vertices_[static_cast<std::size_t>(u)].T_odom_body.Inverse() * v.T_odom_body;
   }
-  return Status::Ok();
+  return v.T_odom_body;
+}
+
+// Own keyframes' landmarks to where the estimate puts their vertices.
+void RobotFrontEnd::MoveKeyframes(const std::map<Key, Pose3>& estimate) {
+  for (const Keyframe& k : keyframes_) {
+    const Key key = VertexKey(k.vertex);
+    const auto it = estimate.find(key);
+    if (it == estimate.end()) continue;
+    (void)matcher_->UpdateKeyframePose({static_cast<std::uint32_t>(robot_id_), KeyIndex(key)}, it->second);
+  }
 }
 
 // Step 4: a detection at a vertex stamp of both robots is a separator
 // T_observer_target between them; its covariance comes with it.
-void RobotFrontEnd::AddDetections() {
-  for (const RobotDetection& d : robot_.detections) {
+void RobotFrontEnd::AddDetections(double until_s) {
+  detection_done_.resize(robot_.detections.size(), false);
+  for (std::size_t i = 0; i < robot_.detections.size(); ++i) {
+    const RobotDetection& d = robot_.detections[i];
+    if (detection_done_[i] || d.stamp_s > until_s) continue;
+    detection_done_[i] = true;
     const auto target = robot_ids_.find(d.target);
     const auto index = GridIndex(d.stamp_s, options_.keyframe_period_s);
     Eigen::LDLT<Matrix6d> ldlt(d.covariance);
     if (target == robot_ids_.end() || target->second == robot_id_ || !index || !vertex_by_index_.count(*index) ||
-        ldlt.info() != Eigen::Success || !ldlt.isPositive()) {
+        static_cast<std::size_t>(vertex_by_index_.at(*index)) >= processed_ || ldlt.info() != Eigen::Success ||
+        !ldlt.isPositive()) {
       ++stats_.detections_skipped;
       continue;
     }
@@ -299,7 +320,7 @@ StatusOr<matching::PointCloud> RobotFrontEnd::BuildSubmap(int vertex) {
   return submap;
 }
 
-void RobotFrontEnd::AddSubmap(int vertex) {
+void RobotFrontEnd::AddSubmap(int vertex, const std::map<Key, Pose3>& estimate) {
   auto submap = BuildSubmap(vertex);
   matching::StageTimings timings;
   auto features = submap.ok() ? matcher_->ExtractFeatures(*submap, &timings)
@@ -309,10 +330,10 @@ void RobotFrontEnd::AddSubmap(int vertex) {
     ++stats_.scans_rejected;
     return;
   }
-  if (options_.loop_closures) TryLoopClosure(vertex, *features);
+  if (options_.loop_closures) TryLoopClosure(vertex, *features, estimate);
   const Vertex& v = vertices_[static_cast<std::size_t>(vertex)];
   const auto index = KeyIndex(VertexKey(vertex));
-  if (!matcher_->AddKeyframe(index, v.stamp_s, v.T_odom_body, *features).ok()) {
+  if (!matcher_->AddKeyframe(index, v.stamp_s, Predicted(vertex, estimate), *features).ok()) {
     ++stats_.scans_rejected;
     return;
   }
@@ -320,8 +341,10 @@ void RobotFrontEnd::AddSubmap(int vertex) {
   stats_.keyframes = static_cast<int>(keyframes_.size());
 }
 
-// Step 3, against own keyframes placed by odometry.
-void RobotFrontEnd::TryLoopClosure(int vertex, const matching::ScanFeatures& features) {
+// Step 3, against own keyframes placed by dead reckoning, or (online mode)
+// where the estimate puts them, with the window at the predicted pose.
+void RobotFrontEnd::TryLoopClosure(int vertex, const matching::ScanFeatures& features,
+                                   const std::map<Key, Pose3>& estimate) {
   const Vertex& current = vertices_[static_cast<std::size_t>(vertex)];
   const auto old_enough = [&](const matching::KeyframeId& k) {
     if (static_cast<RobotId>(k.robot_id) != robot_id_) return false;
@@ -330,13 +353,14 @@ void RobotFrontEnd::TryLoopClosure(int vertex, const matching::ScanFeatures& fea
            current.path_m - vertices_[static_cast<std::size_t>(it->second)].path_m >= options_.loop_min_path_m;
   };
   matching::StageTimings timings;
-  const matching::MatchConstraint m = matcher_->Match(features, current.T_odom_body, &timings, old_enough);
+  const Pose3 T_current = Predicted(vertex, estimate);
+  const matching::MatchConstraint m = matcher_->Match(features, T_current, &timings, old_enough);
   stats_.matching_cpu_s += timings.total_ms() / 1e3;
   ++stats_.match_terminations[matching::MatchTerminationName(m.termination)];
   if (!m.accepted() || !old_enough(m.matched_keyframe)) return;
-  const Vertex& old = vertices_[static_cast<std::size_t>(vertex_by_index_.at(m.matched_keyframe.keyframe_id))];
-  const double path = current.path_m - old.path_m;
-  if (!WithinGate(m.T_keyframe_scan, old.T_odom_body.Inverse() * current.T_odom_body,
+  const int old_vertex = vertex_by_index_.at(m.matched_keyframe.keyframe_id);
+  const double path = current.path_m - vertices_[static_cast<std::size_t>(old_vertex)].path_m;
+  if (!WithinGate(m.T_keyframe_scan, Predicted(old_vertex, estimate).Inverse() * T_current,
                   options_.loop_gate_m + options_.loop_gate_fraction * path,
                   options_.loop_gate_rad + options_.loop_gate_rad_per_m * path)) {
     ++stats_.loop_closures_gated;
@@ -351,28 +375,37 @@ void RobotFrontEnd::TryLoopClosure(int vertex, const matching::ScanFeatures& fea
   if (subgraph_.inner.AddConstraint(c).ok()) ++stats_.loop_closures;
 }
 
-Status RobotFrontEnd::ProcessRecording() {
-  SelectVertices();
-  WheelIncrements();
-  if (options_.scan_odometry.enabled) ScanOdometry();
-  CMAP_RETURN_IF_ERROR(AddOdometry());
-  if (options_.detections) AddDetections();
-  double next_submap_m = options_.submap_length_m;  // the first submap needs a full length
-  for (std::size_t v = 0; v < vertices_.size(); ++v) {
-    if (vertices_[v].path_m < next_submap_m) continue;
-    AddSubmap(static_cast<int>(v));
-    next_submap_m = vertices_[v].path_m + options_.submap_spacing_m;
+Status RobotFrontEnd::ProcessUntil(double until_s, const std::map<Key, Pose3>& estimate) {
+  if (!started_) {
+    SelectVertices();
+    WheelIncrements();
+    next_submap_m_ = options_.submap_length_m;  // the first submap needs a full length
+    started_ = true;
   }
+  MoveKeyframes(estimate);
+  for (; processed_ < vertices_.size() && vertices_[processed_].stamp_s <= until_s; ++processed_) {
+    const std::size_t v = processed_;
+    if (options_.scan_odometry.enabled) ScanOdometryStep(v);
+    CMAP_RETURN_IF_ERROR(AddVertex(v, estimate));
+    if (vertices_[v].path_m >= next_submap_m_) {
+      AddSubmap(static_cast<int>(v), estimate);
+      next_submap_m_ = vertices_[v].path_m + options_.submap_spacing_m;
+    }
+  }
+  if (options_.detections) AddDetections(until_s);
   return Status::Ok();
 }
 
+Status RobotFrontEnd::ProcessRecording() {
+  return ProcessUntil(std::numeric_limits<double>::infinity(), {});
+}
+
 std::vector<matching::LandmarkSummary> RobotFrontEnd::Summaries(const std::map<Key, Pose3>& estimate) {
+  MoveKeyframes(estimate);
   std::vector<matching::LandmarkSummary> out;
   for (const Keyframe& k : keyframes_) {
     const Key key = VertexKey(k.vertex);
     const matching::KeyframeId id{static_cast<std::uint32_t>(robot_id_), KeyIndex(key)};
-    const auto it = estimate.find(key);
-    if (it != estimate.end()) (void)matcher_->UpdateKeyframePose(id, it->second);
     const Pose3* pose = matcher_->landmarks().KeyframePose(id);
     out.push_back(matching::MakeLandmarkSummary(id.robot_id, id.keyframe_id,
                                                 vertices_[static_cast<std::size_t>(k.vertex)].stamp_s,

@@ -117,10 +117,20 @@ class RobotFrontEnd {
                                                          const std::string& robot_name,
                                                          const FrontEndOptions& options);
 
-  // Steps 1-4 over the whole recording. Scans that cannot be read or
-  // described are counted in stats() and skipped; fails only when the
-  // resulting graph cannot be built (e.g. a non-finite odometry pose).
+  // Steps 1-4 over the whole recording (offline mode). Scans that cannot be
+  // read or described are counted in stats() and skipped; fails only when
+  // the resulting graph cannot be built (e.g. a non-finite odometry pose).
   Status ProcessRecording();
+  // Online mode: steps 1-4 for the vertices and detections stamped up to
+  // until_s (robot clock) not processed yet. `estimate` is the team's latest
+  // (T_team_body by key; empty before the first round): own keyframes move
+  // there, and new vertices, loop-closure windows and gates start from the
+  // newest estimated vertex carried forward by dead reckoning. Calls with a
+  // growing until_s add to the subgraph; ProcessRecording() is one call with
+  // until_s = infinity and no estimate. Fails as ProcessRecording().
+  Status ProcessUntil(double until_s, const std::map<Key, Pose3>& estimate);
+  // Every vertex of the recording processed.
+  bool done() const { return started_ && processed_ == vertices_.size(); }
 
   // The robot's subgraph: vertices at odometry, odometry constraints, loop
   // closures, and separators from its own detections.
@@ -167,15 +177,17 @@ class RobotFrontEnd {
                 std::unique_ptr<matching::SubmapMatcher> matcher);
   void SelectVertices();
   void WheelIncrements();
-  void ScanOdometry();
+  void ScanOdometryStep(std::size_t v);
+  Status AddVertex(std::size_t v, const std::map<Key, Pose3>& estimate);
+  Pose3 Predicted(int vertex, const std::map<Key, Pose3>& estimate) const;
+  void MoveKeyframes(const std::map<Key, Pose3>& estimate);
   bool RegisterIncrement(std::size_t v, const std::deque<std::pair<std::size_t, matching::PointCloud>>& recent,
                          const matching::PointCloud& scan);
   StatusOr<matching::PointCloud> VertexScan(int vertex);
-  Status AddOdometry();
-  void AddDetections();
+  void AddDetections(double until_s);
   StatusOr<matching::PointCloud> BuildSubmap(int vertex);
-  void AddSubmap(int vertex);
-  void TryLoopClosure(int vertex, const matching::ScanFeatures& features);
+  void AddSubmap(int vertex, const std::map<Key, Pose3>& estimate);
+  void TryLoopClosure(int vertex, const matching::ScanFeatures& features, const std::map<Key, Pose3>& estimate);
   Key VertexKey(int vertex) const;
 
   FrontEndOptions options_;
@@ -185,6 +197,12 @@ class RobotFrontEnd {
   std::unique_ptr<matching::SubmapMatcher> matcher_;
   std::vector<Vertex> vertices_;
   std::vector<Increment> increments_;  // increments_[v]: vertex v-1 -> v; [0] unused
+  bool started_ = false;               // vertices selected, wheel increments computed
+  std::size_t processed_ = 0;          // vertices_[0, processed_) are in the subgraph
+  double next_submap_m_ = 0.0;         // path at which the next submap is due
+  std::vector<bool> detection_done_;   // by index into robot_.detections
+  // Scan odometry's local map: body-frame scans of the last map_length_m, oldest first.
+  std::deque<std::pair<std::size_t, matching::PointCloud>> recent_scans_;
   std::map<std::uint64_t, int> vertex_by_index_;  // key index -> vertices_
   std::vector<Keyframe> keyframes_;
   std::map<int, matching::PointCloud> scan_cache_;  // vertex -> scan in body frame
