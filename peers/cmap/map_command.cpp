@@ -1,12 +1,16 @@
-// `cmap map`: the whole offline pipeline of a team in one process, on the
-// in-process bus: each robot's front end over its recording, a consensus
-// round on odometry, loop closures and detections, landmark summaries at
-// that estimate, matching against the other robots' landmarks, and a second
-// round with the new separators. The same steps the peers take over DDS,
-// deterministic, for tuning and for the team benchmark.
+// `cmap map`: the whole pipeline of a team in one process, on the
+// in-process bus, deterministic, for tuning and for the team benchmark.
+// Offline (the peers' mode over DDS): each robot's front end over its whole
+// recording, a consensus round on odometry, loop closures and detections,
+// landmark summaries at that estimate, matching against the other robots'
+// landmarks, and a second round with the new separators. Online (--online
+// EPOCH): the same steps every EPOCH seconds of recording, each front end
+// going on from the latest estimate (the seed paper's second approach).
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
+#include <limits>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -31,6 +35,7 @@ struct MapArgs {
   std::string peer_config_dir = "configs/peers";  // <dir>/<robot name>.yaml, as cmap swarm
   std::string mode;  // empty: the peer configs' consensus.mode
   int threads = 2;
+  double online_epoch_s = 0.0;  // 0: offline
   bool json = false;
 };
 
@@ -119,6 +124,66 @@ nlohmann::json AccuracyJson(const TeamAccuracy& a) {
   return robots;
 }
 
+// Steps 1-4 of every front end up to until_s, one thread per robot, at
+// most `threads` at once. The first failure, naming the robot.
+Status ProcessFrontEnds(std::vector<RobotRun>& runs, const Dataset& dataset, double until_s,
+                        const std::map<Key, Pose3>& estimate, int threads) {
+  for (std::size_t first = 0; first < runs.size(); first += static_cast<std::size_t>(threads)) {
+    std::vector<std::thread> pool;
+    for (std::size_t i = first; i < std::min(runs.size(), first + static_cast<std::size_t>(threads)); ++i) {
+      pool.emplace_back([&runs, &estimate, until_s, i] {
+        runs[i].status = runs[i].front_end->ProcessUntil(until_s, estimate);
+      });
+    }
+    for (auto& t : pool) t.join();
+  }
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    if (!runs[i].status.ok()) return Status(runs[i].status.code(), dataset.robots[i].name + ": " + runs[i].status.message());
+  }
+  return Status::Ok();
+}
+
+// Step 5: every robot's summaries at `estimate` to every other robot, then
+// each keyframe not matched before (from matched_keyframes[i] on) against them.
+std::vector<PoseConstraint> ExchangeAndMatch(std::vector<RobotRun>& runs, const std::map<Key, Pose3>& estimate,
+                                             std::vector<int>* matched_keyframes) {
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    for (const auto& summary : runs[i].front_end->Summaries(estimate)) {
+      for (std::size_t j = 0; j < runs.size(); ++j) {
+        if (j != i) (void)runs[j].front_end->AddSummary(summary);
+      }
+    }
+  }
+  std::vector<PoseConstraint> matched;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    int& k = (*matched_keyframes)[i];
+    for (; k < runs[i].front_end->num_keyframes(); ++k) {
+      if (auto c = runs[i].front_end->MatchAgainstTeam(k, estimate)) matched.push_back(*c);
+    }
+  }
+  return matched;
+}
+
+nlohmann::json AgentsJson(const consensus::TeamResult& t) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& s : t.agents) {
+    a.push_back({{"termination", consensus::TerminationName(s.termination)}, {"message", s.message},
+                 {"sweeps", {s.sweeps_rotation, s.sweeps_pose, s.sweeps_refine}}});
+  }
+  return a;
+}
+
+struct MapRound {
+  double until_s = 0.0;  // recording time the front ends had reached
+  consensus::TeamResult result;
+  std::size_t separators_matched = 0;  // team matches in its graph
+  double seconds = 0.0;                // wall time of the consensus round
+};
+
+double SteadyNow() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
 int RunMap(const MapArgs& args) {
   auto dataset = ReadDataset(args.data);
   if (!dataset.ok()) {
@@ -145,53 +210,56 @@ int RunMap(const MapArgs& args) {
     }
     runs[i].front_end = std::move(*fe);
   }
-  // Front ends are independent: one thread per robot, at most args.threads at once.
-  for (std::size_t first = 0; first < runs.size(); first += static_cast<std::size_t>(args.threads)) {
-    std::vector<std::thread> threads;
-    for (std::size_t i = first; i < std::min(runs.size(), first + static_cast<std::size_t>(args.threads)); ++i) {
-      threads.emplace_back([&runs, i] { runs[i].status = runs[i].front_end->ProcessRecording(); });
-    }
-    for (auto& t : threads) t.join();
-  }
-  for (std::size_t i = 0; i < runs.size(); ++i) {
-    if (!runs[i].status.ok()) {
-      std::cerr << "cmap map: " << dataset->robots[i].name << ": " << runs[i].status.message() << "\n";
-      return 1;
-    }
-  }
-
   if (!args.mode.empty()) team_options.agent.mode = args.mode == "dgs" ? consensus::Mode::kDgs : consensus::Mode::kFull;
-  auto round1 = consensus::RunTeam(Distribute(runs, {}), team_options);
-  if (!round1.ok()) {
-    std::cerr << "cmap map: round 1: " << round1.status().message() << "\n";
-    return 1;
-  }
-  const std::map<Key, Pose3> estimate1 = round1->estimate.poses();
 
-  // Step 5: summaries at the round-1 estimate, exchanged, then matching.
-  for (std::size_t i = 0; i < runs.size(); ++i) {
-    for (const auto& summary : runs[i].front_end->Summaries(estimate1)) {
-      for (std::size_t j = 0; j < runs.size(); ++j) {
-        if (j != i) (void)runs[j].front_end->AddSummary(summary);
+  // A round on the graph so far, started from the latest estimate.
+  std::map<Key, Pose3> estimate;
+  std::vector<PoseConstraint> matched;
+  std::vector<MapRound> rounds;
+  auto run_round = [&](double until_s) -> Status {
+    std::vector<RobotSubgraph> team = Distribute(runs, matched);
+    for (auto& s : team) {
+      for (const auto& [key, pose] : s.inner.poses()) {
+        if (estimate.count(key)) (void)s.inner.SetPose(key, estimate.at(key));
       }
     }
-  }
-  std::vector<PoseConstraint> matched;
-  for (auto& r : runs) {
-    for (int k = 0; k < r.front_end->num_keyframes(); ++k) {
-      if (auto c = r.front_end->MatchAgainstTeam(k, estimate1)) matched.push_back(*c);
+    const double t0 = SteadyNow();
+    auto result = consensus::RunTeam(team, team_options);
+    if (!result.ok()) return Status(result.status().code(), fmt::format("round {}: {}", rounds.size() + 1, result.status().message()));
+    estimate = result->estimate.poses();
+    rounds.push_back({until_s, std::move(*result), matched.size(), SteadyNow() - t0});
+    return Status::Ok();
+  };
+  const bool online = args.online_epoch_s > 0;
+  std::vector<int> matched_keyframes(runs.size(), 0);
+  double front_end_seconds = 0.0;
+  for (double until_s = online ? args.online_epoch_s : std::numeric_limits<double>::infinity();;
+       until_s += args.online_epoch_s) {
+    const double t0 = SteadyNow();
+    Status st = ProcessFrontEnds(runs, *dataset, until_s, estimate, args.threads);
+    front_end_seconds += SteadyNow() - t0;
+    if (st.ok()) st = run_round(until_s);
+    if (!st.ok()) {
+      std::cerr << "cmap map: " << st.message() << "\n";
+      return 1;
     }
+    const std::vector<PoseConstraint> found = ExchangeAndMatch(runs, estimate, &matched_keyframes);
+    matched.insert(matched.end(), found.begin(), found.end());
+    const bool done = std::all_of(runs.begin(), runs.end(), [](const RobotRun& r) { return r.front_end->done(); });
+    if (!done) continue;
+    // The last matches still need a round (offline: round 2).
+    if (!found.empty() || rounds.size() == 1) st = run_round(until_s);
+    if (!st.ok()) {
+      std::cerr << "cmap map: " << st.message() << "\n";
+      return 1;
+    }
+    break;
   }
   std::vector<RobotSubgraph> team2 = Distribute(runs, matched);
   for (auto& s : team2) {
     for (const auto& [key, pose] : s.inner.poses()) {
-      if (estimate1.count(key)) (void)s.inner.SetPose(key, estimate1.at(key));
+      if (estimate.count(key)) (void)s.inner.SetPose(key, estimate.at(key));
     }
-  }
-  auto round2 = consensus::RunTeam(team2, team_options);
-  if (!round2.ok()) {
-    std::cerr << "cmap map: round 2: " << round2.status().message() << "\n";
-    return 1;
   }
   // The same final graph solved in one place: the optimum the team should reach.
   auto merged = consensus::MergeTeam(team2);
@@ -203,11 +271,20 @@ int RunMap(const MapArgs& args) {
   // The reference the distributed rounds are compared with: the tight default.
   const SolverSummary central_summary = SolvePoseGraph(SolverOptions{}, &central);
   auto acc_central = EvaluateTeam(*dataset, central.poses(), period);
-  auto acc1 = EvaluateTeam(*dataset, estimate1, period);
-  auto acc2 = EvaluateTeam(*dataset, round2->estimate.poses(), period);
-  if (!acc1.ok() || !acc2.ok()) {
-    std::cerr << "cmap map: evaluation: " << (acc1.ok() ? acc2 : acc1).status().message() << "\n";
-    return 1;
+  nlohmann::json rounds_json = nlohmann::json::array();
+  for (const MapRound& r : rounds) {
+    auto accuracy = EvaluateTeam(*dataset, r.result.estimate.poses(), period);
+    if (!accuracy.ok()) {
+      std::cerr << "cmap map: evaluation: " << accuracy.status().message() << "\n";
+      return 1;
+    }
+    rounds_json.push_back({{"until_s", std::isfinite(r.until_s) ? nlohmann::json(r.until_s) : nlohmann::json("end")},
+                           {"converged", r.result.converged},
+                           {"chi2", GraphChi2(r.result.estimate)},
+                           {"separators_matched", r.separators_matched},
+                           {"seconds", r.seconds},
+                           {"agents", AgentsJson(r.result)},
+                           {"robots", AccuracyJson(*accuracy)}});
   }
   nlohmann::json stats = nlohmann::json::array();
   for (const auto& r : runs) {
@@ -223,14 +300,6 @@ int RunMap(const MapArgs& args) {
     }
     stats.push_back(std::move(s));
   }
-  auto agents = [](const consensus::TeamResult& t) {
-    nlohmann::json a = nlohmann::json::array();
-    for (const auto& s : t.agents) {
-      a.push_back({{"termination", consensus::TerminationName(s.termination)}, {"message", s.message},
-                   {"sweeps", {s.sweeps_rotation, s.sweeps_pose, s.sweeps_refine}}});
-    }
-    return a;
-  };
   std::vector<PoseConstraint> loops, detections;
   for (const auto& r : runs) {
     for (const auto& c : r.front_end->subgraph().inner.constraints()) {
@@ -243,17 +312,14 @@ int RunMap(const MapArgs& args) {
                       {"constraint_errors", {{"loop_closures", ConstraintErrors(*dataset, loops, period)},
                                              {"detections", ConstraintErrors(*dataset, detections, period)},
                                              {"team_matches", ConstraintErrors(*dataset, matched, period)}}},
-                      {"agents_round1", agents(*round1)},
-                      {"agents_round2", agents(*round2)},
                       {"mode", team_options.agent.mode == consensus::Mode::kDgs ? "dgs" : "full"},
+                      {"online_epoch_s", online ? nlohmann::json(args.online_epoch_s) : nlohmann::json(nullptr)},
+                      {"front_end_seconds", front_end_seconds},
                       {"front_end", stats},
-                      {"round1", {{"converged", round1->converged},
-                                  {"chi2", GraphChi2(round1->estimate)},
-                                  {"robots", AccuracyJson(*acc1)}}},
-                      {"round2", {{"converged", round2->converged},
-                                  {"chi2", GraphChi2(round2->estimate)},
-                                  {"separators_matched", matched.size()},
-                                  {"robots", AccuracyJson(*acc2)}}},
+                      {"rounds", rounds_json},
+                      {"final", rounds_json.back()},
+                      {"relative_gap", (GraphChi2(rounds.back().result.estimate) - central_summary.final_chi2) /
+                                           central_summary.final_chi2},
                       {"centralised", {{"chi2", central_summary.final_chi2},
                                        {"robots", acc_central.ok() ? AccuracyJson(*acc_central) : nlohmann::json()}}}};
   if (args.json) {
@@ -268,12 +334,16 @@ int RunMap(const MapArgs& args) {
 
 void RegisterMapCommand(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<MapArgs>();
-  CLI::App* cmd = app.add_subcommand("map", "Offline team mapping in one process (front ends + consensus)");
+  CLI::App* cmd = app.add_subcommand("map", "Team mapping in one process (front ends + consensus), offline or --online");
   cmd->add_option("--data", args->data, "dataset directory (cmap sim output)")->required();
   cmd->add_option("--peer-configs", args->peer_config_dir,
                   "folder of <robot>.yaml peer configs (front end and consensus), as cmap swarm uses");
   cmd->add_option("--mode", args->mode, "dgs | full (default: the peer configs')")->check(CLI::IsMember({"dgs", "full"}));
   cmd->add_option("--threads", args->threads, "front ends run at once")->check(CLI::PositiveNumber);
+  cmd->add_option("--online", args->online_epoch_s,
+                  "online mode: match and optimise every this many seconds of recording, each front end going on "
+                  "from the latest estimate (default: offline, the whole recording first)")
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--json", args->json, "one JSON object");
   cmd->callback([args, &exit_code] { exit_code = RunMap(*args); });
 }

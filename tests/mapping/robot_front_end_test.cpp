@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <Eigen/Eigenvalues>
 #include <filesystem>
 
@@ -176,6 +177,60 @@ TEST(RobotFrontEnd, ScanOdometryMeasuresHeadingBetterThanWheelsAndConsistently) 
                 -1e-6 * c.information.norm());
     }
   }
+}
+
+std::unique_ptr<RobotFrontEnd> Created(const std::string& name) {
+  FrontEndOptions options;
+  options.matching.correspondences.window_radius_m = 30;
+  options.matching.correspondences.prior_radius_m = 6;
+  auto front_end = RobotFrontEnd::Create(Recording(), name, options);
+  EXPECT_TRUE(front_end.ok()) << front_end.status().ToString();
+  return std::move(*front_end);
+}
+
+// Online mode without an estimate is offline mode in pieces.
+TEST(RobotFrontEnd, ProcessUntilInStepsBuildsTheGraphOneCallBuilds) {
+  const auto whole = Processed("reu3");
+  const auto steps = Created("reu3");
+  ASSERT_TRUE(steps->ProcessUntil(9.5, {}).ok());
+  EXPECT_FALSE(steps->done());
+  EXPECT_EQ(steps->subgraph().inner.num_poses(), 10);  // stamps 0..9
+  EXPECT_EQ(steps->subgraph().separators.size(), 10u);  // one detection per second from the start
+  ASSERT_TRUE(steps->ProcessUntil(17.0, {}).ok());
+  ASSERT_TRUE(steps->ProcessUntil(std::numeric_limits<double>::infinity(), {}).ok());
+  EXPECT_TRUE(steps->done());
+  const PoseGraph& a = whole->subgraph().inner;
+  const PoseGraph& b = steps->subgraph().inner;
+  ASSERT_EQ(a.num_poses(), b.num_poses());
+  for (const auto& [key, pose] : a.poses()) {
+    ASSERT_TRUE(b.HasPose(key));
+    EXPECT_LT(TranslationDistance(pose, b.pose(key)), 1e-12);
+  }
+  EXPECT_EQ(a.constraints().size(), b.constraints().size());
+  EXPECT_EQ(whole->subgraph().separators.size(), steps->subgraph().separators.size());
+  EXPECT_EQ(whole->num_keyframes(), steps->num_keyframes());
+}
+
+// After a round, the estimate is in the team's frame: new vertices continue
+// from the newest estimated one by dead reckoning, not from odometry's frame.
+TEST(RobotFrontEnd, ProcessUntilContinuesFromTheEstimate) {
+  const auto whole = Processed("reu1");
+  const auto online = Created("reu1");
+  ASSERT_TRUE(online->ProcessUntil(12.0, {}).ok());
+  const Pose3 T_team_odom(Eigen::Matrix3d(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ())),
+                          Eigen::Vector3d(5.0, -2.0, 0.5));
+  std::map<Key, Pose3> estimate;
+  for (const auto& [key, pose] : online->subgraph().inner.poses()) estimate[key] = T_team_odom * pose;
+  ASSERT_TRUE(online->ProcessUntil(std::numeric_limits<double>::infinity(), estimate).ok());
+  const PoseGraph& g = online->subgraph().inner;
+  ASSERT_EQ(g.num_poses(), whole->subgraph().inner.num_poses());
+  for (const auto& [key, pose] : whole->subgraph().inner.poses()) {
+    const Pose3 expected = KeyIndex(key) <= 12 ? pose : T_team_odom * pose;
+    EXPECT_LT(TranslationDistance(g.pose(key), expected), 1e-9) << KeyToString(key);
+    EXPECT_LT(RotationAngle(g.pose(key), expected), 1e-9) << KeyToString(key);
+  }
+  // Relative measurements do not depend on the frame.
+  EXPECT_EQ(g.constraints().size(), whole->subgraph().inner.constraints().size());
 }
 
 TEST(RobotFrontEnd, DetectionsBecomeSeparatorsCloseToTheTruth) {
