@@ -151,6 +151,15 @@ class Agent {
   // Adds a separator (from matching or detection) and starts a new round.
   Status AddSeparator(const PoseConstraint& separator);
 
+  // Grows the robot's own graph (online mode: the part of the recording
+  // played since the last call): new vertices at their initial poses
+  // (T_world_pose, in the team's frame when a round has run) and inner
+  // constraints among own vertices, old or new. Starts a new round. Fails,
+  // with the agent unchanged, on a vertex of another robot or one it has,
+  // a non-finite pose, or a constraint the graph refuses (unknown vertex,
+  // a non-positive-definite information).
+  Status Extend(const std::map<Key, Pose3>& poses, const std::vector<PoseConstraint>& inner);
+
   bool done() const { return summary_.termination != Termination::kRunning; }
   const AgentSummary& summary() const { return summary_; }
   RobotId robot() const;

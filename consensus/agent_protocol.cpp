@@ -331,4 +331,24 @@ Status Agent::AddSeparator(const PoseConstraint& separator) {
   return Status::Ok();
 }
 
+Status Agent::Extend(const std::map<Key, Pose3>& poses, const std::vector<PoseConstraint>& inner) {
+  State& s = *state_;
+  // On a copy, so a bad vertex or edge leaves the agent as it was.
+  PoseGraph grown = s.problem.inner;
+  for (const auto& [key, pose] : poses) {
+    if (KeyRobot(key) != s.problem.robot) {
+      return InvalidArgument(fmt::format("vertex {} is not robot {}'s", KeyToString(key), s.problem.robot));
+    }
+    CMAP_RETURN_IF_ERROR(grown.AddPose(key, pose));
+  }
+  for (const PoseConstraint& c : inner) CMAP_RETURN_IF_ERROR(grown.AddConstraint(c));
+  s.problem.inner = std::move(grown);
+  for (const auto& [key, pose] : poses) {
+    s.poses[key] = pose;
+    s.relaxed[key] = pose.R();
+  }
+  StartRound();
+  return Status::Ok();
+}
+
 }  // namespace cmap::consensus

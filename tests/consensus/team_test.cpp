@@ -204,6 +204,72 @@ TEST(Team, ARoundAfterARefinedOneStartsAtStageThree) {
       << "starting from the refined estimate should need fewer refinement sweeps";
 }
 
+// Online mode: one robot has driven less when round 1 runs; its newest
+// vertices (no separator touches them) arrive with Extend, and round 2 ends
+// on the optimum of the whole graph.
+TEST(Team, AnAgentThatGrowsItsGraphReachesTheWholeGraphsOptimum) {
+  std::vector<RobotSubgraph> team = Blocks(4);
+  const double central = CentralChi2(team);
+  // The robot with the longest tail of vertices after its last separator.
+  std::size_t r = 0;
+  std::map<Key, Pose3> later;
+  for (std::size_t i = 0; i < team.size(); ++i) {
+    std::set<Key> on_separators;
+    for (const auto& c : team[i].separators) on_separators.insert(team[i].inner.HasPose(c.from) ? c.from : c.to);
+    std::map<Key, Pose3> tail;
+    const auto& poses = team[i].inner.poses();
+    for (auto it = poses.rbegin(); it != poses.rend() && !on_separators.count(it->first); ++it) tail.insert(*it);
+    if (tail.size() > later.size()) r = i, later = std::move(tail);
+  }
+  ASSERT_GE(later.size(), 1u);
+  PoseGraph first_part;
+  std::vector<PoseConstraint> later_edges;
+  for (const auto& [key, pose] : team[r].inner.poses()) {
+    if (!later.count(key)) ASSERT_TRUE(first_part.AddPose(key, pose).ok());
+  }
+  for (const auto& c : team[r].inner.constraints()) {
+    if (later.count(c.from) || later.count(c.to)) {
+      later_edges.push_back(c);
+    } else {
+      ASSERT_TRUE(first_part.AddConstraint(c).ok());
+    }
+  }
+  team[r].inner = first_part;
+
+  const TeamOptions options = Full();
+  InProcessBus bus({0, 1, 2, 3});
+  std::vector<std::unique_ptr<Agent>> agents;
+  for (const auto& sub : team) {
+    auto agent = Agent::Create(sub, options.agent, bus.Endpoint(sub.robot));
+    ASSERT_TRUE(agent.ok()) << agent.status().ToString();
+    agents.push_back(std::move(*agent));
+  }
+  double t = 0.0;
+  RunUntilDone(bus, agents, &t);
+  // Refused, and nothing changed: another robot's vertex, a vertex it has,
+  // an edge to a vertex nobody added.
+  const int poses_before = agents[r]->problem().inner.num_poses();
+  EXPECT_FALSE(agents[r]->Extend({{MakeKey(static_cast<RobotId>((r + 1) % 4), 999), Pose3()}}, {}).ok());
+  EXPECT_FALSE(agents[r]->Extend({{agents[r]->estimate().begin()->first, Pose3()}}, {}).ok());
+  EXPECT_FALSE(agents[r]->Extend({}, later_edges).ok());
+  EXPECT_EQ(agents[r]->problem().inner.num_poses(), poses_before);
+  ASSERT_TRUE(agents[r]->Extend(later, later_edges).ok());
+  EXPECT_FALSE(agents[r]->done()) << "a grown graph starts a round";
+  RunUntilDone(bus, agents, &t);
+
+  std::vector<RobotSubgraph> final_team;
+  for (const auto& a : agents) {
+    EXPECT_EQ(a->summary().termination, Termination::kConverged);
+    RobotSubgraph sub = a->problem();
+    for (const auto& [key, pose] : a->estimate()) EXPECT_TRUE(sub.inner.SetPose(key, pose).ok());
+    final_team.push_back(std::move(sub));
+  }
+  EXPECT_EQ(final_team[r].inner.num_poses(), poses_before + static_cast<int>(later.size()));
+  const double gap = (GraphChi2(*MergeTeam(final_team)) - central) / central;
+  EXPECT_LE(gap, 1e-4);
+  EXPECT_GE(gap, -1e-9);
+}
+
 TEST(Team, DgsGivesTheSameResultUnderDelayedReorderedAndDuplicatedMessages) {
   const auto team = Blocks(4);
   auto clean = RunTeam(team, Dgs(1e-2));
