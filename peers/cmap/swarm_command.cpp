@@ -23,6 +23,8 @@ struct SwarmArgs {
   int domain = -1;
   bool json = false;
   bool in_process = false;
+  double rate = -1.0;     // < 0: the peer configs' loop.playback_rate
+  double epoch_s = -1.0;  // <= 0: the peer configs' loop.online_epoch_s
 };
 
 // Set by SIGINT/SIGTERM so the launcher still stops every peer it started;
@@ -69,6 +71,8 @@ int RunSwarmCommand(const SwarmArgs& args) {
   options.domain_id = args.domain;
   options.timeout_s = args.timeout_s;
   options.compare_in_process = args.in_process;
+  options.playback_rate = args.rate;
+  options.online_epoch_s = args.epoch_s;
   options.verbose = !args.json;
   options.interrupted = &g_interrupted;
   InstallSignalHandlers();
@@ -103,6 +107,12 @@ void RegisterSwarmCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--timeout", args->timeout_s, "seconds before giving up (default: the scenario's)");
   cmd->add_option("--domain", args->domain, "DDS domain 0..232 (default: the scenario's or per-pid)");
   cmd->add_option("--peer-binary", args->peer_binary, "cmap-peer to run (default: beside cmap)");
+  cmd->add_option("--rate", args->rate,
+                  "play each recording back at this multiple of real time, matching and optimising as it goes "
+                  "(online mode; default: the peer configs', offline)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--epoch", args->epoch_s, "online mode: seconds of recording between rounds (default: the peer configs')")
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--json", args->json, "print one JSON object");
   cmd->add_flag("--compare-in-process", args->in_process,
                 "also run the team on the in-process bus and compare");

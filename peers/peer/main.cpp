@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   CLI::App app{"cmap-peer: one robot's decentralised mapping peer over DDS"};
   std::string config_path, data, out;
   int domain = -1;
+  double rate = -1.0, epoch = -1.0;
   bool loopback = false, print_config = false;
   app.add_option("--config", config_path, "configs/peers/<robot>.yaml")->required();
   app.add_option("--data", data,
@@ -40,6 +41,12 @@ int main(int argc, char** argv) {
                  "g2o folder (overrides data.g2o_folder)");
   app.add_option("--out", out, "output directory (overrides output.dir)");
   app.add_option("--domain", domain, "DDS domain id 0..232 (overrides dds.domain_id)");
+  app.add_option("--rate", rate,
+                 "play a recording back at this multiple of real time, matching and optimising as it "
+                 "goes (online mode; overrides loop.playback_rate; 0: offline)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--epoch", epoch, "online mode: seconds of recording between rounds (overrides loop.online_epoch_s)")
+      ->check(CLI::PositiveNumber);
   app.add_flag("--loopback", loopback, "DDS over 127.0.0.1 only (sets dds.loopback_only)");
   app.add_flag("--print-config", print_config, "print the effective configuration and exit");
   CLI11_PARSE(app, argc, argv);
@@ -57,6 +64,8 @@ int main(int argc, char** argv) {
   if (!out.empty()) config->output_dir = out;
   if (domain >= 0) config->dds.domain_id = domain;
   if (loopback) config->dds.loopback_only = true;
+  if (rate >= 0.0) config->loop.playback_rate = rate;
+  if (epoch > 0.0) config->loop.online_epoch_s = epoch;
   if (std::string why; !config->IsValid(&why)) {
     std::cerr << "INVALID_ARGUMENT: " << why << "\n";
     return 2;

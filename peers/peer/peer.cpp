@@ -69,6 +69,13 @@ StatusOr<PeerState> StateFromRecording(const PeerConfig& config,
   auto created = mapping::RobotFrontEnd::Create(*dataset, config.robot_name, config.front_end);
   if (!created.ok()) return created.status();
   const auto t0 = SteadySeconds();
+  if (config.loop.playback_rate > 0.0) {
+    // Online: only what the robot knows at the start; Peer::StepPlayback plays the rest.
+    CMAP_RETURN_IF_ERROR((*created)->ProcessUntil(0.0, {}));
+    state.problem = (*created)->subgraph();
+    *front_end = std::move(*created);
+    return state;
+  }
   CMAP_RETURN_IF_ERROR((*created)->ProcessRecording());
   const mapping::FrontEndStats& f = (*created)->stats();
   spdlog::info("front end: {} vertices, {} keyframes ({} scans rejected), {} loop closures ({} refused "
@@ -151,6 +158,8 @@ Status Peer::Start(const std::atomic<bool>& stop) {
   if (!agent.ok()) return agent.status();
   agent_ = std::move(*agent);
   live_ = transport_->LiveRobots();
+  playback_start_s_ = Now();
+  next_epoch_s_ = config_.loop.online_epoch_s;
   return Status::Ok();
 }
 
@@ -158,8 +167,17 @@ void Peer::TakeSeparators() {
   std::set<std::pair<Key, Key>> known;
   for (const auto& c : agent_->problem().separators) known.insert(Identity(c));
   const PoseGraph& inner = agent_->problem().inner;
-  for (const SeparatorSample& s : transport_->TakeSeparators()) {
+  std::vector<SeparatorSample> samples = transport_->TakeSeparators();
+  // Separators to own vertices the playback has not reached yet, retried.
+  samples.insert(samples.begin(), pending_separators_.begin(), pending_separators_.end());
+  pending_separators_.clear();
+  for (const SeparatorSample& s : samples) {
     const PoseConstraint& c = s.constraint;
+    if (Playing() && inner.HasPose(c.from) == inner.HasPose(c.to) &&
+        (KeyRobot(c.from) == config_.robot_id || KeyRobot(c.to) == config_.robot_id)) {
+      pending_separators_.push_back(s);
+      continue;
+    }
     if (inner.HasPose(c.from) == inner.HasPose(c.to) || !known.insert(Identity(c)).second) continue;
     if (Status st = agent_->AddSeparator(c); !st.ok()) {
       spdlog::warn("separator {}->{} from robot {} not added: {}", KeyToString(c.from),
@@ -172,6 +190,47 @@ void Peer::TakeSeparators() {
     dirty_ = true;
     last_persist_s_ = -1e9;  // a new constraint is persisted at once
   }
+}
+
+bool Peer::Playing() const { return front_end_ && config_.loop.playback_rate > 0.0 && !front_end_->done(); }
+
+// Online mode: once the recording clock (wall time since the agent started,
+// times playback_rate) passes the next epoch, the front end plays up to it
+// from the agent's estimate, the agent's graph grows by what it added, and
+// the new detections are published. A slow front end lags behind the clock
+// rather than skipping data.
+void Peer::StepPlayback() {
+  if (!Playing() || (Now() - playback_start_s_) * config_.loop.playback_rate < next_epoch_s_) return;
+  const RobotSubgraph& sub = front_end_->subgraph();
+  const std::size_t old_constraints = sub.inner.constraints().size();
+  const std::size_t old_separators = sub.separators.size();
+  if (Status st = front_end_->ProcessUntil(next_epoch_s_, agent_->estimate()); !st.ok()) {
+    spdlog::error("front end at {:.0f} s of the recording: {}; playback stops", next_epoch_s_, st.message());
+    config_.loop.playback_rate = 0.0;
+    return;
+  }
+  std::map<Key, Pose3> poses;
+  for (const auto& [key, pose] : sub.inner.poses()) {
+    if (!agent_->problem().inner.HasPose(key)) poses[key] = pose;
+  }
+  const std::vector<PoseConstraint> edges(sub.inner.constraints().begin() + static_cast<long>(old_constraints),
+                                          sub.inner.constraints().end());
+  if (Status st = agent_->Extend(poses, edges); !st.ok()) {
+    spdlog::error("graph up to {:.0f} s of the recording not added: {}", next_epoch_s_, st.message());
+  }
+  for (std::size_t i = old_separators; i < sub.separators.size(); ++i) {
+    const PoseConstraint& c = sub.separators[i];
+    transport_->PublishSeparator({c, config_.robot_id, SeparatorOrigin::kDetection, 1.0f});
+    if (Status st = agent_->AddSeparator(c); !st.ok()) {
+      spdlog::warn("detection {}->{} not added: {}", KeyToString(c.from), KeyToString(c.to), st.message());
+    }
+  }
+  spdlog::info("played the recording to {:.0f} s: {} vertices, {} constraints and {} detections more{}",
+               next_epoch_s_, poses.size(), edges.size(), sub.separators.size() - old_separators,
+               front_end_->done() ? " (the end of the recording)" : "");
+  next_epoch_s_ += config_.loop.online_epoch_s;
+  dirty_ = true;
+  last_persist_s_ = -1e9;
 }
 
 void Peer::StepTeamMatching() {
@@ -191,7 +250,7 @@ void Peer::StepTeamMatching() {
     case TeamMatching::kDone:
       return;
     case TeamMatching::kWaitingForRound: {
-      if (!agent_->done()) return;
+      if (!agent_->done() || Playing()) return;
       const auto summaries = front_end_->Summaries(agent_->estimate());
       for (const auto& summary : summaries) transport_->PublishLandmarks(summary);
       summaries_published_s_ = now;
@@ -313,7 +372,7 @@ Status Peer::WriteOutputs(bool estimate) {
     r.front_end = front_end_->stats();
     r.keyframe_period_s = config_.front_end.keyframe_period_s;
     r.front_end_phase = kPhase[static_cast<int>(team_matching_)];
-    r.busy = team_matching_ != TeamMatching::kOff && team_matching_ != TeamMatching::kDone;
+    r.busy = (team_matching_ != TeamMatching::kOff && team_matching_ != TeamMatching::kDone) || Playing();
   }
   return WriteStatusJson(paths_.status_json, r);
 }
@@ -325,6 +384,7 @@ Status Peer::Run(const std::atomic<bool>& stop) {
     CMAP_RETURN_IF_ERROR(RejoinAfterStop());
     TakeSeparators();
     WatchMembership();
+    StepPlayback();
     StepTeamMatching();
     const bool worked = agent_->Step(Now());
     dirty_ |= worked;

@@ -22,7 +22,15 @@
 // others' until they stop arriving, match each own keyframe against them
 // (one per loop pass, so the agent keeps answering), then publish the new
 // separators, which starts the next round everywhere. Until then the status
-// says busy, so nobody mistakes the first round for the end. A robot that leaves needs no new round: the agent finishes the
+// says busy, so nobody mistakes the first round for the end.
+// Online mode (loop.playback_rate > 0): the front end starts with the first
+// instant of the recording only; every loop.online_epoch_s of recording
+// (played at playback_rate times real time) it goes on from the agent's
+// estimate, the agent's graph grows (Agent::Extend) and new detections are
+// published; separators from others to vertices not played yet wait. Team
+// matching follows the end of the recording, as offline; busy until then.
+// A peer restarted from its state does not play on (the state has no
+// front end). A robot that leaves needs no new round: the agent finishes the
 // current one without it and keeps its last estimates.
 #pragma once
 
@@ -60,6 +68,8 @@ class Peer {
   Peer(PeerConfig config, PeerState state, bool recovered);
   Status Start(const std::atomic<bool>& stop);
   void TakeSeparators();
+  bool Playing() const;
+  void StepPlayback();
   void StepTeamMatching();
   void WatchMembership();
   Status RejoinAfterStop();
@@ -83,6 +93,10 @@ class Peer {
   std::map<Key, Pose3> matching_estimate_;  // the team estimate matching runs against
   int next_keyframe_ = 0;
   std::vector<PoseConstraint> matched_;
+  // Online mode (loop.playback_rate > 0).
+  double playback_start_s_ = 0.0;  // Now() when the agent started: recording time 0
+  double next_epoch_s_ = 0.0;      // recording time the front end plays to next
+  std::vector<SeparatorSample> pending_separators_;  // to own vertices not played yet
   double start_time_ = 0.0;  // steady clock at construction, seconds
   double last_persist_s_ = -1e9;
   double last_status_s_ = -1e9;

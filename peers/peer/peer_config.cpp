@@ -103,7 +103,9 @@ void ReadLoop(YamlMapReader& r, PeerLoopOptions* o) {
       .Optional("persist_interval_s", &o->persist_interval_s)
       .Optional("status_interval_s", &o->status_interval_s)
       .Optional("team_matching_quiet_s", &o->team_matching_quiet_s)
-      .Optional("team_matching_timeout_s", &o->team_matching_timeout_s);
+      .Optional("team_matching_timeout_s", &o->team_matching_timeout_s)
+      .Optional("playback_rate", &o->playback_rate)
+      .Optional("online_epoch_s", &o->online_epoch_s);
 }
 
 const char* ModeName(consensus::Mode m) { return m == consensus::Mode::kFull ? "full" : "dgs"; }
@@ -133,6 +135,9 @@ bool PeerConfig::IsValid(std::string* why) const {
   }
   if (!(loop.team_matching_quiet_s >= 0.0 && loop.team_matching_timeout_s >= loop.team_matching_quiet_s)) {
     return fail("loop.team_matching_quiet_s must be >= 0 and <= team_matching_timeout_s");
+  }
+  if (!(loop.playback_rate >= 0.0 && loop.online_epoch_s > 0.0)) {
+    return fail("loop.playback_rate must be >= 0 (0: offline) and loop.online_epoch_s > 0");
   }
   if (!g2o_folder.empty() && !dataset.empty()) return fail("data: give g2o_folder or dataset, not both");
   if (!front_end.IsValid(&inner)) return fail(inner);
@@ -218,6 +223,8 @@ std::string PeerConfigToYaml(const PeerConfig& c) {
       << YAML::Key << "status_interval_s" << YAML::Value << c.loop.status_interval_s
       << YAML::Key << "team_matching_quiet_s" << YAML::Value << c.loop.team_matching_quiet_s
       << YAML::Key << "team_matching_timeout_s" << YAML::Value << c.loop.team_matching_timeout_s
+      << YAML::Key << "playback_rate" << YAML::Value << c.loop.playback_rate
+      << YAML::Key << "online_epoch_s" << YAML::Value << c.loop.online_epoch_s
       << YAML::EndMap;
   out << YAML::Key << "output" << YAML::Value << YAML::BeginMap << YAML::Key << "dir"
       << YAML::Value << c.output_dir << YAML::EndMap;

@@ -11,7 +11,8 @@
 //              run through the front end (front_end: configs/mapping/*.yaml)
 //   consensus: AgentOptions fields; mode: full|dgs, weights: information|unit,
 //              loss: a RobustLoss ("none", "huber:1.5") for the local solves
-//   loop:      {idle_sleep_s, startup_wait_s, persist_interval_s, status_interval_s}
+//   loop:      {idle_sleep_s, startup_wait_s, persist_interval_s, status_interval_s,
+//               team_matching_quiet_s, team_matching_timeout_s, playback_rate, online_epoch_s}
 //   output:    {dir}
 // A key nothing reads is an error naming the key and the file.
 #pragma once
@@ -43,6 +44,12 @@ struct PeerLoopOptions {
   // every live robot sent some, or team_matching_timeout_s passed).
   double team_matching_quiet_s = 3.0;
   double team_matching_timeout_s = 60.0;
+  // Recording runs: 0 plays offline (the front end goes over the whole
+  // recording before the peer joins); > 0 plays it back at this multiple of
+  // real time (online mode): every online_epoch_s of recording the front end
+  // goes on from the agent's latest estimate and the agent's graph grows.
+  double playback_rate = 0.0;
+  double online_epoch_s = 30.0;
 };
 
 struct PeerConfig {

@@ -124,9 +124,15 @@ Status Launcher::AddPeers() {
 }
 
 Status Launcher::Start(PeerSlot& slot) {
-  const std::vector<std::string> argv = {options_.peer_binary, "--config", slot.config_path,
-                                         "--data", data_folder_, "--out", slot.out_dir,
-                                         "--domain", std::to_string(domain_), "--loopback"};
+  std::vector<std::string> argv = {options_.peer_binary, "--config", slot.config_path,
+                                   "--data", data_folder_, "--out", slot.out_dir,
+                                   "--domain", std::to_string(domain_), "--loopback"};
+  if (options_.playback_rate >= 0.0) {
+    argv.insert(argv.end(), {"--rate", fmt::format("{}", options_.playback_rate)});
+  }
+  if (options_.online_epoch_s > 0.0) {
+    argv.insert(argv.end(), {"--epoch", fmt::format("{}", options_.online_epoch_s)});
+  }
   auto child = ChildProcess::Spawn(argv, (fs::path(slot.out_dir) / "peer.log").string());
   if (!child.ok()) return child.status();
   log_->info("{:7.2f} s  started {} (robot {}) as pid {}", Elapsed(), slot.name, slot.robot,

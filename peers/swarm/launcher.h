@@ -31,6 +31,8 @@ struct SwarmOptions {
   double timeout_s = 0.0;       // <= 0: the scenario's
   std::vector<Fault> faults;    // added to the scenario's
   bool compare_in_process = false;  // also run the same team on consensus::RunTeam
+  double playback_rate = -1.0;      // >= 0: every peer's --rate (online mode when > 0)
+  double online_epoch_s = -1.0;     // > 0: every peer's --epoch
   bool verbose = true;              // progress on stderr; false: warnings only
   // When set and it becomes true (a signal), the run stops early: every peer
   // is still stopped and the result says it was interrupted. Not owned.

@@ -51,29 +51,36 @@ TEST(Swarm, ThreePeersConvergeToTheCentralisedOptimum) {
   }
 }
 
-// The demo's path on a short recording: cmap sim's 25 s of lunar_team, one
-// cmap-peer per rover running its front end, team matching, two rounds.
-TEST(Swarm, RecordingPeersRunTheirFrontEndsAndConverge) {
+// cmap sim's 25 s of lunar_team (built once per test process).
+std::filesystem::path ShortRecording(const std::string& name) {
   auto sim_scenario = sim::LoadScenario((cmap::testing::SourceDir() / "configs/scenarios/lunar_team.yaml").string());
-  ASSERT_TRUE(sim_scenario.ok()) << sim_scenario.status().ToString();
+  EXPECT_TRUE(sim_scenario.ok()) << sim_scenario.status().ToString();
   sim_scenario->duration_s = 25.0;
   sim_scenario->world.size_m = 200;
-  const auto recording = testing::BinaryDir() / "test_peers" / "swarm_recording" / "dataset";
+  const auto recording = testing::BinaryDir() / "test_peers" / name / "dataset";
   std::filesystem::remove_all(recording);
   sim::SimulationOptions sim_options;
   sim_options.out_dir = recording.string();
   sim_options.num_threads = 2;
-  ASSERT_TRUE(sim::RunSimulation(*sim_scenario, sim_options).ok());
+  EXPECT_TRUE(sim::RunSimulation(*sim_scenario, sim_options).ok());
+  return recording;
+}
 
+// One cmap-peer per rover on the short recording, offline (playback_rate
+// < 0: the configs') or played back online; checks what both modes promise.
+void RunRecordingTeam(const std::string& name, int domain, double playback_rate, double epoch_s) {
+  const auto recording = ShortRecording(name);
   auto scenario = LoadSwarmScenario((cmap::testing::SourceDir() / "configs/scenarios/lunar_team.yaml").string());
   ASSERT_TRUE(scenario.ok()) << scenario.status().ToString();
   scenario->peer_config_dir = (cmap::testing::SourceDir() / "configs/peers").string();
   SwarmOptions options;
   options.peer_binary = (testing::BinaryDir() / "bin" / "cmap-peer").string();
   options.data_override = recording.string();
-  options.out_dir = (testing::BinaryDir() / "test_peers" / "swarm_recording" / "out").string();
-  options.domain_id = 166;
+  options.out_dir = (testing::BinaryDir() / "test_peers" / name / "out").string();
+  options.domain_id = domain;
   options.timeout_s = 120;
+  options.playback_rate = playback_rate;
+  options.online_epoch_s = epoch_s;
   auto result = RunSwarm(*scenario, options);
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   SCOPED_TRACE(SwarmResultToTable(*result));
@@ -83,7 +90,8 @@ TEST(Swarm, RecordingPeersRunTheirFrontEndsAndConverge) {
   int found = 0, connected = 0;
   for (const RobotReport& r : result->robots) {
     EXPECT_EQ(r.exit_status, 0) << r.name;
-    EXPECT_EQ(r.poses, 26) << r.name;  // one vertex a second, stamps 0..25
+    // One vertex a second, stamps 0..25; online, the agent started with the first.
+    EXPECT_EQ(r.poses, 26) << r.name;
     ASSERT_TRUE(r.ate_odometry_m && r.distance_m) << r.name;
     EXPECT_GT(*r.distance_m, 15.0) << r.name;
     found += r.separators_found;
@@ -100,6 +108,18 @@ TEST(Swarm, RecordingPeersRunTheirFrontEndsAndConverge) {
   for (const char* key : {"\"ate_odometry_m\"", "\"distance_m\"", "\"separators_found\""}) {
     EXPECT_NE(json.find(key), std::string::npos) << key;
   }
+}
+
+// The demo's path: each peer runs its front end over the recording, team
+// matching, two rounds.
+TEST(Swarm, RecordingPeersRunTheirFrontEndsAndConverge) {
+  RunRecordingTeam("swarm_recording", 166, -1.0, -1.0);
+}
+
+// Online mode: the recording played at 5x real time, a round every 5 s of
+// it, detections published as they are played.
+TEST(Swarm, RecordingPeersPlayedOnlineGrowTheirGraphsAndConverge) {
+  RunRecordingTeam("swarm_online", 167, 5.0, 5.0);
 }
 
 }  // namespace
