@@ -66,21 +66,25 @@ Pose3 TruthAt(const RobotDataset& robot, double stamp_s) {
   return {};
 }
 
-std::unique_ptr<RobotFrontEnd> Processed(const std::string& name, const FrontEndOptions& options) {
-  auto front_end = RobotFrontEnd::Create(Recording(), name, options);
-  EXPECT_TRUE(front_end.ok()) << front_end.status().ToString();
-  EXPECT_TRUE((*front_end)->ProcessRecording().ok());
-  return std::move(*front_end);
-}
-
-std::unique_ptr<RobotFrontEnd> Processed(const std::string& name) {
+// The defaults with the shipped lidar config's guided matching window.
+FrontEndOptions TestOptions() {
   FrontEndOptions options;
   options.matching.correspondences.window_radius_m = 30;
   options.matching.correspondences.prior_radius_m = 6;
+  return options;
+}
+
+// A front end over the recording, not run yet.
+std::unique_ptr<RobotFrontEnd> Created(const std::string& name, const FrontEndOptions& options = TestOptions()) {
   auto front_end = RobotFrontEnd::Create(Recording(), name, options);
   EXPECT_TRUE(front_end.ok()) << front_end.status().ToString();
-  EXPECT_TRUE((*front_end)->ProcessRecording().ok());
   return std::move(*front_end);
+}
+
+std::unique_ptr<RobotFrontEnd> Processed(const std::string& name, const FrontEndOptions& options = TestOptions()) {
+  auto front_end = Created(name, options);
+  EXPECT_TRUE(front_end->ProcessRecording().ok());
+  return front_end;
 }
 
 TEST(RobotFrontEnd, VerticesEverySecondAtTheirOdometryPosesAndOdometryEdgesBetweenThem) {
@@ -177,15 +181,6 @@ TEST(RobotFrontEnd, ScanOdometryMeasuresHeadingBetterThanWheelsAndConsistently) 
                 -1e-6 * c.information.norm());
     }
   }
-}
-
-std::unique_ptr<RobotFrontEnd> Created(const std::string& name) {
-  FrontEndOptions options;
-  options.matching.correspondences.window_radius_m = 30;
-  options.matching.correspondences.prior_radius_m = 6;
-  auto front_end = RobotFrontEnd::Create(Recording(), name, options);
-  EXPECT_TRUE(front_end.ok()) << front_end.status().ToString();
-  return std::move(*front_end);
 }
 
 // Online mode without an estimate is offline mode in pieces.
