@@ -73,6 +73,7 @@ StatusOr<PeerState> StateFromRecording(const PeerConfig& config,
     // Online: only what the robot knows at the start; Peer::StepPlayback plays the rest.
     CMAP_RETURN_IF_ERROR((*created)->ProcessUntil(0.0, {}));
     state.problem = (*created)->subgraph();
+    state.played_until_s = 0.0;
     *front_end = std::move(*created);
     return state;
   }
@@ -86,6 +87,24 @@ StatusOr<PeerState> StateFromRecording(const PeerConfig& config,
   state.problem = (*created)->subgraph();
   *front_end = std::move(*created);
   return state;
+}
+
+// A restarted online peer: the front end replayed to where the state says
+// it had played (the same data gives the same vertices and edges, which the
+// state already holds), so playback goes on from there. Past the end of the
+// recording there is nothing to play, and the front end is dropped.
+Status ResumePlayback(const PeerConfig& config, const PeerState& state,
+                      std::unique_ptr<mapping::RobotFrontEnd>* front_end) {
+  auto dataset = ReadDataset(config.dataset);
+  if (!dataset.ok()) return dataset.status();
+  auto created = mapping::RobotFrontEnd::Create(*dataset, config.robot_name, config.front_end);
+  if (!created.ok()) return created.status();
+  CMAP_RETURN_IF_ERROR((*created)->ProcessUntil(state.played_until_s, {}));
+  if ((*created)->done()) return Status::Ok();
+  spdlog::info("replayed the recording to {:.0f} s from the state ({} vertices); playing on",
+               state.played_until_s, (*created)->subgraph().inner.num_poses());
+  *front_end = std::move(*created);
+  return Status::Ok();
 }
 
 }  // namespace
@@ -108,6 +127,9 @@ StatusOr<std::unique_ptr<Peer>> Peer::Create(const PeerConfig& config) {
                : config.dataset.empty() ? StateFromData(config)
                                         : StateFromRecording(config, &front_end);
   if (!state.ok()) return state.status();
+  if (recovered && !config.dataset.empty() && config.loop.playback_rate > 0.0 && state->played_until_s >= 0.0) {
+    CMAP_RETURN_IF_ERROR(ResumePlayback(config, *state, &front_end));
+  }
   state->incarnation += 1;
   std::unique_ptr<Peer> peer(new Peer(config, std::move(*state), recovered));
   if (front_end) {
@@ -158,8 +180,11 @@ Status Peer::Start(const std::atomic<bool>& stop) {
   if (!agent.ok()) return agent.status();
   agent_ = std::move(*agent);
   live_ = transport_->LiveRobots();
-  playback_start_s_ = Now();
-  next_epoch_s_ = config_.loop.online_epoch_s;
+  // Recording time goes on from where a restarted peer had played to.
+  const double played = std::max(0.0, state_.played_until_s);
+  const double rate = config_.loop.playback_rate;
+  playback_start_s_ = Now() - (rate > 0.0 ? played / rate : 0.0);
+  next_epoch_s_ = played + config_.loop.online_epoch_s;
   return Status::Ok();
 }
 
@@ -225,6 +250,7 @@ void Peer::StepPlayback() {
       spdlog::warn("detection {}->{} not added: {}", KeyToString(c.from), KeyToString(c.to), st.message());
     }
   }
+  state_.played_until_s = next_epoch_s_;
   spdlog::info("played the recording to {:.0f} s: {} vertices, {} constraints and {} detections more{}",
                next_epoch_s_, poses.size(), edges.size(), sub.separators.size() - old_separators,
                front_end_->done() ? " (the end of the recording)" : "");

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -85,6 +86,7 @@ Status SavePeerState(const std::string& path, const PeerState& state) {
   const json j = {{"version", kFormatVersion},
                   {"incarnation", state.incarnation},
                   {"received_separators", state.received_separators},
+                  {"played_until_s", state.played_until_s},
                   {"robot", sub.robot},
                   {"team", std::vector<RobotId>(state.team.begin(), state.team.end())},
                   {"poses", poses},
@@ -107,6 +109,8 @@ StatusOr<PeerState> LoadPeerState(const std::string& path) {
     PeerState state;
     state.incarnation = j.at("incarnation").get<std::uint32_t>();
     state.received_separators = j.at("received_separators").get<int>();
+    state.played_until_s = j.value("played_until_s", -1.0);
+    if (!std::isfinite(state.played_until_s)) return InvalidArgument(path + ": played_until_s is not finite");
     for (const auto& r : j.at("team")) state.team.insert(r.get<RobotId>());
     auto sub = SubgraphFromJson(j);
     if (!sub.ok()) return InvalidArgument(path + ": " + sub.status().message());

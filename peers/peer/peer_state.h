@@ -1,7 +1,8 @@
 // What a peer persists so that a killed peer, restarted with the same
 // configuration, resumes where it was: its subgraph (own poses at the last
 // estimate, inner constraints, fixed vertices, every separator including
-// those received from others) and its incarnation.
+// those received from others), its incarnation, and in online mode how far
+// it had played its recording.
 //
 // One JSON file, written atomically (temporary file + rename), so a kill
 // at any moment leaves either the previous or the new state, never a mix.
@@ -22,6 +23,9 @@ struct PeerState {
   RobotSubgraph problem;          // inner poses hold the last estimate
   int received_separators = 0;    // how many of problem.separators came over DDS
   std::set<RobotId> team;         // the robots whose samples this peer accepts
+  // Online mode: recording time the front end had played to, so a
+  // restarted peer plays on from there; < 0 offline or without a recording.
+  double played_until_s = -1.0;
 };
 
 Status SavePeerState(const std::string& path, const PeerState& state);

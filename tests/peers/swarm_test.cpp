@@ -68,7 +68,8 @@ std::filesystem::path ShortRecording(const std::string& name) {
 
 // One cmap-peer per rover on the short recording, offline (playback_rate
 // < 0: the configs') or played back online; checks what both modes promise.
-void RunRecordingTeam(const std::string& name, int domain, double playback_rate, double epoch_s) {
+void RunRecordingTeam(const std::string& name, int domain, double playback_rate, double epoch_s,
+                      std::vector<Fault> faults = {}) {
   const auto recording = ShortRecording(name);
   auto scenario = LoadSwarmScenario((cmap::testing::SourceDir() / "configs/scenarios/lunar_team.yaml").string());
   ASSERT_TRUE(scenario.ok()) << scenario.status().ToString();
@@ -81,6 +82,7 @@ void RunRecordingTeam(const std::string& name, int domain, double playback_rate,
   options.timeout_s = 120;
   options.playback_rate = playback_rate;
   options.online_epoch_s = epoch_s;
+  options.faults = std::move(faults);
   auto result = RunSwarm(*scenario, options);
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   SCOPED_TRACE(SwarmResultToTable(*result));
@@ -120,6 +122,13 @@ TEST(Swarm, RecordingPeersRunTheirFrontEndsAndConverge) {
 // it, detections published as they are played.
 TEST(Swarm, RecordingPeersPlayedOnlineGrowTheirGraphsAndConverge) {
   RunRecordingTeam("swarm_online", 167, 5.0, 5.0);
+}
+
+// A peer killed while it plays comes back from its state and plays on from
+// where it had got to (26 vertices in the end, not the 0-12 s it had).
+TEST(Swarm, AnOnlinePeerKilledMidRecordingPlaysOnAfterItsRestart) {
+  RunRecordingTeam("swarm_online_restart", 168, 2.0, 5.0,
+                   {{Fault::Kind::kKill, "reu1", 6.0, 0.0}, {Fault::Kind::kRestart, "reu1", 8.0, 0.0}});
 }
 
 }  // namespace
