@@ -1,6 +1,11 @@
 // InProcessBus: the consensus Transport in memory, for deterministic tests
-// and benchmarks. All endpoints live in one process and one thread; time is
-// whatever the caller sets with SetTime, so runs replay exactly.
+// and benchmarks. All endpoints live in one process; time is whatever the
+// caller sets with SetTime, so runs replay exactly.
+//
+// Not thread-safe, except while sends are held (HoldSends): then each
+// endpoint touches only its own inbox and outbox, so the endpoints of
+// different robots may be driven from different threads at once, and what a
+// robot receives cannot depend on how those threads interleave.
 //
 // Faults under a seeded schedule: each message is delayed by a uniform
 // random time in [min_delay_s, max_delay_s] (so messages reorder), duplicated
@@ -40,6 +45,16 @@ class InProcessBus {
   void Kill(RobotId robot);
   bool IsAlive(RobotId robot) const;
 
+  // From HoldSends() to ReleaseHeld(), sent messages wait in their sender's
+  // outbox instead of entering the network; ReleaseHeld() then posts them in
+  // robot order and, per robot, in send order, drawing delays, duplicates
+  // and losses as if they had been sent in that order. So a message sent
+  // while holding is received at the earliest after ReleaseHeld(). In
+  // between, only the endpoints may be used (one thread per endpoint);
+  // SetTime, Kill and the rest wait until ReleaseHeld().
+  void HoldSends();
+  void ReleaseHeld();
+
   std::uint64_t bytes_sent(RobotId robot) const;
   std::uint64_t messages_sent() const { return messages_sent_; }
   // True when no message is in flight.
@@ -54,15 +69,15 @@ class InProcessBus {
     Message message;
   };
   void Post(RobotId from, RobotId to, const Message& message);
-  std::optional<Message> Take(RobotId robot);
+  void PostToAll(RobotId from, const Message& message);
 
   BusFaults faults_;
   std::mt19937_64 rng_;
   double now_s_ = 0.0;
   std::uint64_t next_order_ = 0;
   std::uint64_t messages_sent_ = 0;
-  std::map<RobotId, std::unique_ptr<Endpoint_>> endpoints_;
-  std::map<RobotId, std::vector<InFlight>> queues_;
+  bool holding_ = false;
+  std::map<RobotId, std::unique_ptr<Endpoint_>> endpoints_;  // each holds its robot's inbox
   std::map<RobotId, bool> alive_;
   std::map<RobotId, std::uint64_t> bytes_sent_;
 };

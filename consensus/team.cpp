@@ -50,9 +50,18 @@ StatusOr<TeamResult> RunTeam(const std::vector<RobotSubgraph>& team, const TeamO
     bus.SetTime(t);
     for (const auto& [robot, when] : options.kill_at_s)
       if (t >= when) bus.Kill(robot);
-    for (auto& a : agents) {
-      if (!bus.IsAlive(a->robot())) continue;
-      a->Step(t);
+    std::vector<Agent*> live;
+    for (auto& a : agents)
+      if (bus.IsAlive(a->robot())) live.push_back(a.get());
+    bus.HoldSends();
+    const auto step = [&](int i) { live[static_cast<std::size_t>(i)]->Step(t); };
+    if (options.pool) {
+      options.pool->ParallelFor(static_cast<int>(live.size()), step);
+    } else {
+      for (std::size_t i = 0; i < live.size(); ++i) step(static_cast<int>(i));
+    }
+    bus.ReleaseHeld();
+    for (const Agent* a : live) {
       if (a->summary().termination == Termination::kFailure) {
         return Internal("robot " + std::to_string(a->robot()) + ": " + a->summary().message);
       }

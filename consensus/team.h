@@ -1,6 +1,11 @@
 // RunTeam: a whole team of Agents in one process over an InProcessBus, on
 // simulated time, until every live agent has finished its round. For tests
 // and benchmarks; the peers run one Agent each over DDS instead.
+//
+// Each tick steps every live agent once, all at the same bus state: what an
+// agent sends in a tick is delivered from the next tick on (InProcessBus::
+// HoldSends), so the agents of a tick are independent and, given a pool,
+// step side by side. The result does not depend on the pool or its size.
 #pragma once
 
 #include <map>
@@ -8,6 +13,7 @@
 
 #include "consensus/agent.h"
 #include "consensus/in_process_bus.h"
+#include "consensus/task_pool.h"
 
 namespace cmap::consensus {
 
@@ -17,6 +23,9 @@ struct TeamOptions {
   double tick_s = 1e-3;        // simulated time per round of Step() calls
   double max_time_s = 1e5;     // simulated-time cap
   std::map<RobotId, double> kill_at_s;  // robots that die at a simulated time
+  // Steps the agents of a tick on this pool (not owned; must outlive the
+  // call). Null: one after the other on the calling thread. Same result.
+  TaskPool* pool = nullptr;
 };
 
 struct TeamResult {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <memory>
 #include <tuple>
 
@@ -277,6 +278,45 @@ TEST(Team, GivesTheSameResultWhenFivePercentOfMessagesAreLost) {
     EXPECT_EQ(clean->sweeps_coarse, lossy->sweeps_coarse) << mode;
     const double a = GraphChi2(clean->estimate), b = GraphChi2(lossy->estimate);
     EXPECT_NEAR(a, b, 1e-9 * a) << mode;
+  }
+}
+
+// The agents of a tick see the same bus state and post in robot order, so
+// stepping them side by side changes nothing, not even the last bit, also
+// under a seeded schedule of delays, duplicates and losses.
+TEST(Team, StepsAgentsInParallelWithBitIdenticalResults) {
+  const auto team = Blocks(4);
+  TaskPool pool(3);
+  for (TeamOptions options : {Dgs(1e-2), Full()}) {
+    options.faults = {0.0, 0.02, 0.3, 0.05, 5};
+    auto serial = RunTeam(team, options);
+    options.pool = &pool;
+    auto parallel = RunTeam(team, options);
+    ASSERT_TRUE(serial.ok() && parallel.ok()) << parallel.status().ToString();
+    EXPECT_TRUE(parallel->converged);
+    EXPECT_EQ(serial->sweeps_rotation, parallel->sweeps_rotation);
+    EXPECT_EQ(serial->sweeps_pose, parallel->sweeps_pose);
+    EXPECT_EQ(serial->sweeps_refine, parallel->sweeps_refine);
+    EXPECT_EQ(serial->sweeps_coarse, parallel->sweeps_coarse);
+    EXPECT_EQ(serial->bytes_total, parallel->bytes_total);
+    EXPECT_EQ(serial->simulated_s, parallel->simulated_s);
+    for (const auto& [key, pose] : serial->estimate.poses()) {
+      const Pose3& other = parallel->estimate.pose(key);
+      ASSERT_EQ(pose.translation, other.translation) << KeyToString(key);
+      ASSERT_EQ(pose.rotation.coeffs(), other.rotation.coeffs()) << KeyToString(key);
+    }
+  }
+}
+
+TEST(TaskPool, RunsEveryTaskOnceAndWaitsForAll) {
+  for (int threads : {1, 2, 4}) {
+    TaskPool pool(threads);
+    EXPECT_EQ(pool.num_threads(), threads);
+    for (int n : {0, 1, 3, 50}) {
+      std::vector<std::atomic<int>> calls(static_cast<std::size_t>(n));
+      pool.ParallelFor(n, [&](int i) { ++calls[static_cast<std::size_t>(i)]; });
+      for (const auto& c : calls) EXPECT_EQ(c.load(), 1) << threads << " threads, " << n << " tasks";
+    }
   }
 }
 
