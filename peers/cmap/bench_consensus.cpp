@@ -1,6 +1,7 @@
 // `cmap bench consensus`: the distributed solver over the in-process bus,
 // against the centralised solver on the same graph and weights.
 #include <fmt/format.h>
+#include <malloc.h>
 
 #include <filesystem>
 #include <iostream>
@@ -33,6 +34,7 @@ struct BenchConsensusArgs {
   int max_sweeps = 1000;
   int coarse_interval = consensus::AgentOptions{}.coarse_interval;
   int coarse_chunk = consensus::AgentOptions{}.coarse_chunk_poses;
+  int threads = 1;
   bool json = false;
 };
 
@@ -71,7 +73,18 @@ double MaxPoseError(const PoseGraph& a, const PoseGraph& b) {
   return worst;
 }
 
+// Every local solve allocates and frees the same multi-megabyte Ceres and
+// CHOLMOD workspaces; with glibc's defaults they go back to the kernel and
+// are faulted in again each sweep (230k page faults, a quarter of the wall
+// time on sphere2500, docs/BENCHMARKS.md). This keeps them in the heap.
+// Process-wide, so it is set here, at the command, not in consensus/.
+void KeepFreedMemoryInTheHeap() {
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest allowed value
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+}
+
 int RunBenchConsensus(const BenchConsensusArgs& args) {
+  KeepFreedMemoryInTheHeap();
   G2oReadOptions read_options;
   if (args.information == "repair") read_options.information = InformationPolicy::kRepair;
   StatusOr<std::vector<RobotSubgraph>> team = InvalidArgument("no input");
@@ -106,6 +119,10 @@ int RunBenchConsensus(const BenchConsensusArgs& args) {
   options.agent.max_sweeps_per_phase = args.max_sweeps;
   options.agent.coarse_interval = args.coarse_interval;
   options.agent.coarse_chunk_poses = args.coarse_chunk;
+  // The agents of a tick step side by side on `threads` threads; the result
+  // is the same for any count (consensus/team.h), only the seconds change.
+  consensus::TaskPool pool(args.threads);
+  options.pool = &pool;
   auto result = consensus::RunTeam(*team, options);
   if (!result.ok()) {
     std::cerr << "cmap bench consensus: " << result.status().message() << "\n";
@@ -140,6 +157,7 @@ int RunBenchConsensus(const BenchConsensusArgs& args) {
       {"max_pose_error_vs_centralised_m", MaxPoseError(result->estimate, central)},
       {"bytes_total", result->bytes_total},
       {"bytes_max_robot", result->bytes_max_robot},
+      {"threads", args.threads},
       {"seconds", result->wall_s},
       {"centralised_seconds", cs.seconds}};
   if (args.json) {
@@ -175,6 +193,8 @@ void RegisterBenchConsensusCommand(CLI::App& bench, int& exit_code) {
                   "stage 3: a coarse (rigid per-chunk) sweep every N sweeps, 0 = off");
   cmd->add_option("--coarse-chunk", args->coarse_chunk,
                   "stage 3: key indices per coarse rigid motion, 0 = one per robot");
+  cmd->add_option("--threads", args->threads, "threads stepping the agents (same result for any count)")
+      ->check(CLI::Range(1, 64));
   cmd->add_flag("--json", args->json, "print one JSON object");
   cmd->callback([args, &exit_code] { exit_code = RunBenchConsensus(*args); });
 }
