@@ -53,8 +53,8 @@ std::optional<Message> InProcessBus::Endpoint_::Receive() {
     }
   }
   if (best == inbox_.end()) return std::nullopt;
-  // GCC 12 reports a moved std::variant's inactive members as "maybe
-  // uninitialized" here (a known false positive); every member has a default.
+    // GCC 12 reports a moved std::variant's inactive members as "maybe
+    // uninitialized" here (a known false positive); every member has a default.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
   std::optional<Message> m(std::move(best->message));
@@ -108,8 +108,8 @@ void InProcessBus::Post(RobotId from, RobotId to, const Message& message) {
   if (unit(rng_) < faults_.drop_probability) return;
   const int copies = unit(rng_) < faults_.duplicate_probability ? 2 : 1;
   for (int i = 0; i < copies; ++i) {
-    std::uniform_real_distribution<double> delay(faults_.min_delay_s,
-                                                 std::max(faults_.min_delay_s, faults_.max_delay_s));
+    std::uniform_real_distribution<double> delay(
+        faults_.min_delay_s, std::max(faults_.min_delay_s, faults_.max_delay_s));
     endpoints_.at(to)->inbox_.push_back({now_s_ + delay(rng_), next_order_++, message});
   }
 }

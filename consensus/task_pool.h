@@ -42,9 +42,9 @@ class TaskPool {
   std::condition_variable batch_ready_;
   std::condition_variable batch_done_;
   const std::function<void(int)>* task_ = nullptr;
-  int next_ = 0;       // next index to claim in the current batch
-  int size_ = 0;       // indices in the current batch
-  int running_ = 0;    // claimed and not yet returned
+  int next_ = 0;     // next index to claim in the current batch
+  int size_ = 0;     // indices in the current batch
+  int running_ = 0;  // claimed and not yet returned
   std::uint64_t generation_ = 0;
   bool stopping_ = false;
   std::vector<std::thread> workers_;

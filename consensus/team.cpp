@@ -46,7 +46,8 @@ StatusOr<TeamResult> RunTeam(const std::vector<RobotSubgraph>& team, const TeamO
   }
   double t = 0.0;
   while (!AllDone(agents, bus)) {
-    if (t > options.max_time_s) return Internal("team did not finish within the simulated time cap");
+    if (t > options.max_time_s)
+      return Internal("team did not finish within the simulated time cap");
     bus.SetTime(t);
     for (const auto& [robot, when] : options.kill_at_s)
       if (t >= when) bus.Kill(robot);

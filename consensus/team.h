@@ -20,8 +20,8 @@ namespace cmap::consensus {
 struct TeamOptions {
   AgentOptions agent;
   BusFaults faults;
-  double tick_s = 1e-3;        // simulated time per round of Step() calls
-  double max_time_s = 1e5;     // simulated-time cap
+  double tick_s = 1e-3;                 // simulated time per round of Step() calls
+  double max_time_s = 1e5;              // simulated-time cap
   std::map<RobotId, double> kill_at_s;  // robots that die at a simulated time
   // Steps the agents of a tick on this pool (not owned; must outlive the
   // call). Null: one after the other on the calling thread. Same result.
