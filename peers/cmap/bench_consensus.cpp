@@ -1,7 +1,6 @@
 // `cmap bench consensus`: the distributed solver over the in-process bus,
 // against the centralised solver on the same graph and weights.
 #include <fmt/format.h>
-#include <malloc.h>
 
 #include <filesystem>
 #include <iostream>
@@ -73,18 +72,7 @@ double MaxPoseError(const PoseGraph& a, const PoseGraph& b) {
   return worst;
 }
 
-// Every local solve allocates and frees the same multi-megabyte Ceres and
-// CHOLMOD workspaces; with glibc's defaults they go back to the kernel and
-// are faulted in again each sweep (230k page faults, a quarter of the wall
-// time on sphere2500, docs/BENCHMARKS.md). This keeps them in the heap.
-// Process-wide, so it is set here, at the command, not in consensus/.
-void KeepFreedMemoryInTheHeap() {
-  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest allowed value
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
-}
-
 int RunBenchConsensus(const BenchConsensusArgs& args) {
-  KeepFreedMemoryInTheHeap();
   G2oReadOptions read_options;
   if (args.information == "repair") read_options.information = InformationPolicy::kRepair;
   StatusOr<std::vector<RobotSubgraph>> team = InvalidArgument("no input");

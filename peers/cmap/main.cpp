@@ -2,9 +2,11 @@
 // Robots run cmap-peer; this tool drives, evaluates and benchmarks them.
 #include <CLI/CLI.hpp>
 
+#include "common/heap.h"
 #include "cmap/commands.h"
 
 int main(int argc, char** argv) {
+  cmap::KeepFreedMemoryInTheHeap();
   CLI::App app{"CMAP: decentralised collaborative mapping for robot teams"};
   app.require_subcommand(1);
   int exit_code = 0;

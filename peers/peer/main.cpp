@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "common/heap.h"
 #include "peers/peer/peer.h"
 
 namespace {
@@ -30,6 +31,7 @@ void InstallSignalHandlers() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  cmap::KeepFreedMemoryInTheHeap();  // the agent's local solves, as in cmap
   CLI::App app{"cmap-peer: one robot's decentralised mapping peer over DDS"};
   std::string config_path, data, out;
   int domain = -1;

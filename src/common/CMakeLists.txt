@@ -1,1 +1,1 @@
-cmap_library(cmap_common SOURCES status.cpp)
+cmap_library(cmap_common SOURCES status.cpp heap.cpp)

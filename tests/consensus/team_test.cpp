@@ -226,7 +226,9 @@ TEST(Team, AnAgentThatGrowsItsGraphReachesTheWholeGraphsOptimum) {
   PoseGraph first_part;
   std::vector<PoseConstraint> later_edges;
   for (const auto& [key, pose] : team[r].inner.poses()) {
-    if (!later.count(key)) ASSERT_TRUE(first_part.AddPose(key, pose).ok());
+    if (!later.count(key)) {
+      ASSERT_TRUE(first_part.AddPose(key, pose).ok());
+    }
   }
   for (const auto& c : team[r].inner.constraints()) {
     if (later.count(c.from) || later.count(c.to)) {
