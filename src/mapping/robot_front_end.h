@@ -1,21 +1,22 @@
 // RobotFrontEnd: one robot's path from its recorded data (docs/DATASET.md)
 // to its share of the team pose graph, in the offline mode of the seed paper
-// (match the whole run, then optimise):
+// (ProcessRecording: match the whole run, then optimise) or its online mode
+// (ProcessUntil, a piece at a time from the team's latest estimate):
 //
 //   1. vertices: one pose per keyframe_period_s of the robot's clock, at its
 //      odometry (T_odom_body), joined by odometry constraints whose noise
 //      grows with the distance driven;
 //  1b. optionally (scan_odometry), each increment also measured by
-//      registering the vertex's scan to the previous vertex's, and fused
-//      with the wheel increment (scan_odometry.h);
+//      registering the vertex's scan to the scans of the last few metres,
+//      and fused with the wheel increment (scan_odometry.h);
 //   2. submaps: every submap_spacing_m of driving, the vertex scans of the
 //      last submap_length_m are merged into that vertex's body frame (one
 //      16-beam revolution holds too little structure on regolith to
 //      describe), and the matcher's steps 1-3 turn it into a keyframe;
 //   3. loop closures: each new keyframe is matched against the robot's own
 //      keyframes at least loop_min_path_m of driving older, in a window
-//      around its odometry pose, and kept when it agrees with odometry
-//      within the drift it could have accumulated;
+//      around its dead-reckoning pose (online: its predicted pose), and kept
+//      when it agrees with that within the drift it could have accumulated;
 //   4. detections of other robots (detections.csv) become separators
 //      between the two robots' vertices at the detection stamp;
 //   5. once the team estimate has put every robot in one frame, Summaries()
@@ -24,9 +25,10 @@
 //      keyframe against them: separators "from matching".
 //
 // Frames: a robot's vertices start in its own odometry frame; after the
-// team's first consensus round, the poses passed to Summaries() and
-// MatchAgainstTeam() are in the team frame (the gauge robot's). The front
-// end never reads ground truth or T_world_odom.
+// team's first consensus round, the poses passed to Summaries(),
+// MatchAgainstTeam() and ProcessUntil() are in the team frame (the gauge
+// robot's), and so are the vertices ProcessUntil() adds from then on. The
+// front end never reads ground truth or T_world_odom.
 //
 // Not thread-safe; one owner (the peer's loop). Never aborts on data: a bad
 // scan is counted and skipped, a bad summary is rejected with a Status.
