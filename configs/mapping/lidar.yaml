@@ -22,9 +22,11 @@ loop_min_path_m: 20.0
 detections: true
 # Other robots' keyframes arrive as keypoints only (no cloud for ICP); on
 # lunar_team those matches were 2.2 m off the truth (median), so only ones
-# that agree with the team estimate to the detections' accuracy pass.
+# that agree with the team estimate to within its own accuracy pass: with
+# scan odometry that is 0.1-0.3 m, and 0.3 m (from 0.75) improved every
+# robot on seeds 11-13 (BENCHMARKS, Team run).
 team_matching: true
-team_gate_m: 0.75
+team_gate_m: 0.3
 team_gate_rad: 0.05
 matching:
   correspondences:

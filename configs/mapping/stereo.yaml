@@ -21,7 +21,7 @@ loop_closures: true
 loop_min_path_m: 20.0
 detections: true
 team_matching: true
-team_gate_m: 0.75
+team_gate_m: 0.3   # as configs/mapping/lidar.yaml
 team_gate_rad: 0.05
 matching:
   preprocess: {max_range_m: 30, voxel_size_m: 0.3, normal_radius_m: 0.75}
