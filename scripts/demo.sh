@@ -3,7 +3,8 @@
 # default: the lunar_team scenario. It simulates the three rovers once (into
 # out/lunar_team/dataset, reused on later runs), then runs one cmap-peer per
 # rover over DDS on loopback with `cmap swarm`: each peer runs its front end
-# over its own recording, the team optimises, and the table shows per robot
+# over its own recording (add --rate 10 to the cmap swarm line below to play
+# the recordings back online instead), the team optimises, and the table shows per robot
 # the distance driven, odometry drift and ATE, the ATE after optimisation,
 # the separators it found and the bytes it sent. Outputs land in out/.
 set -euo pipefail
@@ -26,9 +27,9 @@ build/bin/cmap swarm --scenario "$scenario" --data "$dataset" --out "out/$name/s
 echo
 echo "per-peer logs, estimates (TUM, g2o) and status: out/$name/swarm/<robot>/"
 if [[ $status -ne 0 ]]; then
-  # Known (docs/BENCHMARKS.md, "Team run"): stage 3 of the distributed solver
-  # stops at its sweep cap on lunar_team, so the peers report NO_CONVERGENCE;
-  # the table above is still their final estimate.
+  # The team converges on lunar_team (docs/BENCHMARKS.md, "Team run"); when it
+  # does not (a loaded machine past the scenario's timeout, a peer that
+  # failed), the table above is still each peer's final estimate.
   echo "cmap swarm exited with status $status: the team did not meet its own convergence rule (see docs/BENCHMARKS.md, Team run)"
 fi
 exit $status
