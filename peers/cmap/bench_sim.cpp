@@ -1,7 +1,6 @@
 // `cmap bench sim`: times `cmap sim` on a scenario (lunar_team by default) and, with
 // --write-docs, records it in the "Simulation" section of docs/BENCHMARKS.md.
 #include <fmt/format.h>
-#include <sys/resource.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -10,6 +9,7 @@
 
 #include "cmap/commands.h"
 #include "cmap/paths.h"
+#include "common/clock.h"
 #include "simulation/simulator.h"
 
 namespace cmap::cli {
@@ -22,15 +22,6 @@ struct BenchSimArgs {
   bool keep = false;
   bool write_docs = false;
 };
-
-// Process CPU time (user + system), seconds: with the wall time it shows how much of the
-// machine the run got, since other builds may share the 2 cores.
-double ProcessCpuSeconds() {
-  rusage u;
-  getrusage(RUSAGE_SELF, &u);
-  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-         1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
 
 std::string Report(const BenchSimArgs& args, const sim::Scenario& s,
                    const sim::SimulationSummary& r, double cpu_s, double load) {

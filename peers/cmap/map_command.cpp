@@ -9,7 +9,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <chrono>
 #include <limits>
 #include <cmath>
 #include <filesystem>
@@ -18,6 +17,7 @@
 #include <thread>
 
 #include "cmap/commands.h"
+#include "common/clock.h"
 #include "consensus/team.h"
 #include "evaluation/team_accuracy.h"
 #include "graph/chi2.h"
@@ -180,10 +180,6 @@ struct MapRound {
   double seconds = 0.0;                // wall time of the consensus round
 };
 
-double SteadyNow() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
 int RunMap(const MapArgs& args) {
   auto dataset = ReadDataset(args.data);
   if (!dataset.ok()) {
@@ -223,11 +219,11 @@ int RunMap(const MapArgs& args) {
         if (estimate.count(key)) (void)s.inner.SetPose(key, estimate.at(key));
       }
     }
-    const double t0 = SteadyNow();
+    const double t0 = SteadySeconds();
     auto result = consensus::RunTeam(team, team_options);
     if (!result.ok()) return Status(result.status().code(), fmt::format("round {}: {}", rounds.size() + 1, result.status().message()));
     estimate = result->estimate.poses();
-    rounds.push_back({until_s, std::move(*result), matched.size(), SteadyNow() - t0});
+    rounds.push_back({until_s, std::move(*result), matched.size(), SteadySeconds() - t0});
     return Status::Ok();
   };
   const bool online = args.online_epoch_s > 0;
@@ -235,9 +231,9 @@ int RunMap(const MapArgs& args) {
   double front_end_seconds = 0.0;
   for (double until_s = online ? args.online_epoch_s : std::numeric_limits<double>::infinity();;
        until_s += args.online_epoch_s) {
-    const double t0 = SteadyNow();
+    const double t0 = SteadySeconds();
     Status st = ProcessFrontEnds(runs, *dataset, until_s, estimate, args.threads);
-    front_end_seconds += SteadyNow() - t0;
+    front_end_seconds += SteadySeconds() - t0;
     if (st.ok()) st = run_round(until_s);
     if (!st.ok()) {
       std::cerr << "cmap map: " << st.message() << "\n";

@@ -4,25 +4,15 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <ctime>
 #include <filesystem>
 #include <thread>
 
+#include "common/clock.h"
 #include "io/dataset.h"
 #include "io/g2o_io.h"
 
 namespace cmap::peers {
 namespace {
-
-double SteadySeconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-double ProcessCpuSeconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
 
 // A separator's identity: its directed pair of poses, as the topic keys it.
 // Not regardless of direction: when two robots see each other at the same

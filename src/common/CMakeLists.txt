@@ -1,1 +1,1 @@
-cmap_library(cmap_common SOURCES status.cpp heap.cpp)
+cmap_library(cmap_common SOURCES status.cpp heap.cpp clock.cpp)

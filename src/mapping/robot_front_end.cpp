@@ -3,12 +3,12 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <ctime>
 #include <deque>
 #include <limits>
 #include <optional>
 #include <utility>
 
+#include "common/clock.h"
 #include "graph/key.h"
 
 namespace cmap::mapping {
@@ -45,12 +45,6 @@ std::optional<std::uint64_t> GridIndex(double stamp_s, double period_s) {
   const double cell = stamp_s / period_s;
   if (!(cell >= 0.0) || std::abs(cell - std::round(cell)) * period_s > 1e-3) return std::nullopt;
   return static_cast<std::uint64_t>(std::llround(cell));
-}
-
-double ThreadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 // Whether `measured` lies within the translation and rotation bounds of `expected`.

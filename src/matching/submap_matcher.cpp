@@ -4,6 +4,7 @@
 
 #include <utility>
 
+#include "common/clock.h"
 #include "graph/information.h"
 #include "matching/correspondences.h"
 #include "matching/descriptors.h"
@@ -27,11 +28,7 @@ class Stopwatch {
   }
 
  private:
-  static double NowMs() {
-    timespec ts{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
-  }
+  static double NowMs() { return 1e3 * ThreadCpuSeconds(); }
   double last_ = NowMs();
 };
 

@@ -11,6 +11,7 @@
 #include <mutex>
 #include <thread>
 
+#include "common/clock.h"
 #include "simulation/random.h"
 #include "simulation/sensors.h"
 
@@ -22,12 +23,6 @@ enum Stream : uint64_t { kOdometryStream = 1, kDetectionStream = 2, kScanStream 
 
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
-}
-
-double ThreadCpuSeconds() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
 }
 
 RobotDataset MakeRobotDataset(const RobotOptions& r) {
