@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <deque>
 #include <limits>
 #include <optional>
 #include <utility>
@@ -36,6 +35,14 @@ matching::PointCloud ToBody(const ScanCloud& scan, const Pose3& T_body_sensor) {
   }
   cloud.sensor_origin = t;
   return cloud;
+}
+
+// Appends `cloud` (frame b) to `out` (frame a), colours and all.
+void AppendTransformed(const matching::PointCloud& cloud, const Pose3& T_a_b, matching::PointCloud* out) {
+  const Eigen::Matrix3f R = T_a_b.R().cast<float>();
+  const Eigen::Vector3f t = T_a_b.translation.cast<float>();
+  for (const Eigen::Vector3f& p : cloud.points) out->points.push_back(R * p + t);
+  out->colors.insert(out->colors.end(), cloud.colors.begin(), cloud.colors.end());
 }
 
 // The vertex index of `stamp_s` on the keyframe_period_s grid, or nullopt
@@ -149,58 +156,57 @@ void RobotFrontEnd::WheelIncrements() {
   }
 }
 
-// The scan of `vertex` in its body frame, read once while submaps need it.
-StatusOr<matching::PointCloud> RobotFrontEnd::VertexScan(int vertex) {
+// The scan of `vertex` in its body frame, read once and kept while a submap
+// or the scan-odometry map may still use it: scans more than that behind
+// the newest one held are dropped.
+StatusOr<const matching::PointCloud*> RobotFrontEnd::CachedScan(int vertex) {
   auto cached = scan_cache_.find(vertex);
-  if (cached != scan_cache_.end()) return cached->second;
+  if (cached != scan_cache_.end()) return &cached->second;
   const Vertex& v = vertices_[static_cast<std::size_t>(vertex)];
   auto scan = ReadScan(robot_.scan_paths[static_cast<std::size_t>(v.scan)]);
   if (!scan.ok()) return scan.status();
-  return ToBody(*scan, robot_.sensor.T_body_sensor);
+  cached = scan_cache_.emplace(vertex, ToBody(*scan, robot_.sensor.T_body_sensor)).first;
+  const double keep_m = std::max(options_.submap_length_m,
+                                 options_.scan_odometry.enabled ? options_.scan_odometry.map_length_m : 0.0);
+  const double newest_m = vertices_[static_cast<std::size_t>(scan_cache_.rbegin()->first)].path_m;
+  while (newest_m - vertices_[static_cast<std::size_t>(scan_cache_.begin()->first)].path_m > keep_m) {
+    scan_cache_.erase(scan_cache_.begin());
+  }
+  return &cached->second;
 }
 
 // Step 1b: increment v registered too, fused, and vertex v's dead
 // reckoning moved to the fused chain. The target is a local map, the scans
-// of the last scan_odometry.map_length_m of driving placed by that chain in
-// the frame of the newest of them: one 16-beam revolution alone overlaps the
-// next too little. A vertex whose scan cannot be read or registered keeps
-// its wheel increment.
+// of the last scan_odometry.map_length_m of driving before v placed by that
+// chain in the frame of the newest of them: one 16-beam revolution alone
+// overlaps the next too little. A vertex whose scan cannot be read or
+// registered keeps its wheel increment.
 void RobotFrontEnd::ScanOdometryStep(std::size_t v) {
   const double cpu0 = ThreadCpuSeconds();
-  if (v > 0) vertices_[v].T_odom_body = vertices_[v - 1].T_odom_body * increments_[v].T_previous_current;
-  auto scan = VertexScan(static_cast<int>(v));
-  if (scan.ok()) {
-    if (v > 0) {
-      const bool fused = !recent_scans_.empty() && RegisterIncrement(v, recent_scans_, *scan);
-      ++(fused ? stats_.scan_odometry_fused : stats_.scan_odometry_refused);
-    }
-    recent_scans_.emplace_back(v, std::move(*scan));
-    while (vertices_[v].path_m - vertices_[recent_scans_.front().first].path_m > options_.scan_odometry.map_length_m) {
-      recent_scans_.pop_front();
-    }
-  } else if (v > 0) {
-    ++stats_.scan_odometry_refused;
+  auto scan = CachedScan(static_cast<int>(v));  // the first scan is only held, for the next
+  if (v > 0) {
+    vertices_[v].T_odom_body = vertices_[v - 1].T_odom_body * increments_[v].T_previous_current;
+    const bool fused = scan.ok() && RegisterIncrement(v, **scan);
+    ++(fused ? stats_.scan_odometry_fused : stats_.scan_odometry_refused);
   }
   stats_.scan_odometry_cpu_s += ThreadCpuSeconds() - cpu0;
 }
 
-// Registers vertex v's scan to the local map of `recent` and, when accepted,
-// fuses the measured increment v-1 -> v into increments_[v] and moves
-// vertex v's dead-reckoning pose with it.
-bool RobotFrontEnd::RegisterIncrement(std::size_t v,
-                                      const std::deque<std::pair<std::size_t, matching::PointCloud>>& recent,
-                                      const matching::PointCloud& scan) {
-  const std::size_t a = recent.back().first;  // the local map's frame
+// Registers vertex v's scan to the local map of the held scans before it
+// and, when accepted, fuses the measured increment v-1 -> v into
+// increments_[v] and moves vertex v's dead-reckoning pose with it.
+bool RobotFrontEnd::RegisterIncrement(std::size_t v, const matching::PointCloud& scan) {
+  const auto end = scan_cache_.lower_bound(static_cast<int>(v));
+  if (end == scan_cache_.begin()) return false;
+  const std::size_t a = static_cast<std::size_t>(std::prev(end)->first);  // the local map's frame
   const Pose3 T_a_odom = vertices_[a].T_odom_body.Inverse();
   matching::PointCloud map;
-  for (const auto& [u, cloud] : recent) {
-    const Pose3 T_a_u = T_a_odom * vertices_[u].T_odom_body;
-    const Eigen::Matrix3f R = T_a_u.R().cast<float>();
-    const Eigen::Vector3f t = T_a_u.translation.cast<float>();
-    for (const Eigen::Vector3f& p : cloud.points) map.points.push_back(R * p + t);
-    map.colors.insert(map.colors.end(), cloud.colors.begin(), cloud.colors.end());
+  for (auto it = scan_cache_.begin(); it != end; ++it) {
+    const Vertex& u = vertices_[static_cast<std::size_t>(it->first)];
+    if (vertices_[a].path_m - u.path_m > options_.scan_odometry.map_length_m) continue;
+    AppendTransformed(it->second, T_a_odom * u.T_odom_body, &map);
   }
-  map.sensor_origin = recent.back().second.sensor_origin;
+  map.sensor_origin = std::prev(end)->second.sensor_origin;
   auto target = ScanSurface(map, options_.matching.preprocess);
   auto source = ScanSurface(scan, options_.matching.preprocess);
   if (!target.ok() || !source.ok()) return false;
@@ -292,25 +298,11 @@ StatusOr<matching::PointCloud> RobotFrontEnd::BuildSubmap(int vertex) {
   for (int v = vertex; v >= 0; --v) {
     const Vertex& source = vertices_[static_cast<std::size_t>(v)];
     if (anchor.path_m - source.path_m > options_.submap_length_m) break;
-    auto cached = scan_cache_.find(v);
-    if (cached == scan_cache_.end()) {
-      auto scan = VertexScan(v);
-      if (!scan.ok()) return scan.status();
-      cached = scan_cache_.emplace(v, std::move(*scan)).first;
-    }
-    const Pose3 T_anchor_source = T_body_odom * source.T_odom_body;
-    const Eigen::Matrix3f R = T_anchor_source.R().cast<float>();
-    const Eigen::Vector3f t = T_anchor_source.translation.cast<float>();
-    for (const Eigen::Vector3f& p : cached->second.points) submap.points.push_back(R * p + t);
-    submap.colors.insert(submap.colors.end(), cached->second.colors.begin(), cached->second.colors.end());
+    auto scan = CachedScan(v);
+    if (!scan.ok()) return scan.status();
+    AppendTransformed(**scan, T_body_odom * source.T_odom_body, &submap);
   }
   submap.sensor_origin = robot_.sensor.T_body_sensor.translation.cast<float>();
-  // Scans older than any future submap can use are not needed again.
-  for (auto it = scan_cache_.begin(); it != scan_cache_.end();) {
-    it = anchor.path_m - vertices_[static_cast<std::size_t>(it->first)].path_m > options_.submap_length_m
-             ? scan_cache_.erase(it)
-             : std::next(it);
-  }
   return submap;
 }
 

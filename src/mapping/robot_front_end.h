@@ -35,7 +35,6 @@
 #pragma once
 
 #include <cstdint>
-#include <deque>
 #include <map>
 #include <memory>
 #include <optional>
@@ -183,9 +182,8 @@ class RobotFrontEnd {
   Status AddVertex(std::size_t v, const std::map<Key, Pose3>& estimate);
   Pose3 Predicted(int vertex, const std::map<Key, Pose3>& estimate) const;
   void MoveKeyframes(const std::map<Key, Pose3>& estimate);
-  bool RegisterIncrement(std::size_t v, const std::deque<std::pair<std::size_t, matching::PointCloud>>& recent,
-                         const matching::PointCloud& scan);
-  StatusOr<matching::PointCloud> VertexScan(int vertex);
+  bool RegisterIncrement(std::size_t v, const matching::PointCloud& scan);
+  StatusOr<const matching::PointCloud*> CachedScan(int vertex);
   void AddDetections(double until_s);
   StatusOr<matching::PointCloud> BuildSubmap(int vertex);
   void AddSubmap(int vertex, const std::map<Key, Pose3>& estimate);
@@ -203,11 +201,11 @@ class RobotFrontEnd {
   std::size_t processed_ = 0;          // vertices_[0, processed_) are in the subgraph
   double next_submap_m_ = 0.0;         // path at which the next submap is due
   std::vector<bool> detection_done_;   // by index into robot_.detections
-  // Scan odometry's local map: body-frame scans of the last map_length_m, oldest first.
-  std::deque<std::pair<std::size_t, matching::PointCloud>> recent_scans_;
   std::map<std::uint64_t, int> vertex_by_index_;  // key index -> vertices_
   std::vector<Keyframe> keyframes_;
-  std::map<int, matching::PointCloud> scan_cache_;  // vertex -> scan in body frame
+  // Vertex -> scan in body frame, the last max(submap_length_m,
+  // scan_odometry.map_length_m) of driving: submaps and the scan-odometry map.
+  std::map<int, matching::PointCloud> scan_cache_;
   RobotSubgraph subgraph_;
   FrontEndStats stats_;
 };
