@@ -44,13 +44,17 @@ struct RobotRun {
   Status status = Status::Ok();
 };
 
-// Every separator goes to both of its robots (over DDS, the topic does this).
-std::vector<RobotSubgraph> Distribute(const std::vector<RobotRun>& runs,
-                                      const std::vector<PoseConstraint>& extra) {
+// Every separator goes to both of its robots (over DDS, the topic does this);
+// poses start at `estimate` where it has them.
+std::vector<RobotSubgraph> Distribute(const std::vector<RobotRun>& runs, const std::vector<PoseConstraint>& extra,
+                                      const std::map<Key, Pose3>& estimate) {
   std::vector<RobotSubgraph> team;
   for (const auto& r : runs) {
     RobotSubgraph s = r.front_end->subgraph();
     s.separators.clear();
+    for (const auto& [key, pose] : s.inner.poses()) {
+      if (const auto it = estimate.find(key); it != estimate.end()) (void)s.inner.SetPose(key, it->second);
+    }
     team.push_back(std::move(s));
   }
   auto add = [&](const PoseConstraint& c) {
@@ -213,12 +217,7 @@ int RunMap(const MapArgs& args) {
   std::vector<PoseConstraint> matched;
   std::vector<MapRound> rounds;
   auto run_round = [&](double until_s) -> Status {
-    std::vector<RobotSubgraph> team = Distribute(runs, matched);
-    for (auto& s : team) {
-      for (const auto& [key, pose] : s.inner.poses()) {
-        if (estimate.count(key)) (void)s.inner.SetPose(key, estimate.at(key));
-      }
-    }
+    std::vector<RobotSubgraph> team = Distribute(runs, matched, estimate);
     const double t0 = SteadySeconds();
     auto result = consensus::RunTeam(team, team_options);
     if (!result.ok()) return Status(result.status().code(), fmt::format("round {}: {}", rounds.size() + 1, result.status().message()));
@@ -251,12 +250,7 @@ int RunMap(const MapArgs& args) {
     }
     break;
   }
-  std::vector<RobotSubgraph> team2 = Distribute(runs, matched);
-  for (auto& s : team2) {
-    for (const auto& [key, pose] : s.inner.poses()) {
-      if (estimate.count(key)) (void)s.inner.SetPose(key, estimate.at(key));
-    }
-  }
+  std::vector<RobotSubgraph> team2 = Distribute(runs, matched, estimate);
   // The same final graph solved in one place: the optimum the team should reach.
   auto merged = consensus::MergeTeam(team2);
   if (!merged.ok()) {

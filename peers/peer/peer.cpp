@@ -59,21 +59,19 @@ StatusOr<PeerState> StateFromRecording(const PeerConfig& config,
   auto created = mapping::RobotFrontEnd::Create(*dataset, config.robot_name, config.front_end);
   if (!created.ok()) return created.status();
   const auto t0 = SteadySeconds();
-  if (config.loop.playback_rate > 0.0) {
-    // Online: only what the robot knows at the start; Peer::StepPlayback plays the rest.
-    CMAP_RETURN_IF_ERROR((*created)->ProcessUntil(0.0, {}));
-    state.problem = (*created)->subgraph();
+  // Online: only what the robot knows at the start; Peer::StepPlayback plays the rest.
+  const bool online = config.loop.playback_rate > 0.0;
+  CMAP_RETURN_IF_ERROR(online ? (*created)->ProcessUntil(0.0, {}) : (*created)->ProcessRecording());
+  if (online) {
     state.played_until_s = 0.0;
-    *front_end = std::move(*created);
-    return state;
+  } else {
+    const mapping::FrontEndStats& f = (*created)->stats();
+    spdlog::info("front end: {} vertices, {} keyframes ({} scans rejected), {} loop closures ({} refused "
+                 "by the odometry gate), {} separators from detections, in {:.1f} s ({:.1f} s CPU in "
+                 "features, {:.1f} s in matching)",
+                 f.vertices, f.keyframes, f.scans_rejected, f.loop_closures, f.loop_closures_gated,
+                 f.detection_separators, SteadySeconds() - t0, f.features_cpu_s, f.matching_cpu_s);
   }
-  CMAP_RETURN_IF_ERROR((*created)->ProcessRecording());
-  const mapping::FrontEndStats& f = (*created)->stats();
-  spdlog::info("front end: {} vertices, {} keyframes ({} scans rejected), {} loop closures ({} refused "
-               "by the odometry gate), {} separators from detections, in {:.1f} s ({:.1f} s CPU in "
-               "features, {:.1f} s in matching)",
-               f.vertices, f.keyframes, f.scans_rejected, f.loop_closures, f.loop_closures_gated,
-               f.detection_separators, SteadySeconds() - t0, f.features_cpu_s, f.matching_cpu_s);
   state.problem = (*created)->subgraph();
   *front_end = std::move(*created);
   return state;
