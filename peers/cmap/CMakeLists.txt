@@ -4,6 +4,7 @@ add_executable(cmap
   solve_command.cpp
   bench_solve.cpp
   bench_consensus.cpp
+  bench_consensus_docs.cpp
   paths.cpp
   eval_command.cpp
   sim_command.cpp
@@ -11,8 +12,20 @@ add_executable(cmap
   bench_match.cpp
   swarm_command.cpp
   map_command.cpp
+  bench_record.cpp
+  bench_swarm.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp
 )
 target_include_directories(cmap PRIVATE ${PROJECT_SOURCE_DIR}/peers)
 target_link_libraries(cmap PRIVATE CLI11::CLI11 cmap_warnings cmap_io cmap_graph cmap_consensus nlohmann_json::nlohmann_json cmap_evaluation
   cmap_simulation cmap_swarm)
 target_link_libraries(cmap PRIVATE cmap_matching cmap_mapping)
+
+# The commit benchmark tables cite (cmap/build_info.h), refreshed at every
+# build but rewritten only when it changes.
+add_custom_target(cmap_build_info
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp -P ${PROJECT_SOURCE_DIR}/cmake/WriteBuildInfo.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp
+  COMMENT "cmap: recording the source commit")
+add_dependencies(cmap cmap_build_info)

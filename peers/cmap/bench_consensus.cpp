@@ -1,12 +1,15 @@
 // `cmap bench consensus`: the distributed solver over the in-process bus,
-// against the centralised solver on the same graph and weights.
+// against the centralised solver on the same graph and weights; one case, or
+// with --write-docs the standard suite (bench_consensus_docs.cpp).
 #include <fmt/format.h>
 
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "cmap/bench_consensus.h"
 #include "cmap/commands.h"
+#include "cmap/paths.h"
 #include "consensus/local_problem.h"
 #include "consensus/partition.h"
 #include "consensus/team.h"
@@ -16,26 +19,6 @@
 namespace cmap::cli {
 namespace {
 
-struct BenchConsensusArgs {
-  std::string input;
-  int robots = 0;
-  std::string mode = "full";
-  std::string weights;  // default: unit for dgs, file for full
-  std::string information = "strict";
-  double rotation_tolerance = 1e-2;
-  double pose_tolerance = 1e-2;
-  double refine_decrease = 1e-7;
-  double refine_step_m = 1e-3;
-  double refine_gamma = 1.8;
-  double gamma = 1.0;
-  int init_sweeps = 20;
-  int refine_iterations = 10;
-  int max_sweeps = 1000;
-  int coarse_interval = consensus::AgentOptions{}.coarse_interval;
-  int coarse_chunk = consensus::AgentOptions{}.coarse_chunk_poses;
-  int threads = 1;
-  bool json = false;
-};
 
 // Unit weights: the reference DGS ignores the files' information matrices.
 void SetUnitInformation(std::vector<RobotSubgraph>* team) {
@@ -72,96 +55,123 @@ double MaxPoseError(const PoseGraph& a, const PoseGraph& b) {
   return worst;
 }
 
-int RunBenchConsensus(const BenchConsensusArgs& args) {
+StatusOr<std::vector<RobotSubgraph>> ReadTeam(const BenchConsensusArgs& args) {
   G2oReadOptions read_options;
   if (args.information == "repair") read_options.information = InformationPolicy::kRepair;
-  StatusOr<std::vector<RobotSubgraph>> team = InvalidArgument("no input");
   if (std::filesystem::is_directory(args.input)) {
     auto folder = ReadMultiRobotFolder(args.input, read_options);
-    if (!folder.ok()) team = folder.status();
-    else team = folder->robots;
-  } else {
-    auto file = ReadG2o(args.input, read_options);
-    if (!file.ok()) team = file.status();
-    else team = consensus::SplitContiguous(file->graph, args.robots);
+    if (!folder.ok()) return folder.status();
+    return folder->robots;
   }
-  if (!team.ok()) {
-    std::cerr << "cmap bench consensus: " << team.status().message() << "\n";
-    return 1;
-  }
-  const bool dgs = args.mode == "dgs";
-  const std::string weights = args.weights.empty() ? (dgs ? "unit" : "file") : args.weights;
-  if (weights == "unit") SetUnitInformation(&*team);
+  auto file = ReadG2o(args.input, read_options);
+  if (!file.ok()) return file.status();
+  return consensus::SplitContiguous(file->graph, args.robots);
+}
 
-  consensus::TeamOptions options;
-  options.agent.mode = dgs ? consensus::Mode::kDgs : consensus::Mode::kFull;
-  options.agent.weights = weights == "unit" ? ChordalWeights::kUnit : ChordalWeights::kInformation;
-  options.agent.rotation_change_tolerance = args.rotation_tolerance;
-  options.agent.pose_change_tolerance = args.pose_tolerance;
-  options.agent.refine_relative_decrease = args.refine_decrease;
-  options.agent.refine_step_m = args.refine_step_m;
-  options.agent.refine_gamma = args.refine_gamma;
-  options.agent.gamma = args.gamma;
-  options.agent.full_mode_initialisation_sweeps = args.init_sweeps;
-  options.agent.refine_local_iterations = args.refine_iterations;
-  options.agent.max_sweeps_per_phase = args.max_sweeps;
-  options.agent.coarse_interval = args.coarse_interval;
-  options.agent.coarse_chunk_poses = args.coarse_chunk;
-  // The agents of a tick step side by side on `threads` threads; the result
-  // is the same for any count (consensus/team.h), only the seconds change.
-  consensus::TaskPool pool(args.threads);
-  options.pool = &pool;
-  auto result = consensus::RunTeam(*team, options);
-  if (!result.ok()) {
-    std::cerr << "cmap bench consensus: " << result.status().message() << "\n";
+std::string Weights(const BenchConsensusArgs& args) {
+  return args.weights.empty() ? (args.mode == "dgs" ? "unit" : "file") : args.weights;
+}
+
+consensus::AgentOptions AgentOptionsFrom(const BenchConsensusArgs& args) {
+  consensus::AgentOptions agent;
+  agent.mode = args.mode == "dgs" ? consensus::Mode::kDgs : consensus::Mode::kFull;
+  agent.weights = Weights(args) == "unit" ? ChordalWeights::kUnit : ChordalWeights::kInformation;
+  agent.rotation_change_tolerance = args.rotation_tolerance;
+  agent.pose_change_tolerance = args.pose_tolerance;
+  agent.refine_relative_decrease = args.refine_decrease;
+  agent.refine_step_m = args.refine_step_m;
+  agent.refine_gamma = args.refine_gamma;
+  agent.gamma = args.gamma;
+  agent.full_mode_initialisation_sweeps = args.init_sweeps;
+  agent.refine_local_iterations = args.refine_iterations;
+  agent.max_sweeps_per_phase = args.max_sweeps;
+  agent.coarse_interval = args.coarse_interval;
+  agent.coarse_chunk_poses = args.coarse_chunk;
+  return agent;
+}
+
+nlohmann::json CaseJson(const BenchConsensusArgs& args, const std::vector<RobotSubgraph>& team,
+                        const PoseGraph& merged, const consensus::TeamResult& result,
+                        const PoseGraph& central, const SolverSummary& cs) {
+  const double chi2 = GraphChi2(result.estimate);
+  return {{"input", args.input},
+          {"robots", team.size()},
+          {"mode", args.mode},
+          {"weights", Weights(args)},
+          {"converged", result.converged},
+          {"sweeps_rotation", result.sweeps_rotation},
+          {"sweeps_pose", result.sweeps_pose},
+          {"sweeps_refine", result.sweeps_refine},
+          {"sweeps_coarse", result.sweeps_coarse},
+          {"initial_chordal_cost", consensus::ChordalCost(merged)},
+          {"final_chordal_cost", consensus::ChordalCost(result.estimate)},
+          {"final_chi2", chi2},
+          {"centralised_chi2", cs.final_chi2},
+          {"relative_gap", (chi2 - cs.final_chi2) / cs.final_chi2},
+          {"max_pose_error_vs_centralised_m", MaxPoseError(result.estimate, central)},
+          {"bytes_total", result.bytes_total},
+          {"bytes_max_robot", result.bytes_max_robot},
+          {"threads", args.threads},
+          {"seconds", result.wall_s},
+          {"centralised_seconds", cs.seconds}};
+}
+
+struct CommandArgs {
+  BenchConsensusArgs run;
+  bool json = false;
+  bool write_docs = false;
+  std::string data_dir;
+};
+
+int RunBenchConsensus(const CommandArgs& args) {
+  if (args.write_docs) return WriteConsensusDocs(args.data_dir, args.run.threads);
+  if (args.run.input.empty()) {
+    std::cerr << "cmap bench consensus: --input is required (or --write-docs)\n";
+    return 2;
+  }
+  auto j = RunConsensusCase(args.run);
+  if (!j.ok()) {
+    std::cerr << "cmap bench consensus: " << j.status().message() << "\n";
     return 1;
   }
-  auto merged = consensus::MergeTeam(*team);
-  if (!merged.ok()) {
-    std::cerr << "cmap bench consensus: " << merged.status().message() << "\n";
-    return 1;
-  }
-  PoseGraph central = *merged;
-  UseTheTeamsGauge(*team, &central);
-  SolverOptions central_options;
-  central_options.chordal_weights = options.agent.weights;
-  const SolverSummary cs = SolvePoseGraph(central_options, &central);
-  const double central_chi2 = cs.final_chi2;
-  nlohmann::json j = {
-      {"input", args.input},
-      {"robots", team->size()},
-      {"mode", args.mode},
-      {"weights", weights},
-      {"converged", result->converged},
-      {"sweeps_rotation", result->sweeps_rotation},
-      {"sweeps_pose", result->sweeps_pose},
-      {"sweeps_refine", result->sweeps_refine},
-      {"sweeps_coarse", result->sweeps_coarse},
-      {"initial_chordal_cost", consensus::ChordalCost(*merged)},
-      {"final_chordal_cost", consensus::ChordalCost(result->estimate)},
-      {"final_chi2", GraphChi2(result->estimate)},
-      {"centralised_chi2", central_chi2},
-      {"relative_gap", (GraphChi2(result->estimate) - central_chi2) / central_chi2},
-      {"max_pose_error_vs_centralised_m", MaxPoseError(result->estimate, central)},
-      {"bytes_total", result->bytes_total},
-      {"bytes_max_robot", result->bytes_max_robot},
-      {"threads", args.threads},
-      {"seconds", result->wall_s},
-      {"centralised_seconds", cs.seconds}};
   if (args.json) {
-    std::cout << j.dump() << "\n";
+    std::cout << j->dump() << "\n";
   } else {
-    for (const auto& [k, v] : j.items()) fmt::print("{:<34} {}\n", k, v.dump());
+    for (const auto& [k, v] : j->items()) fmt::print("{:<34} {}\n", k, v.dump());
   }
   return 0;
 }
 
 }  // namespace
 
+StatusOr<nlohmann::json> RunConsensusCase(const BenchConsensusArgs& args) {
+  auto team = ReadTeam(args);
+  if (!team.ok()) return team.status();
+  if (Weights(args) == "unit") SetUnitInformation(&*team);
+  consensus::TeamOptions options;
+  options.agent = AgentOptionsFrom(args);
+  // The agents of a tick step side by side on `threads` threads; the result
+  // is the same for any count (consensus/team.h), only the seconds change.
+  consensus::TaskPool pool(args.threads);
+  options.pool = &pool;
+  auto result = consensus::RunTeam(*team, options);
+  if (!result.ok()) return result.status();
+  auto merged = consensus::MergeTeam(*team);
+  if (!merged.ok()) return merged.status();
+  PoseGraph central = *merged;
+  UseTheTeamsGauge(*team, &central);
+  SolverOptions central_options;
+  central_options.chordal_weights = options.agent.weights;
+  const SolverSummary cs = SolvePoseGraph(central_options, &central);
+  if (!cs.ok()) return Internal("centralised reference: " + cs.message);
+  return CaseJson(args, *team, *merged, *result, central, cs);
+}
+
 void RegisterBenchConsensusCommand(CLI::App& bench, int& exit_code) {
-  auto args = std::make_shared<BenchConsensusArgs>();
+  auto command = std::make_shared<CommandArgs>();
+  BenchConsensusArgs* args = &command->run;
   CLI::App* cmd = bench.add_subcommand("consensus", "Distributed solver over the in-process bus");
-  cmd->add_option("--input", args->input, "g2o file (split with --robots) or multi-robot folder")->required();
+  cmd->add_option("--input", args->input, "g2o file (split with --robots) or multi-robot folder");
   cmd->add_option("--robots", args->robots, "contiguous blocks of vertex ids (single-file input)");
   cmd->add_option("--mode", args->mode, "dgs | full")->check(CLI::IsMember({"dgs", "full"}));
   cmd->add_option("--weights", args->weights, "file | unit (default: unit for dgs, file for full)")
@@ -183,8 +193,12 @@ void RegisterBenchConsensusCommand(CLI::App& bench, int& exit_code) {
                   "stage 3: key indices per coarse rigid motion, 0 = one per robot");
   cmd->add_option("--threads", args->threads, "threads stepping the agents (same result for any count)")
       ->check(CLI::Range(1, 64));
-  cmd->add_flag("--json", args->json, "print one JSON object");
-  cmd->callback([args, &exit_code] { exit_code = RunBenchConsensus(*args); });
+  cmd->add_flag("--json", command->json, "print one JSON object");
+  cmd->add_flag("--write-docs", command->write_docs,
+                "run the standard suite (DGS beside distributed-mapper, full mode with 2/5/10 robots on "
+                "the pgo3d sets) into docs/BENCHMARKS.md; ignores the other options but --threads");
+  cmd->add_option("--data-dir", command->data_dir, "--write-docs: the shared data folder (default ../shared/data)");
+  cmd->callback([command, &exit_code] { exit_code = RunBenchConsensus(*command); });
 }
 
 }  // namespace cmap::cli

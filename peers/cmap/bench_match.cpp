@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cmap/bench_record.h"
 #include "cmap/commands.h"
 #include "cmap/paths.h"
 #include "matching/options_yaml.h"
@@ -278,34 +279,42 @@ nlohmann::json Run(const Case& c, int trials) {
           {"scans", trials}, {"successes", 0},           {"error", s.status().ToString()}};
 }
 
+// The stage with the largest median in each timed case, computed from this run.
+std::string DominantStages(const nlohmann::json& timing) {
+  std::string text;
+  for (const auto& c : timing) {
+    if (c.contains("error")) continue;
+    std::string stage;
+    double worst = -1.0, total = c["stages"]["total"]["median_ms"].get<double>();
+    for (const auto& [name, field] : kStages) {
+      const double ms = c["stages"][name]["median_ms"].get<double>();
+      if (ms > worst) worst = ms, stage = name;
+    }
+    text += fmt::format("{}{}: {} ({:.0f} % of the median total)", text.empty() ? "" : "; ",
+                        c["name"].get<std::string>(), stage, total > 0 ? 100.0 * worst / total : 0.0);
+  }
+  return text.empty() ? "" : "Largest stage per scan in this run: " + text + ".\n";
+}
+
 std::string Report(const BenchMatchArgs& args, const nlohmann::json& timing,
-                   const nlohmann::json& accuracy) {
+                   const nlohmann::json& accuracy, const BenchStart& start) {
   std::string text = fmt::format(
-      "## Matching\n\nCommand: `build/bin/cmap bench match{} --write-docs` (RelWithDebInfo). "
-      "Each scan is re-posed by a seeded random transform (10-45 deg, 0.5-3 m) and matched "
+      "## Matching\n\nEach scan is re-posed by a seeded random transform (10-45 deg, 0.5-3 m) and matched "
       "globally against the stored target keyframe; milliseconds of the matching thread's CPU "
-      "time per scan, median / p95 over {} scans, one core. Target: median total <= 100 ms.\n\n",
-      args.accuracy ? " --accuracy" : "", args.trials);
-  text += TimingTable(timing);
-  text +=
-      "\nThe simulated scans come from src/simulation (16 beams, +-15 deg, 3 cm noise, sensor "
-      "1.2 m above smooth cratered terrain with sparse rocks). One revolution leaves a few rings "
-      "on the ground and almost no structure to describe; a submap of 10 revolutions merged "
-      "along 10 m of drive, as the robots build keyframes, is what the pipeline is meant for. "
-      "Descriptors dominate the time on dense clouds (FPFH's neighbourhood histograms at up to "
-      "800 keypoints).\n";
+      "time per scan, median / p95 over {} scans, one core. Target: median total <= 100 ms. The simulated "
+      "scans come from src/simulation (16 beams, +-15 deg, 3 cm noise, sensor 1.2 m above cratered terrain); "
+      "the 10-scan case merges 10 revolutions along 10 m of drive, as the robots build keyframes.\n\n",
+      args.trials);
+  text += TimingTable(timing) + "\n" + DominantStages(timing);
   if (!accuracy.empty()) {
     text +=
         "\nRecovered: accepted and within 2 deg and 5 cm of the reference (bunny: 1 % of its "
         "bounding-box diagonal, 2.4 mm, with 0.5-3 cm re-posings). Options: "
         "configs/matching/default.yaml for the lidar pairs, its lengths times 0.3 for the "
-        "room, configs/matching/tabletop_object.yaml for the bunny. Every bunny trial lands on "
-        "one alignment, 1.6 deg and 2.4-2.8 mm from the GICP reference (the misses are those "
-        "past 2.4 mm): point-to-plane ICP started at the reference converges there too, so on "
-        "400 points the two objectives disagree by about the tolerance.\n\n" +
+        "room, configs/matching/tabletop_object.yaml for the bunny.\n\n" +
         AccuracyTable(accuracy);
   }
-  return text;
+  return text + "\n" + BenchFooter(start);
 }
 
 int Fail(const std::string& message) {
@@ -323,6 +332,7 @@ Status RunAll(const std::vector<StatusOr<Case>>& cases, int trials, nlohmann::js
 }
 
 int RunBenchMatch(const BenchMatchArgs& args) {
+  const BenchStart start = StartBench();
   MatchingOptions options;
   if (!args.config.empty()) {
     StatusOr<MatchingOptions> loaded = matching::LoadMatchingOptions(args.config);
@@ -347,7 +357,7 @@ int RunBenchMatch(const BenchMatchArgs& args) {
     const Status scored = RunAll(AccuracyCases(data, options), 20, &accuracy);
     if (!scored.ok()) return Fail(scored.message());
   }
-  const std::string report = Report(args, timing, accuracy);
+  const std::string report = Report(args, timing, accuracy, start);
   if (args.json) {
     std::cout << nlohmann::json{{"timing", timing}, {"accuracy", accuracy}}.dump(2) << "\n";
   } else {

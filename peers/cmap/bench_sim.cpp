@@ -7,6 +7,7 @@
 #include <iostream>
 #include <memory>
 
+#include "cmap/bench_record.h"
 #include "cmap/commands.h"
 #include "cmap/paths.h"
 #include "common/clock.h"
@@ -24,20 +25,18 @@ struct BenchSimArgs {
 };
 
 std::string Report(const BenchSimArgs& args, const sim::Scenario& s,
-                   const sim::SimulationSummary& r, double cpu_s, double load) {
+                   const sim::SimulationSummary& r, double cpu_s, const BenchStart& start) {
   const double wall = r.world_s + r.scans_s;
   std::string text = fmt::format(
-      "## Simulation\n\nCommand: `build/bin/cmap bench sim --scenario {} --threads {} "
-      "--write-docs` (RelWithDebInfo). Wall time of `cmap sim` including writing every scan; "
-      "CPU is the process's user + system time; ray-cast times are per-thread CPU time without "
-      "IO. Load average at the start: {:.1f} on 2 cores (other builds share the machine; with "
-      "the cores to itself the run takes about CPU / threads).\n\n"
+      "## Simulation\n\nScenario {}, {} ray-casting threads. Wall time of `cmap sim` including writing every "
+      "scan; CPU is the process's user + system time; ray-cast times are per-thread CPU time without "
+      "IO.\n\n"
       "| scenario | robots | scans | points/scan | rocks | world s | scans s | wall s | CPU s | "
       "lidar ms/scan | stereo ms/frame |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n"
       "| {} | {} | {} | {:.0f} | {} | {:.1f} | {:.1f} | **{:.1f}** | {:.1f} | {:.2f} | {:.2f} |\n\n"
       "| robot | frames | path m | odometry drift % (50/100 m segments) | endpoint drift % | "
       "detections |\n|---|---:|---:|---:|---:|---:|\n",
-      args.scenario, args.threads, load, s.name, s.robots.size(), r.scans, r.mean_points_per_scan,
+      args.scenario, args.threads, s.name, s.robots.size(), r.scans, r.mean_points_per_scan,
       r.num_rocks, r.world_s, r.scans_s, wall, cpu_s, r.ray_cast_ms_per_lidar_scan,
       r.ray_cast_ms_per_stereo_frame);
   for (const auto& robot : r.robots) {
@@ -45,7 +44,7 @@ std::string Report(const BenchSimArgs& args, const sim::Scenario& s,
                         robot.path_length_m, robot.relative_drift_percent,
                         robot.endpoint_drift_percent, robot.detections);
   }
-  return text;
+  return text + "\n" + BenchFooter(start);
 }
 
 int RunBenchSim(const BenchSimArgs& args) {
@@ -61,8 +60,7 @@ int RunBenchSim(const BenchSimArgs& args) {
           : args.out;
   options.num_threads = args.threads;
   std::filesystem::remove_all(options.out_dir);
-  double load = 0.0;
-  getloadavg(&load, 1);
+  const BenchStart start = StartBench();
   const double cpu0 = ProcessCpuSeconds();
   auto summary = sim::RunSimulation(*scenario, options);
   const double cpu_s = ProcessCpuSeconds() - cpu0;
@@ -71,7 +69,7 @@ int RunBenchSim(const BenchSimArgs& args) {
     std::cerr << "cmap bench sim: " << summary.status().message() << "\n";
     return 1;
   }
-  const std::string report = Report(args, *scenario, *summary, cpu_s, load);
+  const std::string report = Report(args, *scenario, *summary, cpu_s, start);
   std::cout << report;
   std::string error;
   if (args.write_docs && !UpdateBenchmarksSection("bench-sim", report, &error)) {

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "cmap/bench_record.h"
 #include "cmap/commands.h"
 #include "cmap/paths.h"
 #include "graph/pose_graph_solver.h"
@@ -43,6 +44,7 @@ std::string Row(const Dataset& d, const std::string& init, const PoseGraph& grap
 }
 
 int RunBenchSolve(const BenchSolveArgs& args) {
+  const BenchStart start = StartBench();
   const std::string dir = args.data_dir.empty() ? SharedDataDir() + "/pgo3d_benchmarks" : args.data_dir;
   std::string table =
       "| dataset | init | vertices | edges | initial chi2 | final chi2 | vs best known | iterations "
@@ -73,11 +75,10 @@ int RunBenchSolve(const BenchSolveArgs& args) {
   }
   if (args.write_docs) {
     const std::string section = fmt::format(
-        "## Centralised solver\n\nCommand: `build/bin/cmap bench solve --threads {} --write-docs` "
-        "(Ceres LM, SuiteSparse sparse normal Cholesky; chi2 in g2o's convention; cubicle read "
-        "with `--information repair`; \"vs best known\" is against the g2o-tool optimum quoted "
-        "in issue 2; seconds include initialisation, exclude file reading).\n\n{}",
-        args.threads, table);
+        "## Centralised solver\n\nCeres LM, SuiteSparse sparse normal Cholesky, {} threads; chi2 in g2o's "
+        "convention; cubicle read with `--information repair`; \"vs best known\" is against the g2o-tool "
+        "optimum quoted in issue 2; seconds include initialisation, exclude file reading.\n\n{}\n{}",
+        args.threads, table, BenchFooter(start));
     std::string error;
     if (!UpdateBenchmarksSection("bench-solve", section, &error)) {
       std::cerr << "cmap bench solve: " << error << "\n";

@@ -21,5 +21,6 @@ void RegisterBenchSolveCommand(CLI::App& bench, int& exit_code);
 void RegisterBenchConsensusCommand(CLI::App& bench, int& exit_code);
 void RegisterBenchSimCommand(CLI::App& bench, int& exit_code);
 void RegisterBenchMatchCommand(CLI::App& bench, int& exit_code);
+void RegisterBenchSwarmCommand(CLI::App& bench, int& exit_code);
 
 }  // namespace cmap::cli

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   cmap::cli::RegisterBenchConsensusCommand(*bench, exit_code);
   cmap::cli::RegisterBenchSimCommand(*bench, exit_code);
   cmap::cli::RegisterBenchMatchCommand(*bench, exit_code);
+  cmap::cli::RegisterBenchSwarmCommand(*bench, exit_code);
 
   CLI11_PARSE(app, argc, argv);
   return exit_code;

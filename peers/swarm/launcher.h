@@ -49,6 +49,7 @@ struct RobotReport {
   std::optional<double> ate_m;   // RMSE against ground truth after one team-wide SE(3) alignment
   // Recordings only (the front end's and the dataset's figures):
   std::optional<double> ate_odometry_m;  // dead reckoning from the true start pose
+  std::optional<double> ate_odometry_aligned_m;  // odometry aligned onto ground truth by its own SE(3)
   std::optional<double> distance_m;      // ground-truth path from its first evaluated pose to the last
   std::optional<double> drift_odometry_percent;  // dead reckoning's final error / distance
   int separators_found = 0;              // detections and team matches this robot made

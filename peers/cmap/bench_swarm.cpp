@@ -1,0 +1,283 @@
+// `cmap bench swarm`: the whole system over DDS, one cmap-peer process per
+// robot on this host (peers/swarm), as two generated blocks of
+// docs/BENCHMARKS.md:
+//   bench-dds  the back-end scenarios (blocks4, sphere2500_5) over DDS beside
+//              the in-process bus, and the bytes per robot per topic;
+//   team-run   lunar_team from simulation to consensus on several seeds: ATE
+//              after optimisation against odometry, dead reckoning from the
+//              true start and aligned like the estimate.
+// Datasets are simulated into --work on first use (and reused while their
+// seed marker matches); nothing outside --work is written or removed.
+#include <fmt/format.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <set>
+
+#include "cmap/bench_record.h"
+#include "cmap/commands.h"
+#include "cmap/paths.h"
+#include "peers/swarm/launcher.h"
+#include "simulation/simulator.h"
+
+namespace cmap::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using peers::RobotReport;
+using peers::SwarmResult;
+
+struct BenchSwarmArgs {
+  std::string part = "all";  // dds | team | all
+  std::vector<std::uint64_t> seeds = {11, 12, 13};
+  std::string work = "out/bench";
+  std::string scenario_dir = "configs/scenarios";
+  int sim_threads = 2;
+  bool write_docs = false;
+};
+
+// The marker that says a folder under --work holds this command's dataset of
+// one seed; a folder without it is never overwritten.
+constexpr const char* kMarker = ".cmap-bench-swarm-seed";
+
+std::string Cell(const std::optional<double>& v, const char* format) {
+  return v ? fmt::format(fmt::runtime(format), *v) : "-";
+}
+
+std::string Ratio(const std::optional<double>& after, const std::optional<double>& before) {
+  if (!after || !before || *before <= 0) return "-";
+  return fmt::format("{:.1f} %", 100.0 * *after / *before);
+}
+
+StatusOr<SwarmResult> Swarm(const std::string& scenario_path, const std::string& data,
+                            const std::string& out, bool compare_in_process) {
+  auto scenario = peers::LoadSwarmScenario(scenario_path);
+  if (!scenario.ok()) return scenario.status();
+  peers::SwarmOptions options;
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  options.peer_binary = ec ? "cmap-peer" : (self.parent_path() / "cmap-peer").string();
+  options.data_override = data;
+  options.out_dir = out;
+  options.compare_in_process = compare_in_process;
+  options.verbose = false;
+  std::cerr << fmt::format("cmap bench swarm: {} -> {}\n", scenario->name, out) << std::flush;
+  return peers::RunSwarm(*scenario, options);
+}
+
+// Every topic any robot sent on, as columns, and a row per robot.
+std::string BytesTable(const std::vector<std::pair<std::string, const SwarmResult*>>& runs) {
+  std::set<std::string> topics;
+  for (const auto& [name, r] : runs)
+    for (const RobotReport& x : r->robots)
+      for (const auto& [topic, stats] : x.topics) topics.insert(topic);
+  std::string t = "| run, robot |", rule = "|---|";
+  for (const std::string& topic : topics) t += " " + topic + " |", rule += "---:|";
+  t += " total |\n" + rule + "---:|\n";
+  for (const auto& [name, r] : runs) {
+    for (const RobotReport& x : r->robots) {
+      t += fmt::format("| {} {} |", name, x.name);
+      for (const std::string& topic : topics) {
+        const auto it = x.topics.find(topic);
+        t += fmt::format(" {} |", it == x.topics.end() ? 0 : it->second.bytes_sent);
+      }
+      t += fmt::format(" {} |\n", x.bytes_sent);
+    }
+  }
+  return t;
+}
+
+StatusOr<std::string> DdsSection(const BenchSwarmArgs& args) {
+  const BenchStart start = StartBench();
+  std::string t =
+      "| scenario | converged | over DDS: to settled / last round s | in-process bus s | chi2 DDS "
+      "/ in-process "
+      "| relative difference | gap to centralised |\n|---|---|---:|---:|---:|---:|---:|\n";
+  std::vector<SwarmResult> results;
+  for (const char* name : {"blocks4", "sphere2500_5"}) {
+    auto r = Swarm(fmt::format("{}/{}.yaml", args.scenario_dir, name), "",
+                   (fs::path(args.work) / "dds" / name).string(), true);
+    if (!r.ok()) return r.status();
+    if (!r->in_process) return Internal(fmt::format("{}: no in-process comparison", name));
+    t += fmt::format(
+        "| {} | {} | {:.2f} / {:.2f} | {:.2f} | {:.10g} / {:.10g} | {:.1e} | {:.1e} |\n", name,
+        r->converged ? "yes" : "**no**", r->seconds, r->round_seconds, r->in_process->wall_s,
+        r->final_chi2, r->in_process->chi2, r->in_process->relative_difference, r->relative_gap);
+    results.push_back(std::move(*r));
+  }
+  std::vector<std::pair<std::string, const SwarmResult*>> runs;
+  for (const SwarmResult& r : results) runs.emplace_back(r.scenario, &r);
+  return fmt::format(
+      "## DDS against the in-process bus\n\n"
+      "One `cmap-peer` per robot over loopback UDP with the shipped peer configs "
+      "(`configs/peers`), the same "
+      "team also run on the in-process bus (`cmap swarm --scenario configs/scenarios/<name>.yaml "
+      "--compare-in-process`, as this command runs it). Seconds to settled run from the first "
+      "peer's launch "
+      "(process start and discovery included); the last round is the longest final round a peer "
+      "timed.\n\n{}\n"
+      "Bytes sent per robot per topic (serialised samples, without RTPS/UDP headers):\n\n{}\n{}",
+      t, BytesTable(runs), BenchFooter(start));
+}
+
+// The seed's dataset under --work, simulated unless this command already
+// wrote it with the same seed.
+StatusOr<std::string> Dataset(const BenchSwarmArgs& args, std::uint64_t seed) {
+  const fs::path folder = fs::path(args.work) / fmt::format("lunar_team_s{}", seed);
+  const fs::path dataset = folder / "dataset", marker = folder / kMarker;
+  std::string recorded;
+  if (std::ifstream in(marker); in) std::getline(in, recorded);
+  if (recorded == std::to_string(seed) && fs::exists(dataset / "dataset.yaml"))
+    return dataset.string();
+  std::error_code ec;
+  if (fs::exists(folder) && !fs::is_empty(folder, ec) && !fs::exists(marker)) {
+    return FailedPrecondition(
+        fmt::format("{} exists and was not written by cmap bench swarm (no {}); "
+                    "give another --work or remove it yourself",
+                    folder.string(), kMarker));
+  }
+  fs::remove_all(dataset, ec);  // ours (the marker says so), of another seed or unfinished
+  fs::create_directories(folder, ec);
+  if (ec) return IoError(fmt::format("cannot create {}: {}", folder.string(), ec.message()));
+  auto scenario = sim::LoadScenario(args.scenario_dir + "/lunar_team.yaml");
+  if (!scenario.ok()) return scenario.status();
+  scenario->seed = seed;
+  std::ofstream(marker) << "unfinished\n";
+  sim::SimulationOptions options;
+  options.out_dir = dataset.string();
+  options.num_threads = args.sim_threads;
+  std::cerr << fmt::format("cmap bench swarm: simulating lunar_team seed {} -> {}\n", seed,
+                           dataset.string())
+            << std::flush;
+  auto summary = sim::RunSimulation(*scenario, options);
+  if (!summary.ok()) return summary.status();
+  std::ofstream(marker) << seed << "\n";
+  return dataset.string();
+}
+
+std::string TeamRow(std::uint64_t seed, const SwarmResult& r) {
+  std::string row = fmt::format("| {} | {} | {:.1f} | {:.1e} |", seed,
+                                r.converged ? "yes" : "**no**", r.seconds, r.relative_gap);
+  std::string loops;
+  for (const RobotReport& x : r.robots) {
+    row += fmt::format(" {} / {} m = **{}** ({} aligned) |", Cell(x.ate_m, "{:.3f}"),
+                       Cell(x.ate_odometry_m, "{:.3f}"), Ratio(x.ate_m, x.ate_odometry_m),
+                       Ratio(x.ate_m, x.ate_odometry_aligned_m));
+    loops += fmt::format("{}{}", loops.empty() ? "" : " / ", x.loop_closures);
+  }
+  std::string found;
+  for (const RobotReport& x : r.robots)
+    found += fmt::format("{}{}", found.empty() ? "" : " / ", x.separators_found);
+  return row + fmt::format(" {} | {} |\n", loops, found);
+}
+
+// Computed from the rows: the worst ratio of each kind, and against the
+// issue-6 target of 25 % of dead reckoning.
+std::string TeamFindings(const std::vector<std::pair<std::uint64_t, SwarmResult>>& runs) {
+  double worst = 0.0, worst_aligned = 0.0;
+  std::string at, at_aligned;
+  int met = 0, robots = 0;
+  for (const auto& [seed, r] : runs) {
+    for (const RobotReport& x : r.robots) {
+      if (!x.ate_m || !x.ate_odometry_m) continue;
+      ++robots;
+      const double ratio = *x.ate_m / *x.ate_odometry_m;
+      met += ratio <= 0.25;
+      if (ratio > worst) worst = ratio, at = fmt::format("{}, seed {}", x.name, seed);
+      if (x.ate_odometry_aligned_m && *x.ate_m / *x.ate_odometry_aligned_m > worst_aligned) {
+        worst_aligned = *x.ate_m / *x.ate_odometry_aligned_m;
+        at_aligned = fmt::format("{}, seed {}", x.name, seed);
+      }
+    }
+  }
+  return fmt::format(
+      "{} of {} robot runs end at or below 25 % of their dead-reckoning ATE; the largest ratio is "
+      "{:.1f} % "
+      "({}) against dead reckoning and {:.1f} % ({}) against aligned odometry.\n",
+      met, robots, 100 * worst, at, 100 * worst_aligned, at_aligned);
+}
+
+StatusOr<std::string> TeamSection(const BenchSwarmArgs& args) {
+  const BenchStart start = StartBench();
+  std::vector<std::pair<std::uint64_t, SwarmResult>> runs;
+  for (std::uint64_t seed : args.seeds) {
+    auto data = Dataset(args, seed);
+    if (!data.ok()) return data.status();
+    auto r = Swarm(args.scenario_dir + "/lunar_team.yaml", *data,
+                   (fs::path(args.work) / fmt::format("lunar_team_s{}", seed) / "swarm").string(),
+                   false);
+    if (!r.ok()) return r.status();
+    runs.emplace_back(seed, std::move(*r));
+  }
+  if (runs.empty()) return InvalidArgument("no --seeds");
+  std::string header = "| seed | converged | seconds | gap |", rule = "|---:|---|---:|---:|";
+  for (const RobotReport& x : runs.front().second.robots)
+    header += " " + x.name + " |", rule += "---|";
+  std::string t = header + " loop closures | separators found |\n" + rule + "---|---|\n";
+  for (const auto& [seed, r] : runs) t += TeamRow(seed, r);
+  return fmt::format(
+      "## Team run: lunar_team, front end to consensus\n\n"
+      "The whole system on the simulated team (`configs/scenarios/lunar_team.yaml` simulated with "
+      "each seed; 3 "
+      "rovers), one `cmap-peer` per rover over DDS with the shipped `configs/peers/reu*.yaml` and "
+      "`configs/mapping/{{lidar,stereo}}.yaml` (`cmap swarm --scenario "
+      "configs/scenarios/lunar_team.yaml --data "
+      "DATASET`, as this command runs it). Each robot's cell: ATE after optimisation / odometry "
+      "ATE = ratio. The "
+      "team estimate is aligned onto ground truth with one SE(3) transform for the whole team; the "
+      "odometry ATE "
+      "is dead reckoning from the true start pose, not aligned (the ratio in bold); \"aligned\" is "
+      "the ratio "
+      "against that robot's odometry aligned onto ground truth with its own SE(3) transform "
+      "(`src/evaluation/team_accuracy.h`).\n\n{}\n{}\nBytes sent per robot per topic, seed "
+      "{}:\n\n{}\n{}",
+      t, TeamFindings(runs), runs.front().first,
+      BytesTable({{fmt::format("s{}", runs.front().first), &runs.front().second}}),
+      BenchFooter(start));
+}
+
+int Write(const std::string& block, const StatusOr<std::string>& section, bool write_docs) {
+  if (!section.ok()) {
+    std::cerr << "cmap bench swarm: " << section.status().message() << "\n";
+    return 1;
+  }
+  std::cout << *section << std::flush;
+  std::string error;
+  if (write_docs && !UpdateBenchmarksSection(block, *section, &error)) {
+    std::cerr << "cmap bench swarm: " << error << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+int RunBenchSwarm(const BenchSwarmArgs& args) {
+  if (args.part == "dds" || args.part == "all") {
+    if (const int code = Write("bench-dds", DdsSection(args), args.write_docs)) return code;
+  }
+  if (args.part == "team" || args.part == "all") {
+    if (const int code = Write("team-run", TeamSection(args), args.write_docs)) return code;
+  }
+  return 0;
+}
+
+}  // namespace
+
+void RegisterBenchSwarmCommand(CLI::App& bench, int& exit_code) {
+  auto args = std::make_shared<BenchSwarmArgs>();
+  CLI::App* cmd =
+      bench.add_subcommand("swarm", "The team over DDS: back-end scenarios and lunar_team seeds");
+  cmd->add_option("--part", args->part, "dds | team | all")
+      ->check(CLI::IsMember({"dds", "team", "all"}));
+  cmd->add_option("--seeds", args->seeds, "lunar_team seeds to simulate and run")->delimiter(',');
+  cmd->add_option("--work", args->work,
+                  "datasets and peer outputs (only folders this command made are replaced)");
+  cmd->add_option("--scenarios", args->scenario_dir, "folder of the scenario files");
+  cmd->add_option("--sim-threads", args->sim_threads, "ray-casting threads when simulating")
+      ->check(CLI::Range(1, 256));
+  cmd->add_flag("--write-docs", args->write_docs, "record the tables in docs/BENCHMARKS.md");
+  cmd->callback([args, &exit_code] { exit_code = RunBenchSwarm(*args); });
+}
+
+}  // namespace cmap::cli
