@@ -10,15 +10,15 @@ data:
 
 consensus:
   mode: full
-  # Stages 1-2 only initialise stage 3: with unit weights, as distributed-mapper,
-  # and up to 100 sweeps. With the information matrices (odometry rotations
-  # 100x stiffer than detections) the chordal initialisation on lunar_team was
-  # metres off and stage 3 never converged from it.
+  # Stages 1-2 only initialise stage 3: with unit weights, as distributed-mapper.
+  # With the information matrices, odometry rotations far stiffer than
+  # detections pull the chordal initialisation metres off, and stage 3 did not
+  # converge from there (docs/BENCHMARKS.md, "Before scan odometry").
   weights: unit
   full_mode_initialisation_sweeps: 100
-  # Stage 3 stops at 1 mm moves and 1e-6 relative decrease: with coarse
-  # sweeps (the default) that lands within 1e-5 of the optimum in about 10 s
-  # on lunar_team (5 mm and 1e-5 left a 1e-3 gap; docs/BENCHMARKS.md).
+  # Stage 3 stops at 1 mm moves and 1e-6 relative decrease: coarse sweeps (the
+  # default) make that cheap, and the looser 5 mm / 1e-5 stopped far from the
+  # optimum (docs/BENCHMARKS.md, team run, for the gap it reaches).
   refine_step_m: 0.001
   refine_relative_decrease: 1.0e-6
 

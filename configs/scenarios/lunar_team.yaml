@@ -72,5 +72,5 @@ team:
 
 swarm:                    # cmap swarm --scenario this --data <cmap sim output>
   peer_config_dir: configs/peers
-  timeout_s: 900          # front ends (about a minute each on 2 cores) + two rounds
+  timeout_s: 900          # front ends, three of them on 2 cores, then two rounds, with room for a loaded machine
   settle_s: 2.0
