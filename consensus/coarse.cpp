@@ -16,9 +16,9 @@ namespace {
 // singular, and is invisible unless a mode of the team is over 1e9 times
 // softer than its chunks are on their own. A ridge relative to the largest
 // diagonal of the whole system, as before, was not: rotations of chunks far
-// from the world origin carry its lever arm squared (1e6 on parking-garage,
-// 250 m out), and it damped the garage's soft deformation (a 4 m bend for
-// 7e-4 of chi2) to a few per cent of the Gauss-Newton step per coarse sweep.
+// from the world origin carry its lever arm squared, and it damped the soft
+// deformations of large graphs to a sliver of the Gauss-Newton step per
+// coarse sweep (docs/BENCHMARKS.md, "The coarse ridge").
 constexpr double kRidge = 1e-9;
 
 using BlockKey = std::pair<Key, Key>;

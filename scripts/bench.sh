@@ -8,8 +8,8 @@
 # Each writer's output is logged to out/bench/logs/<block>.log.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/build.sh
 mkdir -p out/bench/logs
+scripts/build.sh >out/bench/logs/build.log 2>&1 || { echo "bench.sh: build failed (out/bench/logs/build.log)" >&2; exit 1; }
 
 declare -A command=(
   [bench-sim]="build/bin/cmap bench sim --scenario configs/scenarios/lunar_team.yaml --threads 2 --write-docs"

@@ -39,8 +39,7 @@ void SetUnitInformation(std::vector<RobotSubgraph>* team) {
 // lowest robot id's lowest vertex keeps its pose). Left to itself the
 // centralised solver fixes the lowest key, which beyond 26 robots belongs to
 // robot 26 (Symbol 'A' sorts before 'a'), and the pose errors then compared
-// two gauges: blocks_world/49robots showed 21 m between estimates that differ
-// by a rigid motion to 0.2 mm.
+// two gauges: estimates that differ only by a rigid motion showed metres.
 void UseTheTeamsGauge(const std::vector<RobotSubgraph>& team, PoseGraph* central) {
   if (!central->fixed().empty() || central->HasAbsoluteConstraints()) return;
   const RobotSubgraph* holder = nullptr;

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 
@@ -45,11 +46,14 @@ constexpr FullModeSet kFullModeSets[] = {{"smallGrid3D", false},
 constexpr int kTeamSizes[] = {2, 5, 10};
 
 StatusOr<json> RunLogged(const BenchConsensusArgs& args) {
-  std::cerr << fmt::format("cmap bench consensus: {} {} robots, {} ...\n", args.input, args.robots,
-                           args.mode)
+  const std::string split = args.robots > 0 ? fmt::format(" split into {} robots", args.robots) : "";
+  std::cerr << fmt::format("cmap bench consensus: {}{}, {} mode ...\n", args.input, split, args.mode)
             << std::flush;
   return RunConsensusCase(args);
 }
+
+// 1e-2 rather than printf's 1e-02.
+std::string Threshold(double t) { return fmt::format("1e{}", static_cast<int>(std::lround(std::log10(t)))); }
 
 StatusOr<std::string> DgsTable(const std::string& data, int threads) {
   std::string t =
@@ -66,8 +70,8 @@ StatusOr<std::string> DgsTable(const std::string& data, int threads) {
     auto j = RunLogged(args);
     if (!j.ok()) return j.status();
     const double cost = (*j)["final_chordal_cost"];
-    t += fmt::format("| {} | {:.0e} | {}/{} | {:.6g} | {:.6g} | {:.2f} | {}; {} | {:+.2f} % |\n",
-                     p.robots, p.threshold, (*j)["sweeps_rotation"].get<int>(),
+    t += fmt::format("| {} | {} | {}/{} | {:.6g} | {:.6g} | {:.2f} | {}; {} | {:+.2f} % |\n",
+                     p.robots, Threshold(p.threshold), (*j)["sweeps_rotation"].get<int>(),
                      (*j)["sweeps_pose"].get<int>(), (*j)["initial_chordal_cost"].get<double>(),
                      cost, (*j)["seconds"].get<double>(), p.sweeps, p.cost,
                      100.0 * (cost - p.cost) / p.cost);

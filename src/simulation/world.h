@@ -8,7 +8,7 @@
 // box sits on the terrain. World frame: x east, y north, z up, metres, centred on (0, 0).
 //
 // Generation is deterministic for (options, seed, corridors); it allocates about
-// 12 * (size_m / resolution_m)^2 bytes (~31 MB for 400 m at 0.25 m) and takes ~1 s there.
+// 12 * (size_m / resolution_m)^2 bytes (docs/BENCHMARKS.md, Simulation, for its time).
 #pragma once
 
 #include <Eigen/Core>
