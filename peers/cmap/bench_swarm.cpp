@@ -67,12 +67,13 @@ StatusOr<SwarmResult> Swarm(const std::string& scenario_path, const std::string&
   return peers::RunSwarm(*scenario, options);
 }
 
-// Every topic any robot sent on, as columns, and a row per robot.
+// Every topic any robot sent bytes on, as columns, and a row per robot.
 std::string BytesTable(const std::vector<std::pair<std::string, const SwarmResult*>>& runs) {
   std::set<std::string> topics;
   for (const auto& [name, r] : runs)
     for (const RobotReport& x : r->robots)
-      for (const auto& [topic, stats] : x.topics) topics.insert(topic);
+      for (const auto& [topic, stats] : x.topics)
+        if (stats.bytes_sent > 0) topics.insert(topic);
   std::string t = "| run, robot |", rule = "|---|";
   for (const std::string& topic : topics) t += " " + topic + " |", rule += "---:|";
   t += " total |\n" + rule + "---:|\n";

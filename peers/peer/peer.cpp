@@ -364,7 +364,11 @@ Status Peer::Persist() {
 }
 
 Status Peer::WriteOutputs(bool estimate) {
-  if (estimate) CMAP_RETURN_IF_ERROR(WriteEstimate(paths_, agent_->problem(), agent_->estimate()));
+  if (estimate) {
+    // A recording's vertices carry its stamps; a g2o team has only indices.
+    const double period_s = front_end_ ? config_.front_end.keyframe_period_s : 0.0;
+    CMAP_RETURN_IF_ERROR(WriteEstimate(paths_, agent_->problem(), agent_->estimate(), period_s));
+  }
   PeerStatusReport r;
   r.robot = config_.robot_id;
   r.name = config_.robot_name;

@@ -92,13 +92,14 @@ Status WriteStatusJson(const std::string& path, const PeerStatusReport& r) {
 }
 
 Status WriteEstimate(const PeerPaths& paths, const RobotSubgraph& problem,
-                     const std::map<Key, Pose3>& estimate) {
+                     const std::map<Key, Pose3>& estimate, double keyframe_period_s) {
+  const double stamp_per_index = keyframe_period_s > 0 ? keyframe_period_s : 1.0;
   PoseGraph graph = problem.inner;
   Trajectory trajectory;
   for (const auto& [key, pose] : estimate) {
     if (!graph.HasPose(key)) continue;
     CMAP_RETURN_IF_ERROR(graph.SetPose(key, pose));
-    trajectory.push_back({static_cast<double>(KeyIndex(key)), pose});
+    trajectory.push_back({static_cast<double>(KeyIndex(key)) * stamp_per_index, pose});
   }
   CMAP_RETURN_IF_ERROR(WriteTum(paths.estimate_tum, trajectory));
   return WriteG2o(paths.estimate_g2o, graph);

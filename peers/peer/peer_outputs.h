@@ -1,6 +1,7 @@
 // What a running peer writes to its output directory, each file atomically
 // so that a reader (cmap swarm, a test) never sees a torn file:
-//   estimate.tum  own poses T_world_pose, stamp = pose index (KeyIndex)
+//   estimate.tum  own poses T_world_pose; stamp = the recording's stamp of the
+//                 vertex (KeyIndex * keyframe period), or the index for a g2o team
 //   estimate.g2o  own vertices at the estimate with the inner constraints
 //   status.json   see PeerStatusReport (front-end counts under "front_end")
 //   state.json    the persisted state (peer_state.h)
@@ -59,8 +60,11 @@ Status WriteStatusJson(const std::string& path, const PeerStatusReport& report);
 // The front end's counters as status.json's "front_end" holds them (and
 // `cmap map` prints them).
 nlohmann::json FrontEndStatsJson(const mapping::FrontEndStats& stats);
-// estimate.tum and estimate.g2o of `problem` at `estimate`.
+// estimate.tum and estimate.g2o of `problem` at `estimate`. A vertex's TUM
+// stamp is KeyIndex * keyframe_period_s (the recording's stamp, so `cmap eval
+// --gt groundtruth.tum --est estimate.tum` associates directly), or KeyIndex
+// when keyframe_period_s is 0 (a team from g2o files has no stamps).
 Status WriteEstimate(const PeerPaths& paths, const RobotSubgraph& problem,
-                     const std::map<Key, Pose3>& estimate);
+                     const std::map<Key, Pose3>& estimate, double keyframe_period_s);
 
 }  // namespace cmap::peers
