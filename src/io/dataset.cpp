@@ -88,6 +88,18 @@ std::string DatasetYaml(const Dataset& d) {
   out << YAML::Key << "scenario" << YAML::Value << d.scenario;
   out << YAML::Key << "seed" << YAML::Value << d.seed;
   out << YAML::Key << "world_frame" << YAML::Value << d.world_frame;
+  if (d.reference_box) {
+    const ReferenceBox& b = *d.reference_box;
+    out << YAML::Key << "reference_box" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "center_m" << YAML::Value << YAML::Flow
+        << std::vector<double>{b.center_m.x(), b.center_m.y(), b.center_m.z()};
+    out << YAML::Key << "size_m" << YAML::Value << YAML::Flow
+        << std::vector<double>{b.size_m.x(), b.size_m.y(), b.size_m.z()};
+    out << YAML::Key << "yaw_deg" << YAML::Value << b.yaw_rad * 180.0 / M_PI << YAML::EndMap;
+  }
+  if (!d.groundtruth_elevation.empty()) {
+    out << YAML::Key << "groundtruth_elevation" << YAML::Value << d.groundtruth_elevation;
+  }
   out << YAML::Key << "robots" << YAML::Value << YAML::BeginSeq;
   for (const auto& r : d.robots) EmitRobotEntry(out, r);
   out << YAML::EndSeq << YAML::EndMap;
@@ -313,6 +325,41 @@ Status WriteDatasetMetadata(const std::string& dir, const Dataset& dataset) {
   return WriteFileAtomically((fs::path(dir) / "dataset.yaml").string(), DatasetYaml(dataset));
 }
 
+namespace {
+
+StatusOr<Eigen::Vector3d> ReadVector3(const YAML::Node& node, const std::string& where) {
+  if (!node.IsSequence() || node.size() != 3) return InvalidArgument(where + " must be a list of 3 numbers");
+  Eigen::Vector3d v;
+  try {
+    for (int i = 0; i < 3; ++i) v[i] = node[i].as<double>();
+  } catch (const YAML::Exception&) {
+    return InvalidArgument(where + " must be a list of 3 numbers");
+  }
+  if (!v.allFinite()) return InvalidArgument(where + " must be finite");
+  return v;
+}
+
+StatusOr<ReferenceBox> ReadReferenceBox(const YAML::Node& node, const std::string& path) {
+  YamlMapReader r(node, "reference_box", path);
+  double yaw_deg = 0.0;
+  r.Required("yaw_deg", &yaw_deg);
+  const YAML::Node center = r.Child("center_m", true), size = r.Child("size_m", true);
+  CMAP_RETURN_IF_ERROR(r.Finish());
+  ReferenceBox box;
+  auto c = ReadVector3(center, r.Where("center_m"));
+  if (!c.ok()) return c.status();
+  auto s = ReadVector3(size, r.Where("size_m"));
+  if (!s.ok()) return s.status();
+  if (!(s->minCoeff() > 0)) return InvalidArgument(r.Where("size_m") + " must be positive");
+  if (!std::isfinite(yaw_deg)) return InvalidArgument(r.Where("yaw_deg") + " must be finite");
+  box.center_m = *c;
+  box.size_m = *s;
+  box.yaw_rad = yaw_deg * M_PI / 180.0;
+  return box;
+}
+
+}  // namespace
+
 StatusOr<Dataset> ReadDataset(const std::string& dir) {
   const std::string path = (fs::path(dir) / "dataset.yaml").string();
   auto root = LoadYamlFile(path);
@@ -322,8 +369,19 @@ StatusOr<Dataset> ReadDataset(const std::string& dir) {
   r.Required("format_version", &dataset.format_version).Required("name", &dataset.name);
   r.Required("scenario", &dataset.scenario).Required("seed", &dataset.seed);
   r.Required("world_frame", &dataset.world_frame);
+  r.Optional("groundtruth_elevation", &dataset.groundtruth_elevation);
+  const YAML::Node box = r.Child("reference_box", false);
   const YAML::Node robots = r.Child("robots", true);
   CMAP_RETURN_IF_ERROR(r.Finish());
+  if (box.IsDefined()) {
+    auto read = ReadReferenceBox(box, path);
+    if (!read.ok()) return read.status();
+    dataset.reference_box = *read;
+  }
+  if (!dataset.groundtruth_elevation.empty() && !fs::exists(fs::path(dir) / dataset.groundtruth_elevation)) {
+    return NotFound(fmt::format("{}: groundtruth_elevation '{}' does not exist in {}", path,
+                                dataset.groundtruth_elevation, dir));
+  }
   if (dataset.format_version != kDatasetFormatVersion) {
     return InvalidArgument(fmt::format("{}: format_version {} is not the supported {}", path,
                                        dataset.format_version, kDatasetFormatVersion));

@@ -19,6 +19,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -98,6 +99,16 @@ struct RobotDataset {
   std::vector<RobotDetection> detections;  // observer == name
 };
 
+// A box standing on the terrain whose true pose and size are known (the seed
+// paper's reference object), for scoring maps: how much of its shape survives.
+// World frame; evaluation only, like ground truth. yaw_rad turns the box's x
+// side from world x towards world y.
+struct ReferenceBox {
+  Eigen::Vector3d center_m = Eigen::Vector3d::Zero();  // the box's centre, not its base
+  Eigen::Vector3d size_m = Eigen::Vector3d::Ones();    // full side lengths along its x, y, z
+  double yaw_rad = 0.0;
+};
+
 struct Dataset {
   int format_version = kDatasetFormatVersion;
   std::string name;
@@ -105,6 +116,11 @@ struct Dataset {
   uint64_t seed = 0;
   std::string world_frame = "world";
   std::vector<RobotDataset> robots;
+  // Ground truth for scoring maps (absent for a real recording): the reference
+  // box, and the true terrain as a GeoTIFF height grid in DIR (a file name,
+  // empty when the dataset has none).
+  std::optional<ReferenceBox> reference_box;
+  std::string groundtruth_elevation;
 };
 
 // A scan as plain arrays. `rgb` is empty (0 columns) for XYZ clouds, else one column per point.

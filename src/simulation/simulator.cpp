@@ -122,6 +122,12 @@ SimulatedTeam SimulateTeam(const Scenario& s) {
   team.dataset.name = s.name;
   team.dataset.scenario = s.source_path;
   team.dataset.seed = s.seed;
+  if (team.world.reference_box_solid >= 0) {
+    const Solid& box = team.world.scene.solids()[team.world.reference_box_solid];
+    team.dataset.reference_box =
+        ReferenceBox{box.center_m.cast<double>(), 2.0 * box.half_extent_m.cast<double>(),
+                     s.world.reference_box.yaw_deg * M_PI / 180.0};
+  }
   // Steps 2-3: ground truth on the terrain and odometry.
   for (size_t r = 0; r < s.robots.size(); ++r) {
     const RobotOptions& options = s.robots[r];

@@ -122,6 +122,30 @@ TEST(Dataset, RoundTripsThroughItsReader) {
   }
 }
 
+TEST(Dataset, ReferenceBoxAndTerrainRoundTripAndAreOptional) {
+  const fs::path dir = FreshDir("reference_box");
+  Dataset d = WriteSample(dir);
+  auto plain = ReadDataset(dir.string());
+  ASSERT_TRUE(plain.ok()) << plain.status().ToString();
+  EXPECT_FALSE(plain->reference_box.has_value());  // a real recording has none
+  EXPECT_TRUE(plain->groundtruth_elevation.empty());
+  d.reference_box = ReferenceBox{{6.0, 4.0, 0.37}, {1.0, 0.8, 0.6}, 0.52};
+  d.groundtruth_elevation = "groundtruth_elevation.tif";
+  ASSERT_TRUE(WriteDatasetMetadata(dir.string(), d).ok());
+  auto missing = ReadDataset(dir.string());  // named, but the file is not there
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find("groundtruth_elevation.tif"), std::string::npos)
+      << missing.status().message();
+  std::ofstream(dir / "groundtruth_elevation.tif") << "stand-in";
+  auto read = ReadDataset(dir.string());
+  ASSERT_TRUE(read.ok()) << read.status().ToString();
+  ASSERT_TRUE(read->reference_box.has_value());
+  EXPECT_LT((read->reference_box->center_m - Eigen::Vector3d(6.0, 4.0, 0.37)).norm(), 1e-9);
+  EXPECT_LT((read->reference_box->size_m - Eigen::Vector3d(1.0, 0.8, 0.6)).norm(), 1e-9);
+  EXPECT_NEAR(read->reference_box->yaw_rad, 0.52, 1e-9);
+  EXPECT_EQ(read->groundtruth_elevation, "groundtruth_elevation.tif");
+}
+
 TEST(Dataset, ScansRoundTripBitExact) {
   const fs::path dir = FreshDir("scans");
   for (bool rgb : {false, true}) {
@@ -217,6 +241,15 @@ TEST(Dataset, MissingScanNamesTheFile) {
   EXPECT_EQ(read.status().code(), StatusCode::kNotFound);
   EXPECT_NE(read.status().message().find(scan.string()), std::string::npos)
       << read.status().message();
+}
+
+TEST(Dataset, ABoxWithANegativeSideNamesTheKey) {
+  const fs::path dir = FreshDir("bad_box");
+  Dataset d = WriteSample(dir);
+  d.reference_box = ReferenceBox{{6.0, 4.0, 0.5}, {1.0, 1.0, 1.0}, 0.0};
+  ASSERT_TRUE(WriteDatasetMetadata(dir.string(), d).ok());
+  Replace(dir / "dataset.yaml", "size_m: [1, 1, 1]", "size_m: [1, -1, 1]");
+  ExpectErrorMentions(dir, {"reference_box.size_m", "positive"});
 }
 
 }  // namespace

@@ -60,6 +60,13 @@ TEST(RunSimulation, WritesADatasetItsReaderAccepts) {
     const Pose3 start = robot.T_world_odom * robot.odometry.front().T_world_body;
     EXPECT_LT(TranslationDistance(start, robot.groundtruth.front().T_world_body), 1e-6);
   }
+  // The scenario's reference box, standing on the terrain, for scoring maps.
+  ASSERT_TRUE(dataset->reference_box.has_value());
+  const ReferenceBox& box = *dataset->reference_box;
+  EXPECT_LT((box.center_m.head<2>() - s.world.reference_box.center_m).norm(), 1e-6);
+  EXPECT_LT((box.size_m - s.world.reference_box.size_m).norm(), 1e-6);
+  EXPECT_NEAR(box.yaw_rad, s.world.reference_box.yaw_deg * M_PI / 180.0, 1e-9);
+  EXPECT_GT(box.center_m.z() - 0.5 * box.size_m.z(), -s.world.terrain.hill_amplitude_m - 1.0);
 }
 
 TEST(RunSimulation, IsDeterministicForASeedWhateverTheThreads) {
