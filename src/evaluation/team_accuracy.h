@@ -6,8 +6,19 @@
 // frame, which no estimator can relate to the world). It is aligned onto
 // ground truth with ONE rigid transform for the whole team (Umeyama over
 // every robot's poses), so an error between robots is never aligned away.
-// Odometry is compared as dead reckoning from each robot's true start pose
-// (T_world_odom * T_odom_body), the drift a robot has without the team.
+// Odometry is compared two ways, at the same matched stamps:
+//  - unaligned (ate_odometry_m): dead reckoning from each robot's true start
+//    pose (T_world_odom * T_odom_body), the drift a robot has without the
+//    team, as the seed paper reports it;
+//  - aligned (ate_odometry_aligned_m): the same dead reckoning given an
+//    SE(3) alignment of its own onto ground truth (Umeyama, as the estimate
+//    gets), so neither side of the ratio is favoured by the alignment alone.
+//    Each robot's odometry is aligned ON ITS OWN: robots' odometry frames are
+//    unrelated (each starts where its robot was switched on), so no single
+//    transform can map them all into the world without the ground-truth
+//    start poses. This gives odometry 6 degrees of freedom per robot against
+//    6 for the whole team estimate, so ate_ratio_aligned leans towards
+//    odometry: what it shows the team adding is a lower bound.
 // Both are evaluated at the estimate's poses only, by EvaluateTrajectory
 // (trajectory_metrics.h), so ATE, distance and drift mean what `cmap eval`
 // reports; a vertex's stamp is its key index * keyframe_period_s. Pure
@@ -33,9 +44,17 @@ struct RobotAccuracy {
   int poses = 0;                  // estimate poses matched to ground truth
   double distance_m = 0.0;        // ground-truth path length from the first matched pose to the last
   double ate_odometry_m = 0.0;    // RMSE of dead reckoning from the true start
+  // RMSE of the same dead reckoning after its own SE(3) alignment (see the
+  // file comment); nullopt with fewer than 2 matched poses (no alignment).
+  std::optional<double> ate_odometry_aligned_m;
   // RMSE of the aligned team estimate; nullopt for a robot outside
   // `align_on` (not connected to the team, so its frame is its own).
   std::optional<double> ate_m;
+  // ate_m / ate_odometry_m and ate_m / ate_odometry_aligned_m (below 1: the
+  // team did better than the robot alone); nullopt without ate_m or when the
+  // odometry figure is missing or below 1e-9 m (exact odometry: no ratio).
+  std::optional<double> ate_ratio;
+  std::optional<double> ate_ratio_aligned;
   double drift_odometry_percent = 0.0;  // final odometry error / distance
 };
 
