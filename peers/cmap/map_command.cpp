@@ -113,6 +113,11 @@ nlohmann::json ConstraintErrors(const Dataset& dataset, const std::vector<PoseCo
           {"median_rotation_error_deg", median(r)}};
 }
 
+nlohmann::json OrNull(const std::optional<double>& value) {
+  return value ? nlohmann::json(*value) : nlohmann::json(nullptr);
+}
+
+// Field names as `cmap swarm --json` gives them per robot.
 nlohmann::json AccuracyJson(const TeamAccuracy& a) {
   nlohmann::json robots = nlohmann::json::array();
   for (const auto& r : a.robots) {
@@ -120,9 +125,10 @@ nlohmann::json AccuracyJson(const TeamAccuracy& a) {
                       {"poses", r.poses},
                       {"distance_m", r.distance_m},
                       {"ate_odometry_m", r.ate_odometry_m},
-                      {"ate_m", r.ate_m ? nlohmann::json(*r.ate_m) : nlohmann::json(nullptr)},
-                      {"ate_ratio", r.ate_m && r.ate_odometry_m > 0 ? nlohmann::json(*r.ate_m / r.ate_odometry_m)
-                                                                    : nlohmann::json(nullptr)},
+                      {"ate_odometry_aligned_m", OrNull(r.ate_odometry_aligned_m)},
+                      {"ate_m", OrNull(r.ate_m)},
+                      {"ate_ratio", OrNull(r.ate_ratio)},
+                      {"ate_ratio_aligned", OrNull(r.ate_ratio_aligned)},
                       {"drift_odometry_percent", r.drift_odometry_percent}});
   }
   return robots;

@@ -49,6 +49,10 @@ struct RobotReport {
   std::optional<double> ate_m;   // RMSE against ground truth after one team-wide SE(3) alignment
   // Recordings only (the front end's and the dataset's figures):
   std::optional<double> ate_odometry_m;  // dead reckoning from the true start pose
+  // The same dead reckoning SE(3)-aligned on its own (evaluation/team_accuracy.h says why).
+  std::optional<double> ate_odometry_aligned_m;
+  std::optional<double> ate_ratio;          // ate_m / ate_odometry_m
+  std::optional<double> ate_ratio_aligned;  // ate_m / ate_odometry_aligned_m
   std::optional<double> distance_m;      // ground-truth path from its first evaluated pose to the last
   std::optional<double> drift_odometry_percent;  // dead reckoning's final error / distance
   int separators_found = 0;              // detections and team matches this robot made

@@ -126,10 +126,36 @@ void FillRecordingAccuracy(const Dataset& dataset, const PoseGraph& merged, doub
       if (a.robot != r.robot) continue;
       r.ate_m = a.ate_m;  // none for a robot with no separator: not in the team's frame
       r.ate_odometry_m = a.ate_odometry_m;
+      r.ate_odometry_aligned_m = a.ate_odometry_aligned_m;
+      r.ate_ratio = a.ate_ratio;
+      r.ate_ratio_aligned = a.ate_ratio_aligned;
       r.distance_m = a.distance_m;
       r.drift_odometry_percent = a.drift_odometry_percent;
     }
   }
+}
+
+json OrNull(const std::optional<double>& value) { return value ? json(*value) : json(nullptr); }
+
+// A table cell: "-" for a figure that does not exist (e.g. no team ATE for
+// a robot without separators), never a 0 that reads as a result.
+std::string Fixed(const std::optional<double>& value, int decimals) {
+  return value ? fmt::format("{:.{}f}", *value, decimals) : "-";
+}
+std::string Percent(const std::optional<double>& percent, int decimals) {
+  return percent ? fmt::format("{:.{}f}%", *percent, decimals) : "-";
+}
+std::optional<double> AsPercent(const std::optional<double>& ratio) {
+  return ratio ? std::optional<double>(100.0 * *ratio) : std::nullopt;
+}
+
+// The recording-only cells of a table row (or of the header).
+std::string RecordingColumns(const std::string& distance, const std::string& drift,
+                             const std::string& odom, const std::string& odom_aligned,
+                             const std::string& ratio, const std::string& ratio_aligned,
+                             const std::string& found, const std::string& loops) {
+  return fmt::format(" {:>8} {:>7} {:>8} {:>8} {:>6} {:>9} {:>6} {:>6}", distance, drift, odom,
+                     odom_aligned, ratio, ratio_aligned, found, loops);
 }
 
 }  // namespace
@@ -194,10 +220,13 @@ std::string SwarmResultToJson(const SwarmResult& r) {
     }
     robots.push_back({{"name", x.name}, {"robot", x.robot}, {"poses", x.poses},
                       {"separators", x.separators}, {"bytes_sent", x.bytes_sent},
-                      {"ate_m", x.ate_m ? json(*x.ate_m) : json(nullptr)},
-                      {"ate_odometry_m", x.ate_odometry_m ? json(*x.ate_odometry_m) : json(nullptr)},
-                      {"distance_m", x.distance_m ? json(*x.distance_m) : json(nullptr)},
-                      {"drift_odometry_percent", x.drift_odometry_percent ? json(*x.drift_odometry_percent) : json(nullptr)},
+                      {"ate_m", OrNull(x.ate_m)},
+                      {"ate_odometry_m", OrNull(x.ate_odometry_m)},
+                      {"ate_odometry_aligned_m", OrNull(x.ate_odometry_aligned_m)},
+                      {"ate_ratio", OrNull(x.ate_ratio)},
+                      {"ate_ratio_aligned", OrNull(x.ate_ratio_aligned)},
+                      {"distance_m", OrNull(x.distance_m)},
+                      {"drift_odometry_percent", OrNull(x.drift_odometry_percent)},
                       {"separators_found", x.separators_found}, {"loop_closures", x.loop_closures},
                       {"termination", x.termination}, {"incarnation", x.incarnation},
                       {"round", x.round}, {"chi2_share", x.chi2_share},
@@ -227,22 +256,26 @@ std::string SwarmResultToTable(const SwarmResult& r) {
                      "poses", "seps", "chi2 share", "bytes sent", "ATE [m]", "rejected",
                      "termination", "inc", "exit");
   if (recording) {
-    out += fmt::format(" {:>8} {:>7} {:>9} {:>6} {:>6} {:>6}", "dist [m]", "drift", "odom ATE", "ratio", "found",
-                       "loops");
+    out += RecordingColumns("dist [m]", "drift", "odom ATE", "odom al.", "ratio", "ratio al.",
+                            "found", "loops");
   }
   out += "\n";
   for (const RobotReport& x : r.robots) {
     out += fmt::format("{:<10} {:>5} {:>6} {:>10.4f} {:>12} {:>10} {:>9} {:>11} {:>5} {:>8}",
-                       x.name, x.poses, x.separators, x.chi2_share, x.bytes_sent,
-                       x.ate_m ? fmt::format("{:.4f}", *x.ate_m) : "-", x.samples_rejected,
-                       x.termination, x.incarnation, x.exit_status);
-    if (recording && x.ate_odometry_m && x.distance_m) {
-      out += fmt::format(" {:>8.1f} {:>6.2f}% {:>9.3f} {:>5.0f}% {:>6} {:>6}", *x.distance_m,
-                         x.drift_odometry_percent.value_or(0.0), *x.ate_odometry_m,
-                         x.ate_m && *x.ate_odometry_m > 0 ? 100.0 * *x.ate_m / *x.ate_odometry_m : 0.0,
-                         x.separators_found, x.loop_closures);
+                       x.name, x.poses, x.separators, x.chi2_share, x.bytes_sent, Fixed(x.ate_m, 4),
+                       x.samples_rejected, x.termination, x.incarnation, x.exit_status);
+    if (recording) {
+      out += RecordingColumns(Fixed(x.distance_m, 1), Percent(x.drift_odometry_percent, 2),
+                              Fixed(x.ate_odometry_m, 3), Fixed(x.ate_odometry_aligned_m, 3),
+                              Percent(AsPercent(x.ate_ratio), 0),
+                              Percent(AsPercent(x.ate_ratio_aligned), 0),
+                              std::to_string(x.separators_found), std::to_string(x.loop_closures));
     }
     out += "\n";
+  }
+  if (recording) {
+    out += "odom ATE: dead reckoning from the true start; odom al.: the same, SE(3)-aligned per "
+           "robot; ratio: ATE / odom ATE; ratio al.: ATE / odom al.\n";
   }
   out += fmt::format("final chi2 {:.10g}, centralised {:.10g}, relative gap {:.3e}\n", r.final_chi2,
                      r.centralised_chi2, r.relative_gap);
