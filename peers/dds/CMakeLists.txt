@@ -40,7 +40,4 @@ cmap_library(cmap_dds
     rejection_log.cpp
     samples.cpp
   DEPS cmap_graph cmap_matching cmap_consensus
-  PRIVATE_DEPS cmap_dds_idl spdlog::spdlog fmt::fmt
-  # cmap_matching's PCL objects need FLANN's LZ4 symbols, which its link
-  # interface does not carry yet; drop this once cmap_matching links it.
-  lz4)
+  PRIVATE_DEPS cmap_dds_idl spdlog::spdlog fmt::fmt)
