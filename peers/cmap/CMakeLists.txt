@@ -1,10 +1,14 @@
+# The tool's path and output-directory helpers: a library of their own so
+# that tests/peers can test them without the tool.
+cmap_library(cmap_cli_paths SOURCES paths.cpp DEPS cmap_common cmap_io PRIVATE_DEPS fmt::fmt)
+target_include_directories(cmap_cli_paths PUBLIC ${PROJECT_SOURCE_DIR}/peers)
+
 # The `cmap` tool. Each command lives in its own source file; add it here.
 add_executable(cmap
   main.cpp
   solve_command.cpp
   bench_solve.cpp
   bench_consensus.cpp
-  paths.cpp
   eval_command.cpp
   sim_command.cpp
   bench_sim.cpp
@@ -15,4 +19,4 @@ add_executable(cmap
 target_include_directories(cmap PRIVATE ${PROJECT_SOURCE_DIR}/peers)
 target_link_libraries(cmap PRIVATE CLI11::CLI11 cmap_warnings cmap_io cmap_graph cmap_consensus nlohmann_json::nlohmann_json cmap_evaluation
   cmap_simulation cmap_swarm)
-target_link_libraries(cmap PRIVATE cmap_matching cmap_mapping)
+target_link_libraries(cmap PRIVATE cmap_matching cmap_mapping cmap_cli_paths)

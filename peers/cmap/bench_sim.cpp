@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <cstdlib>
-#include <filesystem>
 #include <iostream>
 #include <memory>
 
@@ -48,25 +47,42 @@ std::string Report(const BenchSimArgs& args, const sim::Scenario& s,
   return text;
 }
 
+// Written into every directory the command writes, so that a later run may
+// clear that directory and no other.
+constexpr char kMarker[] = ".cmap-bench-sim";
+
+// --out, or a new temporary directory; an existing --out is used only when
+// empty or an earlier output of this command (PrepareOutputDir).
+StatusOr<OutputDir> BenchOutputDir(const BenchSimArgs& args, const std::string& scenario_name) {
+  if (args.out.empty())
+    return MakeTemporaryOutputDir("cmap_bench_sim_" + scenario_name + "_", kMarker);
+  return PrepareOutputDir(args.out, kMarker);
+}
+
 int RunBenchSim(const BenchSimArgs& args) {
   auto scenario = sim::LoadScenario(args.scenario);
   if (!scenario.ok()) {
     std::cerr << "cmap bench sim: " << scenario.status().message() << "\n";
     return 1;
   }
+  auto out = BenchOutputDir(args, scenario->name);
+  if (!out.ok()) {
+    std::cerr << "cmap bench sim: " << out.status().message() << "\n";
+    return 1;
+  }
   sim::SimulationOptions options;
-  options.out_dir =
-      args.out.empty()
-          ? (std::filesystem::temp_directory_path() / ("cmap_bench_sim_" + scenario->name)).string()
-          : args.out;
+  options.out_dir = out->path;
   options.num_threads = args.threads;
-  std::filesystem::remove_all(options.out_dir);
   double load = 0.0;
   getloadavg(&load, 1);
   const double cpu0 = ProcessCpuSeconds();
   auto summary = sim::RunSimulation(*scenario, options);
   const double cpu_s = ProcessCpuSeconds() - cpu0;
-  if (!args.keep) std::filesystem::remove_all(options.out_dir);
+  if (!args.keep) {
+    if (const Status removed = RemoveOutputDir(*out, kMarker); !removed.ok()) {
+      std::cerr << "cmap bench sim: " << removed.message() << "\n";
+    }
+  }
   if (!summary.ok()) {
     std::cerr << "cmap bench sim: " << summary.status().message() << "\n";
     return 1;
@@ -87,7 +103,10 @@ void RegisterBenchSimCommand(CLI::App& bench, int& exit_code) {
   auto args = std::make_shared<BenchSimArgs>();
   CLI::App* cmd = bench.add_subcommand("sim", "Time `cmap sim` on a scenario (default lunar_team)");
   cmd->add_option("--scenario", args->scenario, "scenario YAML")->check(CLI::ExistingFile);
-  cmd->add_option("--out", args->out, "dataset directory (default: a temporary one, removed)");
+  cmd->add_option(
+      "--out", args->out,
+      "dataset directory: new, empty, or an earlier --out of this command, which is cleared "
+      "(default: a new temporary one, removed unless --keep)");
   cmd->add_option("--threads", args->threads, "ray-casting threads")->check(CLI::Range(1, 256));
   cmd->add_flag("--keep", args->keep, "keep the dataset written");
   cmd->add_flag("--write-docs", args->write_docs, "record the result in docs/BENCHMARKS.md");

@@ -4,6 +4,7 @@ cmap_test(peers_conversions_test conversions_test.cpp DEPS cmap_dds cmap_dds_idl
 cmap_test(peers_dds_transport_test dds_transport_test.cpp DEPS cmap_dds cmap_dds_idl)
 cmap_test(peers_peer_config_test peer_config_test.cpp DEPS cmap_peer cmap_swarm cmap_io)
 cmap_test(peers_peer_state_test peer_state_test.cpp DEPS cmap_peer cmap_io)
+cmap_test(peers_cli_paths_test cli_paths_test.cpp DEPS cmap_cli_paths)
 cmap_test(peers_swarm_report_test swarm_report_test.cpp DEPS cmap_swarm nlohmann_json::nlohmann_json)
 # Multi-process: they run build/bin/cmap-peer.
 cmap_test(peers_swarm_test swarm_test.cpp DEPS cmap_swarm cmap_simulation nlohmann_json::nlohmann_json)
