@@ -22,7 +22,9 @@ if(CCACHE_PROGRAM)
 endif()
 
 option(CMAP_BUILD_TESTS "Build the unit and integration tests" ON)
-option(CMAP_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+# benchmarks/: PCL-free translation units (matching's public headers are),
+# so they cost little to build and stay on by default.
+option(CMAP_BUILD_BENCHMARKS "Build the Google Benchmark targets in benchmarks/" ON)
 
 # Never -march=native: Debian's PCL and Ceres are built for generic x86-64 and
 # a mismatched Eigen alignment crashes at run time.
@@ -44,6 +46,9 @@ include(cmake/CmapHelpers.cmake)
 add_subdirectory(src)
 add_subdirectory(consensus)
 add_subdirectory(peers)
+if(CMAP_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
 
 if(CMAP_BUILD_TESTS)
   enable_testing()
