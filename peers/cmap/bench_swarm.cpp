@@ -46,9 +46,9 @@ std::string Cell(const std::optional<double>& v, const char* format) {
   return v ? fmt::format(fmt::runtime(format), *v) : "-";
 }
 
-std::string Ratio(const std::optional<double>& after, const std::optional<double>& before) {
-  if (!after || !before || *before <= 0) return "-";
-  return fmt::format("{:.1f} %", 100.0 * *after / *before);
+// A ratio of EvaluateTeam's (a fraction) as a percentage, "-" when absent.
+std::string Percent(const std::optional<double>& ratio) {
+  return ratio ? fmt::format("{:.1f} %", 100.0 * *ratio) : "-";
 }
 
 StatusOr<SwarmResult> Swarm(const std::string& scenario_path, const std::string& data,
@@ -164,8 +164,8 @@ std::string TeamRow(std::uint64_t seed, const SwarmResult& r) {
   std::string loops;
   for (const RobotReport& x : r.robots) {
     row += fmt::format(" {} / {} m = **{}** ({} aligned) |", Cell(x.ate_m, "{:.3f}"),
-                       Cell(x.ate_odometry_m, "{:.3f}"), Ratio(x.ate_m, x.ate_odometry_m),
-                       Ratio(x.ate_m, x.ate_odometry_aligned_m));
+                       Cell(x.ate_odometry_m, "{:.3f}"), Percent(x.ate_ratio),
+                       Percent(x.ate_ratio_aligned));
     loops += fmt::format("{}{}", loops.empty() ? "" : " / ", x.loop_closures);
   }
   std::string found;
@@ -182,22 +182,23 @@ std::string TeamFindings(const std::vector<std::pair<std::uint64_t, SwarmResult>
   int met = 0, robots = 0;
   for (const auto& [seed, r] : runs) {
     for (const RobotReport& x : r.robots) {
-      if (!x.ate_m || !x.ate_odometry_m) continue;
+      if (!x.ate_ratio) continue;
       ++robots;
-      const double ratio = *x.ate_m / *x.ate_odometry_m;
-      met += ratio <= 0.25;
-      if (ratio > worst) worst = ratio, at = fmt::format("{}, seed {}", x.name, seed);
-      if (x.ate_odometry_aligned_m && *x.ate_m / *x.ate_odometry_aligned_m > worst_aligned) {
-        worst_aligned = *x.ate_m / *x.ate_odometry_aligned_m;
+      met += *x.ate_ratio <= 0.25;
+      if (*x.ate_ratio > worst) worst = *x.ate_ratio, at = fmt::format("{}, seed {}", x.name, seed);
+      if (x.ate_ratio_aligned && *x.ate_ratio_aligned > worst_aligned) {
+        worst_aligned = *x.ate_ratio_aligned;
         at_aligned = fmt::format("{}, seed {}", x.name, seed);
       }
     }
   }
+  const std::string aligned =
+      at_aligned.empty() ? "no ratio against aligned odometry"
+                         : fmt::format("{:.1f} % ({}) against aligned odometry", 100 * worst_aligned, at_aligned);
   return fmt::format(
-      "{} of {} robot runs end at or below 25 % of their dead-reckoning ATE; the largest ratio is "
-      "{:.1f} % "
-      "({}) against dead reckoning and {:.1f} % ({}) against aligned odometry.\n",
-      met, robots, 100 * worst, at, 100 * worst_aligned, at_aligned);
+      "{} of {} robot runs end at or below 25 % of their dead-reckoning ATE; the largest ratio is {:.1f} % ({}) "
+      "against dead reckoning and {}.\n",
+      met, robots, 100 * worst, at, aligned);
 }
 
 StatusOr<std::string> TeamSection(const BenchSwarmArgs& args) {
