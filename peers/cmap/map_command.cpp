@@ -13,6 +13,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -266,10 +267,15 @@ int RunMap(const MapArgs& args) {
   PoseGraph central = *merged;
   // The reference the distributed rounds are compared with: the tight default.
   const SolverSummary central_summary = SolvePoseGraph(SolverOptions{}, &central);
-  auto acc_central = EvaluateTeam(*dataset, central.poses(), period);
+  // A robot without separators sits in a frame of its own; aligning it with
+  // the team would spoil everyone's ATE (as cmap swarm leaves it out too).
+  std::set<RobotId> connected;
+  for (const RobotSubgraph& sub : team2)
+    if (!sub.separators.empty()) connected.insert(sub.robot);
+  auto acc_central = EvaluateTeam(*dataset, central.poses(), period, connected);
   nlohmann::json rounds_json = nlohmann::json::array();
   for (const MapRound& r : rounds) {
-    auto accuracy = EvaluateTeam(*dataset, r.result.estimate.poses(), period);
+    auto accuracy = EvaluateTeam(*dataset, r.result.estimate.poses(), period, connected);
     if (!accuracy.ok()) {
       std::cerr << "cmap map: evaluation: " << accuracy.status().message() << "\n";
       return 1;
