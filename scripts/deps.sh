@@ -9,6 +9,7 @@ PACKAGES=(
   libpcl-dev
   libfastrtps-dev fastddsgen
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
+  libgdal-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   iproute2 procps
 )

@@ -1,0 +1,2 @@
+cmap_test(map_chunk_test map_chunk_test.cpp DEPS cmap_map)
+cmap_test(voxel_map_test voxel_map_test.cpp DEPS cmap_map)
