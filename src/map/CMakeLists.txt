@@ -5,6 +5,6 @@
 find_package(GDAL CONFIG REQUIRED GLOBAL)
 
 cmap_library(cmap_map
-  SOURCES map_chunk.cpp voxel_map.cpp
+  SOURCES map_chunk.cpp voxel_map.cpp elevation_map.cpp
   DEPS cmap_dataset cmap_graph cmap_geometry cmap_common Eigen3::Eigen
   PRIVATE_DEPS fmt::fmt)

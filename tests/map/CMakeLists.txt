@@ -1,2 +1,3 @@
 cmap_test(map_chunk_test map_chunk_test.cpp DEPS cmap_map)
 cmap_test(voxel_map_test voxel_map_test.cpp DEPS cmap_map)
+cmap_test(elevation_map_test elevation_map_test.cpp DEPS cmap_map)
