@@ -3,17 +3,15 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <limits>
+#include <memory>
 #include <unordered_map>
 
 #include "map/internal/grid_index.h"
 
 namespace cmap::map {
 namespace {
-
-using internal::CellX;
-using internal::CellY;
-using internal::PackCell;
 
 struct SensorModel {
   double range_sigma_m, range_sigma_per_m, beam_sigma_rad;
@@ -43,13 +41,66 @@ bool IsFinite(const PoseUncertainty& u) {
 
 }  // namespace
 
+// Cells in square tiles of kTile x kTile, the tiles in a hash map: memory
+// grows with the area observed (a far-away chunk costs a tile, not a window
+// up to it), and a lookup is one hash per tile change, since a chunk's
+// consecutive points mostly share a tile.
 struct ElevationMap::Cells {
-  std::unordered_map<std::uint64_t, ElevationCell, internal::GridHash> cells;
-  double inverse_cell_size = 5.0;
+  static constexpr int kTileShift = 6;
+  static constexpr int kTile = 1 << kTileShift;
+  using Tile = std::array<ElevationCell, kTile * kTile>;
 
-  std::uint64_t KeyOf(double x, double y) const {
-    return PackCell(static_cast<int>(std::floor(x * inverse_cell_size)),
-                    static_cast<int>(std::floor(y * inverse_cell_size)));
+  double inverse_cell_size = 5.0;
+  std::unordered_map<std::uint64_t, std::unique_ptr<Tile>, internal::GridHash> tiles;
+  int observed = 0;
+  std::uint64_t last_key = 0;
+  Tile* last_tile = nullptr;  // null: no tile cached
+
+  static std::uint64_t TileKey(int ix, int iy) {
+    return internal::PackCell(ix >> kTileShift, iy >> kTileShift);
+  }
+  static size_t InTile(int ix, int iy) {
+    return static_cast<size_t>(ix & (kTile - 1)) * kTile + (iy & (kTile - 1));
+  }
+  Eigen::Vector2i Index(double x, double y) const {
+    return {static_cast<int>(std::floor(x * inverse_cell_size)),
+            static_cast<int>(std::floor(y * inverse_cell_size))};
+  }
+
+  ElevationCell& At(double x, double y) {
+    const Eigen::Vector2i i = Index(x, y);
+    const std::uint64_t key = TileKey(i.x(), i.y());
+    if (key != last_key || !last_tile) {  // ~0 is a real key: tile (-1, -1)
+      std::unique_ptr<Tile>& tile = tiles[key];
+      if (!tile) tile = std::make_unique<Tile>();
+      last_key = key, last_tile = tile.get();
+    }
+    return (*last_tile)[InTile(i.x(), i.y())];
+  }
+
+  const ElevationCell* Find(double x, double y) const {
+    const Eigen::Vector2i i = Index(x, y);
+    auto it = tiles.find(TileKey(i.x(), i.y()));
+    if (it == tiles.end()) return nullptr;
+    const ElevationCell& c = (*it->second)[InTile(i.x(), i.y())];
+    return c.count > 0 ? &c : nullptr;
+  }
+
+  // Every observed cell with its lattice index, in no particular order.
+  template <typename F>
+  void ForEach(F&& f) const {
+    for (const auto& [key, tile] : tiles) {
+      const int tx = internal::CellX(key) * kTile, ty = internal::CellY(key) * kTile;
+      for (int i = 0; i < kTile; ++i)
+        for (int j = 0; j < kTile; ++j)
+          if ((*tile)[InTile(i, j)].count > 0) f(tx + i, ty + j, (*tile)[InTile(i, j)]);
+    }
+  }
+
+  void Clear() {
+    tiles.clear();
+    observed = 0;
+    last_key = 0, last_tile = nullptr;
   }
 };
 
@@ -158,9 +209,10 @@ void ElevationMap::Fuse(const PlacedChunk& placed) {
     const Eigen::Vector3d p = R * p_keyframe + t;
     const double variance = *sensor_variance + pose.height_variance_m2 +
                             pose.tilt_variance_rad2 * (p - t).head<2>().squaredNorm();
-    ElevationCell& cell = cells_->cells[cells_->KeyOf(p.x(), p.y())];
+    ElevationCell& cell = cells_->At(p.x(), p.y());
     if (cell.count == 0) {
       cell = {p.z(), variance, 1};
+      ++cells_->observed;
       ++fusion_counts_.fused;
       continue;
     }
@@ -189,43 +241,42 @@ Status ElevationMap::AddChunk(const PlacedChunk& placed) {
 
 Status ElevationMap::Rebuild(std::span<const PlacedChunk> chunks) {
   for (const auto& placed : chunks) CMAP_RETURN_IF_ERROR(Validate(placed));
-  cells_->cells.clear();
+  cells_->Clear();
   fusion_counts_ = {};
   for (const auto& placed : chunks) Fuse(placed);
   return Status::Ok();
 }
 
 std::optional<ElevationCell> ElevationMap::CellAt(const Eigen::Vector2d& xy) const {
-  auto it = cells_->cells.find(cells_->KeyOf(xy.x(), xy.y()));
-  if (it == cells_->cells.end()) return std::nullopt;
-  return it->second;
+  const ElevationCell* cell = cells_->Find(xy.x(), xy.y());
+  if (!cell) return std::nullopt;
+  return *cell;
 }
 
-int ElevationMap::num_cells() const { return static_cast<int>(cells_->cells.size()); }
+int ElevationMap::num_cells() const { return cells_->observed; }
 
 ElevationGrid ElevationMap::ToGrid(const std::string& frame) const {
   ElevationGrid grid;
   grid.cell_size_m = options_.cell_size_m;
   grid.frame = frame;
-  if (cells_->cells.empty()) return grid;
+  if (cells_->observed == 0) return grid;
   int min_x = std::numeric_limits<int>::max(), min_y = min_x;
   int max_x = std::numeric_limits<int>::min(), max_y = max_x;
-  for (const auto& [key, cell] : cells_->cells) {
-    min_x = std::min(min_x, CellX(key)), max_x = std::max(max_x, CellX(key));
-    min_y = std::min(min_y, CellY(key)), max_y = std::max(max_y, CellY(key));
-  }
+  cells_->ForEach([&](int ix, int iy, const ElevationCell&) {
+    min_x = std::min(min_x, ix), max_x = std::max(max_x, ix);
+    min_y = std::min(min_y, iy), max_y = std::max(max_y, iy);
+  });
   grid.x_min_m = min_x * options_.cell_size_m;
   grid.y_min_m = min_y * options_.cell_size_m;
   const float nan = std::numeric_limits<float>::quiet_NaN();
   grid.height_m.setConstant(max_x - min_x + 1, max_y - min_y + 1, nan);
   grid.variance_m2.setConstant(grid.size_x(), grid.size_y(), nan);
   grid.count.setZero(grid.size_x(), grid.size_y());
-  for (const auto& [key, cell] : cells_->cells) {
-    const int ix = CellX(key) - min_x, iy = CellY(key) - min_y;
-    grid.height_m(ix, iy) = static_cast<float>(cell.height_m);
-    grid.variance_m2(ix, iy) = static_cast<float>(cell.variance_m2);
-    grid.count(ix, iy) = cell.count;
-  }
+  cells_->ForEach([&](int ix, int iy, const ElevationCell& cell) {
+    grid.height_m(ix - min_x, iy - min_y) = static_cast<float>(cell.height_m);
+    grid.variance_m2(ix - min_x, iy - min_y) = static_cast<float>(cell.variance_m2);
+    grid.count(ix - min_x, iy - min_y) = cell.count;
+  });
   return grid;
 }
 

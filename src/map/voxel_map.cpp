@@ -61,6 +61,10 @@ struct Voxel {
 struct StoredChunk {
   MapChunk chunk;
   Pose3 T_world_keyframe;
+  // The voxel each point went into at T_world_keyframe. Nodes of an
+  // unordered_map do not move on rehash, and a voxel a point is in has a
+  // count >= 1, so it is never purged while this points at it.
+  std::vector<Voxel*> voxel_of_point;
 };
 
 bool MovedBeyond(const Pose3& from, const Pose3& to, const VoxelMapOptions& options) {
@@ -71,31 +75,50 @@ bool MovedBeyond(const Pose3& from, const Pose3& to, const VoxelMapOptions& opti
 }  // namespace
 
 struct VoxelMap::Grid {
+  // Voxels whose count fell to 0 stay (no free and allocate again when a
+  // chunk moves away and back); Purge drops them once they are many.
   std::unordered_map<std::uint64_t, Voxel, internal::GridHash> voxels;
   std::map<Key, StoredChunk> chunks;
   std::int64_t points = 0;
+  int occupied = 0;  // voxels with count >= 1
   double inverse_voxel_size = 10.0;
 
-  // Adds (sign +1) or takes out (sign -1) the points of `c` at its pose. A
-  // take-out recomputes the same world points bit for bit, so it finds the
-  // voxels the add used.
-  void Apply(const StoredChunk& c, int sign) {
+  // Puts the points of `c` into the voxels of its pose, remembering which.
+  void Add(StoredChunk& c) {
+    const Eigen::Matrix3d R = c.T_world_keyframe.R();
+    const Eigen::Vector3d& t = c.T_world_keyframe.translation;
+    const Eigen::Matrix3Xf& in_keyframe = c.chunk.points_in_keyframe;
+    c.voxel_of_point.resize(static_cast<size_t>(in_keyframe.cols()));
+    for (Eigen::Index i = 0; i < in_keyframe.cols(); ++i) {
+      const Eigen::Vector3d p = R * in_keyframe.col(i).cast<double>() + t;
+      Voxel& v = voxels[internal::PackVoxel(internal::VoxelOf(p, inverse_voxel_size))];
+      if (v.count == 0) ++occupied;
+      v.Add(p, c.chunk.robot, +1);
+      c.voxel_of_point[static_cast<size_t>(i)] = &v;
+    }
+    points += in_keyframe.cols();
+  }
+
+  // Takes the points of `c` out of the voxels Add put them in: the same world
+  // points, recomputed bit for bit from the same pose.
+  void Remove(StoredChunk& c) {
     const Eigen::Matrix3d R = c.T_world_keyframe.R();
     const Eigen::Vector3d& t = c.T_world_keyframe.translation;
     const Eigen::Matrix3Xf& in_keyframe = c.chunk.points_in_keyframe;
     for (Eigen::Index i = 0; i < in_keyframe.cols(); ++i) {
-      const Eigen::Vector3d p = R * in_keyframe.col(i).cast<double>() + t;
-      const std::uint64_t key = internal::PackVoxel(internal::VoxelOf(p, inverse_voxel_size));
-      if (sign > 0) {
-        voxels[key].Add(p, c.chunk.robot, +1);
-        continue;
+      Voxel& v = *c.voxel_of_point[static_cast<size_t>(i)];
+      v.Add(R * in_keyframe.col(i).cast<double>() + t, c.chunk.robot, -1);
+      if (v.count == 0) {
+        v.sum.setZero();  // exactly empty, not a rounding residue
+        --occupied;
       }
-      auto it = voxels.find(key);
-      assert(it != voxels.end() && "taking out a point that was never added");
-      it->second.Add(p, c.chunk.robot, -1);
-      if (it->second.count == 0) voxels.erase(it);
     }
-    points += sign * in_keyframe.cols();
+    points -= in_keyframe.cols();
+  }
+
+  void PurgeEmptyVoxels() {
+    if (voxels.size() < 2 * static_cast<size_t>(occupied) + 4096) return;
+    std::erase_if(voxels, [](const auto& entry) { return entry.second.count == 0; });
   }
 };
 
@@ -146,8 +169,9 @@ Status VoxelMap::AddChunk(MapChunk chunk, const Pose3& T_world_keyframe) {
     return s;
   }
   const Key key = chunk.keyframe;
-  auto [it, inserted] = grid_->chunks.emplace(key, StoredChunk{std::move(chunk), T_world_keyframe});
-  grid_->Apply(it->second, +1);
+  auto [it, inserted] =
+      grid_->chunks.emplace(key, StoredChunk{std::move(chunk), T_world_keyframe, {}});
+  grid_->Add(it->second);
   return Status::Ok();
 }
 
@@ -174,30 +198,33 @@ StatusOr<PoseUpdateSummary> VoxelMap::UpdatePoses(const std::map<Key, Pose3>& T_
       ++summary.unchanged;
       continue;
     }
-    grid_->Apply(it->second, -1);
+    grid_->Remove(it->second);
     it->second.T_world_keyframe = T;
-    grid_->Apply(it->second, +1);
+    grid_->Add(it->second);
     ++summary.moved;
   }
+  grid_->PurgeEmptyVoxels();
   return summary;
 }
 
-int VoxelMap::num_voxels() const { return static_cast<int>(grid_->voxels.size()); }
+int VoxelMap::num_voxels() const { return grid_->occupied; }
 int VoxelMap::num_chunks() const { return static_cast<int>(grid_->chunks.size()); }
 std::int64_t VoxelMap::num_points() const { return grid_->points; }
 
 VoxelCloud VoxelMap::Cloud() const {
-  std::vector<std::uint64_t> keys;
-  keys.reserve(grid_->voxels.size());
-  for (const auto& [key, voxel] : grid_->voxels) keys.push_back(key);
-  std::sort(keys.begin(), keys.end());
+  std::vector<std::pair<std::uint64_t, const Voxel*>> occupied;
+  occupied.reserve(static_cast<size_t>(grid_->occupied));
+  for (const auto& [key, voxel] : grid_->voxels)
+    if (voxel.count > 0) occupied.emplace_back(key, &voxel);
+  std::sort(occupied.begin(), occupied.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
   VoxelCloud cloud;
-  cloud.points_in_world.resize(3, static_cast<Eigen::Index>(keys.size()));
-  cloud.majority_robot.reserve(keys.size());
-  cloud.point_count.reserve(keys.size());
-  for (size_t i = 0; i < keys.size(); ++i) {
-    const Voxel& v = grid_->voxels.at(keys[i]);
-    cloud.points_in_world.col(i) = (v.sum / v.count).cast<float>();
+  cloud.points_in_world.resize(3, static_cast<Eigen::Index>(occupied.size()));
+  cloud.majority_robot.reserve(occupied.size());
+  cloud.point_count.reserve(occupied.size());
+  for (size_t i = 0; i < occupied.size(); ++i) {
+    const Voxel& v = *occupied[i].second;
+    cloud.points_in_world.col(static_cast<Eigen::Index>(i)) = (v.sum / v.count).cast<float>();
     cloud.majority_robot.push_back(v.Majority());
     cloud.point_count.push_back(v.count);
   }

@@ -14,7 +14,9 @@
 // Memory: the voxels grow with the area (and height range) covered, not with
 // the number of robots or the time spent: re-observing ground adds counts, not
 // voxels. The chunks themselves (needed to re-place them) are kept and grow
-// with the number of keyframes.
+// with the number of keyframes, with 8 bytes per point that find its voxel
+// again; voxels emptied by a move are dropped once they outnumber the
+// occupied ones.
 //
 // Every input from another robot is validated (ValidateMapChunk, unit
 // quaternions); a refused call is counted by reason in rejections() and leaves
