@@ -133,8 +133,12 @@ bool Agent::TryCoarse(const std::set<RobotId>& live, std::uint32_t sweep) {
   const RobotId me = s.problem.robot;
   if (s.coarse_sent != sweep) {
     const LocalAnchors anchors = Anchors(s.problem, s.schedule.gauge_holders.count(me) > 0);
+    std::set<RobotId> silent;  // neighbours whose half of a separator nobody sends
+    for (const auto& [n, count] : s.adjacency) {
+      if (!live.count(n)) silent.insert(n);
+    }
     s.own_coarse = ComputeCoarseContribution(s.problem, anchors.fixed, ChunkPoses(s.options),
-                                             s.options.local_solver, s.poses, NeighbourPoses());
+                                             s.options.local_solver, s.poses, NeighbourPoses(), silent);
     s.own_coarse.header = Header{me, s.incarnation, s.round, s.phase, sweep};
     s.coarse_sent = sweep;
     s.transport->Broadcast(s.own_coarse);

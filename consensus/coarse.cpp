@@ -93,7 +93,8 @@ Key CoarseVariable(Key key, std::uint64_t chunk_poses) {
 CoarseContribution ComputeCoarseContribution(const RobotSubgraph& problem, const std::set<Key>& fixed,
                                              std::uint64_t chunk_poses, const SolverOptions& losses,
                                              const std::map<Key, Pose3>& own,
-                                             const std::map<Key, Pose3>& neighbours) {
+                                             const std::map<Key, Pose3>& neighbours,
+                                             const std::set<RobotId>& silent) {
   auto var = [&](Key k) { return k == kEnuBaseKey ? kEnuBaseKey : CoarseVariable(k, chunk_poses); };
   CoarseSums sums;
   for (const auto& [key, pose] : own) {  // so every chunk has a row
@@ -112,7 +113,9 @@ CoarseContribution ComputeCoarseContribution(const RobotSubgraph& problem, const
     if (it == neighbours.end()) continue;
     const Pose3& Ti = from_own ? own.at(c.from) : it->second;
     const Pose3& Tj = from_own ? it->second : own.at(c.to);
-    AddConstraint(c, var(c.from), var(c.to), Ti, Tj, 0.5, losses.LossFor(c.kind), &sums);
+    const auto far_robot = KeyRobot(it->first);
+    const double share = far_robot && silent.count(*far_robot) ? 1.0 : 0.5;
+    AddConstraint(c, var(c.from), var(c.to), Ti, Tj, share, losses.LossFor(c.kind), &sums);
   }
   CoarseContribution out;
   for (Key k : fixed) out.pinned.push_back(var(k));

@@ -48,12 +48,18 @@ Key CoarseVariable(Key key, std::uint64_t chunk_poses);
 // This agent's share of the coarse normal equations: its absolute
 // constraints and inner constraints between its chunks in full, and half of
 // each separator whose far vertex is in `neighbours` (the other half comes
-// from the neighbour, as LocalCost splits the cost). The chunks of `fixed`
-// (own fixed vertices and the gauge anchor) are pinned: zero for everyone.
+// from the neighbour, as LocalCost splits the cost). A separator to a robot
+// in `silent` counts in full: that robot sends no share, its poses stay
+// where the agent last heard them (SolveCoarse pins robots outside the live
+// team), and the local solves weigh the whole separator, so with half the
+// coarse step aims at another optimum than theirs and the two never settle.
+// The chunks of `fixed` (own fixed vertices and the gauge anchor) are
+// pinned: zero for everyone.
 CoarseContribution ComputeCoarseContribution(const RobotSubgraph& problem, const std::set<Key>& fixed,
                                              std::uint64_t chunk_poses, const SolverOptions& losses,
                                              const std::map<Key, Pose3>& own,
-                                             const std::map<Key, Pose3>& neighbours);
+                                             const std::map<Key, Pose3>& neighbours,
+                                             const std::set<RobotId>& silent = {});
 
 // Sums `contributions` (one per robot of the live team, in robot order, so
 // every agent gets bit-identical sums), drops pinned variables and those of

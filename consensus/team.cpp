@@ -1,5 +1,6 @@
 #include "consensus/team.h"
 
+#include <algorithm>
 #include <chrono>
 #include <set>
 
@@ -29,6 +30,39 @@ StatusOr<PoseGraph> MergeTeam(const std::vector<RobotSubgraph>& team) {
       const bool owner_absent = !from_robot || !robots.count(*from_robot);
       if (sub.inner.HasPose(c.from) || owner_absent) CMAP_RETURN_IF_ERROR(merged->AddConstraint(c));
     }
+  }
+  return merged;
+}
+
+StatusOr<PoseGraph> SurvivorsGraph(const std::vector<RobotSubgraph>& team,
+                                   const std::set<RobotId>& dead,
+                                   const std::map<Key, Pose3>& held) {
+  auto is_dead = [&](Key key) {
+    const auto robot = KeyRobot(key);
+    return robot && dead.count(*robot) > 0;
+  };
+  std::vector<RobotSubgraph> survivors;
+  std::vector<PoseConstraint> to_held;  // each once: only its survivor holds it now
+  for (const RobotSubgraph& sub : team) {
+    if (dead.count(sub.robot)) continue;
+    RobotSubgraph s = sub;
+    std::erase_if(s.separators, [&](const PoseConstraint& c) {
+      const Key far = s.inner.HasPose(c.from) ? c.to : c.from;
+      if (!is_dead(far)) return false;
+      if (held.count(far)) to_held.push_back(c);
+      return true;
+    });
+    survivors.push_back(std::move(s));
+  }
+  auto merged = MergeTeam(survivors);
+  if (!merged.ok()) return merged.status();
+  for (const PoseConstraint& c : to_held) {
+    const Key far = is_dead(c.from) ? c.from : c.to;
+    if (!merged->HasPose(far)) {
+      CMAP_RETURN_IF_ERROR(merged->AddPose(far, held.at(far)));
+      CMAP_RETURN_IF_ERROR(merged->SetFixed(far));
+    }
+    CMAP_RETURN_IF_ERROR(merged->AddConstraint(c));
   }
   return merged;
 }

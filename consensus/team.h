@@ -9,6 +9,7 @@
 #pragma once
 
 #include <map>
+#include <set>
 #include <vector>
 
 #include "consensus/agent.h"
@@ -50,6 +51,23 @@ struct TeamResult {
 // between one pair of vertices (cubicle has them). Fails like MergeSubgraphs
 // on duplicate vertices.
 StatusOr<PoseGraph> MergeTeam(const std::vector<RobotSubgraph>& team);
+
+// The graph the survivors of a kill can still use, to compare their
+// estimate with its centralised optimum: MergeTeam of the robots not in
+// `dead`, without the separators to dead robots' vertices, except those to
+// a vertex in `held`, which joins the graph as a fixed pose at that value.
+// An Agent keeps a silent neighbour's last estimates of its separator
+// vertices and goes on using them (agent.h), so `held` is what the
+// survivors last received; a vertex they never received a pose of is not
+// used, and its separators are dropped. With `held` empty the graph has no
+// fixed pose of its own: compare chi2 only (gauge-free). With `held`, the
+// held poses and the survivors' gauge anchor (the lowest live robot's
+// lowest vertex, which the Agents fix) both pin the frame, so fix that
+// anchor at the survivors' value before solving for the reference. Fails
+// like MergeTeam, or on a constraint PoseGraph refuses.
+StatusOr<PoseGraph> SurvivorsGraph(const std::vector<RobotSubgraph>& team,
+                                   const std::set<RobotId>& dead,
+                                   const std::map<Key, Pose3>& held = {});
 
 // Fails for an inconsistent team (see Agent::Create) or when the simulated
 // time cap is hit before the agents finish.
