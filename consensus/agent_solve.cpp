@@ -137,8 +137,9 @@ bool Agent::TryCoarse(const std::set<RobotId>& live, std::uint32_t sweep) {
     for (const auto& [n, count] : s.adjacency) {
       if (!live.count(n)) silent.insert(n);
     }
-    s.own_coarse = ComputeCoarseContribution(s.problem, anchors.fixed, ChunkPoses(s.options),
-                                             s.options.local_solver, s.poses, NeighbourPoses(), silent);
+    s.own_coarse =
+        ComputeCoarseContribution(s.problem, anchors.fixed, ChunkPoses(s.options),
+                                  s.options.local_solver, s.poses, NeighbourPoses(), silent);
     s.own_coarse.header = Header{me, s.incarnation, s.round, s.phase, sweep};
     s.coarse_sent = sweep;
     s.transport->Broadcast(s.own_coarse);

@@ -90,8 +90,9 @@ Key CoarseVariable(Key key, std::uint64_t chunk_poses) {
   return key - KeyIndex(key) % chunk_poses;
 }
 
-CoarseContribution ComputeCoarseContribution(const RobotSubgraph& problem, const std::set<Key>& fixed,
-                                             std::uint64_t chunk_poses, const SolverOptions& losses,
+CoarseContribution ComputeCoarseContribution(const RobotSubgraph& problem,
+                                             const std::set<Key>& fixed, std::uint64_t chunk_poses,
+                                             const SolverOptions& losses,
                                              const std::map<Key, Pose3>& own,
                                              const std::map<Key, Pose3>& neighbours,
                                              const std::set<RobotId>& silent) {

@@ -55,8 +55,9 @@ Key CoarseVariable(Key key, std::uint64_t chunk_poses);
 // coarse step aims at another optimum than theirs and the two never settle.
 // The chunks of `fixed` (own fixed vertices and the gauge anchor) are
 // pinned: zero for everyone.
-CoarseContribution ComputeCoarseContribution(const RobotSubgraph& problem, const std::set<Key>& fixed,
-                                             std::uint64_t chunk_poses, const SolverOptions& losses,
+CoarseContribution ComputeCoarseContribution(const RobotSubgraph& problem,
+                                             const std::set<Key>& fixed, std::uint64_t chunk_poses,
+                                             const SolverOptions& losses,
                                              const std::map<Key, Pose3>& own,
                                              const std::map<Key, Pose3>& neighbours,
                                              const std::set<RobotId>& silent = {});
