@@ -388,23 +388,98 @@ TEST(TaskPool, RunsEveryTaskOnceAndWaitsForAll) {
   }
 }
 
+// The survivors' result against the centralised optimum of SurvivorsGraph,
+// as a relative chi2 gap. With `held`, robot `dead`'s separator vertices
+// stay at its last estimate (what it published before it died), and they
+// and the gauge holder's anchor (the lowest live robot's lowest vertex, as
+// the agents fix it) pin the frame, so the reference fixes that anchor at
+// the team's value too; without, the graph is gauge-free.
+double SurvivorsGap(const std::vector<RobotSubgraph>& team, const TeamResult& result, RobotId dead,
+                    bool held) {
+  std::map<Key, Pose3> last;
+  for (const auto& [key, pose] : result.estimate.poses()) {
+    if (held && KeyRobot(key) == dead) last[key] = pose;
+  }
+  auto graph = SurvivorsGraph(team, {dead}, last);
+  EXPECT_TRUE(graph.ok()) << graph.status().ToString();
+  if (!graph.ok()) return 1.0;
+  for (const auto& [key, pose] : std::map<Key, Pose3>(graph->poses())) {
+    if (graph->IsFixed(key)) continue;
+    EXPECT_TRUE(graph->SetPose(key, result.estimate.pose(key)).ok());
+  }
+  if (held) {
+    const RobotSubgraph* holder = nullptr;
+    for (const auto& sub : team) {
+      if (sub.robot != dead && (!holder || sub.robot < holder->robot)) holder = &sub;
+    }
+    EXPECT_TRUE(graph->SetFixed(holder->inner.poses().begin()->first).ok());
+  }
+  const double at_result = GraphChi2(*graph);
+  PoseGraph central = *graph;
+  const SolverSummary solved = SolvePoseGraph(SolverOptions{}, &central);
+  EXPECT_TRUE(solved.ok()) << solved.message;
+  return (at_result - solved.final_chi2) / solved.final_chi2;
+}
+
+TEST(Team, SurvivorsGraphDropsTheDeadRobotAndItsSeparators) {
+  const auto team = Blocks(4);
+  std::size_t to_3 = 0, survivors_poses = 0, survivors_inner = 0, between_survivors = 0;
+  for (const auto& sub : team) {
+    if (sub.robot == 3) continue;
+    survivors_poses += static_cast<std::size_t>(sub.inner.num_poses());
+    survivors_inner += sub.inner.constraints().size();
+    for (const auto& c : sub.separators)
+      (KeyRobot(c.from) == 3 || KeyRobot(c.to) == 3 ? to_3 : between_survivors)++;
+  }
+  ASSERT_GT(to_3, 0u);
+  auto graph = SurvivorsGraph(team, {3});
+  ASSERT_TRUE(graph.ok()) << graph.status().ToString();
+  EXPECT_EQ(static_cast<std::size_t>(graph->num_poses()), survivors_poses);
+  // Separators between two survivors are held by both and merged once.
+  EXPECT_EQ(graph->constraints().size(), survivors_inner + between_survivors / 2);
+  for (const auto& [key, pose] : graph->poses()) EXPECT_NE(KeyRobot(key), 3) << KeyToString(key);
+  EXPECT_TRUE(graph->fixed().empty());
+
+  // Held poses of the dead robot come back as fixed vertices with their separators.
+  const PoseConstraint* one = nullptr;
+  for (const auto& sub : team) {
+    for (const auto& c : sub.separators) {
+      if (sub.robot != 3 && (KeyRobot(c.from) == 3 || KeyRobot(c.to) == 3)) one = &c;
+    }
+  }
+  ASSERT_NE(one, nullptr);
+  const Key far = KeyRobot(one->from) == 3 ? one->from : one->to;
+  const Pose3 at(Eigen::Matrix3d::Identity(), Eigen::Vector3d(1, 2, 3));
+  auto with_held = SurvivorsGraph(team, {3}, {{far, at}});
+  ASSERT_TRUE(with_held.ok()) << with_held.status().ToString();
+  EXPECT_EQ(with_held->num_poses(), graph->num_poses() + 1);
+  EXPECT_TRUE(with_held->IsFixed(far));
+  EXPECT_EQ(with_held->pose(far).translation, at.translation);
+  EXPECT_GT(with_held->constraints().size(), graph->constraints().size());
+  // Nobody dead: MergeTeam.
+  EXPECT_EQ(SurvivorsGraph(team, {})->constraints().size(), MergeTeam(team)->constraints().size());
+}
+
 TEST(Team, AgentsCarryOnWhenARobotDiesMidSolve) {
   const auto team = Blocks(4);
   TeamOptions options = Full();
   options.agent.silence_timeout_s = 0.5;
-  options.kill_at_s[3] = 0.02;  // during the first phases
+  options.kill_at_s[3] = 0.02;  // early: in its first stage-3 sweep
   auto result = RunTeam(team, options);
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   EXPECT_FALSE(result->alive[3]);
   for (int r = 0; r < 3; ++r) {
     EXPECT_EQ(result->agents[r].termination, Termination::kPeerLost) << r;
   }
-  // What the survivors can see is consistent: their inner edges fit.
-  double inner = 0;
+  // Robot 3 got to its first stage-3 sweep and published its poses, and the
+  // survivors go on with them: they reach the optimum of their graph with
+  // those held fixed, within the sweep cap (a capped phase still reports
+  // PEER_LOST, so the termination alone cannot tell).
   for (int r = 0; r < 3; ++r)
-    for (const auto& c : team[r].inner.constraints())
-      inner += ConstraintChi2(c, result->estimate.pose(c.from), result->estimate.pose(c.to));
-  EXPECT_LT(inner, 10.0);
+    EXPECT_LT(result->agents[r].sweeps_refine, options.agent.max_sweeps_per_phase) << r;
+  const double gap = SurvivorsGap(team, *result, 3, true);
+  EXPECT_LE(gap, 1e-4);
+  EXPECT_GE(gap, -1e-9) << "below the survivors' optimum: the reference is wrong";
 }
 
 // A robot dying during stage 3: the coarse sweeps carry on over the live set.
@@ -423,11 +498,13 @@ TEST(Team, CoarseSweepsCarryOnWhenARobotDiesInStageThree) {
     EXPECT_EQ(result->agents[r].termination, Termination::kPeerLost) << r;
     EXPECT_GT(result->agents[r].sweeps_coarse, result->agents[3].sweeps_coarse) << r;
   }
-  double inner = 0;
+  // The survivors go on with robot 3's last estimates of its separator
+  // vertices: they reach the optimum of their graph with those held fixed.
   for (int r = 0; r < 3; ++r)
-    for (const auto& c : team[r].inner.constraints())
-      inner += ConstraintChi2(c, result->estimate.pose(c.from), result->estimate.pose(c.to));
-  EXPECT_LT(inner, 10.0);
+    EXPECT_LT(result->agents[r].sweeps_refine, options.agent.max_sweeps_per_phase) << r;
+  const double gap = SurvivorsGap(team, *result, 3, true);
+  EXPECT_LE(gap, 1e-4);
+  EXPECT_GE(gap, -1e-9) << "below the survivors' optimum: the reference is wrong";
 }
 
 TEST(Team, AnAgentWithNoSeparatorsSolvesItsOwnGraph) {
