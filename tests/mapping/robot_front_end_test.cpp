@@ -1,14 +1,14 @@
 #include "mapping/robot_front_end.h"
 
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-#include <limits>
-#include <Eigen/Eigenvalues>
 #include <filesystem>
+#include <functional>
+#include <limits>
 
 #include "mapping/front_end_yaml.h"
 #include "simulation/simulator.h"
@@ -19,18 +19,21 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// 25 s of lunar_team: REU-3 starts 20 m south of REU-1 facing it, so the
-// recording holds detections from the first second on. One per process
-// (ctest runs each test of this file as its own process, in parallel),
-// removed when the process ends (scans are read lazily until then).
+// 25 s of lunar_team, changed by `edit`, simulated into a directory of its
+// own. One per process and recording (ctest runs each test of this file as
+// its own process, in parallel), removed when the process ends (scans are
+// read lazily until then).
 struct TempRecording {
-  fs::path dir = fs::temp_directory_path() / ("cmap_front_end_test_" + std::to_string(::getpid()));
+  fs::path dir;
   Dataset dataset;
-  TempRecording() {
+  TempRecording(const std::string& name, const std::function<void(sim::Scenario*)>& edit)
+      : dir(fs::temp_directory_path() /
+            ("cmap_front_end_test_" + name + "_" + std::to_string(::getpid()))) {
     auto scenario = sim::LoadScenario((cmap::testing::SourceDir() / "configs/scenarios/lunar_team.yaml").string());
     EXPECT_TRUE(scenario.ok()) << scenario.status().ToString();
     scenario->duration_s = 25.0;
     scenario->world.size_m = 200;
+    edit(&*scenario);
     fs::remove_all(dir);
     sim::SimulationOptions options;
     options.out_dir = dir.string();
@@ -46,13 +49,34 @@ struct TempRecording {
   }
 };
 
+// lunar_team as shipped: REU-3 starts 20 m south of REU-1 facing it, so the
+// recording holds detections from the first second on.
 const Dataset& Recording() {
-  static const TempRecording recording;
+  static const TempRecording recording("team", [](sim::Scenario*) {});
   return recording.dataset;
 }
 
-const RobotDataset& Robot(const std::string& name) {
-  for (const auto& r : Recording().robots) {
+// For team matching: in lunar_team's first 25 s no robot's submaps cover
+// another's ground (no keyframe of any pair matches), so here REU-2 drives
+// REU-1's loop, starting about 10 m behind it, and REU-3 stays home.
+const Dataset& SharedGroundRecording() {
+  static const TempRecording recording("shared_ground", [](sim::Scenario* s) {
+    sim::RobotOptions& reu1 = s->robots.at(0);
+    sim::RobotOptions& reu2 = s->robots.at(1);
+    ASSERT_EQ(reu1.name, "reu1");
+    ASSERT_EQ(reu2.name, "reu2");
+    const double speed_mps = reu2.trajectory.speed_mps;
+    reu2.trajectory = reu1.trajectory;
+    reu2.trajectory.speed_mps = speed_mps;
+    reu2.trajectory.start_angle_deg -= 15.0;  // 10.5 m of arc behind
+    s->robots.resize(2);
+    s->team.peers = {"reu1", "reu2"};
+  });
+  return recording.dataset;
+}
+
+const RobotDataset& Robot(const std::string& name, const Dataset& dataset = Recording()) {
+  for (const auto& r : dataset.robots) {
     if (r.name == name) return r;
   }
   throw std::runtime_error("no robot " + name);
@@ -75,14 +99,18 @@ FrontEndOptions TestOptions() {
 }
 
 // A front end over the recording, not run yet.
-std::unique_ptr<RobotFrontEnd> Created(const std::string& name, const FrontEndOptions& options = TestOptions()) {
-  auto front_end = RobotFrontEnd::Create(Recording(), name, options);
+std::unique_ptr<RobotFrontEnd> Created(const std::string& name,
+                                       const FrontEndOptions& options = TestOptions(),
+                                       const Dataset& dataset = Recording()) {
+  auto front_end = RobotFrontEnd::Create(dataset, name, options);
   EXPECT_TRUE(front_end.ok()) << front_end.status().ToString();
   return std::move(*front_end);
 }
 
-std::unique_ptr<RobotFrontEnd> Processed(const std::string& name, const FrontEndOptions& options = TestOptions()) {
-  auto front_end = Created(name, options);
+std::unique_ptr<RobotFrontEnd> Processed(const std::string& name,
+                                         const FrontEndOptions& options = TestOptions(),
+                                         const Dataset& dataset = Recording()) {
+  auto front_end = Created(name, options, dataset);
   EXPECT_TRUE(front_end->ProcessRecording().ok());
   return front_end;
 }
@@ -249,34 +277,61 @@ TEST(RobotFrontEnd, DetectionsBecomeSeparatorsCloseToTheTruth) {
   }
 }
 
+// Team matching at the true poses (the estimate every robot would have after
+// a perfect first round), with the shipped lidar config. Its gate is opened
+// wide: it compares a match with that estimate, the truth here, so at the
+// shipped 0.3 m it would pass only what the accuracy check below passes.
+// Measured: REU-2 matches two of its three keyframes against REU-1's
+// summaries, 0.25 m / 0.031 rad and 0.32 m / 0.012 rad off the truth
+// (keypoints only, no ICP); REU-1 none of its three. A keyframe off by one
+// submap would be 5 m off.
 TEST(RobotFrontEnd, SummariesTravelAndAnotherRobotsKeyframesCanBeMatched) {
-  const auto reu1 = Processed("reu1");
-  const auto reu2 = Processed("reu2");
-  // The ground truth as the team estimate: every robot in one frame.
-  std::map<Key, Pose3> truth;
+  auto options =
+      LoadFrontEndOptions((cmap::testing::SourceDir() / "configs/mapping/lidar.yaml").string());
+  ASSERT_TRUE(options.ok()) << options.status().ToString();
+  options->team_gate_m = 100.0;
+  options->team_gate_rad = 3.0;
+  const Dataset& data = SharedGroundRecording();
+  std::map<std::string, std::unique_ptr<RobotFrontEnd>> robots;
+  std::map<Key, Pose3> truth;  // the team estimate: every robot in one frame
   for (const char* name : {"reu1", "reu2"}) {
-    const RobotDataset& r = Robot(name);
+    robots[name] = Processed(name, *options, data);
+    const RobotDataset& r = Robot(name, data);
     for (int i = 0; i <= 25; ++i) truth[MakeKey(r.id, static_cast<std::uint64_t>(i))] = TruthAt(r, i);
   }
-  const auto summaries = reu2->Summaries(truth);
-  ASSERT_EQ(static_cast<int>(summaries.size()), reu2->num_keyframes());
-  for (const auto& s : summaries) {
-    EXPECT_TRUE(matching::ValidateSummary(s).ok());
-    EXPECT_GT(s.num_keypoints(), 0u);
-    EXPECT_TRUE(reu1->AddSummary(s).ok());
-    // A robot never takes its own keyframes back as another's.
-    EXPECT_EQ(reu2->AddSummary(s).code(), StatusCode::kInvalidArgument);
+  for (const auto& [name, front_end] : robots) {
+    const auto summaries = front_end->Summaries(truth);
+    ASSERT_EQ(static_cast<int>(summaries.size()), front_end->num_keyframes());
+    for (const auto& s : summaries) {
+      EXPECT_TRUE(matching::ValidateSummary(s).ok());
+      EXPECT_GT(s.num_keypoints(), 0u);
+      for (const auto& [other, receiver] : robots) {
+        // A robot never takes its own keyframes back as another's.
+        const Status added = receiver->AddSummary(s);
+        EXPECT_EQ(added.code(), other == name ? StatusCode::kInvalidArgument : StatusCode::kOk)
+            << other;
+      }
+    }
+    EXPECT_GT(front_end->stats().summary_bytes, 0u);
   }
-  EXPECT_GT(reu2->stats().summary_bytes, 0u);
-  // Any separator reu1 finds against reu2 must agree with the truth.
-  for (int k = 0; k < reu1->num_keyframes(); ++k) {
-    const auto c = reu1->MatchAgainstTeam(k, truth);
-    if (!c) continue;
-    const Pose3 expected = truth.at(c->from).Inverse() * truth.at(c->to);
-    EXPECT_LT(TranslationDistance(c->T_from_to, expected), 0.75);
+  int matches = 0;
+  for (const auto& [name, front_end] : robots) {
+    for (int k = 0; k < front_end->num_keyframes(); ++k) {
+      const auto c = front_end->MatchAgainstTeam(k, truth);
+      if (!c) continue;
+      ++matches;
+      EXPECT_NE(KeyRobot(c->from), KeyRobot(c->to));
+      const Pose3 expected = truth.at(c->from).Inverse() * truth.at(c->to);
+      const double error_m = TranslationDistance(c->T_from_to, expected);
+      const double error_rad = RotationAngle(c->T_from_to, expected);
+      EXPECT_LT(error_m, 0.5) << name << " keyframe " << k << ": " << KeyToString(c->from) << "->"
+                              << KeyToString(c->to);
+      EXPECT_LT(error_rad, 0.06) << name << " keyframe " << k;
+    }
+    EXPECT_FALSE(front_end->MatchAgainstTeam(-1, truth).has_value());
+    EXPECT_FALSE(front_end->MatchAgainstTeam(front_end->num_keyframes(), truth).has_value());
   }
-  EXPECT_FALSE(reu1->MatchAgainstTeam(-1, truth).has_value());
-  EXPECT_FALSE(reu1->MatchAgainstTeam(reu1->num_keyframes(), truth).has_value());
+  EXPECT_GE(matches, 1) << "no keyframe of either robot matched the other's summaries";
 }
 
 TEST(RobotFrontEnd, RefusesAnUnknownRobotAndInvalidOptions) {
