@@ -146,7 +146,10 @@ TEST(Dataset, ScansRoundTripBitExact) {
 // Files written by PCL itself: ascii with normals, binary with extra fields and U rgb.
 TEST(Dataset, ReadsPcdFilesWrittenByPcl) {
   const fs::path data = testing::SharedData("pointclouds_pcl/test");
-  if (!fs::exists(data / "bun0.pcd")) GTEST_SKIP() << "shared data not present at " << data;
+  // Missing data is a failure, not a skip: a skipped test would pass the suite unread.
+  ASSERT_TRUE(fs::exists(data / "bun0.pcd"))
+      << "shared data missing: expected " << (data / "bun0.pcd")
+      << " (lay shared/data beside the checkout, or set CMAP_SHARED_DATA)";
   auto ascii = ReadScan((data / "bun0.pcd").string());
   ASSERT_TRUE(ascii.ok()) << ascii.status().ToString();
   EXPECT_EQ(ascii->xyz.cols(), 397);
