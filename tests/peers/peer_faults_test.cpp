@@ -1,8 +1,8 @@
 // cmap-peer processes under faults, each test on its own DDS domain over
-// loopback: a peer SIGKILLed mid-round (the others still finish and exit
-// 0), the same peer restarted (it recovers its state from disk, rejoins
-// with a new incarnation, and the team reaches the full-team optimum), and
-// an intruder publishing malformed samples (counted as rejected, ignored).
+// loopback: a peer SIGKILLed mid-round (the others still finish at the
+// optimum of what they can still use, and exit 0), the same peer restarted (it recovers its state
+// from disk, rejoins with a new incarnation, and the team reaches the full-team optimum), and an
+// intruder publishing malformed samples (counted as rejected, ignored).
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -12,6 +12,10 @@
 
 #include "ConsensusPubSubTypes.h"
 #include "MappingPubSubTypes.h"
+#include "consensus/team.h"
+#include "graph/chi2.h"
+#include "graph/pose_graph_solver.h"
+#include "io/g2o_io.h"
 #include "peer_team.h"
 #include "peers/dds/conversions.h"
 #include "raw_participant.h"
@@ -40,6 +44,29 @@ bool WaitMidRound(PeerTeam& team, RobotId r) {
   }, 20.0);
 }
 
+// The survivors' estimates (their estimate.g2o) on the graph they can still
+// use, consensus::SurvivorsGraph without held poses (the dead robot's
+// separators left out, gauge-free), against its centralised optimum, as a
+// relative chi2 gap.
+double SurvivorsGap(PeerTeam& team, const TeamData& data, RobotId dead) {
+  auto graph = consensus::SurvivorsGraph(data.team.robots, {dead});
+  EXPECT_TRUE(graph.ok()) << graph.status().ToString();
+  if (!graph.ok()) return 1.0;
+  for (const auto& sub : data.team.robots) {
+    if (sub.robot == dead) continue;
+    auto estimate = ReadG2o(team.OutDir(sub.robot) + "/estimate.g2o");
+    EXPECT_TRUE(estimate.ok()) << estimate.status().ToString();
+    if (!estimate.ok()) return 1.0;
+    for (const auto& [key, pose] : estimate->graph.poses())
+      EXPECT_TRUE(graph->SetPose(key, pose).ok());
+  }
+  const double at_estimates = GraphChi2(*graph);
+  PoseGraph central = *graph;
+  const SolverSummary solved = SolvePoseGraph(SolverOptions{}, &central);
+  EXPECT_TRUE(solved.ok()) << solved.message;
+  return (at_estimates - solved.final_chi2) / solved.final_chi2;
+}
+
 TEST(PeerFaults, KilledMidRoundTheOthersConvergeAndExitZero) {
   const TeamData data = SplitBlocks("kill_data", 3);
   PeerTeam team("kill", 161, data);
@@ -52,6 +79,18 @@ TEST(PeerFaults, KilledMidRoundTheOthersConvergeAndExitZero) {
   EXPECT_EQ(team.Process(1).ExitStatus(), -SIGKILL);
   EXPECT_EQ(team.Stop(0), 0);
   EXPECT_EQ(team.Stop(2), 0);
+  // Robot 1 died in stage 1 (1-3 rotation sweeps in five runs), before it
+  // sent a pose, so the survivors never use its separators: they must reach
+  // the optimum of the rest (measured: gaps 2e-9 to 3e-9). Had it got to
+  // stage 2, they would go on with its poses and this reference would not
+  // apply: its last status tells.
+  const auto last = ReadFileToString(team.OutDir(1) + "/status.json");
+  ASSERT_TRUE(last.ok()) << last.status().ToString();
+  const nlohmann::json dead = nlohmann::json::parse(*last, nullptr, false);
+  EXPECT_EQ(dead["sweeps"].value("pose", -1), 0) << "robot 1 got past stage 1 before the kill";
+  const double gap = SurvivorsGap(team, data, 1);
+  EXPECT_LE(gap, 1e-4);
+  EXPECT_GE(gap, -1e-9) << "below the survivors' optimum: the reference is wrong";
 }
 
 TEST(PeerFaults, RestartedPeerRecoversItsStateAndTheTeamReachesTheOptimum) {
