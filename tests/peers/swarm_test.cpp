@@ -66,6 +66,13 @@ std::filesystem::path ShortRecording(const std::string& name) {
   return recording;
 }
 
+// A connected rover's team ATE against its own odometry's ATE (dead
+// reckoning from the true start, result.ate_odometry_m) on the short
+// recording. Measured in all three tests below: REU-1 0.034 m against
+// 0.213 m (0.159), REU-3 0.033 against 0.262 (0.125); relative gaps
+// 7.8e-6 to 1.9e-5.
+constexpr double kAteRatio = 0.3;
+
 // One cmap-peer per rover on the short recording, offline (playback_rate
 // < 0: the configs') or played back online; checks what both modes promise.
 void RunRecordingTeam(const std::string& name, int domain, double playback_rate, double epoch_s,
@@ -87,7 +94,9 @@ void RunRecordingTeam(const std::string& name, int domain, double playback_rate,
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   SCOPED_TRACE(SwarmResultToTable(*result));
   EXPECT_TRUE(result->converged) << result->message;
-  EXPECT_LE(result->relative_gap, 1e-2);
+  EXPECT_LE(result->relative_gap, 1e-4)
+      << "final " << result->final_chi2 << " centralised " << result->centralised_chi2;
+  EXPECT_GE(result->relative_gap, -1e-9) << "below the optimum: the evaluation is wrong";
   ASSERT_EQ(result->robots.size(), 3u);
   int found = 0, connected = 0;
   for (const RobotReport& r : result->robots) {
@@ -102,7 +111,8 @@ void RunRecordingTeam(const std::string& name, int domain, double playback_rate,
     EXPECT_EQ(r.ate_m.has_value(), r.separators > 0) << r.name;
     if (!r.ate_m) continue;
     ++connected;
-    EXPECT_LT(*r.ate_m, 0.5) << r.name;
+    EXPECT_LT(*r.ate_m, kAteRatio * *r.ate_odometry_m)
+        << r.name << ": ATE " << *r.ate_m << " m, odometry " << *r.ate_odometry_m << " m";
   }
   EXPECT_GE(connected, 2) << "REU-3 sees REU-1 from the start";
   EXPECT_GT(found, 0) << "detections must become separators";
