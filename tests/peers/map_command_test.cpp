@@ -1,0 +1,90 @@
+// `cmap map` end to end on a shortened lunar_team (the demo scenario): the
+// README's headline claim, every rover's ATE well under its odometry's, at a
+// scale the suite can afford. It runs build/bin/cmap as a user does and
+// reads its JSON, so it checks the path the claim is measured on: front
+// ends, two consensus rounds with team matching between them, evaluation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "peer_team.h"
+#include "peers/swarm/process.h"
+#include "simulation/simulator.h"
+#include "test_paths.h"
+
+namespace cmap::peers {
+namespace {
+
+namespace fs = std::filesystem;
+
+// lunar_team cut to `duration_s` on a 200 m world.
+fs::path SimulateLunarTeam(const fs::path& dir, double duration_s) {
+  auto scenario = sim::LoadScenario(
+      (cmap::testing::SourceDir() / "configs/scenarios/lunar_team.yaml").string());
+  EXPECT_TRUE(scenario.ok()) << scenario.status().ToString();
+  scenario->duration_s = duration_s;
+  scenario->world.size_m = 200;
+  fs::remove_all(dir);
+  sim::SimulationOptions options;
+  options.out_dir = dir.string();
+  options.num_threads = 1;
+  EXPECT_TRUE(sim::RunSimulation(*scenario, options).ok());
+  return dir;
+}
+
+// `cmap map ... --json`'s one JSON line, or null (after a failure naming the log).
+nlohmann::json RunCmapMap(const fs::path& data, const fs::path& log) {
+  fs::remove(log);
+  const std::vector<std::string> argv = {(testing::BinaryDir() / "bin" / "cmap").string(),
+                                         "map",
+                                         "--data",
+                                         data.string(),
+                                         "--peer-configs",
+                                         (cmap::testing::SourceDir() / "configs/peers").string(),
+                                         "--threads",
+                                         "1",
+                                         "--json"};
+  auto child = ChildProcess::Spawn(argv, log.string());
+  EXPECT_TRUE(child.ok()) << child.status().ToString();
+  if (!child.ok()) return nullptr;
+  while (child->Running()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(child->ExitStatus(), 0) << "see " << log;
+  std::ifstream in(log);
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty() && line.front() == '{') return nlohmann::json::parse(line, nullptr, false);
+  }
+  ADD_FAILURE() << "no JSON in " << log;
+  return nullptr;
+}
+
+// The claim at 48 s instead of 300 s (the first moment REU-2 has met
+// REU-3, so every rover is in the team's frame): about 29 s on one core
+// (simulation 17 s, cmap map 13 s). Measured, ATE against odometry's
+// (dead reckoning from the true start): REU-1 0.074 / 0.390 m (0.19), REU-2
+// 0.127 / 0.426 (0.30), REU-3 0.142 / 0.506 (0.28); relative gap 1.7e-5.
+// At full length the README quotes 6-11 %; 0.5 leaves room for the
+// shorter run while still failing a team that barely beats dead reckoning.
+TEST(MapCommand, EveryRoverEndsWellUnderItsOdometryAteOnAShortLunarTeam) {
+  const fs::path dir = testing::BinaryDir() / "test_peers" / "map_command";
+  const fs::path data = SimulateLunarTeam(dir / "dataset", 48.0);
+  const nlohmann::json j = RunCmapMap(data, dir / "map.log");
+  ASSERT_TRUE(j.is_object());
+  SCOPED_TRACE(j["final"].dump(2));
+  EXPECT_LE(j.value("relative_gap", 1.0), 1e-4) << "the team short of the centralised optimum";
+  const nlohmann::json& robots = j["final"]["robots"];
+  ASSERT_EQ(robots.size(), 3u);
+  for (const auto& r : robots) {
+    const std::string name = r.value("name", "");
+    ASSERT_FALSE(r["ate_m"].is_null()) << name << " is not in the team's frame";
+    const double ate = r["ate_m"], odometry = r["ate_odometry_m"];
+    EXPECT_LT(ate, 0.5 * odometry)
+        << name << ": ATE " << ate << " m, odometry " << odometry << " m";
+  }
+}
+
+}  // namespace
+}  // namespace cmap::peers
