@@ -51,7 +51,16 @@ nlohmann::json RunCmapMap(const fs::path& data, const fs::path& log) {
   auto child = ChildProcess::Spawn(argv, log.string());
   EXPECT_TRUE(child.ok()) << child.status().ToString();
   if (!child.ok()) return nullptr;
-  while (child->Running()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  // About 13 s when healthy; a team that stops converging must fail, not hang.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(240);
+  while (child->Running() && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  if (child->Running()) {
+    ADD_FAILURE() << "cmap map still running after 240 s; see " << log;
+    child->Stop(1.0);
+    return nullptr;
+  }
   EXPECT_EQ(child->ExitStatus(), 0) << "see " << log;
   std::ifstream in(log);
   for (std::string line; std::getline(in, line);) {
