@@ -2,6 +2,7 @@
 # (150..169) and loopback only, so parallel ctest runs never cross-talk.
 cmap_test(peers_conversions_test conversions_test.cpp DEPS cmap_dds cmap_dds_idl)
 cmap_test(peers_dds_transport_test dds_transport_test.cpp DEPS cmap_dds cmap_dds_idl)
+cmap_test(peers_live_set_test live_set_test.cpp DEPS cmap_dds cmap_dds_idl)
 cmap_test(peers_peer_config_test peer_config_test.cpp DEPS cmap_peer cmap_swarm cmap_io)
 cmap_test(peers_peer_state_test peer_state_test.cpp DEPS cmap_peer cmap_io)
 cmap_test(peers_peer_outputs_test peer_outputs_test.cpp DEPS cmap_peer cmap_io)
@@ -13,3 +14,6 @@ cmap_test(peers_peer_faults_test peer_faults_test.cpp DEPS cmap_swarm cmap_dds c
           nlohmann_json::nlohmann_json)
 add_dependencies(peers_swarm_test cmap-peer)
 add_dependencies(peers_peer_faults_test cmap-peer)
+# Runs build/bin/cmap map on a short simulated recording.
+cmap_test(peers_map_command_test map_command_test.cpp DEPS cmap_swarm cmap_simulation nlohmann_json::nlohmann_json)
+add_dependencies(peers_map_command_test cmap)
