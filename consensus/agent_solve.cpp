@@ -221,11 +221,16 @@ void Agent::EnterPhase(Phase phase, bool converged) {
   s.sweep = 0;
   s.decided = true;
   if (phase == Phase::kDone) {
-    if (!s.lost.empty()) {
+    // A capped stage is NO_CONVERGENCE even when a robot was lost on the way:
+    // PEER_LOST says the survivors converged, and they did not.
+    if (s.no_convergence) {
+      summary_.termination = Termination::kNoConvergence;
+      if (!s.lost.empty()) summary_.message = "hit the sweep cap, " + std::to_string(s.lost.size()) + " robot(s) silent";
+    } else if (!s.lost.empty()) {
       summary_.termination = Termination::kPeerLost;
       summary_.message = "converged without " + std::to_string(s.lost.size()) + " silent robot(s)";
     } else {
-      summary_.termination = s.no_convergence ? Termination::kNoConvergence : Termination::kConverged;
+      summary_.termination = Termination::kConverged;
     }
     std::map<Key, Pose3> neighbours;
     for (auto& [n, view] : s.views) neighbours.insert(view.poses.begin(), view.poses.end());

@@ -473,8 +473,7 @@ TEST(Team, AgentsCarryOnWhenARobotDiesMidSolve) {
   }
   // Robot 3 got to its first stage-3 sweep and published its poses, and the
   // survivors go on with them: they reach the optimum of their graph with
-  // those held fixed, within the sweep cap (a capped phase still reports
-  // PEER_LOST, so the termination alone cannot tell).
+  // those held fixed, within the sweep cap.
   for (int r = 0; r < 3; ++r)
     EXPECT_LT(result->agents[r].sweeps_refine, options.agent.max_sweeps_per_phase) << r;
   const double gap = SurvivorsGap(team, *result, 3, true);
@@ -505,6 +504,23 @@ TEST(Team, CoarseSweepsCarryOnWhenARobotDiesInStageThree) {
   const double gap = SurvivorsGap(team, *result, 3, true);
   EXPECT_LE(gap, 1e-4);
   EXPECT_GE(gap, -1e-9) << "below the survivors' optimum: the reference is wrong";
+}
+
+// PEER_LOST claims the survivors converged; a stage that hit its cap says
+// NO_CONVERGENCE instead, lost robot or not.
+TEST(Team, SurvivorsThatHitTheSweepCapReportNoConvergence) {
+  const auto team = Blocks(4);
+  TeamOptions options = Full();
+  options.agent.silence_timeout_s = 0.5;
+  options.agent.max_sweeps_per_phase = 8;  // far fewer than stage 3 needs here
+  options.kill_at_s[3] = 0.02;
+  auto result = RunTeam(team, options);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_FALSE(result->converged);
+  for (int r = 0; r < 3; ++r) {
+    EXPECT_EQ(result->agents[r].termination, Termination::kNoConvergence)
+        << r << ": " << TerminationName(result->agents[r].termination);
+  }
 }
 
 TEST(Team, AnAgentWithNoSeparatorsSolvesItsOwnGraph) {
