@@ -7,18 +7,13 @@
 #include "graph/chi2.h"
 #include "io/g2o_io.h"
 #include "consensus/partition.h"
+#include "random_poses.h"
 #include "test_paths.h"
 
 namespace cmap::consensus {
 namespace {
 
-Pose3 RandomPose(std::mt19937& rng, double spread_m) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  Vector6d xi;
-  for (int i = 0; i < 6; ++i) xi(i) = n(rng);
-  xi.head<3>() *= spread_m;
-  return ExpSE3(xi);
-}
+using ::cmap::testing::RandomPose;
 
 // Central differences of the error under T <- Exp(xi) T, xi applied to the
 // `to` robot (+) and the `from` robot (-), against CoarseJacobian.
