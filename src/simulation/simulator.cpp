@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "common/clock.h"
+#include "map/map_io.h"
 #include "simulation/random.h"
 #include "simulation/sensors.h"
 
@@ -107,6 +108,18 @@ std::vector<RobotSensors> MakeSensors(const Scenario& s) {
   return out;
 }
 
+// Step 6: the true surface as a GeoTIFF in the dataset folder, named in `dataset`.
+Status WriteGroundTruthElevation(const SimulatedTeam& team, const SimulationOptions& options,
+                                 Dataset* dataset) {
+  const map::ElevationGrid truth = SampleGroundTruthElevation(
+      team.world.scene, dataset->robots, options.groundtruth_elevation, dataset->world_frame);
+  const std::string name = "groundtruth_elevation.tif";
+  CMAP_RETURN_IF_ERROR(
+      map::WriteElevationGeoTiff((std::filesystem::path(options.out_dir) / name).string(), truth));
+  dataset->groundtruth_elevation = name;
+  return Status::Ok();
+}
+
 }  // namespace
 
 SimulatedTeam SimulateTeam(const Scenario& s) {
@@ -161,6 +174,7 @@ StatusOr<SimulationSummary> RunSimulation(const Scenario& scenario,
   if (!scenario.IsValid(&error)) return InvalidArgument(error);
   if (options.out_dir.empty() || options.num_threads < 1 || options.num_threads > 256)
     return InvalidArgument("simulation: out_dir must be set and num_threads in [1, 256]");
+  if (!options.groundtruth_elevation.IsValid(&error)) return InvalidArgument(error);
   const auto start = std::chrono::steady_clock::now();
   SimulatedTeam team = SimulateTeam(scenario);
   SimulationSummary summary;
@@ -174,6 +188,12 @@ StatusOr<SimulationSummary> RunSimulation(const Scenario& scenario,
       work.jobs.emplace_back(int(r), int(k));
     }
   }
+  std::error_code made;
+  std::filesystem::create_directories(options.out_dir, made);
+  if (made) return IoError(fmt::format("{}: {}", options.out_dir, made.message()));
+  const auto truth_start = std::chrono::steady_clock::now();
+  CMAP_RETURN_IF_ERROR(WriteGroundTruthElevation(team, options, &team.dataset));
+  summary.groundtruth_elevation_s = Seconds(truth_start);
   CMAP_RETURN_IF_ERROR(WriteDatasetMetadata(options.out_dir, team.dataset));
   // Step 5: scans on worker threads; progress is reported from this thread.
   const std::vector<RobotSensors> sensors = MakeSensors(scenario);

@@ -6,7 +6,9 @@
 //  2. lift the paths onto the terrain at each robot's sensor rate (ground truth);
 //  3. integrate drifting odometry from the ground truth (odometry.h);
 //  4. simulate inter-robot detections (detections.h);
-//  5. ray cast every scan (sensors.h) on `num_threads` workers and write it.
+//  5. ray cast every scan (sensors.h) on `num_threads` workers and write it;
+//  6. sample the true top surface over the driven area into groundtruth_elevation.tif
+//     (groundtruth_elevation.h), for scoring maps.
 // Each robot's odometry, detections and each scan draw from their own random stream derived
 // from the seed, so the output is identical for a given seed whatever the thread count.
 #pragma once
@@ -18,6 +20,7 @@
 
 #include "common/status.h"
 #include "io/dataset.h"
+#include "simulation/groundtruth_elevation.h"
 #include "simulation/scenario.h"
 #include "simulation/world.h"
 
@@ -51,6 +54,7 @@ struct SimulationProgress {
 struct SimulationOptions {
   std::string out_dir;
   int num_threads = 2;
+  GroundTruthElevationOptions groundtruth_elevation;  // step 6
   // Called on the calling thread about every 0.2 s and once at the end; may be empty.
   std::function<void(const SimulationProgress&)> progress;
 };
@@ -63,12 +67,13 @@ struct SimulationSummary {
   double mean_points_per_scan = 0.0;
   double world_s = 0.0;                     // wall time of steps 1-4
   double scans_s = 0.0;                     // wall time of step 5 (ray casting and writing)
+  double groundtruth_elevation_s = 0.0;     // wall time of step 6
   double ray_cast_ms_per_lidar_scan = 0.0;  // thread CPU time per lidar scan, no IO
   double ray_cast_ms_per_stereo_frame = 0.0;
 };
 
 // Runs the whole scenario into options.out_dir (created if missing). Errors: invalid
-// options, or an IO error naming the file; a failed run may leave a partial directory.
+// options (also of the ground-truth elevation), or an IO error naming the file; a failed run may leave a partial directory.
 StatusOr<SimulationSummary> RunSimulation(const Scenario& scenario,
                                           const SimulationOptions& options);
 

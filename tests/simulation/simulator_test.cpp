@@ -6,6 +6,7 @@
 #include <fstream>
 #include <map>
 
+#include "map/map_io.h"
 #include "test_paths.h"
 
 namespace cmap::sim {
@@ -67,6 +68,37 @@ TEST(RunSimulation, WritesADatasetItsReaderAccepts) {
   EXPECT_LT((box.size_m - s.world.reference_box.size_m).norm(), 1e-6);
   EXPECT_NEAR(box.yaw_rad, s.world.reference_box.yaw_deg * M_PI / 180.0, 1e-9);
   EXPECT_GT(box.center_m.z() - 0.5 * box.size_m.z(), -s.world.terrain.hill_amplitude_m - 1.0);
+  // The true terrain, for scoring maps: read back, it is the scene's surface.
+  ASSERT_EQ(dataset->groundtruth_elevation, "groundtruth_elevation.tif");
+  auto truth = map::ReadElevationGeoTiff((dir / dataset->groundtruth_elevation).string());
+  ASSERT_TRUE(truth.ok()) << truth.status().ToString();
+  EXPECT_EQ(truth->frame, "world");
+  EXPECT_NEAR(truth->cell_size_m, 0.2, 1e-9);
+  const SimulatedTeam team = SimulateTeam(s);
+  int compared = 0;
+  for (int iy = 0; iy < truth->size_y(); iy += 37) {
+    for (int ix = 0; ix < truth->size_x(); ix += 41) {
+      const Eigen::Vector2d xy = truth->CellCentre(ix, iy);
+      const Eigen::Vector3f above(float(xy.x()), float(xy.y()), 0.0f);
+      const bool under_solid =
+          std::any_of(team.world.scene.solids().begin(), team.world.scene.solids().end(),
+                      [&](const Solid& solid) {
+                        const auto b = solid.Bounds();
+                        return above.x() >= b.min().x() && above.x() <= b.max().x() &&
+                               above.y() >= b.min().y() && above.y() <= b.max().y();
+                      });
+      if (under_solid) continue;
+      ASSERT_TRUE(truth->observed(ix, iy));
+      ASSERT_NEAR(truth->height_m(ix, iy), team.world.scene.HeightAt(above.x(), above.y()), 1e-4);
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 100);
+  // It covers every path plus the margin: the box and each robot's start.
+  for (const RobotDataset& robot : dataset->robots)
+    EXPECT_TRUE(truth->HeightAt(robot.groundtruth.front().T_world_body.translation.head<2>()));
+  EXPECT_NEAR(*truth->HeightAt(box.center_m.head<2>()), box.center_m.z() + 0.5 * box.size_m.z(),
+              1e-4);
 }
 
 TEST(RunSimulation, IsDeterministicForASeedWhateverTheThreads) {
