@@ -1,3 +1,4 @@
 cmap_test(mapping_robot_front_end_test robot_front_end_test.cpp DEPS cmap_mapping cmap_simulation)
 cmap_test(mapping_front_end_yaml_test front_end_yaml_test.cpp DEPS cmap_mapping)
 cmap_test(mapping_scan_odometry_test scan_odometry_test.cpp DEPS cmap_mapping)
+cmap_test(mapping_keyframe_chunks_test keyframe_chunks_test.cpp DEPS cmap_mapping cmap_simulation)
