@@ -6,6 +6,9 @@
 // landmarks, and a second round with the new separators. Online (--online
 // EPOCH): the same steps every EPOCH seconds of recording, each front end
 // going on from the latest estimate (the seed paper's second approach).
+// Then the team map from every robot's keyframe chunks, at ground-truth,
+// odometry and the final poses, scored when the dataset has the ground
+// truth (team_map.h); --out DIR writes the optimised map into DIR/map/.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -18,6 +21,7 @@
 #include <thread>
 
 #include "cmap/commands.h"
+#include "cmap/team_map.h"
 #include "common/clock.h"
 #include "consensus/team.h"
 #include "evaluation/team_accuracy.h"
@@ -38,6 +42,8 @@ struct MapArgs {
   int threads = 2;
   double online_epoch_s = 0.0;  // 0: offline
   bool json = false;
+  std::string out;  // empty: no map files
+  bool map = true;  // build and score the team map
 };
 
 struct RobotRun {
@@ -191,6 +197,25 @@ struct MapRound {
   double seconds = 0.0;                // wall time of the consensus round
 };
 
+// The team map at the final estimate, of the robots connected to the team,
+// aligned onto the world as the ATE is.
+StatusOr<nlohmann::json> TeamMapJson(const MapArgs& args, const Dataset& dataset,
+                                     const std::map<Key, Pose3>& estimate, double period,
+                                     const std::set<RobotId>& connected) {
+  auto accuracy = EvaluateTeam(dataset, estimate, period, connected);
+  if (!accuracy.ok()) return accuracy.status();
+  TeamMapRequest request;
+  request.dataset = &dataset;
+  request.data_dir = args.data;
+  request.keyframe_period_s = period;
+  request.estimate = estimate;
+  request.T_world_team = accuracy->T_world_team;
+  request.robots = connected;
+  request.out_dir = args.out;
+  request.threads = args.threads;
+  return BuildTeamMap(request);
+}
+
 int RunMap(const MapArgs& args) {
   auto dataset = ReadDataset(args.data);
   if (!dataset.ok()) {
@@ -324,6 +349,14 @@ int RunMap(const MapArgs& args) {
                                            central_summary.final_chi2},
                       {"centralised", {{"chi2", central_summary.final_chi2},
                                        {"robots", acc_central.ok() ? AccuracyJson(*acc_central) : nlohmann::json()}}}};
+  if (args.map) {
+    auto team_map = TeamMapJson(args, *dataset, estimate, period, connected);
+    if (!team_map.ok()) {
+      std::cerr << "cmap map: team map: " << team_map.status().message() << "\n";
+      return 1;
+    }
+    j["map"] = std::move(*team_map);
+  }
   if (args.json) {
     std::cout << j.dump() << "\n";
     return 0;
@@ -347,6 +380,8 @@ void RegisterMapCommand(CLI::App& app, int& exit_code) {
                   "from the latest estimate (default: offline, the whole recording first)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--json", args->json, "one JSON object");
+  cmd->add_option("--out", args->out, "write the optimised team map into DIR/map/ (cloud.ply, cloud.pcd, elevation.tif, elevation.png)");
+  cmd->add_flag("!--no-map", args->map, "skip building and scoring the team map");
   cmd->callback([args, &exit_code] { exit_code = RunMap(*args); });
 }
 

@@ -13,3 +13,6 @@ cmap_test(peers_peer_faults_test peer_faults_test.cpp DEPS cmap_swarm cmap_dds c
           nlohmann_json::nlohmann_json)
 add_dependencies(peers_swarm_test cmap-peer)
 add_dependencies(peers_peer_faults_test cmap-peer)
+# `cmap map` end to end: runs build/bin/cmap on a short simulated recording.
+cmap_test(peers_map_command_test map_command_test.cpp DEPS cmap_simulation nlohmann_json::nlohmann_json)
+add_dependencies(peers_map_command_test cmap)

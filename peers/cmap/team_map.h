@@ -1,0 +1,48 @@
+// `cmap map`'s team map: every robot's keyframe chunks from its recording
+// (mapping/keyframe_chunks.h), placed three ways and scored against the
+// dataset's ground truth (map/team_map.h), as the `map` object of
+// `cmap map --json`, and the optimised map's files.
+#pragma once
+
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+
+#include "common/status.h"
+#include "geometry/pose3.h"
+#include "graph/key.h"
+#include "io/dataset.h"
+
+namespace cmap::cli {
+
+struct TeamMapRequest {
+  const Dataset* dataset = nullptr;  // borrowed for the call
+  std::string data_dir;              // where the dataset's groundtruth_elevation file is
+  double keyframe_period_s = 1.0;
+  // The team's estimate (T_team_body by vertex key) and its alignment onto
+  // the world (evaluation only: EvaluateTeam's T_world_team, the one the ATE
+  // uses; a yaw-and-translation alignment was tried and left the maps worse,
+  // as the estimate's own tilt errors then show in full).
+  std::map<Key, Pose3> estimate;
+  Pose3 T_world_team;
+  std::set<RobotId> robots;  // whose chunks make the map (empty: every robot)
+  std::string
+      out_dir;  // writes OUT/map/{cloud.ply, cloud.pcd, elevation.tif, elevation.png}; empty: none
+  int threads = 2;  // robots whose chunks are built at once
+};
+
+// The JSON object:
+//   {voxels, elevation_cells, chunks, chunks_skipped, chunk_bytes_total,
+//    replace_seconds, build_seconds,
+//    elevation_rmse_m: {ground_truth_poses, odometry_poses, optimised_poses},
+//    elevation_coverage: {...the same three}, elevation_cells_compared,
+//    box_size_error_m: {odometry_poses, optimised_poses},
+//    box_corner_error_m: {...the same two}}
+// voxels and elevation_cells are the optimised map's; the elevation and box
+// fields only when the dataset has that ground truth (null for a box not
+// found in a map). Fails when no chunk can be built, a map refuses a chunk,
+// the ground-truth elevation cannot be read, or a file cannot be written.
+StatusOr<nlohmann::json> BuildTeamMap(const TeamMapRequest& request);
+
+}  // namespace cmap::cli
