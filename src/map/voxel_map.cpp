@@ -99,21 +99,34 @@ struct VoxelMap::Grid {
     points += in_keyframe.cols();
   }
 
-  // Takes the points of `c` out of the voxels Add put them in: the same world
-  // points, recomputed bit for bit from the same pose.
-  void Remove(StoredChunk& c) {
-    const Eigen::Matrix3d R = c.T_world_keyframe.R();
-    const Eigen::Vector3d& t = c.T_world_keyframe.translation;
+  // Re-places `c` at T_new: a point whose voxel does not change only moves
+  // that voxel's sum (no hashing, the common case for a small correction);
+  // the others are taken out of their voxel and added to the new one.
+  void Move(StoredChunk& c, const Pose3& T_new) {
+    const Eigen::Matrix3d R_old = c.T_world_keyframe.R(), R_new = T_new.R();
+    const Eigen::Vector3d t_old = c.T_world_keyframe.translation, t_new = T_new.translation;
     const Eigen::Matrix3Xf& in_keyframe = c.chunk.points_in_keyframe;
     for (Eigen::Index i = 0; i < in_keyframe.cols(); ++i) {
-      Voxel& v = *c.voxel_of_point[static_cast<size_t>(i)];
-      v.Add(R * in_keyframe.col(i).cast<double>() + t, c.chunk.robot, -1);
-      if (v.count == 0) {
-        v.sum.setZero();  // exactly empty, not a rounding residue
+      const Eigen::Vector3d q = in_keyframe.col(i).cast<double>();
+      const Eigen::Vector3d p_old = R_old * q + t_old, p_new = R_new * q + t_new;
+      const Eigen::Vector3i old_voxel = internal::VoxelOf(p_old, inverse_voxel_size);
+      const Eigen::Vector3i new_voxel = internal::VoxelOf(p_new, inverse_voxel_size);
+      Voxel*& slot = c.voxel_of_point[static_cast<size_t>(i)];
+      if (old_voxel == new_voxel) {
+        slot->sum += p_new - p_old;
+        continue;
+      }
+      slot->Add(p_old, c.chunk.robot, -1);
+      if (slot->count == 0) {
+        slot->sum.setZero();  // exactly empty, not a rounding residue
         --occupied;
       }
+      Voxel& v = voxels[internal::PackVoxel(new_voxel)];
+      if (v.count == 0) ++occupied;
+      v.Add(p_new, c.chunk.robot, +1);
+      slot = &v;
     }
-    points -= in_keyframe.cols();
+    c.T_world_keyframe = T_new;
   }
 
   void PurgeEmptyVoxels() {
@@ -198,9 +211,7 @@ StatusOr<PoseUpdateSummary> VoxelMap::UpdatePoses(const std::map<Key, Pose3>& T_
       ++summary.unchanged;
       continue;
     }
-    grid_->Remove(it->second);
-    it->second.T_world_keyframe = T;
-    grid_->Add(it->second);
+    grid_->Move(it->second, T);
     ++summary.moved;
   }
   grid_->PurgeEmptyVoxels();

@@ -5,11 +5,12 @@
 // voxel_size_m cells aligned with the world frame. Each voxel keeps the sum
 // of its points, their count and the count per robot, so its centroid and
 // majority robot are exact and a chunk can be taken out again: re-placing a
-// chunk subtracts its points from the voxels of the old pose and adds them at
-// the new one, which touches only that chunk's points (incremental, no
-// rebuild). Only chunks whose keyframe moved by more than the thresholds are
-// re-placed; the pose a chunk is placed at is the reference for the next
-// comparison, so skipped small moves never accumulate beyond a threshold.
+// chunk moves each of its points, which touches only that chunk's points
+// (incremental, no rebuild); a point that stays in its voxel (most, for a
+// correction below the voxel size) only shifts that voxel's sum, the others
+// leave their voxel and join the new one. Only chunks whose keyframe moved by more than the
+// thresholds are re-placed; the pose a chunk is placed at is the reference for the next comparison,
+// so skipped small moves never accumulate beyond a threshold.
 //
 // Memory: the voxels grow with the area (and height range) covered, not with
 // the number of robots or the time spent: re-observing ground adds counts, not
