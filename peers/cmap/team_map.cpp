@@ -171,7 +171,12 @@ StatusOr<nlohmann::json> BuildTeamMap(const TeamMapRequest& request) {
   if (chunks.chunks.empty())
     return FailedPrecondition("team map: no keyframe chunk could be built");
   const std::vector<map::PoseSet> sets = PoseSets(request, chunks.chunks);
-  const map::TeamMapOptions options;
+  // The box fit's defaults took rough ground within 1.2 m of a 1 m box for
+  // box (a 2 m box at ground-truth poses on lunar_team): 15 cm above the
+  // ground and 0.3 m of margin found it within 0.15 m on 40 s of lunar_team.
+  map::TeamMapOptions options;
+  options.box_fit.min_height_above_ground_m = 0.15;
+  options.box_search_margin_m = 0.3;
   auto maps = map::BuildTeamMaps(std::move(chunks.chunks), sets, options);
   if (!maps.ok()) return maps.status();
   const map::MapAtPoses& optimised = maps->maps.back();
