@@ -35,14 +35,19 @@ struct TeamMapRequest {
 // The JSON object:
 //   {voxels, elevation_cells, chunks, chunks_skipped, chunk_bytes_total,
 //    replace_seconds, build_seconds,
+//    keyframe_pose_errors: {odometry_poses, optimised_poses: {height_rmse_m,
+//                           horizontal_rmse_m, tilt_rmse_deg}},
 //    elevation_rmse_m: {ground_truth_poses, odometry_poses, optimised_poses},
 //    elevation_coverage: {...the same three}, elevation_cells_compared,
-//    box_size_error_m: {odometry_poses, optimised_poses},
-//    box_corner_error_m: {...the same two}}
-// voxels and elevation_cells are the optimised map's; the elevation and box
-// fields only when the dataset has that ground truth (null for a box not
-// found in a map). Fails when no chunk can be built, a map refuses a chunk,
-// the ground-truth elevation cannot be read, or a file cannot be written.
+//    box_size_error_m: {...the same three}, box_corner_error_m: {...},
+//    box_fit: {<pose set>: {size_m, box_points, ground_points}},
+//    box_failures: {<pose set>: why}}
+// voxels and elevation_cells are the optimised map's; replace_seconds the
+// UpdatePoses from the odometry to the optimised poses; the elevation and box
+// fields only when the dataset has that ground truth (a box error null, with
+// its reason in box_failures, for a map where the box was not found). Fails
+// when no chunk can be built, a map refuses a chunk, the ground-truth
+// elevation cannot be read, or a file cannot be written.
 StatusOr<nlohmann::json> BuildTeamMap(const TeamMapRequest& request);
 
 }  // namespace cmap::cli
