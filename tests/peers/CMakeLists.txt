@@ -16,4 +16,7 @@ add_dependencies(peers_swarm_test cmap-peer)
 add_dependencies(peers_peer_faults_test cmap-peer)
 # Runs build/bin/cmap map on a short simulated recording.
 cmap_test(peers_map_command_test map_command_test.cpp DEPS cmap_swarm cmap_simulation nlohmann_json::nlohmann_json)
+# `cmap map`'s team map end to end: placed three ways, scored and written.
+cmap_test(peers_map_command_team_map_test map_command_team_map_test.cpp DEPS cmap_simulation nlohmann_json::nlohmann_json)
+add_dependencies(peers_map_command_team_map_test cmap)
 add_dependencies(peers_map_command_test cmap)
