@@ -56,9 +56,7 @@ StatusOr<SwarmResult> Swarm(const std::string& scenario_path, const std::string&
   auto scenario = peers::LoadSwarmScenario(scenario_path);
   if (!scenario.ok()) return scenario.status();
   peers::SwarmOptions options;
-  std::error_code ec;
-  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-  options.peer_binary = ec ? "cmap-peer" : (self.parent_path() / "cmap-peer").string();
+  options.peer_binary = DefaultPeerBinary();
   options.data_override = data;
   options.out_dir = out;
   options.compare_in_process = compare_in_process;

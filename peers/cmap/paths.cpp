@@ -60,6 +60,12 @@ std::string SharedDataDir() {
   return "";
 }
 
+std::string DefaultPeerBinary() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? "cmap-peer" : (self.parent_path() / "cmap-peer").string();
+}
+
 std::string BenchmarksDocPath() { return (RepositoryDir() / "docs" / "BENCHMARKS.md").string(); }
 
 bool UpdateBenchmarksSection(const std::string& name, const std::string& markdown,

@@ -13,6 +13,10 @@ namespace cmap::cli {
 // running binary (build/bin/cmap). Empty when none exists.
 std::string SharedDataDir();
 
+// cmap-peer beside the running cmap binary (both land in build/bin), or
+// "cmap-peer" (found on PATH) when the running binary cannot be located.
+std::string DefaultPeerBinary();
+
 // <repository>/docs/BENCHMARKS.md, found the same way.
 std::string BenchmarksDocPath();
 

@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "cmap/commands.h"
+#include "cmap/paths.h"
 #include "peers/swarm/launcher.h"
 
 namespace cmap::cli {
@@ -41,12 +42,6 @@ void InstallSignalHandlers() {
   sigaction(SIGTERM, &action, nullptr);
 }
 
-// cmap-peer beside the running cmap binary (both land in build/bin).
-std::string DefaultPeerBinary() {
-  std::error_code ec;
-  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return ec ? "cmap-peer" : (self.parent_path() / "cmap-peer").string();
-}
 
 Status AddFaults(peers::Fault::Kind kind, const std::vector<std::string>& texts,
                  std::vector<peers::Fault>* faults) {
