@@ -4,7 +4,7 @@
 
 #include <algorithm>
 #include <array>
-#include <unordered_map>
+#include <utility>
 
 #include "map/internal/grid_index.h"
 
@@ -61,10 +61,10 @@ struct Voxel {
 struct StoredChunk {
   MapChunk chunk;
   Pose3 T_world_keyframe;
-  // The voxel each point went into at T_world_keyframe. Nodes of an
-  // unordered_map do not move on rehash, and a voxel a point is in has a
-  // count >= 1, so it is never purged while this points at it.
-  std::vector<Voxel*> voxel_of_point;
+  // The index (into Grid::voxels) of the voxel each point went into at
+  // T_world_keyframe. A voxel a point is in has a count >= 1, so it is
+  // never purged while this names it; Purge renumbers these.
+  std::vector<std::uint32_t> voxel_of_point;
 };
 
 bool MovedBeyond(const Pose3& from, const Pose3& to, const VoxelMapOptions& options) {
@@ -72,16 +72,90 @@ bool MovedBeyond(const Pose3& from, const Pose3& to, const VoxelMapOptions& opti
          RotationAngle(from, to) > options.replace_rotation_rad;
 }
 
+// Packed voxel key -> index into a dense voxel array: open addressing with
+// linear probing over a power-of-two table at most half full. Keys are never
+// erased one by one (Purge rebuilds the table), so probing needs no
+// tombstones. Voxels of one chunk are created together and sit next to each
+// other in the dense array, which keeps re-placing a chunk cache-friendly.
+class VoxelIndex {
+ public:
+  static constexpr std::uint32_t kNone = 0xffffffffu;
+
+  // The index stored for `key`, or kNone.
+  std::uint32_t Find(std::uint64_t key) const {
+    if (slots_.empty()) return kNone;
+    for (std::size_t s = Home(key);; s = (s + 1) & mask_) {
+      if (slots_[s].index == kNone) return kNone;
+      if (slots_[s].key == key) return slots_[s].index;
+    }
+  }
+  // Stores key -> index; the key must not be present.
+  void Insert(std::uint64_t key, std::uint32_t index) {
+    if (2 * (size_ + 1) > slots_.size()) Grow();
+    Place(key, index);
+  }
+  void Clear() {
+    slots_.clear();
+    mask_ = 0;
+    size_ = 0;
+  }
+
+ private:
+  struct Slot {
+    std::uint64_t key = 0;
+    std::uint32_t index = kNone;
+  };
+  std::size_t Home(std::uint64_t key) const { return internal::GridHash{}(key) & mask_; }
+  void Place(std::uint64_t key, std::uint32_t index) {
+    std::size_t s = Home(key);
+    while (slots_[s].index != kNone) s = (s + 1) & mask_;
+    slots_[s] = {key, index};
+    ++size_;
+  }
+  void Grow() {
+    std::vector<Slot> old = std::move(slots_);
+    slots_.assign(std::max<std::size_t>(1024, 2 * old.size()), Slot{});
+    mask_ = slots_.size() - 1;
+    size_ = 0;
+    for (const Slot& slot : old)
+      if (slot.index != kNone) Place(slot.key, slot.index);
+  }
+
+  std::vector<Slot> slots_;
+  std::size_t mask_ = 0;
+  std::size_t size_ = 0;
+};
+
 }  // namespace
 
 struct VoxelMap::Grid {
   // Voxels whose count fell to 0 stay (no free and allocate again when a
   // chunk moves away and back); Purge drops them once they are many.
-  std::unordered_map<std::uint64_t, Voxel, internal::GridHash> voxels;
+  std::vector<Voxel> voxels;
+  std::vector<std::uint64_t> voxel_keys;  // the packed key of each voxel
+  VoxelIndex index;
   std::map<Key, StoredChunk> chunks;
   std::int64_t points = 0;
   int occupied = 0;  // voxels with count >= 1
   double inverse_voxel_size = 10.0;
+
+  // The voxel of `key`, created empty when there is none.
+  std::uint32_t VoxelAt(std::uint64_t key) {
+    std::uint32_t i = index.Find(key);
+    if (i != VoxelIndex::kNone) return i;
+    i = static_cast<std::uint32_t>(voxels.size());
+    voxels.emplace_back();
+    voxel_keys.push_back(key);
+    index.Insert(key, i);
+    return i;
+  }
+
+  void AddPoint(const Eigen::Vector3d& p, RobotId robot, std::uint32_t* slot) {
+    *slot = VoxelAt(internal::PackVoxel(internal::VoxelOf(p, inverse_voxel_size)));
+    Voxel& v = voxels[*slot];
+    if (v.count == 0) ++occupied;
+    v.Add(p, robot, +1);
+  }
 
   // Puts the points of `c` into the voxels of its pose, remembering which.
   void Add(StoredChunk& c) {
@@ -90,11 +164,8 @@ struct VoxelMap::Grid {
     const Eigen::Matrix3Xf& in_keyframe = c.chunk.points_in_keyframe;
     c.voxel_of_point.resize(static_cast<size_t>(in_keyframe.cols()));
     for (Eigen::Index i = 0; i < in_keyframe.cols(); ++i) {
-      const Eigen::Vector3d p = R * in_keyframe.col(i).cast<double>() + t;
-      Voxel& v = voxels[internal::PackVoxel(internal::VoxelOf(p, inverse_voxel_size))];
-      if (v.count == 0) ++occupied;
-      v.Add(p, c.chunk.robot, +1);
-      c.voxel_of_point[static_cast<size_t>(i)] = &v;
+      AddPoint(R * in_keyframe.col(i).cast<double>() + t, c.chunk.robot,
+               &c.voxel_of_point[static_cast<size_t>(i)]);
     }
     points += in_keyframe.cols();
   }
@@ -111,27 +182,43 @@ struct VoxelMap::Grid {
       const Eigen::Vector3d p_old = R_old * q + t_old, p_new = R_new * q + t_new;
       const Eigen::Vector3i old_voxel = internal::VoxelOf(p_old, inverse_voxel_size);
       const Eigen::Vector3i new_voxel = internal::VoxelOf(p_new, inverse_voxel_size);
-      Voxel*& slot = c.voxel_of_point[static_cast<size_t>(i)];
+      std::uint32_t& slot = c.voxel_of_point[static_cast<size_t>(i)];
       if (old_voxel == new_voxel) {
-        slot->sum += p_new - p_old;
+        voxels[slot].sum += p_new - p_old;
         continue;
       }
-      slot->Add(p_old, c.chunk.robot, -1);
-      if (slot->count == 0) {
-        slot->sum.setZero();  // exactly empty, not a rounding residue
+      Voxel& old = voxels[slot];
+      old.Add(p_old, c.chunk.robot, -1);
+      if (old.count == 0) {
+        old.sum.setZero();  // exactly empty, not a rounding residue
         --occupied;
       }
-      Voxel& v = voxels[internal::PackVoxel(new_voxel)];
-      if (v.count == 0) ++occupied;
-      v.Add(p_new, c.chunk.robot, +1);
-      slot = &v;
+      AddPoint(p_new, c.chunk.robot, &slot);
     }
     c.T_world_keyframe = T_new;
   }
 
+  // Drops the empty voxels once they outnumber the occupied ones, keeping
+  // the others in their order, and renumbers every chunk's point indices.
   void PurgeEmptyVoxels() {
     if (voxels.size() < 2 * static_cast<size_t>(occupied) + 4096) return;
-    std::erase_if(voxels, [](const auto& entry) { return entry.second.count == 0; });
+    std::vector<std::uint32_t> renumbered(voxels.size(), VoxelIndex::kNone);
+    std::size_t kept = 0;
+    index.Clear();
+    for (std::size_t i = 0; i < voxels.size(); ++i) {
+      if (voxels[i].count == 0) continue;
+      renumbered[i] = static_cast<std::uint32_t>(kept);
+      if (kept != i) {
+        voxels[kept] = std::move(voxels[i]);
+        voxel_keys[kept] = voxel_keys[i];
+      }
+      index.Insert(voxel_keys[kept], static_cast<std::uint32_t>(kept));
+      ++kept;
+    }
+    voxels.resize(kept);
+    voxel_keys.resize(kept);
+    for (auto& [key, stored] : chunks)
+      for (std::uint32_t& v : stored.voxel_of_point) v = renumbered[v];
   }
 };
 
@@ -225,8 +312,8 @@ std::int64_t VoxelMap::num_points() const { return grid_->points; }
 VoxelCloud VoxelMap::Cloud() const {
   std::vector<std::pair<std::uint64_t, const Voxel*>> occupied;
   occupied.reserve(static_cast<size_t>(grid_->occupied));
-  for (const auto& [key, voxel] : grid_->voxels)
-    if (voxel.count > 0) occupied.emplace_back(key, &voxel);
+  for (std::size_t i = 0; i < grid_->voxels.size(); ++i)
+    if (grid_->voxels[i].count > 0) occupied.emplace_back(grid_->voxel_keys[i], &grid_->voxels[i]);
   std::sort(occupied.begin(), occupied.end(),
             [](const auto& a, const auto& b) { return a.first < b.first; });
   VoxelCloud cloud;

@@ -15,7 +15,7 @@
 // Memory: the voxels grow with the area (and height range) covered, not with
 // the number of robots or the time spent: re-observing ground adds counts, not
 // voxels. The chunks themselves (needed to re-place them) are kept and grow
-// with the number of keyframes, with 8 bytes per point that find its voxel
+// with the number of keyframes, with 4 bytes per point that find its voxel
 // again; voxels emptied by a move are dropped once they outnumber the
 // occupied ones.
 //
