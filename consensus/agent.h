@@ -156,9 +156,10 @@ class Agent {
   // (T_world_pose, in the team's frame when a round has run) and inner
   // constraints among own vertices, old or new. Starts a new round. Fails,
   // with the agent unchanged, on a vertex of another robot or one it has,
-  // a non-finite pose, or a constraint the graph refuses (unknown vertex,
-  // a non-positive-definite information).
-  Status Extend(const std::map<Key, Pose3>& poses, const std::vector<PoseConstraint>& inner);
+  // a non-finite pose, or a constraint or attitude prior the graph refuses
+  // (unknown vertex, a non-positive-definite information).
+  Status Extend(const std::map<Key, Pose3>& poses, const std::vector<PoseConstraint>& inner,
+                const std::vector<AttitudePrior>& priors = {});
 
   bool done() const { return summary_.termination != Termination::kRunning; }
   const AgentSummary& summary() const { return summary_; }

@@ -331,7 +331,8 @@ Status Agent::AddSeparator(const PoseConstraint& separator) {
   return Status::Ok();
 }
 
-Status Agent::Extend(const std::map<Key, Pose3>& poses, const std::vector<PoseConstraint>& inner) {
+Status Agent::Extend(const std::map<Key, Pose3>& poses, const std::vector<PoseConstraint>& inner,
+                     const std::vector<AttitudePrior>& priors) {
   State& s = *state_;
   // On a copy, so a bad vertex or edge leaves the agent as it was.
   PoseGraph grown = s.problem.inner;
@@ -342,6 +343,7 @@ Status Agent::Extend(const std::map<Key, Pose3>& poses, const std::vector<PoseCo
     CMAP_RETURN_IF_ERROR(grown.AddPose(key, pose));
   }
   for (const PoseConstraint& c : inner) CMAP_RETURN_IF_ERROR(grown.AddConstraint(c));
+  for (const AttitudePrior& prior : priors) CMAP_RETURN_IF_ERROR(grown.AddAttitudePrior(prior));
   s.problem.inner = std::move(grown);
   for (const auto& [key, pose] : poses) {
     s.poses[key] = pose;

@@ -20,6 +20,7 @@ LocalAnchors Anchors(const RobotSubgraph& problem, bool gauge_holder) {
   if (gauge_holder && anchors.fixed.empty() && !problem.inner.HasAbsoluteConstraints() &&
       problem.inner.num_poses() > 0) {
     anchors.fixed.insert(problem.inner.poses().begin()->first);
+    anchors.gauge.insert(problem.inner.poses().begin()->first);
   }
   return anchors;
 }

@@ -57,6 +57,17 @@ void AddConstraint(const PoseConstraint& c, Key from_var, Key to_var, const Pose
   AddGradient(sums, from_var, -JtWe);
 }
 
+// An attitude prior's Gauss-Newton terms on its vertex's chunk. Under
+// R <- Exp(phi) R the estimated up R^T z moves by R^T [z]x phi to first
+// order, so e = u x R^T z moves by [u]x R^T [z]x phi; translation is free.
+void AddAttitudePrior(const AttitudePrior& prior, Key var, const Pose3& T, CoarseSums* sums) {
+  const Eigen::Vector3d e = AttitudePriorError(prior, T);
+  Eigen::Matrix<double, 3, 6> J = Eigen::Matrix<double, 3, 6>::Zero();
+  J.rightCols<3>() = Hat(prior.up_in_pose) * T.R().transpose() * Hat(Eigen::Vector3d::UnitZ());
+  AddBlock(sums, var, var, Matrix6d(prior.information * J.transpose() * J));
+  AddGradient(sums, var, Vector6d(prior.information * J.transpose() * e));
+}
+
 }  // namespace
 
 Matrix6d CoarseJacobian(const PoseConstraint& c, const Pose3& T_world_from, const Pose3& T_world_to) {
@@ -108,6 +119,8 @@ CoarseContribution ComputeCoarseContribution(const RobotSubgraph& problem,
     const Pose3& Ti = c.from == kEnuBaseKey ? identity : own.at(c.from);
     AddConstraint(c, var(c.from), var(c.to), Ti, own.at(c.to), 1.0, losses.LossFor(c.kind), &sums);
   }
+  for (const AttitudePrior& prior : problem.inner.attitude_priors())
+    AddAttitudePrior(prior, var(prior.pose), own.at(prior.pose), &sums);
   for (const auto& c : problem.separators) {
     const bool from_own = own.count(c.from) > 0;
     const auto it = neighbours.find(from_own ? c.to : c.from);

@@ -12,7 +12,7 @@
 // deformation spread over the whole team decays over hundreds of sweeps. A
 // rigid motion of a chunk leaves the relative constraints inside it
 // unchanged, so the coarse problem involves only separators, absolute
-// constraints and inner constraints between chunks: a 6 x 6 block per chunk
+// constraints, attitude priors (a rigid motion tilts a chunk) and inner constraints between chunks: a 6 x 6 block per chunk
 // and per pair of linked chunks, which every agent can assemble from its
 // peers' broadcast contributions and solve itself (the two-level /
 // coarse-space idea of domain decomposition).

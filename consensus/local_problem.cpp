@@ -60,6 +60,27 @@ Matrix9x3 RotationJacobian(const Eigen::Matrix3d& left, const Eigen::Matrix3d& r
   return J;
 }
 
+// Stage 2's share of the attitude priors of free own vertices, linearised at
+// R: up_estimated(dw) = (R Exp(dw))^T z ~ v0 + [v0]x dw with v0 = R^T z, so
+// e = u x up_estimated ~ [u]x v0 + [u]x [v0]x dw.
+template <typename RotationOf>
+void AddAttitudePriorTerms(const RobotSubgraph& problem, const std::unordered_map<Key, int>& index,
+                           const RotationOf& rotation, ChordalWeights weights, Triplets* triplets,
+                           Eigen::VectorXd* g) {
+  for (const AttitudePrior& prior : problem.inner.attitude_priors()) {
+    const auto it = index.find(prior.pose);
+    if (it == index.end()) continue;
+    const Eigen::Vector3d v0 = rotation(prior.pose).transpose() * Eigen::Vector3d::UnitZ();
+    const Eigen::Matrix3d J = Hat(prior.up_in_pose) * Hat(v0);
+    const Eigen::Vector3d e0 = prior.up_in_pose.cross(v0);
+    const double w = weights == ChordalWeights::kUnit ? 1.0 : prior.information;
+    Matrix6d H = Matrix6d::Zero();
+    H.block<3, 3>(3, 3) = w * J.transpose() * J;
+    AddBlock<6>(triplets, it->second, it->second, H);
+    g->segment<3>(6 * it->second + 3) -= w * J.transpose() * e0;
+  }
+}
+
 }  // namespace
 
 StatusOr<std::map<Key, Eigen::Matrix3d>> SolveLocalRotations(
@@ -176,6 +197,7 @@ StatusOr<std::map<Key, Vector6d>> SolveLocalPoseUpdates(
       AddBlock<6>(&triplets, fj->second, fi->second, Matrix6d(off.transpose()));
     }
   });
+  AddAttitudePriorTerms(problem, index, rotation, weights, &triplets, &g);
   const double eps = kRegularisation * std::max(max_weight, 1.0);
   for (int i = 0; i < 6 * n; ++i) triplets.emplace_back(i, i, eps);
   Eigen::SparseMatrix<double> H(6 * n, 6 * n);
@@ -199,8 +221,11 @@ StatusOr<LocalRefineResult> SolveLocalRefinement(const RobotSubgraph& problem,
                                                  const std::map<Key, Pose3>& neighbours) {
   PoseGraph local;
   for (const auto& [key, pose] : current) CMAP_RETURN_IF_ERROR(local.AddPose(key, pose));
-  for (Key key : anchors.fixed) CMAP_RETURN_IF_ERROR(local.SetFixed(key));
+  for (Key key : anchors.fixed)
+    CMAP_RETURN_IF_ERROR(anchors.gauge.count(key) ? local.SetGaugeAnchor(key) : local.SetFixed(key));
   for (const auto& c : problem.inner.constraints()) CMAP_RETURN_IF_ERROR(local.AddConstraint(c));
+  for (const AttitudePrior& prior : problem.inner.attitude_priors())
+    CMAP_RETURN_IF_ERROR(local.AddAttitudePrior(prior));
   for (const auto& c : problem.separators) {
     const Key far = current.count(c.from) ? c.to : c.from;
     const auto it = neighbours.find(far);
@@ -234,6 +259,8 @@ double LocalCost(const RobotSubgraph& problem, const std::map<Key, Pose3>& own,
   };
   double cost = 0.0;
   for (const auto& c : problem.inner.constraints()) cost += ConstraintChi2(c, pose(c.from), pose(c.to));
+  for (const AttitudePrior& prior : problem.inner.attitude_priors())
+    cost += AttitudePriorChi2(prior, pose(prior.pose));
   for (const auto& c : problem.separators) {
     const Key far = own.count(c.from) ? c.to : c.from;
     if (neighbours.count(far)) cost += 0.5 * ConstraintChi2(c, pose(c.from), pose(c.to));

@@ -1,6 +1,12 @@
 // The three local solves an agent makes, as pure functions of its subgraph
 // and what it currently knows of its neighbours. No messaging here.
 //
+// Attitude priors (pose_graph.h) are unary, so each agent holds its own
+// vertices' and no message carries them. Stages 2 and 3 and the local cost
+// include them; stage 1 does not (the chordal relaxation solves all three
+// rotation columns with one system, which a term on one column would break),
+// so the relaxed rotations are levelled by stage 2.
+//
 // Conventions: an agent's `own` vertices are those of its RobotSubgraph's
 // inner graph; `neighbour` vertices are the other ends of its separators.
 // Separators to neighbours missing from the given maps are ignored (flagged
@@ -21,6 +27,9 @@ namespace cmap::consensus {
 // anchor (when this agent holds it) and the graph's own fixed vertices.
 struct LocalAnchors {
   std::set<Key> fixed;  // subset of own vertices
+  // The gauge anchor among `fixed`, if this agent holds the gauge: stage 3
+  // keeps its tilt free when the graph has attitude priors (PoseGraph::SetGaugeAnchor).
+  std::set<Key> gauge;
 };
 
 // Stage 1: the chordal relaxation of the local subgraph, solved exactly with
@@ -59,7 +68,7 @@ StatusOr<LocalRefineResult> SolveLocalRefinement(const RobotSubgraph& problem,
                                                  const std::map<Key, Pose3>& current,
                                                  const std::map<Key, Pose3>& neighbours);
 
-// chi2 (g2o convention) of the inner constraints plus half of each separator
+// chi2 (g2o convention) of the inner constraints and attitude priors plus half of each separator
 // whose neighbour pose is known: summed over agents, each separator counts
 // once.
 double LocalCost(const RobotSubgraph& problem, const std::map<Key, Pose3>& own,

@@ -216,6 +216,7 @@ void Peer::StepPlayback() {
   if (!Playing() || (Now() - playback_start_s_) * config_.loop.playback_rate < next_epoch_s_) return;
   const RobotSubgraph& sub = front_end_->subgraph();
   const std::size_t old_constraints = sub.inner.constraints().size();
+  const std::size_t old_priors = sub.inner.attitude_priors().size();
   const std::size_t old_separators = sub.separators.size();
   if (Status st = front_end_->ProcessUntil(next_epoch_s_, agent_->estimate()); !st.ok()) {
     spdlog::error("front end at {:.0f} s of the recording: {}; playback stops", next_epoch_s_, st.message());
@@ -228,7 +229,9 @@ void Peer::StepPlayback() {
   }
   const std::vector<PoseConstraint> edges(sub.inner.constraints().begin() + static_cast<long>(old_constraints),
                                           sub.inner.constraints().end());
-  if (Status st = agent_->Extend(poses, edges); !st.ok()) {
+  const std::vector<AttitudePrior> priors(sub.inner.attitude_priors().begin() + static_cast<long>(old_priors),
+                                          sub.inner.attitude_priors().end());
+  if (Status st = agent_->Extend(poses, edges, priors); !st.ok()) {
     spdlog::error("graph up to {:.0f} s of the recording not added: {}", next_epoch_s_, st.message());
   }
   for (std::size_t i = old_separators; i < sub.separators.size(); ++i) {

@@ -62,6 +62,15 @@ StatusOr<RobotSubgraph> SubgraphFromJson(const json& j) {
   }
   for (const auto& c : j.at("inner")) CMAP_RETURN_IF_ERROR(sub.inner.AddConstraint(ConstraintFromJson(c)));
   for (const auto& k : j.at("fixed")) CMAP_RETURN_IF_ERROR(sub.inner.SetFixed(k.get<Key>()));
+  for (const auto& a : j.value("attitude_priors", json::array())) {
+    AttitudePrior prior;
+    prior.pose = a.at(0).get<Key>();
+    const auto up = a.at(1).get<std::vector<double>>();
+    if (up.size() != 3) throw std::invalid_argument("attitude prior up vector needs 3 numbers");
+    prior.up_in_pose = Eigen::Vector3d(up[0], up[1], up[2]);
+    prior.information = a.at(2).get<double>();
+    CMAP_RETURN_IF_ERROR(sub.inner.AddAttitudePrior(prior));
+  }
   for (const auto& c : j.at("separators")) {
     PoseConstraint s = ConstraintFromJson(c);
     CMAP_RETURN_IF_ERROR(ValidatePose(s.T_from_to));
@@ -83,6 +92,10 @@ Status SavePeerState(const std::string& path, const PeerState& state) {
   for (const auto& [key, pose] : sub.inner.poses()) poses.push_back({key, PoseToJson(pose)});
   for (const auto& c : sub.inner.constraints()) inner.push_back(ConstraintToJson(c));
   for (const auto& c : sub.separators) separators.push_back(ConstraintToJson(c));
+  json priors = json::array();
+  for (const AttitudePrior& a : sub.inner.attitude_priors()) {
+    priors.push_back({a.pose, {a.up_in_pose.x(), a.up_in_pose.y(), a.up_in_pose.z()}, a.information});
+  }
   const json j = {{"version", kFormatVersion},
                   {"incarnation", state.incarnation},
                   {"received_separators", state.received_separators},
@@ -92,6 +105,7 @@ Status SavePeerState(const std::string& path, const PeerState& state) {
                   {"poses", poses},
                   {"inner", inner},
                   {"fixed", std::vector<Key>(sub.inner.fixed().begin(), sub.inner.fixed().end())},
+                  {"attitude_priors", priors},
                   {"separators", separators}};
   return WriteFileAtomically(path, j.dump() + "\n");
 }

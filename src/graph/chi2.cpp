@@ -17,6 +17,14 @@ double ConstraintChi2(const PoseConstraint& c, const Pose3& T_world_from, const 
   return e.dot(c.information * e);
 }
 
+Eigen::Vector3d AttitudePriorError(const AttitudePrior& prior, const Pose3& T_world_pose) {
+  return prior.up_in_pose.cross(T_world_pose.rotation.conjugate() * Eigen::Vector3d::UnitZ());
+}
+
+double AttitudePriorChi2(const AttitudePrior& prior, const Pose3& T_world_pose) {
+  return prior.information * AttitudePriorError(prior, T_world_pose).squaredNorm();
+}
+
 double GraphChi2(const PoseGraph& graph) {
   double chi2 = 0.0;
   const Pose3 identity;
@@ -31,6 +39,8 @@ double GraphChi2(const PoseGraph& graph) {
         lc.landmark_in_pose;
     chi2 += e.dot(lc.information * e);
   }
+  for (const AttitudePrior& prior : graph.attitude_priors())
+    chi2 += AttitudePriorChi2(prior, graph.pose(prior.pose));
   return chi2;
 }
 

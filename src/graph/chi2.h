@@ -14,7 +14,11 @@ Vector6d ConstraintError(const PoseConstraint& c, const Pose3& T_world_from,
                          const Pose3& T_world_to);
 double ConstraintChi2(const PoseConstraint& c, const Pose3& T_world_from, const Pose3& T_world_to);
 
-// Sum over every constraint of `graph` at the graph's current poses.
+// An attitude prior's error (pose_graph.h) and chi2 at T_world_pose.
+Eigen::Vector3d AttitudePriorError(const AttitudePrior& prior, const Pose3& T_world_pose);
+double AttitudePriorChi2(const AttitudePrior& prior, const Pose3& T_world_pose);
+
+// Sum over every constraint and attitude prior of `graph` at the graph's current poses.
 double GraphChi2(const PoseGraph& graph);
 
 }  // namespace cmap

@@ -195,7 +195,7 @@ std::vector<Key> AnchorComponents(PoseGraph* graph) {
         if (seen.insert(next).second) component.push_back(next);
     }
     if (!has_anchor) {
-      (void)graph->SetFixed(start);  // start is the component's lowest key
+      (void)graph->SetGaugeAnchor(start);  // start is the component's lowest key
       fixed_now.push_back(start);
     }
   }

@@ -68,13 +68,34 @@ Status PoseGraph::SetLandmark(Key key, const Eigen::Vector3d& landmark_in_world)
   return Status::Ok();
 }
 
+Status PoseGraph::AddAttitudePrior(const AttitudePrior& prior) {
+  const std::string what = "attitude prior on " + KeyToString(prior.pose);
+  if (!poses_.count(prior.pose)) return InvalidArgument(what + ": unknown pose");
+  if (!prior.up_in_pose.allFinite() || std::abs(prior.up_in_pose.norm() - 1.0) > 1e-3)
+    return InvalidArgument(what + ": up vector is not a finite unit vector");
+  if (!std::isfinite(prior.information) || !(prior.information > 0.0))
+    return InvalidArgument(what + ": information must be positive and finite");
+  if (!attitude_prior_keys_.insert(prior.pose).second) return InvalidArgument(what + ": duplicate");
+  AttitudePrior stored = prior;
+  stored.up_in_pose.normalize();
+  attitude_priors_.push_back(stored);
+  return Status::Ok();
+}
+
 Status PoseGraph::SetFixed(Key key, bool fixed) {
   if (!poses_.count(key)) return NotFound("cannot fix unknown pose " + KeyToString(key));
   if (fixed) {
     fixed_.insert(key);
   } else {
     fixed_.erase(key);
+    gauge_anchors_.erase(key);
   }
+  return Status::Ok();
+}
+
+Status PoseGraph::SetGaugeAnchor(Key key) {
+  CMAP_RETURN_IF_ERROR(SetFixed(key));
+  gauge_anchors_.insert(key);
   return Status::Ok();
 }
 

@@ -1,6 +1,7 @@
 #include "graph/pose_graph_solver.h"
 
 #include <ceres/ceres.h>
+#include <ceres/rotation.h>
 #include <fmt/format.h>
 
 #include <Eigen/Cholesky>
@@ -32,6 +33,53 @@ class LandmarkCost {
   Eigen::Matrix3d sqrt_information_;
 };
 
+// A gauge anchor's quaternion when the graph has attitude priors: only its
+// tilt moves, q <- Exp([d0, d1, 0]) q (rotations about the world's x and y
+// axes), so heading stays fixed with the position.
+struct TiltOnly {
+  template <typename T>
+  bool Plus(const T* x, const T* delta, T* x_plus_delta) const {
+    const T angle_axis[3] = {delta[0], delta[1], T(0)};
+    T dq[4];  // w, x, y, z
+    ceres::AngleAxisToQuaternion(angle_axis, dq);
+    const Eigen::Quaternion<T> d(dq[0], dq[1], dq[2], dq[3]);
+    Eigen::Map<const Eigen::Quaternion<T>> q(x);
+    Eigen::Map<Eigen::Quaternion<T>> out(x_plus_delta);
+    out = d * q;
+    return true;
+  }
+  template <typename T>
+  bool Minus(const T* y, const T* x, T* y_minus_x) const {
+    Eigen::Map<const Eigen::Quaternion<T>> qy(y), qx(x);
+    const Eigen::Quaternion<T> d = qy * qx.conjugate();
+    const T dq[4] = {d.w(), d.x(), d.y(), d.z()};
+    T angle_axis[3];
+    ceres::QuaternionToAngleAxis(dq, angle_axis);
+    y_minus_x[0] = angle_axis[0];
+    y_minus_x[1] = angle_axis[1];
+    return true;
+  }
+};
+
+// AttitudePrior's error (pose_graph.h) on the pose's quaternion block.
+class AttitudePriorCost {
+ public:
+  explicit AttitudePriorCost(const AttitudePrior& prior)
+      : up_in_pose_(prior.up_in_pose), sqrt_information_(std::sqrt(prior.information)) {}
+  template <typename T>
+  bool operator()(const T* q, T* residual) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q_w(q);
+    const Eigen::Matrix<T, 3, 1> up_estimated = q_w.conjugate() * Eigen::Matrix<T, 3, 1>::UnitZ();
+    Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residual);
+    r = T(sqrt_information_) * up_in_pose_.cast<T>().cross(up_estimated);
+    return true;
+  }
+
+ private:
+  Eigen::Vector3d up_in_pose_;
+  double sqrt_information_;
+};
+
 ceres::LossFunction* MakeLoss(const RobustLoss& loss) {
   switch (loss.type) {
     case RobustLoss::Type::kNone: return nullptr;
@@ -49,24 +97,36 @@ struct Parameters {
   std::unordered_map<Key, std::array<double, 3>> landmarks;
 };
 
+// The problem's manifolds, owned by it (Problem::Options default ownership).
+struct Manifolds {
+  ceres::Manifold* quaternion = nullptr;  // each made when first needed
+  ceres::Manifold* tilt_only = nullptr;
+};
+
 void AddPoseBlock(const PoseGraph& graph, Key key, Parameters* p, ceres::Problem* problem,
-                  ceres::Manifold* quaternion_manifold) {
+                  Manifolds* manifolds) {
   if (p->t.count(key)) return;
   const Pose3& T = graph.pose(key);
   p->t[key] = {T.translation.x(), T.translation.y(), T.translation.z()};
   p->q[key] = {T.rotation.x(), T.rotation.y(), T.rotation.z(), T.rotation.w()};
+  const bool levelled_anchor = graph.IsGaugeAnchor(key) && !graph.attitude_priors().empty();
+  if (levelled_anchor && manifolds->tilt_only == nullptr)
+    manifolds->tilt_only = new ceres::AutoDiffManifold<TiltOnly, 4, 2>;
+  if (!levelled_anchor && manifolds->quaternion == nullptr)
+    manifolds->quaternion = new ceres::EigenQuaternionManifold;
   problem->AddParameterBlock(p->t[key].data(), 3);
-  problem->AddParameterBlock(p->q[key].data(), 4, quaternion_manifold);
+  problem->AddParameterBlock(p->q[key].data(), 4,
+                             levelled_anchor ? manifolds->tilt_only : manifolds->quaternion);
   if (graph.IsFixed(key)) {
     problem->SetParameterBlockConstant(p->t[key].data());
-    problem->SetParameterBlockConstant(p->q[key].data());
+    if (!levelled_anchor) problem->SetParameterBlockConstant(p->q[key].data());
   }
 }
 
 void BuildProblem(const SolverOptions& options, const PoseGraph& graph, Parameters* p,
                   ceres::Problem* problem) {
-  // The problem owns the manifold (Problem::Options default ownership).
-  auto* manifold = new ceres::EigenQuaternionManifold;
+  Manifolds manifolds;
+  Manifolds* manifold = &manifolds;
   for (const auto& c : graph.constraints()) {
     AddPoseBlock(graph, c.to, p, problem, manifold);
     ceres::LossFunction* loss = MakeLoss(options.LossFor(c.kind));
@@ -89,6 +149,11 @@ void BuildProblem(const SolverOptions& options, const PoseGraph& graph, Paramete
     auto* cost = new ceres::AutoDiffCostFunction<LandmarkCost, 3, 3, 4, 3>(new LandmarkCost(lc));
     problem->AddResidualBlock(cost, nullptr, p->t[lc.pose].data(), p->q[lc.pose].data(),
                               p->landmarks[lc.landmark].data());
+  }
+  for (const AttitudePrior& prior : graph.attitude_priors()) {
+    AddPoseBlock(graph, prior.pose, p, problem, manifold);
+    auto* cost = new ceres::AutoDiffCostFunction<AttitudePriorCost, 3, 4>(new AttitudePriorCost(prior));
+    problem->AddResidualBlock(cost, nullptr, p->q[prior.pose].data());
   }
   if (problem->NumParameterBlocks() > 0 && graph.fixed().empty() && !graph.HasAbsoluteConstraints()) {
     // Unreachable after AnchorComponents; kept so a landmark-only graph still has a gauge.

@@ -12,6 +12,8 @@ StatusOr<PoseGraph> MergeSubgraphs(const std::vector<RobotSubgraph>& robots) {
   for (const auto& sub : robots) {
     for (const auto& c : sub.inner.constraints()) CMAP_RETURN_IF_ERROR(merged.AddConstraint(c));
     for (Key k : sub.inner.fixed()) CMAP_RETURN_IF_ERROR(merged.SetFixed(k));
+    for (const AttitudePrior& prior : sub.inner.attitude_priors())
+      CMAP_RETURN_IF_ERROR(merged.AddAttitudePrior(prior));
   }
   std::map<std::pair<Key, Key>, const PoseConstraint*> separators;
   for (const auto& sub : robots) {

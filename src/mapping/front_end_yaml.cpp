@@ -26,6 +26,7 @@ std::vector<Field> Bind(FrontEndOptions& o) {
           {"odometry_min_translation_sigma_m", &o.odometry_min_translation_sigma_m},
           {"odometry_rotation_sigma_per_m", &o.odometry_rotation_sigma_per_m},
           {"odometry_min_rotation_sigma_rad", &o.odometry_min_rotation_sigma_rad},
+          {"attitude_prior_sigma_rad", &o.attitude_prior_sigma_rad},
           {"submap_spacing_m", &o.submap_spacing_m},
           {"submap_length_m", &o.submap_length_m},
           {"loop_closures", &o.loop_closures},

@@ -71,6 +71,10 @@ bool FrontEndOptions::IsValid(std::string* why) const {
   if (!(odometry_min_translation_sigma_m > 0)) return fail("odometry_min_translation_sigma_m");
   if (!(odometry_rotation_sigma_per_m > 0)) return fail("odometry_rotation_sigma_per_m");
   if (!(odometry_min_rotation_sigma_rad > 0)) return fail("odometry_min_rotation_sigma_rad");
+  if (!(attitude_prior_sigma_rad >= 0 && attitude_prior_sigma_rad < 1)) {
+    if (why) *why = "front_end.attitude_prior_sigma_rad must be in [0, 1) (0: no attitude priors)";
+    return false;
+  }
   if (!(submap_spacing_m > 0)) return fail("submap_spacing_m");
   if (!(submap_length_m > 0)) return fail("submap_length_m");
   if (!(loop_min_path_m > 0)) return fail("loop_min_path_m");
@@ -227,6 +231,15 @@ bool RobotFrontEnd::RegisterIncrement(std::size_t v, const matching::PointCloud&
 Status RobotFrontEnd::AddVertex(std::size_t v, const std::map<Key, Pose3>& estimate) {
   const int vi = static_cast<int>(v);
   CMAP_RETURN_IF_ERROR(subgraph_.inner.AddPose(VertexKey(vi), Predicted(vi, estimate)));
+  if (options_.attitude_prior_sigma_rad > 0) {
+    // The raw odometry sample's tilt: scan odometry may have moved the vertex's chain, not its IMU.
+    const Pose3& T_odom_body = robot_.odometry[static_cast<std::size_t>(vertices_[v].scan)].T_world_body;
+    AttitudePrior prior;
+    prior.pose = VertexKey(vi);
+    prior.up_in_pose = T_odom_body.rotation.conjugate() * Eigen::Vector3d::UnitZ();
+    prior.information = 1.0 / (options_.attitude_prior_sigma_rad * options_.attitude_prior_sigma_rad);
+    CMAP_RETURN_IF_ERROR(subgraph_.inner.AddAttitudePrior(prior));
+  }
   if (v == 0) return Status::Ok();
   PoseConstraint c;
   c.from = VertexKey(vi - 1);

@@ -60,6 +60,11 @@ struct FrontEndOptions {
   double odometry_min_translation_sigma_m = 0.005;
   double odometry_rotation_sigma_per_m = 0.002;  // rad per metre
   double odometry_min_rotation_sigma_rad = 0.002;
+  // Each vertex's roll and pitch from the odometry sample at its stamp as an
+  // attitude prior (pose_graph.h) with this sigma per tilt axis: a rover's
+  // odometry is levelled by its IMU, so its tilt does not drift. 0: none,
+  // for a recording whose odometry tilt is not referenced to gravity.
+  double attitude_prior_sigma_rad = 0.0035;
   // Step 1b: consecutive vertices' scans registered and fused with the wheel
   // increment (scan_odometry.h); the scans use matching.preprocess and
   // matching.icp, and pass matching.constraint's gates.

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <memory>
+#include <random>
 #include <tuple>
 
 #include "consensus/local_problem.h"
@@ -121,6 +122,35 @@ TEST(Team, FullModeReachesTheCentralisedOptimum) {
     EXPECT_LE(gap, 1e-4);
     EXPECT_GE(gap, -1e-9) << "below the centralised optimum: the costs disagree";
   }
+}
+
+// Attitude priors on every vertex of every robot (each vertex's up from the
+// centralised optimum without them, turned by 0.01 rad about a random
+// horizontal axis, sigma 0.01 rad): unary terms each agent holds alone, so
+// the distributed optimum still reaches the centralised one, priors included.
+TEST(Team, FullModeWithAttitudePriorsReachesTheCentralisedOptimum) {
+  std::vector<RobotSubgraph> team = Blocks(4);
+  PoseGraph reference = *MergeSubgraphs(team);
+  ASSERT_TRUE(SolvePoseGraph(SolverOptions{}, &reference).ok());
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI);
+  for (RobotSubgraph& sub : team) {
+    for (const auto& [key, pose] : sub.inner.poses()) {
+      const Eigen::Vector3d up = reference.pose(key).rotation.conjugate() * Eigen::Vector3d::UnitZ();
+      const double a = angle(rng);
+      const Eigen::Vector3d axis = up.unitOrthogonal() * std::cos(a) + up.cross(up.unitOrthogonal()) * std::sin(a);
+      const Eigen::Vector3d measured = Eigen::AngleAxisd(0.01, axis) * up;
+      ASSERT_TRUE(sub.inner.AddAttitudePrior({key, measured, 1e4}).ok());
+    }
+  }
+  const double central = CentralChi2(team);
+  auto result = RunTeam(team, Full());
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_TRUE(result->converged);
+  EXPECT_EQ(result->estimate.attitude_priors().size(), reference.poses().size());
+  const double gap = (GraphChi2(result->estimate) - central) / central;
+  EXPECT_LE(gap, 1e-4);
+  EXPECT_GE(gap, -1e-9) << "below the centralised optimum: the costs disagree";
 }
 
 // Steps every agent on one bus until all have finished their round.

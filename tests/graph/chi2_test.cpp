@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "geometry/so3.h"
 
 namespace cmap {
@@ -48,6 +50,28 @@ TEST(Chi2, LandmarkErrorIsInThePoseFrame) {
   ASSERT_TRUE(g.AddLandmark(9, {1, 1, 0}).ok());  // (1, 0, 0) in the pose frame
   ASSERT_TRUE(g.AddLandmarkConstraint({0, 9, {1, 0, 0}, Eigen::Matrix3d::Identity()}).ok());
   EXPECT_NEAR(GraphChi2(g), 0.0, 1e-20);
+}
+
+}  // namespace
+}  // namespace cmap
+
+namespace cmap {
+namespace {
+
+// A pose tilted by theta about any horizontal axis and turned by any yaw
+// costs information * sin(theta)^2 against a level prior; yaw alone is free.
+TEST(Chi2, AnAttitudePriorCostsTheTiltAndNotTheYaw) {
+  const AttitudePrior level{MakeKey(0, 0), Eigen::Vector3d::UnitZ(), 100.0};
+  for (double yaw : {0.0, 1.0, -2.5}) {
+    for (double theta : {0.0, 0.01, 0.3}) {
+      const Eigen::Vector3d axis(std::cos(yaw + 0.4), std::sin(yaw + 0.4), 0.0);
+      const Pose3 T(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                                       Eigen::AngleAxisd(theta, axis)),
+                    Eigen::Vector3d(5, -3, 2));
+      EXPECT_NEAR(AttitudePriorChi2(level, T), 100.0 * std::pow(std::sin(theta), 2), 1e-12)
+          << "yaw " << yaw << " tilt " << theta;
+    }
+  }
 }
 
 }  // namespace

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "geometry/so3.h"
@@ -117,6 +119,80 @@ TEST(PoseGraphSolver, AbsoluteConstraintsHoldTheGaugeAndRobustLossesSuppressAnOu
   EXPECT_GT(WorstErrorWithOutlier(RobustLoss{}, &anchored), 1.0);
   EXPECT_EQ(anchored, 0);  // the absolute constraint holds the gauge
   EXPECT_LT(WorstErrorWithOutlier(*RobustLoss::Parse("cauchy:1"), &anchored), 0.1);
+}
+
+// A 20-pose straight drive whose odometry says every step pitches up by
+// 0.01 rad (a wheel slipping on a slope that is not there): on odometry
+// alone the last pose is pitched 0.19 rad. Level priors at every pose (the
+// IMU's truth, sigma 0.002 rad) hold each pose within a few sigma of level,
+// and the solution's chi2 is GraphChi2's, priors included.
+TEST(PoseGraphSolver, AttitudePriorsKeepADriftingChainLevel) {
+  PoseGraph graph;
+  const Pose3 step(Eigen::Quaterniond(Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitY())),
+                   Eigen::Vector3d(1, 0, 0));
+  Pose3 T;
+  for (int i = 0; i < 20; ++i) {
+    ASSERT_TRUE(graph.AddPose(MakeKey(0, i), T).ok());
+    if (i > 0) {
+      PoseConstraint c;
+      c.from = MakeKey(0, i - 1);
+      c.to = MakeKey(0, i);
+      c.T_from_to = step;
+      c.information = Matrix6d::Identity() * 1e4;
+      ASSERT_TRUE(graph.AddConstraint(c).ok());
+    }
+    T = T * step;
+  }
+  ASSERT_TRUE(graph.SetFixed(MakeKey(0, 0)).ok());
+  PoseGraph levelled = graph;
+  for (int i = 0; i < 20; ++i) {
+    ASSERT_TRUE(levelled.AddAttitudePrior({MakeKey(0, i), Eigen::Vector3d::UnitZ(), 1.0 / (0.002 * 0.002)}).ok());
+  }
+  SolverOptions options;
+  options.initial_guess = InitialGuess::kFile;
+  ASSERT_TRUE(SolvePoseGraph(options, &graph).ok());
+  const SolverSummary s = SolvePoseGraph(options, &levelled);
+  ASSERT_TRUE(s.ok()) << s.message;
+  const auto tilt = [](const Pose3& P) {
+    return std::acos(std::clamp(P.R().col(2).z(), -1.0, 1.0));
+  };
+  EXPECT_NEAR(tilt(graph.pose(MakeKey(0, 19))), 0.19, 1e-3) << "odometry alone keeps the drift";
+  for (int i = 0; i < 20; ++i) EXPECT_LT(tilt(levelled.pose(MakeKey(0, i))), 0.01) << "pose " << i;
+  EXPECT_NEAR(GraphChi2(levelled), s.final_chi2, 1e-6 * s.final_chi2);
+}
+
+// With attitude priors, tilt is measured, not a gauge freedom: the vertex
+// that anchors the gauge keeps its position and heading but levels like the
+// others, so the optimum is the same wherever that vertex started.
+TEST(PoseGraphSolver, WithAttitudePriorsTheGaugeAnchorsTiltIsFree) {
+  const auto chain = [](double first_tilt_rad) {
+    PoseGraph graph;
+    for (int i = 0; i < 5; ++i) {
+      const double tilt = i == 0 ? first_tilt_rad : 0.0;
+      EXPECT_TRUE(graph.AddPose(MakeKey(0, i), Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitX())),
+                                                     Eigen::Vector3d(i, 0, 0))).ok());
+      EXPECT_TRUE(graph.AddAttitudePrior({MakeKey(0, i), Eigen::Vector3d::UnitZ(), 1e4}).ok());
+      if (i == 0) continue;
+      PoseConstraint c;
+      c.from = MakeKey(0, i - 1);
+      c.to = MakeKey(0, i);
+      c.T_from_to = Pose3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(1, 0, 0));
+      c.information = Matrix6d::Identity() * 100.0;
+      EXPECT_TRUE(graph.AddConstraint(c).ok());
+    }
+    SolverOptions options;
+    options.initial_guess = InitialGuess::kFile;
+    const SolverSummary s = SolvePoseGraph(options, &graph);
+    EXPECT_TRUE(s.ok()) << s.message;
+    EXPECT_TRUE(graph.IsGaugeAnchor(MakeKey(0, 0)));
+    return std::make_pair(s.final_chi2, graph.pose(MakeKey(0, 0)));
+  };
+  const auto [level_chi2, level_anchor] = chain(0.0);
+  const auto [tilted_chi2, tilted_anchor] = chain(0.05);
+  EXPECT_NEAR(level_chi2, 0.0, 1e-12);
+  EXPECT_NEAR(tilted_chi2, 0.0, 1e-8) << "the tilted anchor levelled";
+  EXPECT_LT(RotationAngle(tilted_anchor, level_anchor), 1e-5);
+  EXPECT_LT(TranslationDistance(tilted_anchor, level_anchor), 1e-12) << "its position stays";
 }
 
 TEST(PoseGraphSolver, InvalidOptionsFailWithoutTouchingTheGraph) {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 namespace cmap {
 namespace {
 
@@ -60,6 +62,28 @@ TEST(PoseGraph, LandmarksAndFixedVertices) {
   EXPECT_TRUE(g.SetFixed(0).ok());
   EXPECT_TRUE(g.IsFixed(0));
   EXPECT_FALSE(g.SetFixed(9).ok());
+}
+
+}  // namespace
+}  // namespace cmap
+
+namespace cmap {
+namespace {
+
+TEST(PoseGraph, AttitudePriorsAreValidatedAndKeptOncePerPose) {
+  PoseGraph graph;
+  ASSERT_TRUE(graph.AddPose(MakeKey(0, 1), Pose3()).ok());
+  EXPECT_FALSE(graph.AddAttitudePrior({MakeKey(0, 2), Eigen::Vector3d::UnitZ(), 1.0}).ok()) << "unknown pose";
+  EXPECT_FALSE(graph.AddAttitudePrior({MakeKey(0, 1), Eigen::Vector3d(0, 0, 2), 1.0}).ok()) << "not unit";
+  EXPECT_FALSE(graph.AddAttitudePrior({MakeKey(0, 1), Eigen::Vector3d(0, NAN, 1), 1.0}).ok());
+  EXPECT_FALSE(graph.AddAttitudePrior({MakeKey(0, 1), Eigen::Vector3d::UnitZ(), 0.0}).ok());
+  EXPECT_FALSE(graph.AddAttitudePrior({MakeKey(0, 1), Eigen::Vector3d::UnitZ(), INFINITY}).ok());
+  EXPECT_TRUE(graph.attitude_priors().empty()) << "a refused prior leaves the graph unchanged";
+  EXPECT_TRUE(graph.AddAttitudePrior({MakeKey(0, 1), Eigen::Vector3d(0, 0, 1.0005), 4.0}).ok());
+  EXPECT_FALSE(graph.AddAttitudePrior({MakeKey(0, 1), Eigen::Vector3d::UnitZ(), 1.0}).ok()) << "duplicate";
+  ASSERT_EQ(graph.attitude_priors().size(), 1u);
+  EXPECT_DOUBLE_EQ(graph.attitude_priors()[0].up_in_pose.norm(), 1.0);
+  EXPECT_FALSE(graph.HasAbsoluteConstraints()) << "a tilt prior does not anchor the gauge";
 }
 
 }  // namespace
