@@ -49,7 +49,13 @@ struct RawFile {
   std::map<Key, Pose3> vertices;
   std::vector<RawEdge> edges;
   std::vector<Key> fixed;
+  int skipped_lines = 0;
 };
+
+bool IsSupportedTag(std::string_view tag) {
+  return tag == "VERTEX_SE3:QUAT" || tag == "EDGE_SE3:QUAT" || tag == "EDGE_SE3_PRIOR" ||
+         tag == "FIX" || tag == "PARAMS_SE3OFFSET";
+}
 
 class LineParser {
  public:
@@ -221,7 +227,8 @@ StatusOr<G2oReadResult> BuildGraph(RawFile file, const std::string& source, int 
   return result;
 }
 
-StatusOr<RawFile> ParseRaw(const std::string& text, const std::string& source) {
+StatusOr<RawFile> ParseRaw(const std::string& text, const std::string& source,
+                           bool skip_unknown_lines) {
   RawFile file;
   size_t begin = 0;
   int line = 0;
@@ -230,7 +237,9 @@ StatusOr<RawFile> ParseRaw(const std::string& text, const std::string& source) {
     if (end == std::string::npos) end = text.size();
     ++line;
     const auto tok = Tokens(std::string_view(text).substr(begin, end - begin));
-    if (!tok.empty() && tok[0][0] != '#') {
+    if (!tok.empty() && tok[0][0] != '#' && skip_unknown_lines && !IsSupportedTag(tok[0])) {
+      ++file.skipped_lines;
+    } else if (!tok.empty() && tok[0][0] != '#') {
       CMAP_RETURN_IF_ERROR(ParseLine(tok, LineParser(source, line), line, &file));
     }
     begin = end + 1;
@@ -242,11 +251,14 @@ StatusOr<RawFile> ParseRaw(const std::string& text, const std::string& source) {
 
 StatusOr<G2oReadResult> ParseG2o(const std::string& text, const std::string& source,
                                  const G2oReadOptions& options) {
-  auto file = ParseRaw(text, source);
+  auto file = ParseRaw(text, source, options.skip_unknown_lines);
   if (!file.ok()) return file.status();
   int repaired = 0;
   CMAP_RETURN_IF_ERROR(CheckEdgeInformation(source, options.information, &file->edges, &repaired));
-  return BuildGraph(std::move(*file), source, repaired);
+  const int skipped = file->skipped_lines;
+  auto result = BuildGraph(std::move(*file), source, repaired);
+  if (result.ok()) result->skipped_lines = skipped;
+  return result;
 }
 
 StatusOr<G2oReadResult> ReadG2o(const std::string& path, const G2oReadOptions& options) {
@@ -290,12 +302,13 @@ namespace {
 
 // Robot k's file: its vertices, inner edges, and separators to others.
 StatusOr<RobotSubgraph> ReadRobotFile(const std::string& path, RobotId robot,
-                                      const G2oReadOptions& options, int* repaired) {
+                                      const G2oReadOptions& options, int* repaired, int* skipped) {
   auto text = ReadFileToString(path);
   if (!text.ok()) return text.status();
-  auto raw = ParseRaw(*text, path);
+  auto raw = ParseRaw(*text, path, options.skip_unknown_lines);
   if (!raw.ok()) return raw.status();
   CMAP_RETURN_IF_ERROR(CheckEdgeInformation(path, options.information, &raw->edges, repaired));
+  *skipped = raw->skipped_lines;
   for (const auto& [key, pose] : raw->vertices) {
     if (KeyRobot(key) != robot) {
       return InvalidArgument(fmt::format("{}: vertex {} does not belong to robot {} ('{}')", path,
@@ -339,10 +352,11 @@ StatusOr<MultiRobotGraph> ReadMultiRobotFolder(const std::string& dir,
     const std::string path = (std::filesystem::path(dir) / fmt::format("{}.g2o", r)).string();
     if (!std::filesystem::exists(path)) break;
     if (r >= kMaxRobots) return InvalidArgument(fmt::format("{}: more than {} robots", dir, kMaxRobots));
-    int repaired = 0;
-    auto sub = ReadRobotFile(path, r, options, &repaired);
+    int repaired = 0, skipped = 0;
+    auto sub = ReadRobotFile(path, r, options, &repaired, &skipped);
     if (!sub.ok()) return sub.status();
     team.repaired_information += repaired;
+    team.skipped_lines += skipped;
     team.robots.push_back(std::move(*sub));
   }
   if (team.robots.empty()) return NotFound(fmt::format("{}: no 0.g2o", dir));
@@ -362,6 +376,7 @@ StatusOr<G2oReadResult> ReadGraph(const std::string& file_or_dir, const G2oReadO
   G2oReadResult result;
   result.graph = std::move(*merged);
   result.repaired_information = team->repaired_information;
+  result.skipped_lines = team->skipped_lines;
   return result;
 }
 

@@ -38,12 +38,18 @@ enum class InformationPolicy {
 
 struct G2oReadOptions {
   InformationPolicy information = InformationPolicy::kStrict;
+  // Skip (and count) lines whose first token is not a supported tag instead
+  // of refusing the file: upstream files carry such fragments (the truncated
+  // `multirobot_outliers_pcm/.../spoiled/simulation/example_2robots/1.g2o`
+  // line 16). A malformed line with a supported tag is still an error.
+  bool skip_unknown_lines = false;
 };
 
 struct G2oReadResult {
   PoseGraph graph;
   int repaired_information = 0;   // edges whose information matrix was repaired
   int initialised_vertices = 0;   // vertices placed by chaining odometry
+  int skipped_lines = 0;          // unknown-tag lines (G2oReadOptions::skip_unknown_lines)
 };
 
 StatusOr<G2oReadResult> ReadG2o(const std::string& path, const G2oReadOptions& options = {});
@@ -58,6 +64,7 @@ std::string FormatG2o(const PoseGraph& graph);
 struct MultiRobotGraph {
   std::vector<RobotSubgraph> robots;  // ordered by robot id
   int repaired_information = 0;
+  int skipped_lines = 0;  // over every file (G2oReadOptions::skip_unknown_lines)
 };
 
 // Reads `dir/0.g2o` .. `dir/N-1.g2o` (N = how many consecutive files exist).

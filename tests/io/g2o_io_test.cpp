@@ -48,6 +48,15 @@ TEST(G2oIo, TruncatedUpstreamLineIsReportedWithFileAndLine) {
   EXPECT_NE(r.status().message().find("1.g2o:16:"), std::string::npos) << r.status().message();
   // The folder reader refuses the whole team rather than using half of it.
   EXPECT_FALSE(ReadMultiRobotFolder(path.parent_path().string()).ok());
+  // Unless asked to skip lines with no supported tag, and count them.
+  G2oReadOptions skip;
+  skip.skip_unknown_lines = true;
+  auto team = ReadMultiRobotFolder(path.parent_path().string(), skip);
+  ASSERT_TRUE(team.ok()) << team.status().ToString();
+  EXPECT_EQ(team->skipped_lines, 1);
+  EXPECT_EQ(team->robots[1].inner.num_poses(), 21);
+  // A malformed line with a supported tag is still refused.
+  EXPECT_FALSE(ParseG2o("VERTEX_SE3:QUAT 0 0 0 0 0 0 0\n", "t.g2o", skip).ok());
 }
 
 TEST(G2oIo, MalformedLinesNameTheirLine) {
