@@ -1,0 +1,109 @@
+#include "outliers/team_pcm.h"
+
+#include <map>
+#include <set>
+#include <tuple>
+
+#include "common/clock.h"
+
+namespace cmap::outliers {
+namespace {
+
+using Identity = std::tuple<Key, Key, double, double, double, double, double, double, double>;
+
+Identity IdentityOf(const PoseConstraint& c) {
+  const auto& t = c.T_from_to.translation;
+  const auto& q = c.T_from_to.rotation;
+  return {c.from, c.to, t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()};
+}
+
+// Each robot pair's separators, each once, from both robots' copies.
+std::map<std::pair<RobotId, RobotId>, std::vector<PoseConstraint>> SeparatorsByPair(
+    const std::vector<RobotSubgraph>& team, int* total) {
+  std::map<std::pair<RobotId, RobotId>, std::vector<PoseConstraint>> pairs;
+  std::set<Identity> seen;
+  for (const auto& sub : team) {
+    for (const auto& c : sub.separators) {
+      if (!seen.insert(IdentityOf(c)).second) continue;
+      const RobotId other = KeyRobot(c.from) == sub.robot ? KeyRobot(c.to).value_or(-1)
+                                                          : KeyRobot(c.from).value_or(-1);
+      pairs[{std::min(sub.robot, other), std::max(sub.robot, other)}].push_back(c);
+      ++*total;
+    }
+  }
+  return pairs;
+}
+
+PairReport Report(const PcmResult& r, double cpu_seconds) {
+  return {r.robot_a, r.robot_b, static_cast<int>(r.verdicts.size()), r.kept,
+          r.inconsistent + r.invalid, r.invalid, r.exact, cpu_seconds};
+}
+
+// The inner graph without the constraints in `drop`.
+PoseGraph Without(const PoseGraph& g, const std::set<Identity>& drop) {
+  PoseGraph out;
+  for (const auto& [k, p] : g.poses()) (void)out.AddPose(k, p);
+  for (const auto& [k, l] : g.landmarks()) (void)out.AddLandmark(k, l);
+  for (const auto& c : g.constraints())
+    if (!drop.count(IdentityOf(c))) (void)out.AddConstraint(c);
+  for (const auto& c : g.landmark_constraints()) (void)out.AddLandmarkConstraint(c);
+  for (Key k : g.fixed()) (void)out.SetFixed(k);
+  return out;
+}
+
+}  // namespace
+
+StatusOr<TeamPcmReport> FilterTeam(const TeamPcmOptions& options, std::vector<RobotSubgraph>* team) {
+  CMAP_RETURN_IF_ERROR(options.pcm.Validate());
+  std::map<RobotId, OdometryChain> chains;
+  std::map<RobotId, const PoseGraph*> inner;
+  for (const auto& sub : *team) {
+    auto chain = OdometryChain::Build(sub.inner, options.pcm.segment_poses);
+    if (!chain.ok()) return chain.status();
+    chains.emplace(sub.robot, std::move(*chain));
+    inner.emplace(sub.robot, &sub.inner);
+  }
+  TeamPcmReport report;
+  std::set<Identity> drop_separators;
+  if (options.separators) {
+    const OdometryChain empty = *OdometryChain::Build(PoseGraph());
+    for (const auto& [pair, separators] : SeparatorsByPair(*team, &report.separators)) {
+      const auto a = chains.find(pair.first), b = chains.find(pair.second);
+      const double start = ThreadCpuSeconds();
+      // A pair with a robot outside the team: its separators are refused as
+      // unknown vertices by the empty chain.
+      auto result = SeparatorConsistency(pair.first, a == chains.end() ? empty : a->second, pair.second,
+                                         b == chains.end() ? empty : b->second, separators, options.pcm);
+      if (!result.ok()) return result.status();
+      report.separator_pairs.push_back(Report(*result, ThreadCpuSeconds() - start));
+      for (const auto* v : result->Rejected()) {
+        drop_separators.insert(IdentityOf(v->measurement));
+        report.rejected_separators.push_back(*v);
+      }
+    }
+  }
+  std::map<RobotId, std::set<Identity>> drop_closures;
+  if (options.loop_closures) {
+    for (const auto& sub : *team) {
+      const double start = ThreadCpuSeconds();
+      auto result = LoopClosureConsistency(sub.robot, sub.inner, options.pcm);
+      if (!result.ok()) return result.status();
+      if (result->verdicts.empty()) continue;
+      report.loop_closures_total += static_cast<int>(result->verdicts.size());
+      report.loop_closures.push_back(Report(*result, ThreadCpuSeconds() - start));
+      for (const auto* v : result->Rejected()) {
+        drop_closures[sub.robot].insert(IdentityOf(v->measurement));
+        report.rejected_loop_closures.push_back(*v);
+      }
+    }
+  }
+  for (auto& sub : *team) {
+    std::vector<PoseConstraint> kept;
+    for (const auto& c : sub.separators) if (!drop_separators.count(IdentityOf(c))) kept.push_back(c);
+    sub.separators = std::move(kept);
+    if (drop_closures.count(sub.robot)) sub.inner = Without(sub.inner, drop_closures[sub.robot]);
+  }
+  return report;
+}
+
+}  // namespace cmap::outliers

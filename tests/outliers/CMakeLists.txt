@@ -1,0 +1,6 @@
+cmap_test(chi2_quantile_test chi2_quantile_test.cpp DEPS cmap_outliers)
+cmap_test(segments_test segments_test.cpp DEPS cmap_outliers)
+cmap_test(consistency_test consistency_test.cpp DEPS cmap_outliers)
+cmap_test(max_clique_test max_clique_test.cpp DEPS cmap_outliers)
+cmap_test(pcm_test pcm_test.cpp DEPS cmap_outliers)
+cmap_test(team_pcm_test team_pcm_test.cpp DEPS cmap_outliers cmap_io)

@@ -1,0 +1,90 @@
+#include "outliers/team_pcm.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <set>
+
+#include "io/g2o_io.h"
+#include "outliers/synthetic_team.h"
+#include "test_paths.h"
+
+namespace cmap::outliers {
+namespace {
+
+using Keys = std::pair<Key, Key>;
+
+// The generator's labels (data README): in robot a's file, the separators to
+// each robot b > a list the pair's inliers first and as many outliers after.
+std::set<Keys> GeneratorOutliers(const std::vector<RobotSubgraph>& team) {
+  std::set<Keys> outliers;
+  for (const auto& sub : team) {
+    std::map<RobotId, std::vector<Keys>> by_other;
+    for (const auto& c : sub.separators) {
+      const RobotId other = *KeyRobot(c.from) == sub.robot ? *KeyRobot(c.to) : *KeyRobot(c.from);
+      if (other > sub.robot) by_other[other].push_back({c.from, c.to});
+    }
+    for (const auto& [other, list] : by_other)
+      for (size_t n = list.size() / 2; n < list.size(); ++n) outliers.insert(list[n]);
+  }
+  return outliers;
+}
+
+TEST(FilterTeam, SpoiledTwoRobotSetMeetsTheTargets) {
+  const auto dir = cmap::testing::SharedData(
+      "multirobot_outliers_pcm/pairwise_consistency_maximization/spoiled/simulation/example_2robots");
+  ASSERT_TRUE(std::filesystem::exists(dir)) << dir;
+  G2oReadOptions read;
+  read.skip_unknown_lines = true;  // its 1.g2o carries a truncated line 16
+  auto folder = ReadMultiRobotFolder(dir.string(), read);
+  ASSERT_TRUE(folder.ok()) << folder.status().ToString();
+  EXPECT_EQ(folder->skipped_lines, 1);
+  std::vector<RobotSubgraph> team = folder->robots;
+  const std::set<Keys> outliers = GeneratorOutliers(team);
+  ASSERT_EQ(outliers.size(), 10u);
+  auto report = FilterTeam(TeamPcmOptions{}, &team);
+  ASSERT_TRUE(report.ok()) << report.status().ToString();
+  EXPECT_EQ(report->separators, 20);
+  ASSERT_EQ(report->separator_pairs.size(), 1u);
+  int outliers_rejected = 0, inliers_rejected = 0;
+  for (const auto& v : report->rejected_separators) {
+    (outliers.count({v.measurement.from, v.measurement.to}) ? outliers_rejected : inliers_rejected)++;
+  }
+  EXPECT_GE(outliers_rejected, 10 * 0.95);
+  EXPECT_LE(inliers_rejected, 10 * 0.05);
+  // Both robots' copies of a rejected separator are gone.
+  for (const auto& sub : team)
+    for (const auto& c : sub.separators) EXPECT_EQ(outliers.count({c.from, c.to}), 0u);
+}
+
+TEST(FilterTeam, RejectsLoopClosureOutliersAndLeavesTheRestOfTheGraph) {
+  std::mt19937 rng(21);
+  const testing::Noise noise;
+  auto robot = testing::MakeRobot(0, 40, Pose3::Identity(), noise, rng);
+  auto outlier = testing::MakeSeparator(robot, 5, robot, 30, /*outlier=*/true, noise, rng);
+  for (int n = 0; n < 6; ++n)
+    ASSERT_TRUE(robot.graph.AddConstraint(testing::MakeSeparator(robot, 2 + 5 * n, robot, 9 + 5 * n, false, noise, rng)).ok());
+  ASSERT_TRUE(robot.graph.AddConstraint(outlier).ok());
+  std::vector<RobotSubgraph> team(1);
+  team[0].inner = robot.graph;
+  TeamPcmOptions options;
+  options.pcm.probability = 0.99;  // six inliers: 15 pairs, each failing 1 % of the time
+  auto report = FilterTeam(options, &team);
+  ASSERT_TRUE(report.ok()) << report.status().ToString();
+  EXPECT_EQ(report->loop_closures_total, 7);
+  // The outlier goes; at p = 0.99 a true pair fails ~1 % of the time (this
+  // seed has such a pair), which may cost the clique one inlier.
+  const auto& rejected = report->rejected_loop_closures;
+  ASSERT_GE(rejected.size(), 1u);
+  ASSERT_LE(rejected.size(), 2u);
+  EXPECT_TRUE(std::any_of(rejected.begin(), rejected.end(), [&](const MeasurementVerdict& v) {
+    return v.measurement.from == outlier.from && v.measurement.to == outlier.to &&
+           v.verdict == Verdict::kInconsistent && v.consistent_with == 0;
+  }));
+  EXPECT_EQ(team[0].inner.num_constraints(), robot.graph.num_constraints() - static_cast<int>(rejected.size()));
+  EXPECT_EQ(team[0].inner.num_poses(), robot.graph.num_poses());
+}
+
+}  // namespace
+}  // namespace cmap::outliers
