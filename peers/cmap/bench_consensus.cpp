@@ -15,6 +15,8 @@
 #include "consensus/team.h"
 #include "graph/chi2.h"
 #include "io/g2o_io.h"
+#include "outliers/chi2_quantile.h"
+#include "outliers/team_pcm.h"
 
 namespace cmap::cli {
 namespace {
@@ -54,16 +56,21 @@ double MaxPoseError(const PoseGraph& a, const PoseGraph& b) {
   return worst;
 }
 
-StatusOr<std::vector<RobotSubgraph>> ReadTeam(const BenchConsensusArgs& args) {
+// Unknown-tag lines are skipped and counted (`skipped_lines`): the PCM
+// sets' upstream files carry a truncated fragment.
+StatusOr<std::vector<RobotSubgraph>> ReadTeam(const BenchConsensusArgs& args, int* skipped_lines) {
   G2oReadOptions read_options;
   if (args.information == "repair") read_options.information = InformationPolicy::kRepair;
+  read_options.skip_unknown_lines = true;
   if (std::filesystem::is_directory(args.input)) {
     auto folder = ReadMultiRobotFolder(args.input, read_options);
     if (!folder.ok()) return folder.status();
+    *skipped_lines = folder->skipped_lines;
     return folder->robots;
   }
   auto file = ReadG2o(args.input, read_options);
   if (!file.ok()) return file.status();
+  *skipped_lines = file->skipped_lines;
   return consensus::SplitContiguous(file->graph, args.robots);
 }
 
@@ -115,6 +122,49 @@ nlohmann::json CaseJson(const BenchConsensusArgs& args, const std::vector<RobotS
           {"centralised_seconds", cs.seconds}};
 }
 
+int CountSeparators(const PoseGraph& merged) {
+  int n = 0;
+  for (const auto& c : merged.constraints()) n += c.kind == ConstraintKind::kSeparator ? 1 : 0;
+  return n;
+}
+
+// The PCM figures: what was rejected (as the input's own vertex ids, so that
+// anyone can score them against labels of their own) and what it cost.
+nlohmann::json OutlierJson(const BenchConsensusArgs& args, const outliers::TeamPcmReport& report,
+                           double threshold) {
+  nlohmann::json rejected = nlohmann::json::array();
+  for (const auto& v : report.rejected_separators) rejected.push_back({v.measurement.from, v.measurement.to});
+  nlohmann::json rejected_closures = nlohmann::json::array();
+  for (const auto& v : report.rejected_loop_closures)
+    rejected_closures.push_back({v.measurement.from, v.measurement.to});
+  nlohmann::json pairs = nlohmann::json::array();
+  double max_pair_s = 0.0, total_s = 0.0;
+  bool exact = true;
+  int invalid = 0;
+  for (const auto& p : report.separator_pairs) {
+    pairs.push_back({{"robots", {p.robot_a, p.robot_b}}, {"separators", p.measurements},
+                     {"rejected", p.rejected}, {"invalid", p.invalid}, {"exact", p.exact},
+                     {"cpu_seconds", p.cpu_seconds}});
+    max_pair_s = std::max(max_pair_s, p.cpu_seconds);
+    total_s += p.cpu_seconds;
+    exact = exact && p.exact;
+    invalid += p.invalid;
+  }
+  return {{"outliers", args.outliers},
+          {"pcm_probability", args.pcm_probability},
+          {"pcm_threshold", threshold},
+          {"separators_rejected", report.rejected_separators.size()},
+          {"separators_invalid", invalid},
+          {"rejected", rejected},
+          {"loop_closures", report.loop_closures_total},
+          {"loop_closures_rejected", report.rejected_loop_closures.size()},
+          {"rejected_loop_closures", rejected_closures},
+          {"pcm_exact", exact},
+          {"pcm_cpu_seconds_max_pair", max_pair_s},
+          {"pcm_cpu_seconds_total", total_s},
+          {"pcm_pairs", pairs}};
+}
+
 struct CommandArgs {
   BenchConsensusArgs run;
   bool json = false;
@@ -144,8 +194,22 @@ int RunBenchConsensus(const CommandArgs& args) {
 }  // namespace
 
 StatusOr<nlohmann::json> RunConsensusCase(const BenchConsensusArgs& args) {
-  auto team = ReadTeam(args);
+  int skipped_lines = 0;
+  auto team = ReadTeam(args, &skipped_lines);
   if (!team.ok()) return team.status();
+  auto before = consensus::MergeTeam(*team);
+  if (!before.ok()) return before.status();
+  nlohmann::json extra = {{"separators", CountSeparators(*before)}, {"skipped_lines", skipped_lines},
+                          {"outliers", args.outliers}, {"separators_rejected", 0},
+                          {"rejected", nlohmann::json::array()}};
+  // PCM sees the files' information (before unit weights replace it).
+  if (args.outliers == "pcm") {
+    outliers::TeamPcmOptions pcm;
+    pcm.pcm.probability = args.pcm_probability;
+    auto report = outliers::FilterTeam(pcm, &*team);
+    if (!report.ok()) return report.status();
+    extra.update(OutlierJson(args, *report, *outliers::Chi2Quantile(args.pcm_probability, 6)));
+  }
   if (Weights(args) == "unit") SetUnitInformation(&*team);
   consensus::TeamOptions options;
   options.agent = AgentOptionsFrom(args);
@@ -163,7 +227,10 @@ StatusOr<nlohmann::json> RunConsensusCase(const BenchConsensusArgs& args) {
   central_options.chordal_weights = options.agent.weights;
   const SolverSummary cs = SolvePoseGraph(central_options, &central);
   if (!cs.ok()) return Internal("centralised reference: " + cs.message);
-  return CaseJson(args, *team, *merged, *result, central, cs);
+  if (!args.out.empty()) CMAP_RETURN_IF_ERROR(WriteG2o(args.out, result->estimate));
+  nlohmann::json j = CaseJson(args, *team, *merged, *result, central, cs);
+  j.update(extra);
+  return j;
 }
 
 void RegisterBenchConsensusCommand(CLI::App& bench, int& exit_code) {
@@ -192,6 +259,12 @@ void RegisterBenchConsensusCommand(CLI::App& bench, int& exit_code) {
                   "stage 3: key indices per coarse rigid motion, 0 = one per robot");
   cmd->add_option("--threads", args->threads, "threads stepping the agents (same result for any count)")
       ->check(CLI::Range(1, 64));
+  cmd->add_option("--outliers", args->outliers, "none | pcm: pairwise consistency maximisation before the solve")
+      ->check(CLI::IsMember({"none", "pcm"}));
+  cmd->add_option("--pcm-probability", args->pcm_probability,
+                  "PCM: chi2_6 quantile probability of the consistency test")
+      ->check(CLI::Range(1e-9, 1.0 - 1e-9));
+  cmd->add_option("--out", args->out, "write the team's final estimate (every robot's vertices) as g2o");
   cmd->add_flag("--json", command->json, "print one JSON object");
   cmd->add_flag("--write-docs", command->write_docs,
                 "run the standard suite (DGS beside distributed-mapper, full mode with 2/5/10 robots on "

@@ -8,6 +8,7 @@
 
 #include "common/status.h"
 #include "consensus/agent.h"
+#include "outliers/pcm.h"
 
 namespace cmap::cli {
 
@@ -31,12 +32,21 @@ struct BenchConsensusArgs {
   int coarse_interval = consensus::AgentOptions{}.coarse_interval;
   int coarse_chunk = consensus::AgentOptions{}.coarse_chunk_poses;
   int threads = 1;
+  // Outlier rejection before the solve: "none" | "pcm" (outliers/team_pcm.h
+  // on every robot pair's separators and every robot's loop closures, with
+  // each robot's odometry from the input).
+  std::string outliers = "none";
+  double pcm_probability = ::cmap::outliers::PcmOptions{}.probability;
+  std::string out;  // non-empty: write the team's final estimate there (g2o)
 };
 
 // Runs the team and the centralised reference of the same graph and weights
 // (in the team's gauge) and returns the figures as one JSON object (keys as
-// `cmap bench consensus --json` prints them). Fails when the input cannot be
-// read, the team cannot be formed or a solve fails.
+// `cmap bench consensus --json` prints them). With outliers == "pcm" the
+// separators and loop closures PCM rejects are left out of both solves, and
+// the object lists them (`rejected`: [from, to] as the input's vertex ids).
+// Fails when the input cannot be read, the team cannot be formed, a solve
+// fails or `out` cannot be written.
 StatusOr<nlohmann::json> RunConsensusCase(const BenchConsensusArgs& args);
 
 // The standard suite written into docs/BENCHMARKS.md's `bench-consensus`
