@@ -132,8 +132,18 @@ int CountSeparators(const PoseGraph& merged) {
 // anyone can score them against labels of their own) and what it cost.
 nlohmann::json OutlierJson(const BenchConsensusArgs& args, const outliers::TeamPcmReport& report,
                            double threshold) {
-  nlohmann::json rejected = nlohmann::json::array();
-  for (const auto& v : report.rejected_separators) rejected.push_back({v.measurement.from, v.measurement.to});
+  // Parallel separators join the same two vertices (the 16-robot PCM set has
+  // an inlier and an outlier between one pair), so each rejected one also
+  // has its measurement [x, y, z, qx, qy, qz, qw] and verdict, in the same order.
+  nlohmann::json rejected = nlohmann::json::array(), measurements = nlohmann::json::array(),
+                 verdicts = nlohmann::json::array();
+  for (const auto& v : report.rejected_separators) {
+    rejected.push_back({v.measurement.from, v.measurement.to});
+    const auto& t = v.measurement.T_from_to.translation;
+    const auto& q = v.measurement.T_from_to.rotation;
+    measurements.push_back({t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()});
+    verdicts.push_back({{"verdict", outliers::VerdictName(v.verdict)}, {"consistent_with", v.consistent_with}});
+  }
   nlohmann::json rejected_closures = nlohmann::json::array();
   for (const auto& v : report.rejected_loop_closures)
     rejected_closures.push_back({v.measurement.from, v.measurement.to});
@@ -156,6 +166,8 @@ nlohmann::json OutlierJson(const BenchConsensusArgs& args, const outliers::TeamP
           {"separators_rejected", report.rejected_separators.size()},
           {"separators_invalid", invalid},
           {"rejected", rejected},
+          {"rejected_measurements", measurements},
+          {"rejected_verdicts", verdicts},
           {"loop_closures", report.loop_closures_total},
           {"loop_closures_rejected", report.rejected_loop_closures.size()},
           {"rejected_loop_closures", rejected_closures},
