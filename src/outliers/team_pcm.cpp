@@ -17,14 +17,33 @@ Identity IdentityOf(const PoseConstraint& c) {
   return {c.from, c.to, t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()};
 }
 
-// Each robot pair's separators, each once, from both robots' copies.
+// Both robots' copies of a separator are the same measurement when they
+// join the same vertices and agree to 1e-6 m and rad (MergeSubgraphs' rule;
+// upstream files round the two copies differently in the last digit).
+constexpr double kSameCopy = 1e-6;
+
+bool SameSeparator(const PoseConstraint& a, const PoseConstraint& b) {
+  return a.from == b.from && a.to == b.to && TranslationDistance(a.T_from_to, b.T_from_to) <= kSameCopy &&
+         RotationAngle(a.T_from_to, b.T_from_to) <= kSameCopy;
+}
+
+bool Contains(const std::map<std::pair<Key, Key>, std::vector<PoseConstraint>>& index, const PoseConstraint& c) {
+  const auto it = index.find({c.from, c.to});
+  if (it == index.end()) return false;
+  for (const auto& other : it->second) if (SameSeparator(other, c)) return true;
+  return false;
+}
+
+// Each robot pair's separators, each once: the copy of the robot that comes
+// first in `team` (the lower id, as ReadMultiRobotFolder orders them).
 std::map<std::pair<RobotId, RobotId>, std::vector<PoseConstraint>> SeparatorsByPair(
     const std::vector<RobotSubgraph>& team, int* total) {
   std::map<std::pair<RobotId, RobotId>, std::vector<PoseConstraint>> pairs;
-  std::set<Identity> seen;
+  std::map<std::pair<Key, Key>, std::vector<PoseConstraint>> seen;
   for (const auto& sub : team) {
     for (const auto& c : sub.separators) {
-      if (!seen.insert(IdentityOf(c)).second) continue;
+      if (Contains(seen, c)) continue;
+      seen[{c.from, c.to}].push_back(c);
       const RobotId other = KeyRobot(c.from) == sub.robot ? KeyRobot(c.to).value_or(-1)
                                                           : KeyRobot(c.from).value_or(-1);
       pairs[{std::min(sub.robot, other), std::max(sub.robot, other)}].push_back(c);
@@ -64,7 +83,7 @@ StatusOr<TeamPcmReport> FilterTeam(const TeamPcmOptions& options, std::vector<Ro
     inner.emplace(sub.robot, &sub.inner);
   }
   TeamPcmReport report;
-  std::set<Identity> drop_separators;
+  std::map<std::pair<Key, Key>, std::vector<PoseConstraint>> drop_separators;
   if (options.separators) {
     const OdometryChain empty = *OdometryChain::Build(PoseGraph());
     for (const auto& [pair, separators] : SeparatorsByPair(*team, &report.separators)) {
@@ -77,7 +96,7 @@ StatusOr<TeamPcmReport> FilterTeam(const TeamPcmOptions& options, std::vector<Ro
       if (!result.ok()) return result.status();
       report.separator_pairs.push_back(Report(*result, ThreadCpuSeconds() - start));
       for (const auto* v : result->Rejected()) {
-        drop_separators.insert(IdentityOf(v->measurement));
+        drop_separators[{v->measurement.from, v->measurement.to}].push_back(v->measurement);
         report.rejected_separators.push_back(*v);
       }
     }
@@ -99,7 +118,7 @@ StatusOr<TeamPcmReport> FilterTeam(const TeamPcmOptions& options, std::vector<Ro
   }
   for (auto& sub : *team) {
     std::vector<PoseConstraint> kept;
-    for (const auto& c : sub.separators) if (!drop_separators.count(IdentityOf(c))) kept.push_back(c);
+    for (const auto& c : sub.separators) if (!Contains(drop_separators, c)) kept.push_back(c);
     sub.separators = std::move(kept);
     if (drop_closures.count(sub.robot)) sub.inner = Without(sub.inner, drop_closures[sub.robot]);
   }

@@ -6,7 +6,10 @@
 // graphs and the pair's separators only, the computation the two peers of
 // a pair will each run on the data they exchange; this function only loops
 // over the pairs. A separator held by both robots (as ReadMultiRobotFolder
-// gives them) counts once; copies that are bit-identical are the same.
+// gives them) counts once: two copies joining the same vertices in the same
+// direction and agreeing to 1e-6 m and rad are one measurement, and the
+// lower robot's copy is the one tested; a rejection removes both copies.
+// Separators that differ by more (parallel measurements) stay apart.
 //
 // Not thread-safe for one team; the team is modified in place.
 #pragma once

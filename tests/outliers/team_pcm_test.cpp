@@ -86,5 +86,36 @@ TEST(FilterTeam, RejectsLoopClosureOutliersAndLeavesTheRestOfTheGraph) {
   EXPECT_EQ(team[0].inner.num_poses(), robot.graph.num_poses());
 }
 
+// Upstream files round the two robots' copies of a separator differently in
+// the last digit: one measurement, tested once, removed from both lists.
+TEST(FilterTeam, CopiesThatDifferByRoundingAreOneSeparator) {
+  std::mt19937 rng(31);
+  const testing::Noise noise;
+  auto a = testing::MakeRobot(0, 20, Pose3::Identity(), noise, rng);
+  auto b = testing::MakeRobot(1, 20, testing::RandomPose(rng, 3.0), noise, rng);
+  std::vector<RobotSubgraph> team(2);
+  team[0].robot = 0;
+  team[0].inner = a.graph;
+  team[1].robot = 1;
+  team[1].inner = b.graph;
+  for (int n = 0; n < 6; ++n) {
+    const auto c = testing::MakeSeparator(a, 3 * n, b, 19 - 3 * n, /*outlier=*/n == 5, noise, rng);
+    team[0].separators.push_back(c);
+    auto copy = c;
+    copy.T_from_to.rotation.x() += 1e-8;
+    copy.T_from_to.rotation.normalize();
+    team[1].separators.push_back(copy);
+  }
+  TeamPcmOptions options;
+  options.pcm.probability = 0.99;
+  auto report = FilterTeam(options, &team);
+  ASSERT_TRUE(report.ok()) << report.status().ToString();
+  EXPECT_EQ(report->separators, 6);
+  ASSERT_EQ(report->rejected_separators.size(), 1u);
+  EXPECT_EQ(report->rejected_separators[0].measurement.from, MakeKey(0, 15));
+  EXPECT_EQ(team[0].separators.size(), 5u);
+  EXPECT_EQ(team[1].separators.size(), 5u);
+}
+
 }  // namespace
 }  // namespace cmap::outliers
