@@ -43,7 +43,10 @@ namespace cmap::outliers {
 struct PcmOptions {
   // Probability of the chi-square quantile (6 degrees of freedom) that a
   // consistent pair's squared Mahalanobis distance must stay below:
-  // 0.90 -> 10.645, 0.95 -> 12.592, 0.99 -> 16.812.
+  // 0.90 -> 10.645, 0.95 -> 12.592, 0.99 -> 16.812. A pair of true inliers
+  // fails with probability 1 - p, and each failure can cost the maximum
+  // clique one inlier, so the share of inliers lost grows with the number
+  // of inliers per pair: raise p for pairs with many separators.
   double probability = 0.95;
   SegmentPoses segment_poses = SegmentPoses::kOdometry;
   CliqueOptions clique;
@@ -89,8 +92,9 @@ struct PcmResult {
 };
 
 // PCM on the separators between robots `a` and `b` (their inner graphs'
-// odometry chains). Separators that do not join a and b are rejected as
-// kWrongRobots.
+// odometry chains, built by the caller; options.segment_poses is not
+// consulted here). Separators that do not join a and b are rejected as
+// kWrongRobots. Either robot may be passed first: the pair is ordered.
 StatusOr<PcmResult> SeparatorConsistency(RobotId robot_a, const OdometryChain& a, RobotId robot_b,
                                          const OdometryChain& b,
                                          const std::vector<PoseConstraint>& separators,
