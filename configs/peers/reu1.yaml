@@ -26,3 +26,13 @@ loop:
   startup_wait_s: 120     # the front ends finish at different times; wait for the neighbours
   team_matching_quiet_s: 3
   team_matching_timeout_s: 60
+
+# The team map (peers/peer/peer_map.h): every keyframe's chunk is built in the
+# background from every scan_stride-th scan of its period, downsampled on
+# voxel_size_m, published once; the map is written to <out>/map/ after each
+# round (docs/ARCHITECTURE.md, "The team map over DDS", says why these values).
+map:
+  enabled: true
+  voxel_size_m: 0.2
+  scan_stride: 2
+  elevation_cell_size_m: 0.2

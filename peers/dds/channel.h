@@ -58,13 +58,18 @@ class Channel {
       ++stats.samples_sent;
       stats.bytes_sent += SerializedBytes(sample);
     }
+    if (remember_ && newest_only_) published_.clear();
     if (remember_) published_.push_back(std::move(sample));
   }
 
   // Keep every sample written, for Republish(): on transient-local topics
   // the writer's history is what late readers get, and it dies with the
-  // participant.
-  void RememberWrites() { remember_ = true; }
+  // participant. newest_only: keep only the last one written (a topic with
+  // one instance per writer, whose newest sample replaces the others).
+  void RememberWrites(bool newest_only = false) {
+    remember_ = true;
+    newest_only_ = newest_only;
+  }
   void Republish() {
     for (Idl sample : published_) writer_->write(&sample);
   }
@@ -89,6 +94,7 @@ class Channel {
   using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
   std::string name_;
   bool remember_ = false;
+  bool newest_only_ = false;
   std::vector<Idl> published_;
   eprosima::fastdds::dds::Topic* topic_ = nullptr;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;

@@ -403,37 +403,106 @@ StatusOr<matching::LandmarkSummary> FromIdl(const idl::LandmarkSummary& s,
   return out;
 }
 
-idl::MapChunk ToIdl(const MapChunk& c) {
+idl::MapChunk ToIdl(const map::MapChunk& c) {
   idl::MapChunk out;
   out.robot(static_cast<std::uint16_t>(c.robot));
-  out.chunk(c.chunk);
+  out.keyframe(c.keyframe);
   out.stamp_s(c.stamp_s);
-  out.T_enu_chunk(PoseToIdl(c.T_enu_chunk));
   out.voxel_size_m(c.voxel_size_m);
-  out.points_xyz(c.points_xyz);
+  const float* xyz = c.points_in_keyframe.data();
+  out.points_xyz().assign(xyz, xyz + 3 * c.points_in_keyframe.cols());
+  const std::uint8_t* rgb = c.rgb.data();
+  out.rgb().assign(rgb, rgb + 3 * c.rgb.cols());
   return out;
 }
 
-StatusOr<MapChunk> FromIdl(const idl::MapChunk& c, const ValidationContext& context) {
-  CMAP_RETURN_IF_ERROR(CheckRobot(c.robot(), context, "robot"));
-  if (!std::isfinite(c.stamp_s())) return InvalidArgument("non-finite stamp");
-  if (!std::isfinite(c.voxel_size_m()) || c.voxel_size_m() <= 0.0f) {
-    return InvalidArgument(fmt::format("voxel size {} m is not positive", c.voxel_size_m()));
+// Named first ("unknown_robot: ..."), as map::ValidateMapChunk names its
+// reasons, so the rejection log can count by reason.
+StatusOr<map::MapChunk> FromIdl(const idl::MapChunk& c, const ValidationContext& context) {
+  if (Status st = CheckRobot(c.robot(), context, "robot"); !st.ok()) {
+    return InvalidArgument("unknown_robot: " + st.message());
   }
-  if (c.points_xyz().size() % 3 != 0) {
-    return InvalidArgument(fmt::format("{} point coordinates, not a multiple of 3",
-                                       c.points_xyz().size()));
+  if (KeyRobot(c.keyframe()) != static_cast<RobotId>(c.robot())) {
+    return InvalidArgument(fmt::format("robot_key_mismatch: keyframe {} is not robot {}'s",
+                                       KeyToString(c.keyframe()), c.robot()));
   }
-  if (!AllFinite(c.points_xyz())) return InvalidArgument("non-finite point");
-  auto pose = PoseFromIdl(c.T_enu_chunk(), "T_enu_chunk");
-  if (!pose.ok()) return pose.status();
-  MapChunk out;
+  if (!std::isfinite(c.stamp_s())) return InvalidArgument("non_finite_stamp: the chunk's stamp");
+  const std::size_t coordinates = c.points_xyz().size();
+  if (coordinates % 3 != 0) {
+    return InvalidArgument(fmt::format("truncated: {} point coordinates, not a multiple of 3", coordinates));
+  }
+  const std::size_t points = coordinates / 3;
+  // Before anything is copied: an oversized chunk costs nothing more.
+  if (points > static_cast<std::size_t>(context.chunk_limits.max_points)) {
+    return InvalidArgument(fmt::format("too_many_points: {} points, at most {}", points,
+                                       context.chunk_limits.max_points));
+  }
+  if (!c.rgb().empty() && c.rgb().size() != coordinates) {
+    return InvalidArgument(fmt::format("rgb_size_mismatch: {} colour values for {} points",
+                                       c.rgb().size(), points));
+  }
+  map::MapChunk out;
   out.robot = c.robot();
-  out.chunk = c.chunk();
+  out.keyframe = c.keyframe();
   out.stamp_s = c.stamp_s();
-  out.T_enu_chunk = *pose;
   out.voxel_size_m = c.voxel_size_m();
-  out.points_xyz = c.points_xyz();
+  const auto cols = static_cast<Eigen::Index>(points);
+  out.points_in_keyframe = Eigen::Map<const Eigen::Matrix3Xf>(c.points_xyz().data(), 3, cols);
+  if (!c.rgb().empty()) {
+    out.rgb = Eigen::Map<const Eigen::Matrix<std::uint8_t, 3, Eigen::Dynamic>>(c.rgb().data(), 3, cols);
+  }
+  CMAP_RETURN_IF_ERROR(map::ValidateMapChunk(out, context.chunk_limits));
+  return out;
+}
+
+idl::MapTrajectory ToIdl(const MapTrajectory& t) {
+  idl::MapTrajectory out;
+  out.robot(static_cast<std::uint16_t>(t.robot));
+  out.incarnation(t.incarnation);
+  out.round(t.round);
+  out.publication(t.publication);
+  out.num_separators(t.num_separators);
+  out.keys().reserve(t.T_team_keyframe.size());
+  out.poses().reserve(7 * t.T_team_keyframe.size());
+  for (const auto& [key, pose] : t.T_team_keyframe) {
+    out.keys().push_back(key);
+    Append(pose, &out.poses());
+  }
+  return out;
+}
+
+StatusOr<MapTrajectory> FromIdl(const idl::MapTrajectory& t, const ValidationContext& context) {
+  if (Status st = CheckRobot(t.robot(), context, "robot"); !st.ok()) {
+    return InvalidArgument("unknown_robot: " + st.message());
+  }
+  if (t.incarnation() == 0) return InvalidArgument("invalid_header: incarnation 0 (incarnations start at 1)");
+  if (t.poses().size() != 7 * t.keys().size()) {
+    return InvalidArgument(fmt::format("truncated: {} pose values for {} keys (7 per key)",
+                                       t.poses().size(), t.keys().size()));
+  }
+  if (t.keys().size() > static_cast<std::size_t>(context.max_trajectory_keys)) {
+    return InvalidArgument(fmt::format("too_many_keys: {} keys, at most {}", t.keys().size(),
+                                       context.max_trajectory_keys));
+  }
+  MapTrajectory out;
+  out.robot = t.robot();
+  out.incarnation = t.incarnation();
+  out.round = t.round();
+  out.publication = t.publication();
+  out.num_separators = t.num_separators();
+  for (std::size_t i = 0; i < t.keys().size(); ++i) {
+    const Key key = t.keys()[i];
+    if (KeyRobot(key) != out.robot) {
+      return InvalidArgument(fmt::format("robot_key_mismatch: key {} is not robot {}'s",
+                                         KeyToString(key), out.robot));
+    }
+    const double* v = t.poses().data() + 7 * i;
+    const Pose3 pose = PoseFromValues(v, v + 3);
+    CMAP_RETURN_IF_ERROR(map::ValidatePose(pose, "keyframe " + KeyToString(key)));
+    if (!out.T_team_keyframe.emplace(key, pose.Normalized()).second) {
+      return InvalidArgument(fmt::format("duplicate_key: key {} appears twice", KeyToString(key)));
+    }
+  }
   return out;
 }
 

@@ -18,6 +18,7 @@
 #include "Mapping.h"
 #include "common/status.h"
 #include "consensus/messages.h"
+#include "map/map_chunk.h"
 #include "matching/types.h"
 #include "peers/dds/samples.h"
 
@@ -28,6 +29,10 @@ struct ValidationContext {
   RobotId self = 0;
   // The team. Empty: any robot a key can encode (0 .. kMaxRobots-1).
   std::set<RobotId> known_robots;
+  // What a map chunk may be (oversized, too far, ...) and how many keys a
+  // map trajectory may carry, so a hostile sample costs bounded memory.
+  map::MapChunkLimits chunk_limits;
+  int max_trajectory_keys = 1 << 20;
 
   bool IsKnown(RobotId robot) const;
 };
@@ -40,7 +45,8 @@ idl::PeerStatus ToIdl(const consensus::PeerStatus& m, std::uint16_t destination)
 idl::CoarseContributions ToIdl(const consensus::CoarseContribution& m, std::uint16_t destination);
 idl::SeparatorConstraint ToIdl(const SeparatorSample& s);
 idl::LandmarkSummary ToIdl(const matching::LandmarkSummary& s);
-idl::MapChunk ToIdl(const MapChunk& c);
+idl::MapChunk ToIdl(const map::MapChunk& c);
+idl::MapTrajectory ToIdl(const MapTrajectory& t);
 
 // Wire -> plain, validated. The sender of a consensus message must be a
 // known robot other than `context.self`, and every key it carries must be
@@ -66,9 +72,18 @@ StatusOr<SeparatorSample> FromIdl(const idl::SeparatorConstraint& s,
 // A known robot, a finite stamp, a valid pose, and matching::ValidateSummary.
 StatusOr<matching::LandmarkSummary> FromIdl(const idl::LandmarkSummary& s,
                                             const ValidationContext& context);
-// A known robot, finite stamp and points, a whole number of points, a
-// valid pose, a positive voxel size.
-StatusOr<MapChunk> FromIdl(const idl::MapChunk& c, const ValidationContext& context);
+// Map topics. Every error message starts with the reason's name, so the
+// rejection log counts them by reason: unknown_robot, robot_key_mismatch
+// (a keyframe or key of another robot), non_finite_stamp, truncated (a
+// sequence that is not 3 values a point or 7 a key), too_many_points
+// (oversized: more than context.chunk_limits.max_points, checked before
+// anything is copied), rgb_size_mismatch, then map::ValidateMapChunk's
+// (empty, non_finite_point, point_too_far, voxel_size_out_of_range).
+StatusOr<map::MapChunk> FromIdl(const idl::MapChunk& c, const ValidationContext& context);
+// unknown_robot, invalid_header (incarnation 0), truncated, too_many_keys,
+// robot_key_mismatch, invalid_pose (non-finite or a quaternion further than
+// 1e-6 from unit norm; accepted ones are normalised), duplicate_key.
+StatusOr<MapTrajectory> FromIdl(const idl::MapTrajectory& t, const ValidationContext& context);
 
 // The serialised size of a sample (CDR payload plus the 4-byte
 // encapsulation), the bytes it takes on the wire before RTPS headers.

@@ -86,6 +86,7 @@ int ClaimedRobot(const idl::CoarseContributions& m) { return m.sender(); }
 int ClaimedRobot(const idl::SeparatorConstraint& s) { return s.publisher(); }
 int ClaimedRobot(const idl::LandmarkSummary& s) { return s.robot(); }
 int ClaimedRobot(const idl::MapChunk& c) { return c.robot(); }
+int ClaimedRobot(const idl::MapTrajectory& t) { return t.robot(); }
 
 }  // namespace
 
@@ -125,6 +126,7 @@ struct DdsTransport::Impl {
   Channel<idl::SeparatorConstraint, idl::SeparatorConstraintPubSubType> separators;
   Channel<idl::LandmarkSummary, idl::LandmarkSummaryPubSubType> landmarks;
   Channel<idl::MapChunk, idl::MapChunkPubSubType> chunks;
+  Channel<idl::MapTrajectory, idl::MapTrajectoryPubSubType> trajectories;
   int next_consensus_channel = 0;  // round robin, so no topic starves the others
 };
 
@@ -149,7 +151,8 @@ Status DdsTransport::Impl::Open() {
   CMAP_RETURN_IF_ERROR(coarse.Open(participant, pub, sub, CoarseContributionsQos(options), options));
   CMAP_RETURN_IF_ERROR(separators.Open(participant, pub, sub, SeparatorsQos(), options));
   CMAP_RETURN_IF_ERROR(landmarks.Open(participant, pub, sub, LandmarksQos(), options));
-  return chunks.Open(participant, pub, sub, MapChunksQos(), options);
+  CMAP_RETURN_IF_ERROR(chunks.Open(participant, pub, sub, MapChunksQos(), options));
+  return trajectories.Open(participant, pub, sub, MapTrajectoriesQos(), options);
 }
 
 // The next sample on `channel` that is addressed to this peer and valid;
@@ -226,6 +229,7 @@ StatusOr<std::unique_ptr<DdsTransport>> DdsTransport::Create(RobotId self, std::
   impl->separators.RememberWrites();
   impl->landmarks.RememberWrites();
   impl->chunks.RememberWrites();
+  impl->trajectories.RememberWrites(/*newest_only=*/true);
   CMAP_RETURN_IF_ERROR(impl->Open());
   return std::unique_ptr<DdsTransport>(new DdsTransport(std::move(impl)));
 }
@@ -265,7 +269,10 @@ void DdsTransport::PublishSeparator(const SeparatorSample& separator) {
 void DdsTransport::PublishLandmarks(const matching::LandmarkSummary& summary) {
   impl_->landmarks.Write(ToIdl(summary));
 }
-void DdsTransport::PublishMapChunk(const MapChunk& chunk) { impl_->chunks.Write(ToIdl(chunk)); }
+void DdsTransport::PublishMapChunk(const map::MapChunk& chunk) { impl_->chunks.Write(ToIdl(chunk)); }
+void DdsTransport::PublishMapTrajectory(const MapTrajectory& trajectory) {
+  impl_->trajectories.Write(ToIdl(trajectory));
+}
 
 namespace {
 template <typename Plain, typename Take>
@@ -282,8 +289,11 @@ std::vector<SeparatorSample> DdsTransport::TakeSeparators() {
 std::vector<matching::LandmarkSummary> DdsTransport::TakeLandmarks() {
   return TakeAll<matching::LandmarkSummary>([this] { return impl_->TakeValid<matching::LandmarkSummary>(impl_->landmarks); });
 }
-std::vector<MapChunk> DdsTransport::TakeMapChunks() {
-  return TakeAll<MapChunk>([this] { return impl_->TakeValid<MapChunk>(impl_->chunks); });
+std::vector<map::MapChunk> DdsTransport::TakeMapChunks() {
+  return TakeAll<map::MapChunk>([this] { return impl_->TakeValid<map::MapChunk>(impl_->chunks); });
+}
+std::vector<MapTrajectory> DdsTransport::TakeMapTrajectories() {
+  return TakeAll<MapTrajectory>([this] { return impl_->TakeValid<MapTrajectory>(impl_->trajectories); });
 }
 
 Status DdsTransport::Rejoin() {
@@ -293,6 +303,7 @@ Status DdsTransport::Rejoin() {
   impl_->separators.Republish();
   impl_->landmarks.Republish();
   impl_->chunks.Republish();
+  impl_->trajectories.Republish();
   return Status::Ok();
 }
 
@@ -304,9 +315,13 @@ std::map<std::string, TopicStats> DdsTransport::stats() const {
           {i.estimates.name(), i.estimates.stats},   {i.status.name(), i.status.stats},
           {i.coarse.name(), i.coarse.stats},
           {i.separators.name(), i.separators.stats}, {i.landmarks.name(), i.landmarks.stats},
-          {i.chunks.name(), i.chunks.stats}};
+          {i.chunks.name(), i.chunks.stats},         {i.trajectories.name(), i.trajectories.stats}};
 }
 
 std::uint64_t DdsTransport::samples_rejected() const { return impl_->rejections.total(); }
+
+std::map<std::string, std::uint64_t> DdsTransport::rejections_by_reason() const {
+  return impl_->rejections.by_reason();
+}
 
 }  // namespace cmap::peers

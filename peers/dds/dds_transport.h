@@ -1,5 +1,6 @@
 // DdsTransport: consensus::Transport on eProsima Fast DDS, plus the mapping
-// topics (landmark summaries, separators, map chunks) a peer shares.
+// topics (landmark summaries, separators, map chunks, map trajectories) a
+// peer shares.
 //
 // One DomainParticipant per peer (named "cmap-peer/<robot>"), one topic per
 // message type in DdsOptions::domain_id, QoS per topic as in qos.h and
@@ -26,6 +27,7 @@
 
 #include "common/status.h"
 #include "consensus/transport.h"
+#include "map/map_chunk.h"
 #include "matching/types.h"
 #include "peers/dds/dds_options.h"
 #include "peers/dds/samples.h"
@@ -68,8 +70,12 @@ class DdsTransport : public consensus::Transport {
   std::vector<SeparatorSample> TakeSeparators();
   void PublishLandmarks(const matching::LandmarkSummary& summary);
   std::vector<matching::LandmarkSummary> TakeLandmarks();
-  void PublishMapChunk(const MapChunk& chunk);
-  std::vector<MapChunk> TakeMapChunks();
+  void PublishMapChunk(const map::MapChunk& chunk);
+  std::vector<map::MapChunk> TakeMapChunks();
+  // One instance per robot: the newest replaces the previous one, also in
+  // what Rejoin writes again.
+  void PublishMapTrajectory(const MapTrajectory& trajectory);
+  std::vector<MapTrajectory> TakeMapTrajectories();
 
   // Leaves the domain and joins it again with a new participant, then
   // writes again every separator, landmark summary and map chunk published
@@ -85,6 +91,8 @@ class DdsTransport : public consensus::Transport {
   // Per topic name ("cmap/peer_status", ...).
   std::map<std::string, TopicStats> stats() const;
   std::uint64_t samples_rejected() const;
+  // Rejections by "<topic>/<reason>" (RejectionLog::by_reason).
+  std::map<std::string, std::uint64_t> rejections_by_reason() const;
 
  private:
   struct Impl;

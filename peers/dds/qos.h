@@ -32,6 +32,7 @@ TopicQos CoarseContributionsQos(const DdsOptions& options);
 TopicQos LandmarksQos();
 TopicQos SeparatorsQos();
 TopicQos MapChunksQos();
+TopicQos MapTrajectoriesQos();
 
 // The participant of robot `robot`: named ParticipantName(robot), leases
 // and transports from `options`.

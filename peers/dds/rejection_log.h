@@ -1,5 +1,6 @@
-// Counts received samples that failed validation, per topic, and logs the
-// first rejection on each topic with what was wrong (a misbehaving peer
+// Counts received samples that failed validation, per topic and per reason
+// (the leading snake_case word of the error message, "non_finite_point: ...",
+// else "invalid"), and logs the first rejection on each topic with what was wrong (a misbehaving peer
 // would otherwise flood the log at its publishing rate). Not thread-safe:
 // used from the thread that takes samples.
 #pragma once
@@ -21,9 +22,16 @@ class RejectionLog {
   std::uint64_t count(const std::string& topic) const;
   std::uint64_t total() const { return total_; }
   const std::map<std::string, std::uint64_t>& by_topic() const { return counts_; }
+  // "<topic>/<reason>" -> count, e.g. "cmap/map_chunks/non_finite_point".
+  const std::map<std::string, std::uint64_t>& by_reason() const { return reasons_; }
+
+  // The reason a rejection message names: its leading [a-z_]+ word when a
+  // ':' follows it, else "invalid".
+  static std::string ReasonOf(const std::string& message);
 
  private:
   std::map<std::string, std::uint64_t> counts_;
+  std::map<std::string, std::uint64_t> reasons_;
   std::uint64_t total_ = 0;
 };
 

@@ -1,10 +1,11 @@
 // Plain values for the mapping topics that no other module defines yet:
-// separator constraints as shared between robots, and map chunks. The
+// separator constraints as shared between robots, and map trajectories. The
 // consensus messages are consensus/messages.h and landmark summaries are
-// matching::LandmarkSummary; nothing here mentions DDS.
+// matching::LandmarkSummary, map chunks map::MapChunk; nothing here mentions DDS.
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <vector>
 
 #include "geometry/pose3.h"
@@ -30,14 +31,23 @@ struct SeparatorSample {
   float score = 1.0f;
 };
 
-// A voxel-downsampled piece of one robot's map for the global map.
-struct MapChunk {
+// Map chunks are map::MapChunk (map/map_chunk.h).
+
+// A robot's newest keyframe poses for the team map (idl::MapTrajectory).
+struct MapTrajectory {
   RobotId robot = 0;
-  std::uint32_t chunk = 0;
-  double stamp_s = 0.0;
-  Pose3 T_enu_chunk;
-  float voxel_size_m = 0.0f;
-  std::vector<float> points_xyz;  // 3 floats per point, metres, chunk frame
+  std::uint32_t incarnation = 1;
+  std::uint32_t round = 0;
+  std::uint32_t publication = 0;     // +1 per publication within an incarnation
+  std::uint32_t num_separators = 0;  // > 0: the poses are in the team's frame
+  std::map<Key, Pose3> T_team_keyframe;  // every key is the robot's
+
+  // True when this publication replaces `other` of the same robot: a newer
+  // incarnation, or the same one with a higher publication number.
+  bool NewerThan(const MapTrajectory& other) const {
+    return incarnation != other.incarnation ? incarnation > other.incarnation
+                                            : publication > other.publication;
+  }
 };
 
 }  // namespace cmap::peers

@@ -124,6 +124,13 @@ StatusOr<std::unique_ptr<Peer>> Peer::Create(const PeerConfig& config) {
     peer->front_end_ = std::move(front_end);
     peer->team_matching_ = config.front_end.team_matching ? TeamMatching::kWaitingForRound : TeamMatching::kOff;
   }
+  if (config.map.enabled && !config.dataset.empty()) {
+    auto map = PeerMap::Create(config.map, config.robot_id, config.dataset,
+                               config.front_end.keyframe_period_s,
+                               (std::filesystem::path(config.output_dir) / "map").string());
+    if (!map.ok()) return map.status();
+    peer->map_ = std::move(*map);
+  }
   CMAP_RETURN_IF_ERROR(peer->Persist());
   auto transport = DdsTransport::Create(config.robot_id, peer->state_.team, config.dds);
   if (!transport.ok()) return transport.status();
@@ -168,6 +175,11 @@ Status Peer::Start(const std::atomic<bool>& stop) {
   if (!agent.ok()) return agent.status();
   agent_ = std::move(*agent);
   live_ = transport_->LiveRobots();
+  if (map_) {
+    std::vector<Key> keyframes;
+    for (const auto& [key, pose] : agent_->problem().inner.poses()) keyframes.push_back(key);
+    map_->AddOwnKeyframes(keyframes);
+  }
   // Recording time goes on from where a restarted peer had played to.
   const double played = std::max(0.0, state_.played_until_s);
   const double rate = config_.loop.playback_rate;
@@ -230,6 +242,10 @@ void Peer::StepPlayback() {
                                           sub.inner.constraints().end());
   if (Status st = agent_->Extend(poses, edges); !st.ok()) {
     spdlog::error("graph up to {:.0f} s of the recording not added: {}", next_epoch_s_, st.message());
+  } else if (map_) {
+    std::vector<Key> keyframes;
+    for (const auto& [key, pose] : poses) keyframes.push_back(key);
+    map_->AddOwnKeyframes(keyframes);
   }
   for (std::size_t i = old_separators; i < sub.separators.size(); ++i) {
     const PoseConstraint& c = sub.separators[i];
@@ -305,6 +321,36 @@ void Peer::StepTeamMatching() {
       team_matching_ = TeamMatching::kDone;
       return;
   }
+}
+
+// Hands chunks and trajectories between the transport and the map; the
+// map's worker does the work.
+void Peer::StepMap() {
+  if (!map_) return;
+  for (const map::MapChunk& c : map_->TakeBuiltChunks()) transport_->PublishMapChunk(c);
+  for (map::MapChunk& c : transport_->TakeMapChunks()) map_->AddChunk(std::move(c));
+  for (MapTrajectory& t : transport_->TakeMapTrajectories()) {
+    if (t.robot != config_.robot_id) map_->AddTrajectory(std::move(t));
+  }
+}
+
+// After a finished round: the own keyframes' estimates, for everyone's map
+// (and this peer's), and the files written with them.
+void Peer::PublishTrajectory() {
+  if (!map_) return;
+  MapTrajectory t;
+  t.robot = config_.robot_id;
+  t.incarnation = state_.incarnation;
+  t.round = agent_->summary().round;
+  t.publication = ++trajectory_publication_;
+  t.num_separators = static_cast<std::uint32_t>(agent_->problem().separators.size());
+  const PoseGraph& inner = agent_->problem().inner;
+  for (const auto& [key, pose] : agent_->estimate()) {
+    if (KeyRobot(key) == config_.robot_id && inner.HasPose(key)) t.T_team_keyframe.emplace(key, pose);
+  }
+  transport_->PublishMapTrajectory(t);
+  map_->AddTrajectory(std::move(t));
+  map_->RequestWrite();
 }
 
 void Peer::WatchMembership() {
@@ -385,6 +431,8 @@ Status Peer::WriteOutputs(bool estimate) {
   r.summary = agent_->summary();
   r.topics = transport_->stats();
   r.samples_rejected = transport_->samples_rejected();
+  r.rejections_by_reason = transport_->rejections_by_reason();
+  if (map_) r.map = map_->stats();
   if (front_end_) {
     static constexpr const char* kPhase[] = {"off", "waiting_for_round", "collecting_summaries", "matching", "done"};
     r.front_end = front_end_->stats();
@@ -392,6 +440,8 @@ Status Peer::WriteOutputs(bool estimate) {
     r.front_end_phase = kPhase[static_cast<int>(team_matching_)];
     r.busy = (team_matching_ != TeamMatching::kOff && team_matching_ != TeamMatching::kDone) || Playing();
   }
+  // Own chunks still to build and publish: the map is not the team's yet.
+  if (r.map) r.busy = r.busy || r.map->building();
   return WriteStatusJson(paths_.status_json, r);
 }
 
@@ -404,6 +454,7 @@ Status Peer::Run(const std::atomic<bool>& stop) {
     WatchMembership();
     StepPlayback();
     StepTeamMatching();
+    StepMap();
     const bool worked = agent_->Step(Now());
     dirty_ |= worked;
     const double now = Now();
@@ -419,6 +470,7 @@ Status Peer::Run(const std::atomic<bool>& stop) {
       spdlog::info("round {} {} after {:.3f} s: sweeps {}/{}/{}, local cost {:.6g}", s.round,
                    consensus::TerminationName(s.termination), now - round_started_s_,
                    s.sweeps_rotation, s.sweeps_pose, s.sweeps_refine, s.local_cost);
+      PublishTrajectory();
     }
     if (finished || (dirty_ && now - last_persist_s_ >= config_.loop.persist_interval_s)) {
       CMAP_RETURN_IF_ERROR(Persist());
@@ -433,6 +485,10 @@ Status Peer::Run(const std::atomic<bool>& stop) {
   spdlog::info("stopping: round {} {}", agent_->summary().round,
                consensus::TerminationName(agent_->summary().termination));
   CMAP_RETURN_IF_ERROR(Persist());
+  if (map_) {
+    StepMap();  // what arrived last
+    if (Status st = map_->Finish(); !st.ok()) spdlog::error("team map: {}", st.message());
+  }
   return WriteOutputs(true);
 }
 

@@ -45,6 +45,7 @@
 #include "mapping/robot_front_end.h"
 #include "peers/dds/dds_transport.h"
 #include "peers/peer/peer_config.h"
+#include "peers/peer/peer_map.h"
 #include "peers/peer/peer_outputs.h"
 #include "peers/peer/peer_state.h"
 
@@ -71,6 +72,8 @@ class Peer {
   bool Playing() const;
   void StepPlayback();
   void StepTeamMatching();
+  void StepMap();
+  void PublishTrajectory();
   void WatchMembership();
   Status RejoinAfterStop();
   Status Persist();
@@ -93,6 +96,8 @@ class Peer {
   std::map<Key, Pose3> matching_estimate_;  // the team estimate matching runs against
   int next_keyframe_ = 0;
   std::vector<PoseConstraint> matched_;
+  std::unique_ptr<PeerMap> map_;  // null without a recording or with map.enabled false
+  std::uint32_t trajectory_publication_ = 0;
   // Online mode (loop.playback_rate > 0).
   double playback_start_s_ = 0.0;  // Now() when the agent started: recording time 0
   double next_epoch_s_ = 0.0;      // recording time the front end plays to next

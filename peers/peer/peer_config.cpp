@@ -108,6 +108,14 @@ void ReadLoop(YamlMapReader& r, PeerLoopOptions* o) {
       .Optional("online_epoch_s", &o->online_epoch_s);
 }
 
+void ReadMap(YamlMapReader& r, PeerMapOptions* o) {
+  r.Optional("enabled", &o->enabled)
+      .Optional("voxel_size_m", &o->voxel_size_m)
+      .Optional("scan_stride", &o->scan_stride)
+      .Optional("elevation_cell_size_m", &o->elevation_cell_size_m)
+      .Optional("max_pending_chunks", &o->max_pending_chunks);
+}
+
 const char* ModeName(consensus::Mode m) { return m == consensus::Mode::kFull ? "full" : "dgs"; }
 const char* WeightsName(ChordalWeights w) {
   return w == ChordalWeights::kInformation ? "information" : "unit";
@@ -141,6 +149,7 @@ bool PeerConfig::IsValid(std::string* why) const {
   }
   if (!g2o_folder.empty() && !dataset.empty()) return fail("data: give g2o_folder or dataset, not both");
   if (!front_end.IsValid(&inner)) return fail(inner);
+  if (!map.IsValid(&inner)) return fail(inner);
   return true;
 }
 
@@ -158,6 +167,7 @@ StatusOr<PeerConfig> LoadPeerConfig(const std::string& path) {
     ReadConsensus(r, &config.consensus);
   }));
   CMAP_RETURN_IF_ERROR(ReadSection(top, "loop", [&](YamlMapReader& r) { ReadLoop(r, &config.loop); }));
+  CMAP_RETURN_IF_ERROR(ReadSection(top, "map", [&](YamlMapReader& r) { ReadMap(r, &config.map); }));
   CMAP_RETURN_IF_ERROR(ReadSection(top, "output", [&](YamlMapReader& r) {
     r.Optional("dir", &config.output_dir);
   }));
@@ -225,6 +235,13 @@ std::string PeerConfigToYaml(const PeerConfig& c) {
       << YAML::Key << "team_matching_timeout_s" << YAML::Value << c.loop.team_matching_timeout_s
       << YAML::Key << "playback_rate" << YAML::Value << c.loop.playback_rate
       << YAML::Key << "online_epoch_s" << YAML::Value << c.loop.online_epoch_s
+      << YAML::EndMap;
+  out << YAML::Key << "map" << YAML::Value << YAML::BeginMap
+      << YAML::Key << "enabled" << YAML::Value << c.map.enabled
+      << YAML::Key << "voxel_size_m" << YAML::Value << c.map.voxel_size_m
+      << YAML::Key << "scan_stride" << YAML::Value << c.map.scan_stride
+      << YAML::Key << "elevation_cell_size_m" << YAML::Value << c.map.elevation_cell_size_m
+      << YAML::Key << "max_pending_chunks" << YAML::Value << c.map.max_pending_chunks
       << YAML::EndMap;
   out << YAML::Key << "output" << YAML::Value << YAML::BeginMap << YAML::Key << "dir"
       << YAML::Value << c.output_dir << YAML::EndMap;

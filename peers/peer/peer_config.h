@@ -13,6 +13,8 @@
 //              loss: a RobustLoss ("none", "huber:1.5") for the local solves
 //   loop:      {idle_sleep_s, startup_wait_s, persist_interval_s, status_interval_s,
 //               team_matching_quiet_s, team_matching_timeout_s, playback_rate, online_epoch_s}
+//   map:       PeerMapOptions fields (peer_map.h): {enabled, voxel_size_m,
+//              scan_stride, elevation_cell_size_m, max_pending_chunks}
 //   output:    {dir}
 // A key nothing reads is an error naming the key and the file.
 #pragma once
@@ -24,6 +26,7 @@
 #include "io/g2o_io.h"
 #include "mapping/robot_front_end.h"
 #include "peers/dds/dds_options.h"
+#include "peers/peer/peer_map.h"
 
 namespace cmap::peers {
 
@@ -62,6 +65,7 @@ struct PeerConfig {
   InformationPolicy information = InformationPolicy::kStrict;
   consensus::AgentOptions consensus;
   PeerLoopOptions loop;
+  PeerMapOptions map;               // the team map (recording runs)
   std::string output_dir;           // estimate, status, state and logs
   mapping::FrontEndOptions front_end;  // loaded from front_end_config
 

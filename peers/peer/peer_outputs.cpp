@@ -21,6 +21,34 @@ json TopicsJson(const std::map<std::string, TopicStats>& topics) {
   return out;
 }
 
+// Bytes of the two map topics beside the counts of what the map did.
+json MapJson(const PeerMapStats& m, const std::map<std::string, TopicStats>& topics) {
+  auto sent = [&topics](const char* topic) {
+    const auto it = topics.find(topic);
+    return it == topics.end() ? std::uint64_t{0} : it->second.bytes_sent;
+  };
+  return {{"own_keyframes", m.own_keyframes},
+          {"chunks_built", m.chunks_built},
+          {"chunk_build_failures", m.chunk_build_failures},
+          {"build_cpu_s", m.build_cpu_s},
+          {"build_wall_s", m.build_wall_s},
+          {"building", m.building()},
+          {"chunks_received", m.chunks_received},
+          {"chunks_republished", m.chunks_republished},
+          {"chunks_pending", m.chunks_pending},
+          {"chunks_placed", m.chunks_placed},
+          {"trajectories_applied", m.trajectories_applied},
+          {"trajectories_stale", m.trajectories_stale},
+          {"voxels", m.voxels},
+          {"elevation_cells", m.elevation_cells},
+          {"writes", m.writes},
+          {"write_wall_s", m.write_wall_s},
+          {"robots", m.robots_in_map},
+          {"rejections", m.rejections},
+          {"chunk_bytes_sent", sent("cmap/map_chunks")},
+          {"trajectory_bytes_sent", sent("cmap/map_trajectories")}};
+}
+
 }  // namespace
 
 nlohmann::json FrontEndStatsJson(const mapping::FrontEndStats& f) {
@@ -81,7 +109,9 @@ Status WriteStatusJson(const std::string& path, const PeerStatusReport& r) {
       {"agent_bytes_sent_by_type", agent_bytes},
       {"agent_messages_rejected", s.messages_rejected},
       {"samples_rejected", r.samples_rejected},
+      {"rejections_by_reason", r.rejections_by_reason},
       {"topics", TopicsJson(r.topics)}};
+  if (r.map) j["map"] = MapJson(*r.map, r.topics);
   if (r.front_end) {
     json f = FrontEndStatsJson(*r.front_end);
     f["phase"] = r.front_end_phase;

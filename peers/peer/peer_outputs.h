@@ -3,7 +3,10 @@
 //   estimate.tum  own poses T_world_pose; stamp = the recording's stamp of the
 //                 vertex (KeyIndex * keyframe period), or the index for a g2o team
 //   estimate.g2o  own vertices at the estimate with the inner constraints
-//   status.json   see PeerStatusReport (front-end counts under "front_end")
+//   status.json   see PeerStatusReport (front-end counts under "front_end",
+//                 the team map's under "map", bytes per topic under "topics")
+//   map/          the team map's files (peer_map.h): cloud.ply, cloud.pcd,
+//                 elevation.tif, elevation.png
 //   state.json    the persisted state (peer_state.h)
 #pragma once
 
@@ -18,6 +21,7 @@
 #include "consensus/agent.h"
 #include "mapping/robot_front_end.h"
 #include "peers/dds/dds_transport.h"
+#include "peers/peer/peer_map.h"
 
 namespace cmap::peers {
 
@@ -47,6 +51,8 @@ struct PeerStatusReport {
   consensus::AgentSummary summary;
   std::map<std::string, TopicStats> topics;
   std::uint64_t samples_rejected = 0;
+  std::map<std::string, std::uint64_t> rejections_by_reason;  // "<topic>/<reason>"
+  std::optional<PeerMapStats> map;  // with a team map
   // Recording runs: team matching is still to come or under way, so a
   // finished round is not the end (status.json's "done" stays false).
   bool busy = false;

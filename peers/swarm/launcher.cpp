@@ -255,9 +255,14 @@ bool Launcher::Wait(double timeout_s, double* seconds, std::string* message) {
   return false;
 }
 
+// SIGTERM to every peer first, so they write their last outputs (the team
+// map's files among them) side by side; then each gets its grace.
 void Launcher::StopAll() {
   for (PeerSlot& s : slots_) {
-    if (s.process) s.process->Stop(5.0);
+    if (s.process) s.process->Signal(SIGTERM);
+  }
+  for (PeerSlot& s : slots_) {
+    if (s.process) s.process->Stop(20.0);
   }
 }
 

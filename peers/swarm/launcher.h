@@ -46,6 +46,10 @@ struct RobotReport {
   int separators = 0;
   std::uint64_t bytes_sent = 0;  // DDS serialised bytes, all topics
   std::map<std::string, TopicStats> topics;
+  // The team map's share of bytes_sent: its chunks (cmap/map_chunks) and its
+  // trajectories (cmap/map_trajectories).
+  std::uint64_t chunk_bytes_sent = 0;
+  std::uint64_t trajectory_bytes_sent = 0;
   std::optional<double> ate_m;   // RMSE against ground truth after one team-wide SE(3) alignment
   // Recordings only (the front end's and the dataset's figures):
   std::optional<double> ate_odometry_m;  // dead reckoning from the true start pose

@@ -55,6 +55,12 @@ StatusOr<RobotReport> ReadPeerReport(const PeerOutcome& peer) {
                       t.value("bytes_received", std::uint64_t{0}),
                       t.value("samples_rejected", std::uint64_t{0})};
   }
+  auto sent = [&r](const char* topic) {
+    const auto it = r.topics.find(topic);
+    return it == r.topics.end() ? std::uint64_t{0} : it->second.bytes_sent;
+  };
+  r.chunk_bytes_sent = sent("cmap/map_chunks");
+  r.trajectory_bytes_sent = sent("cmap/map_trajectories");
   return r;
 }
 
@@ -220,6 +226,8 @@ std::string SwarmResultToJson(const SwarmResult& r) {
     }
     robots.push_back({{"name", x.name}, {"robot", x.robot}, {"poses", x.poses},
                       {"separators", x.separators}, {"bytes_sent", x.bytes_sent},
+                      {"chunk_bytes_sent", x.chunk_bytes_sent},
+                      {"trajectory_bytes_sent", x.trajectory_bytes_sent},
                       {"ate_m", OrNull(x.ate_m)},
                       {"ate_odometry_m", OrNull(x.ate_odometry_m)},
                       {"ate_odometry_aligned_m", OrNull(x.ate_odometry_aligned_m)},
@@ -252,17 +260,18 @@ std::string SwarmResultToTable(const SwarmResult& r) {
                                 r.round_seconds, r.rounds);
   if (!r.message.empty()) out += "  " + r.message + "\n";
   const bool recording = !r.robots.empty() && r.robots.front().ate_odometry_m.has_value();
-  out += fmt::format("{:<10} {:>5} {:>6} {:>10} {:>12} {:>10} {:>9} {:>11} {:>5} {:>8}", "robot",
-                     "poses", "seps", "chi2 share", "bytes sent", "ATE [m]", "rejected",
-                     "termination", "inc", "exit");
+  out += fmt::format("{:<10} {:>5} {:>6} {:>10} {:>12} {:>11} {:>10} {:>10} {:>9} {:>11} {:>5} {:>8}",
+                     "robot", "poses", "seps", "chi2 share", "bytes sent", "chunk bytes",
+                     "traj bytes", "ATE [m]", "rejected", "termination", "inc", "exit");
   if (recording) {
     out += RecordingColumns("dist [m]", "drift", "odom ATE", "odom al.", "ratio", "ratio al.",
                             "found", "loops");
   }
   out += "\n";
   for (const RobotReport& x : r.robots) {
-    out += fmt::format("{:<10} {:>5} {:>6} {:>10.4f} {:>12} {:>10} {:>9} {:>11} {:>5} {:>8}",
-                       x.name, x.poses, x.separators, x.chi2_share, x.bytes_sent, Fixed(x.ate_m, 4),
+    out += fmt::format("{:<10} {:>5} {:>6} {:>10.4f} {:>12} {:>11} {:>10} {:>10} {:>9} {:>11} {:>5} {:>8}",
+                       x.name, x.poses, x.separators, x.chi2_share, x.bytes_sent, x.chunk_bytes_sent,
+                       x.trajectory_bytes_sent, Fixed(x.ate_m, 4),
                        x.samples_rejected, x.termination, x.incarnation, x.exit_status);
     if (recording) {
       out += RecordingColumns(Fixed(x.distance_m, 1), Percent(x.drift_odometry_percent, 2),
@@ -273,6 +282,8 @@ std::string SwarmResultToTable(const SwarmResult& r) {
     }
     out += "\n";
   }
+  out += "bytes sent: every DDS topic; chunk bytes, traj bytes: the team map's share (cmap/map_chunks, "
+         "cmap/map_trajectories)\n";
   if (recording) {
     out += "odom ATE: dead reckoning from the true start; odom al.: the same, SE(3)-aligned per "
            "robot; ratio: ATE / odom ATE; ratio al.: ATE / odom al.\n";

@@ -1,5 +1,5 @@
 # Peers over DDS. Every test that opens DDS entities uses its own domain id
-# (150..169) and loopback only, so parallel ctest runs never cross-talk.
+# (150..169; the map topics: 156, the team map over DDS: 157) and loopback only, so parallel ctest runs never cross-talk.
 cmap_test(peers_conversions_test conversions_test.cpp DEPS cmap_dds cmap_dds_idl)
 cmap_test(peers_dds_transport_test dds_transport_test.cpp DEPS cmap_dds cmap_dds_idl)
 cmap_test(peers_live_set_test live_set_test.cpp DEPS cmap_dds cmap_dds_idl)
@@ -7,11 +7,18 @@ cmap_test(peers_peer_config_test peer_config_test.cpp DEPS cmap_peer cmap_swarm 
 cmap_test(peers_peer_state_test peer_state_test.cpp DEPS cmap_peer cmap_io)
 cmap_test(peers_peer_outputs_test peer_outputs_test.cpp DEPS cmap_peer cmap_io)
 cmap_test(peers_cli_paths_test cli_paths_test.cpp DEPS cmap_cli_paths)
+cmap_test(peers_map_conversions_test map_conversions_test.cpp DEPS cmap_dds cmap_dds_idl)
+cmap_test(peers_map_topics_test map_topics_test.cpp DEPS cmap_dds cmap_dds_idl)
+cmap_test(peers_peer_map_test peer_map_test.cpp DEPS cmap_peer cmap_io)
 cmap_test(peers_swarm_report_test swarm_report_test.cpp DEPS cmap_swarm nlohmann_json::nlohmann_json)
 # Multi-process: they run build/bin/cmap-peer.
 cmap_test(peers_swarm_test swarm_test.cpp DEPS cmap_swarm cmap_simulation nlohmann_json::nlohmann_json)
 cmap_test(peers_peer_faults_test peer_faults_test.cpp DEPS cmap_swarm cmap_dds cmap_dds_idl
           nlohmann_json::nlohmann_json)
+# The team map over DDS against the in-process one, on a short recording.
+cmap_test(peers_team_map_over_dds_test team_map_over_dds_test.cpp DEPS cmap_swarm cmap_peer cmap_simulation
+          cmap_mapping cmap_map nlohmann_json::nlohmann_json)
+add_dependencies(peers_team_map_over_dds_test cmap-peer)
 add_dependencies(peers_swarm_test cmap-peer)
 add_dependencies(peers_peer_faults_test cmap-peer)
 # Runs build/bin/cmap map on a short simulated recording.

@@ -152,7 +152,8 @@ matching::LandmarkSummary Summary() {
   return s;
 }
 
-TEST(Conversions, LandmarkSummaryAndMapChunkRoundTrip) {
+// Map chunks and trajectories: map_conversions_test.cpp.
+TEST(Conversions, LandmarkSummaryRoundTrip) {
   const matching::LandmarkSummary s = Summary();
   auto out = FromIdl(ToIdl(s), Context());
   ASSERT_TRUE(out.ok()) << out.status().ToString();
@@ -163,17 +164,6 @@ TEST(Conversions, LandmarkSummaryAndMapChunkRoundTrip) {
   EXPECT_EQ(out->keypoints_xyz, s.keypoints_xyz);
   EXPECT_EQ(out->descriptor_kind, s.descriptor_kind);
   EXPECT_EQ(out->descriptors, s.descriptors);
-
-  MapChunk c;
-  c.robot = 2;
-  c.chunk = 9;
-  c.stamp_s = 3.0;
-  c.voxel_size_m = 0.2f;
-  c.points_xyz = {0.f, 1.f, 2.f, 3.f, 4.f, 5.f};
-  auto chunk = FromIdl(ToIdl(c), Context());
-  ASSERT_TRUE(chunk.ok()) << chunk.status().ToString();
-  EXPECT_EQ(chunk->chunk, 9u);
-  EXPECT_EQ(chunk->points_xyz, c.points_xyz);
 }
 
 // Each malformed estimate is refused with a message naming what is wrong.
@@ -331,7 +321,7 @@ TEST(Conversions, RejectsMalformedSeparators) {
   EXPECT_THAT(reason(s), HasSubstr("T_from_to"));
 }
 
-TEST(Conversions, RejectsMalformedLandmarksAndChunks) {
+TEST(Conversions, RejectsMalformedLandmarks) {
   idl::LandmarkSummary s = ToIdl(Summary());
   s.descriptors().pop_back();
   EXPECT_FALSE(FromIdl(s, Context()).ok());
@@ -344,15 +334,6 @@ TEST(Conversions, RejectsMalformedLandmarksAndChunks) {
   s = ToIdl(Summary());
   s.robot(9);
   EXPECT_THAT(FromIdl(s, Context()).status().message(), HasSubstr("robot 9"));
-
-  MapChunk c;
-  c.robot = 1;
-  c.voxel_size_m = 0.1f;
-  c.points_xyz = {1.f, 2.f};
-  EXPECT_THAT(FromIdl(ToIdl(c), Context()).status().message(), HasSubstr("not a multiple of 3"));
-  c.points_xyz = {1.f, 2.f, 3.f};
-  c.voxel_size_m = 0.0f;
-  EXPECT_THAT(FromIdl(ToIdl(c), Context()).status().message(), HasSubstr("not positive"));
 }
 
 TEST(Conversions, EmptyTeamAcceptsAnyEncodableRobot) {
