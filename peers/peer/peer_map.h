@@ -13,7 +13,9 @@
 // Which robots: this one always; another only when both this robot and it
 // have a separator (MapTrajectory::num_separators > 0): a robot linked to
 // nobody has poses in a frame of its own, and its chunks would land anywhere.
-// A chunk is placed when its robot's newest trajectory holds its keyframe;
+// Own chunks are built before anything is placed (the peer is busy until
+// they are published; placing costs more than building). A chunk is placed
+// when its robot's newest trajectory holds its keyframe;
 // until then it waits (a chunk and the trajectory that announces it travel on
 // two topics, in no guaranteed order). When a trajectory moves keyframes, the
 // voxel map re-places only the chunks that moved beyond its thresholds
@@ -110,8 +112,9 @@ class PeerMap {
   void AddChunk(map::MapChunk chunk);
   // A trajectory, received or this robot's own.
   void AddTrajectory(MapTrajectory trajectory);
-  // Ask the worker to write the files once it has applied what is queued,
-  // if anything changed since the last write.
+  // Ask the worker to write the files once it has applied what is queued
+  // and built every own chunk handed over, if anything changed since the
+  // last write.
   void RequestWrite();
   PeerMapStats stats() const;
 

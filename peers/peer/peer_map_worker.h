@@ -1,0 +1,78 @@
+// PeerMap's worker (peer_map.h): the state only the worker thread touches
+// while it runs, and the queues it shares with the owner. Internal to
+// peers/peer: peer_map.cpp runs it (threading, queues, counters),
+// peer_map_worker.cpp is the map logic (accepting, placing, building, writing).
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "io/dataset.h"
+#include "map/elevation_map.h"
+#include "map/voxel_map.h"
+#include "mapping/keyframe_chunks.h"
+#include "peers/peer/peer_map.h"
+
+namespace cmap::peers {
+
+struct PeerMap::Worker {
+  Worker(const PeerMapOptions& o, RobotId self, double period_s, std::string dir, map::VoxelMap v,
+         map::ElevationMap e)
+      : options(o), self(self), keyframe_period_s(period_s), map_dir(std::move(dir)),
+        voxels(std::move(v)), elevation(std::move(e)) {}
+
+  void Run();
+  // One pass over what was queued: true when there was anything to do.
+  bool Pass(bool build);
+  void Accept(map::MapChunk chunk);
+  void ApplyTrajectory(MapTrajectory t);
+  void Place();
+  void BuildOwn(Key key);
+  Status Write();
+  std::set<RobotId> RobotsInMap() const;
+  void PublishStats();
+
+  // Set by Create, then read-only.
+  PeerMapOptions options;
+  RobotId self;
+  double keyframe_period_s;
+  std::string map_dir;
+  std::optional<RobotDataset> robot;  // the recording's robot `self`; none: no own chunks
+  mapping::KeyframeChunkOptions chunk_options;
+
+  // What the owner hands over and takes back, guarded by inbox_mutex.
+  mutable std::mutex inbox_mutex;
+  std::condition_variable wake;
+  std::vector<Key> to_build;
+  std::set<Key> handed_over;
+  std::vector<map::MapChunk> inbox_chunks;
+  std::vector<MapTrajectory> inbox_trajectories;
+  std::vector<map::MapChunk> built;  // to publish
+  bool write_requested = false;
+  bool stop = false;
+  bool busy = false;  // the worker holds a batch it has not finished
+  PeerMapStats snapshot;
+
+  // The worker thread's own (the Finish caller's once it is joined).
+  map::VoxelMap voxels;
+  map::ElevationMap elevation;
+  std::map<Key, map::MapChunk> pending;          // accepted, not placed yet
+  std::map<Key, std::uint64_t> fingerprints;     // every accepted chunk
+  std::map<RobotId, MapTrajectory> trajectories;  // the newest per robot
+  std::set<RobotId> moved;                        // trajectories changed since the last Place
+  map::RejectionCounts rejections;                // refusals before a chunk reaches the voxel map
+  std::int64_t pending_overflow = 0;
+  PeerMapStats counters;
+  bool changed_since_write = false;
+  std::thread thread;
+};
+
+}  // namespace cmap::peers
