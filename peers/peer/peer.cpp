@@ -485,11 +485,12 @@ Status Peer::Run(const std::atomic<bool>& stop) {
   spdlog::info("stopping: round {} {}", agent_->summary().round,
                consensus::TerminationName(agent_->summary().termination));
   CMAP_RETURN_IF_ERROR(Persist());
-  if (map_) {
-    StepMap();  // what arrived last
-    if (Status st = map_->Finish(); !st.ok()) spdlog::error("team map: {}", st.message());
-  }
-  return WriteOutputs(true);
+  // The estimate and status first: a slow map write must not cost them.
+  CMAP_RETURN_IF_ERROR(WriteOutputs(true));
+  if (!map_) return Status::Ok();
+  StepMap();  // what arrived last
+  if (Status st = map_->Finish(); !st.ok()) spdlog::error("team map: {}", st.message());
+  return WriteOutputs(false);
 }
 
 }  // namespace cmap::peers

@@ -78,6 +78,7 @@ PeerMap::~PeerMap() {
     std::lock_guard lock(worker_->inbox_mutex);
     worker_->stop = true;
   }
+  worker_->stopping = true;
   worker_->wake.notify_all();
   if (worker_->thread.joinable()) worker_->thread.join();
 }
@@ -129,6 +130,10 @@ Status PeerMap::Finish() {
     if (w.stop) return Status::Ok();
     w.stop = true;
   }
+  w.stopping = true;
+  // A write it is in the middle of finishes at the caller's priority, not
+  // at nice 19 (best effort: raising it may need CAP_SYS_NICE).
+  if (w.tid != 0) (void)setpriority(PRIO_PROCESS, static_cast<id_t>(w.tid.load()), 0);
   w.wake.notify_all();
   if (w.thread.joinable()) w.thread.join();
   // Own chunks not built by now are not built: the run is over.
@@ -155,10 +160,18 @@ bool PeerMap::WaitIdle(double timeout_s) {
   return false;
 }
 
-// The worker runs niced: the run loop's consensus answers first.
+// The worker builds the own chunks at the process's priority (the peer is
+// busy until they are published, and at nice 19 the other processes of a
+// loaded machine starved it of its few CPU seconds for tens of seconds),
+// then runs niced: the run loop's consensus answers first.
 void PeerMap::Worker::Run() {
-  (void)setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), 19);
+  tid = static_cast<long>(::syscall(SYS_gettid));
+  bool niced = false;
   while (true) {
+    if (!niced && !OwnChunksAwaited()) {
+      (void)setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), 19);
+      niced = true;
+    }
     {
       std::unique_lock lock(inbox_mutex);
       wake.wait_for(lock, std::chrono::milliseconds(100), [this] {
@@ -169,6 +182,11 @@ void PeerMap::Worker::Run() {
     }
     Pass(/*build=*/true);
   }
+}
+
+bool PeerMap::Worker::OwnChunksAwaited() const {
+  std::lock_guard lock(inbox_mutex);
+  return robot && (snapshot.own_keyframes == 0 || !to_build.empty());
 }
 
 bool PeerMap::Worker::Pass(bool build) {
@@ -200,7 +218,7 @@ bool PeerMap::Worker::Pass(bool build) {
   // Own chunks first: the peer is busy until they are all published, and
   // placing the team's chunks costs more than building them.
   if (!more_to_build) Place();
-  if (write) {
+  if (write && !stopping) {
     if (Status s = Write(); !s.ok()) spdlog::warn("team map not written: {}", s.message());
   }
   PublishStats();

@@ -34,9 +34,11 @@
 // max_pending_chunks waiting for a pose are refused as "pending_overflow".
 // The transport has already refused malformed samples (conversions.h).
 //
-// Threading: one worker thread, started by Create, at the lowest scheduling
-// priority (nice 19), so that chunk building and map updates use the CPU the
-// run loop (consensus) leaves; it owns the maps. The public methods are for
+// Threading: one worker thread, started by Create; it owns the maps. It
+// builds the first own chunks handed over at the process's priority (the
+// peer is busy until they are published), then drops to the lowest (nice
+// 19), so that map updates and writes use the CPU the run loop (consensus)
+// leaves. The public methods are for
 // the one thread that owns the PeerMap and only queue work or copy counters;
 // they never wait for the worker's map work.
 #pragma once

@@ -99,7 +99,9 @@ void PeerMap::Worker::Place() {
     auto summary = voxels.UpdatePoses(poses);
     if (summary.ok() && summary->moved > 0) changed_since_write = true;
   }
+  const bool on_worker = std::this_thread::get_id() == thread.get_id();
   for (auto it = pending.begin(); it != pending.end();) {
+    if (on_worker && stopping) return;  // Finish places the rest
     const map::MapChunk& c = it->second;
     const auto t = trajectories.find(c.robot);
     if (t == trajectories.end()) {

@@ -4,6 +4,7 @@
 // peer_map_worker.cpp is the map logic (accepting, placing, building, writing).
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <map>
@@ -30,6 +31,8 @@ struct PeerMap::Worker {
         voxels(std::move(v)), elevation(std::move(e)) {}
 
   void Run();
+  // With a recording: no own keyframe handed over yet, or some not built.
+  bool OwnChunksAwaited() const;
   // One pass over what was queued: true when there was anything to do.
   bool Pass(bool build);
   void Accept(map::MapChunk chunk);
@@ -58,6 +61,10 @@ struct PeerMap::Worker {
   std::vector<map::MapChunk> built;  // to publish
   bool write_requested = false;
   bool stop = false;
+  // Set with stop: the worker thread leaves a long placement unfinished
+  // (Finish goes on with it at the caller's priority).
+  std::atomic<bool> stopping{false};
+  std::atomic<long> tid{0};  // the worker thread's, to raise its priority in Finish
   bool busy = false;  // the worker holds a batch it has not finished
   PeerMapStats snapshot;
 
