@@ -139,6 +139,7 @@ Status PeerMap::Finish() {
   // Own chunks not built by now are not built: the run is over.
   while (w.Pass(/*build=*/false)) {
   }
+  w.Place();  // what the worker left when it was told to stop
   Status s = w.Write();
   w.PublishStats();
   return s;
