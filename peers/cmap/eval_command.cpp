@@ -1,6 +1,7 @@
 // `cmap eval --gt GT.tum --est EST.tum`: trajectory accuracy against ground
 // truth (ATE, rotation, per-axis errors, drift, RPE), printed as a table or one
-// JSON object, with an optional error-against-distance CSV and SVG plots.
+// JSON object, with an optional error-against-distance CSV and SVG plots
+// (drawn by gnuplot, evaluation/plots.h).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -8,6 +9,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <utility>
 #include <nlohmann/json.hpp>
 
 #include "cmap/commands.h"
@@ -70,9 +72,13 @@ Status WritePlots(const std::string& dir, const Trajectory& gt, const std::vecto
   }
   error_plot.series.push_back(DriftLine(max_distance_m, drift_line_percent));
   const std::filesystem::path base(dir);
-  CMAP_RETURN_IF_ERROR(
-      WriteFileAtomically((base / "error_vs_distance.svg").string(), RenderSvg(error_plot)));
-  return WriteFileAtomically((base / "path_xy.svg").string(), RenderSvg(path_plot));
+  for (const auto& [name, plot] : {std::pair{"error_vs_distance.svg", &error_plot},
+                                   std::pair{"path_xy.svg", &path_plot}}) {
+    StatusOr<std::string> svg = RenderSvg(*plot);
+    if (!svg.ok()) return svg.status();
+    CMAP_RETURN_IF_ERROR(WriteFileAtomically((base / name).string(), *svg));
+  }
+  return Status::Ok();
 }
 
 nlohmann::json Array3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }

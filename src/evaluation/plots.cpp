@@ -6,174 +6,201 @@
 #include <array>
 #include <cmath>
 #include <limits>
-#include <tuple>
 #include <utility>
+
+#include "evaluation/gnuplot.h"
 
 namespace cmap {
 namespace {
 
-constexpr double kMarginLeftPx = 70.0;
-constexpr double kMarginRightPx = 20.0;
-constexpr double kMarginTopPx = 40.0;
-constexpr double kMarginBottomPx = 50.0;
-constexpr std::array<const char*, 6> kPalette = {"#1f77b4", "#d62728", "#2ca02c",
-                                                 "#9467bd", "#ff7f0e", "#7f7f7f"};
+using internal::GnuplotJob;
+using internal::GnuplotQuote;
 
-std::string EscapeXml(const std::string& text) {
+// Tableau 10, matplotlib's and the map files' default cycle.
+constexpr std::array<const char*, 10> kPalette = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728",
+                                                  "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
+                                                  "#bcbd22", "#17becf"};
+
+std::string Colour(const std::string& requested, std::size_t index) {
+  return requested.empty() ? kPalette[index % kPalette.size()] : requested;
+}
+
+// The terminal, output and labels every plot starts with. noenhanced: labels
+// are shown as written (robot names hold '_' and '-').
+std::string Preamble(const GnuplotJob& job, const PlotOptions& options, int width_px,
+                     int height_px, const std::string& title) {
+  return fmt::format(
+      "set terminal svg size {},{} font {} background '#ffffff' noenhanced\n"
+      "set output {}\n"
+      "set title {}\n"
+      "set grid lc rgb '#dddddd'\n",
+      width_px, height_px, GnuplotQuote(options.font), GnuplotQuote(job.Path("out.svg")),
+      GnuplotQuote(title));
+}
+
+std::string Labels(const std::string& x_label, const std::string& y_label) {
+  return fmt::format("set xlabel {}\nset ylabel {}\n", GnuplotQuote(x_label),
+                     GnuplotQuote(y_label));
+}
+
+// "x y" rows of the finite points; empty when there are none.
+std::string SeriesData(const PlotSeries& series) {
   std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
+  for (const Eigen::Vector2d& p : series.points) {
+    if (p.allFinite()) out += fmt::format("{:.9g} {:.9g}\n", p.x(), p.y());
   }
   return out;
 }
 
-// Data-to-pixel mapping of the plot area; y grows upwards in data, downwards
-// in SVG.
-struct Frame {
-  Eigen::Vector2d min, max;  // data bounds shown
-  double left_px, top_px, width_px, height_px;
-
-  Eigen::Vector2d ToPixel(const Eigen::Vector2d& p) const {
-    return {left_px + (p.x() - min.x()) / (max.x() - min.x()) * width_px,
-            top_px + (max.y() - p.y()) / (max.y() - min.y()) * height_px};
-  }
-};
-
-// Bounds of every finite point, padded by 5 %, never of zero width.
-std::pair<Eigen::Vector2d, Eigen::Vector2d> DataBounds(const LinePlot& plot) {
-  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector2d hi = -lo;
-  for (const auto& series : plot.series) {
-    for (const auto& p : series.points) {
-      if (!p.allFinite()) continue;
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-    }
-  }
-  if (!lo.allFinite()) return {Eigen::Vector2d::Zero(), Eigen::Vector2d::Ones()};
-  for (int a = 0; a < 2; ++a) {
-    const double pad = hi[a] > lo[a] ? 0.05 * (hi[a] - lo[a]) : 0.5;
-    lo[a] -= pad;
-    hi[a] += pad;
-  }
-  return {lo, hi};
-}
-
-Frame MakeFrame(const LinePlot& plot) {
-  Frame f;
-  std::tie(f.min, f.max) = DataBounds(plot);
-  f.left_px = kMarginLeftPx;
-  f.top_px = kMarginTopPx;
-  f.width_px = plot.width_px - kMarginLeftPx - kMarginRightPx;
-  f.height_px = plot.height_px - kMarginTopPx - kMarginBottomPx;
-  if (plot.equal_axes) {
-    // Widen the tighter axis until both have the same metres per pixel.
-    const Eigen::Vector2d span = f.max - f.min;
-    const double m_per_px = std::max(span.x() / f.width_px, span.y() / f.height_px);
-    const Eigen::Vector2d half(0.5 * m_per_px * f.width_px, 0.5 * m_per_px * f.height_px);
-    const Eigen::Vector2d centre = 0.5 * (f.min + f.max);
-    f.min = centre - half;
-    f.max = centre + half;
-  }
-  return f;
-}
-
-// Four to eight round tick values (1, 2 or 5 times a power of ten) in [lo, hi].
-std::vector<double> Ticks(double lo, double hi) {
-  const double raw = (hi - lo) / 8.0;
-  const double power = std::pow(10.0, std::floor(std::log10(raw)));
-  const double m = raw / power;  // in [1, 10)
-  const double step = power * (m <= 1.0 ? 1.0 : m <= 2.0 ? 2.0 : m <= 5.0 ? 5.0 : 10.0);
-  std::vector<double> ticks;
-  // Integer multiples of step, so rounding never accumulates into "0.30000004".
-  for (double k = std::ceil(lo / step); k * step <= hi; k += 1.0) {
-    ticks.push_back(k * step + 0.0);  // + 0.0 turns -0 into 0, which prints as "0"
-  }
-  return ticks;
-}
-
-std::string Axes(const LinePlot& plot, const Frame& f) {
-  std::string out = fmt::format(
-      "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"none\" "
-      "stroke=\"black\"/>\n",
-      f.left_px, f.top_px, f.width_px, f.height_px);
-  const double bottom = f.top_px + f.height_px;
-  for (double t : Ticks(f.min.x(), f.max.x())) {
-    const double x = f.ToPixel({t, f.min.y()}).x();
-    out += fmt::format("<line x1=\"{0:.1f}\" y1=\"{1:.1f}\" x2=\"{0:.1f}\" y2=\"{2:.1f}\" "
-                       "stroke=\"#dddddd\"/>\n<text x=\"{0:.1f}\" y=\"{3:.1f}\" "
-                       "text-anchor=\"middle\">{4:g}</text>\n",
-                       x, f.top_px, bottom, bottom + 16, t);
-  }
-  for (double t : Ticks(f.min.y(), f.max.y())) {
-    const double y = f.ToPixel({f.min.x(), t}).y();
-    out += fmt::format("<line x1=\"{0:.1f}\" y1=\"{1:.1f}\" x2=\"{2:.1f}\" y2=\"{1:.1f}\" "
-                       "stroke=\"#dddddd\"/>\n<text x=\"{3:.1f}\" y=\"{4:.1f}\" "
-                       "text-anchor=\"end\">{5:g}</text>\n",
-                       f.left_px, y, f.left_px + f.width_px, f.left_px - 6, y + 4, t);
-  }
-  out += fmt::format("<text x=\"{:.1f}\" y=\"24\" text-anchor=\"middle\" font-size=\"16\">{}</text>\n",
-                     f.left_px + f.width_px / 2, EscapeXml(plot.title));
-  out += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\">{}</text>\n",
-                     f.left_px + f.width_px / 2, bottom + 38, EscapeXml(plot.x_label));
-  out += fmt::format("<text transform=\"translate(18 {:.1f}) rotate(-90)\" "
-                     "text-anchor=\"middle\">{}</text>\n",
-                     f.top_px + f.height_px / 2, EscapeXml(plot.y_label));
-  return out;
-}
-
-std::string Stroke(const PlotSeries& series, std::size_t index) {
-  const std::string colour =
-      series.colour.empty() ? kPalette[index % kPalette.size()] : EscapeXml(series.colour);
-  return fmt::format("stroke=\"{}\" stroke-width=\"1.5\"{}", colour,
-                     series.dashed ? " stroke-dasharray=\"6,4\"" : "");
-}
-
-std::string Polyline(const PlotSeries& series, std::size_t index, const Frame& f) {
-  std::string points;
-  for (const auto& p : series.points) {
-    if (!p.allFinite()) continue;
-    const Eigen::Vector2d px = f.ToPixel(p);
-    points += fmt::format("{}{:.2f},{:.2f}", points.empty() ? "" : " ", px.x(), px.y());
-  }
-  if (points.empty()) return "";
-  return fmt::format("<polyline fill=\"none\" {} points=\"{}\"/>\n", Stroke(series, index),
-                     points);
-}
-
-std::string Legend(const LinePlot& plot, const Frame& f) {
-  std::string out;
+// The plot command's clauses, one per series with data (its file written).
+StatusOr<std::vector<std::string>> LineClauses(const GnuplotJob& job, const LinePlot& plot) {
+  std::vector<std::string> clauses;
   for (std::size_t i = 0; i < plot.series.size(); ++i) {
-    const double y = f.top_px + 16 + 16 * static_cast<double>(i);
-    const double x = f.left_px + 10;
-    out += fmt::format("<line x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" {}/>\n", x,
-                       y, x + 24, y, Stroke(plot.series[i], i));
-    out += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\">{}</text>\n", x + 30, y + 4,
-                       EscapeXml(plot.series[i].label));
+    const PlotSeries& s = plot.series[i];
+    const std::string data = SeriesData(s);
+    if (data.empty()) continue;
+    const std::string name = fmt::format("series{}.dat", i);
+    CMAP_RETURN_IF_ERROR(job.WriteFile(name, data));
+    clauses.push_back(fmt::format("{} using 1:2 with lines lw 1.5 lc rgb {} dt {} title {}",
+                                  GnuplotQuote(job.Path(name)), GnuplotQuote(Colour(s.colour, i)),
+                                  s.dashed ? 2 : 1, GnuplotQuote(s.label)));
+  }
+  return clauses;
+}
+
+std::string Join(const std::vector<std::string>& parts, const std::string& separator) {
+  std::string out;
+  for (std::size_t i = 0; i < parts.size(); ++i) out += (i ? separator : "") + parts[i];
+  return out;
+}
+
+// A category label as a quoted field of a gnuplot data row.
+std::string DataLabel(const std::string& text) {
+  std::string out = "\"";
+  for (char c : text) out += (c == '"' || c == '\n') ? '\'' : c;
+  return out + "\"";
+}
+
+std::string BarData(const BarChart& chart) {
+  std::string out;
+  for (std::size_t c = 0; c < chart.categories.size(); ++c) {
+    out += DataLabel(chart.categories[c]);
+    for (const auto& row : chart.values) {
+      const double v = c < row.size() ? row[c] : std::numeric_limits<double>::quiet_NaN();
+      out += std::isfinite(v) ? fmt::format(" {:.9g}", v) : std::string(" NaN");
+    }
+    out += "\n";
   }
   return out;
+}
+
+// Rows of "x y value" at cell centres, one block per iy (gnuplot's grid
+// layout for `with image`); NaN stays NaN and gnuplot leaves it blank.
+std::string ImageData(const ImagePlot& image) {
+  std::string out;
+  for (int iy = 0; iy < image.value.cols(); ++iy) {
+    const double y = image.y_min_m + (iy + 0.5) * image.cell_size_m;
+    for (int ix = 0; ix < image.value.rows(); ++ix) {
+      const double x = image.x_min_m + (ix + 0.5) * image.cell_size_m;
+      const float v = image.value(ix, iy);
+      out += std::isfinite(v) ? fmt::format("{:.6g} {:.6g} {:.6g}\n", x, y, v)
+                              : fmt::format("{:.6g} {:.6g} NaN\n", x, y);
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+// The colour range: the requested one, or the finite values' (symmetric
+// around 0 for errors); never of zero width.
+std::pair<double, double> ColourRange(const ImagePlot& image) {
+  if (image.range) return *image.range;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (Eigen::Index i = 0; i < image.value.size(); ++i) {
+    const float v = image.value.data()[i];
+    if (!std::isfinite(v)) continue;
+    lo = std::min(lo, static_cast<double>(v));
+    hi = std::max(hi, static_cast<double>(v));
+  }
+  if (!std::isfinite(lo)) return {0.0, 1.0};
+  if (image.palette == ImagePlot::Palette::kSignedError) {
+    const double m = std::max({std::abs(lo), std::abs(hi), 1e-6});
+    return {-m, m};
+  }
+  return hi > lo ? std::make_pair(lo, hi) : std::make_pair(lo - 0.5, hi + 0.5);
+}
+
+std::string PaletteCommand(ImagePlot::Palette palette) {
+  if (palette == ImagePlot::Palette::kSignedError) {
+    return "set palette defined (0 '#2166ac', 0.5 '#f7f7f7', 1 '#b2182b')\n";
+  }
+  return "set palette defined (0 '#440154', 0.25 '#3b528b', 0.5 '#21918c', 0.75 '#5ec962', "
+         "1 '#fde725')\n";
 }
 
 }  // namespace
 
-std::string RenderSvg(const LinePlot& plot) {
-  const Frame frame = MakeFrame(plot);
-  std::string out = fmt::format(
-      "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" "
-      "viewBox=\"0 0 {0} {1}\" font-family=\"sans-serif\" font-size=\"12\">\n"
-      "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n",
-      plot.width_px, plot.height_px);
-  out += Axes(plot, frame);
-  for (std::size_t i = 0; i < plot.series.size(); ++i) out += Polyline(plot.series[i], i, frame);
-  out += Legend(plot, frame);
-  return out + "</svg>\n";
+StatusOr<std::string> RenderSvg(const LinePlot& plot, const PlotOptions& options) {
+  auto job = GnuplotJob::Create(options);
+  if (!job.ok()) return job.status();
+  auto clauses = LineClauses(*job, plot);
+  if (!clauses.ok()) return clauses.status();
+  std::string script = Preamble(*job, options, plot.width_px, plot.height_px, plot.title) +
+                       Labels(plot.x_label, plot.y_label) +
+                       "set key top left box opaque\n";
+  if (plot.equal_axes) script += "set size ratio -1\n";
+  if (clauses->empty()) {
+    // Nothing to draw: the axes alone, around [0, 1].
+    script += "set xrange [0:1]\nset yrange [0:1]\nplot NaN notitle\n";
+  } else {
+    script += "plot " + Join(*clauses, ", \\\n     ") + "\n";
+  }
+  return job->RunForSvg(script);
+}
+
+StatusOr<std::string> RenderSvg(const BarChart& chart, const PlotOptions& options) {
+  auto job = GnuplotJob::Create(options);
+  if (!job.ok()) return job.status();
+  std::string script = Preamble(*job, options, chart.width_px, chart.height_px, chart.title) +
+                       Labels("", chart.y_label) +
+                       "set style data histogram\nset style histogram cluster gap 1\n"
+                       "set style fill solid 0.85 border -1\nset boxwidth 0.9\n"
+                       "set datafile missing 'NaN'\nset yrange [0:*]\nset key top right\n"
+                       "set xtics rotate by -30\n";
+  if (chart.categories.empty() || chart.values.empty()) {
+    return job->RunForSvg(script + "set xrange [0:1]\nset yrange [0:1]\nplot NaN notitle\n");
+  }
+  CMAP_RETURN_IF_ERROR(job->WriteFile("bars.dat", BarData(chart)));
+  std::vector<std::string> clauses;
+  for (std::size_t s = 0; s < chart.values.size(); ++s) {
+    const std::string label = s < chart.series_labels.size() ? chart.series_labels[s] : "";
+    clauses.push_back(fmt::format("{} using {}{} lc rgb {} title {}",
+                                  GnuplotQuote(job->Path("bars.dat")), s + 2,
+                                  s == 0 ? ":xtic(1)" : "", GnuplotQuote(Colour("", s)),
+                                  GnuplotQuote(label)));
+  }
+  return job->RunForSvg(script + "plot " + Join(clauses, ", \\\n     ") + "\n");
+}
+
+StatusOr<std::string> RenderSvg(const ImagePlot& image, const PlotOptions& options) {
+  auto job = GnuplotJob::Create(options);
+  if (!job.ok()) return job.status();
+  const auto [lo, hi] = ColourRange(image);
+  std::string script = Preamble(*job, options, image.width_px, image.height_px, image.title) +
+                       Labels("x [m]", "y [m]") + PaletteCommand(image.palette) +
+                       fmt::format("set cbrange [{:.9g}:{:.9g}]\nset cblabel {}\n", lo, hi,
+                                   GnuplotQuote(image.colour_label)) +
+                       "set size ratio -1\nset grid front\n";
+  if (image.value.size() == 0 || image.cell_size_m <= 0.0) {
+    return job->RunForSvg(script + "set xrange [0:1]\nset yrange [0:1]\nplot NaN notitle\n");
+  }
+  CMAP_RETURN_IF_ERROR(job->WriteFile("image.dat", ImageData(image)));
+  const double x_max = image.x_min_m + image.value.rows() * image.cell_size_m;
+  const double y_max = image.y_min_m + image.value.cols() * image.cell_size_m;
+  script += fmt::format("set xrange [{:.9g}:{:.9g}]\nset yrange [{:.9g}:{:.9g}]\n", image.x_min_m,
+                        x_max, image.y_min_m, y_max);
+  return job->RunForSvg(script + "plot " + GnuplotQuote(job->Path("image.dat")) +
+                        " using 1:2:3 with image notitle\n");
 }
 
 PlotSeries ErrorSeries(const TrajectoryErrors& errors, std::string label) {

@@ -3,7 +3,6 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <regex>
 #include <sstream>
 
 #include "synthetic_trajectories.h"
@@ -21,58 +20,48 @@ int Count(const std::string& text, const std::string& needle) {
   return n;
 }
 
-// True when every element is closed in order (the XML-ish check the plots
-// need: no stray '<' or '&' from a label, no unbalanced tag).
-bool TagsBalance(const std::string& svg) {
-  std::vector<std::string> open;
-  const std::regex tag(R"(<(/?)([A-Za-z?][^\s/>]*)[^>]*?(/?)>)");
-  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), tag); it != std::sregex_iterator();
-       ++it) {
-    const std::string name = (*it)[2];
-    if (name.front() == '?' || (*it)[3] == "/") continue;
-    if ((*it)[1] == "/") {
-      if (open.empty() || open.back() != name) return false;
-      open.pop_back();
-    } else {
-      open.push_back(name);
-    }
-  }
-  return open.empty() && Count(svg, "<") == Count(svg, ">");
+std::string Render(const LinePlot& plot) {
+  auto svg = RenderSvg(plot);
+  EXPECT_TRUE(svg.ok()) << svg.status().ToString();
+  return svg.ok() ? *svg : "";
 }
 
-// Pixel coordinates of the n-th <polyline>.
-std::vector<Eigen::Vector2d> PolylinePoints(const std::string& svg, int n) {
-  std::size_t pos = 0;
-  for (int i = 0; i <= n; ++i) pos = svg.find("<polyline", pos + 1);
-  const std::size_t begin = svg.find("points=\"", pos) + 8;
-  std::istringstream in(svg.substr(begin, svg.find('"', begin) - begin));
+// The pixel vertices of the first <path> gnuplot stroked in `rgb` (its
+// "rgb(  r,  g,  b)" spelling): "M x,y L x,y ...".
+std::vector<Eigen::Vector2d> PathPoints(const std::string& svg, const std::string& rgb) {
+  const std::size_t at = svg.find("stroke='" + rgb + "'");
+  if (at == std::string::npos) return {};
+  const std::size_t begin = svg.find("d='", at) + 3;
+  std::string d = svg.substr(begin, svg.find('\'', begin) - begin);
+  for (char& c : d) c = (c == 'M' || c == 'L' || c == ',') ? ' ' : c;
+  std::istringstream in(d);
   std::vector<Eigen::Vector2d> points;
   double x, y;
-  char comma;
-  while (in >> x >> comma >> y) points.emplace_back(x, y);
+  while (in >> x >> y) points.emplace_back(x, y);
   return points;
 }
 
-TEST(RenderSvg, OnePolylinePerNonEmptySeries) {
+TEST(RenderSvg, GnuplotDrawsEachNonEmptySeriesInItsColourWithEscapedLabels) {
   LinePlot plot{"errors & <drift>", "distance [m]", "error [m]", {}, false, 640, 400};
-  plot.series.push_back({"run <1>", {{0, 0}, {10, 1}, {20, 0.5}}, "", false});
-  plot.series.push_back({"empty", {}, "", false});
+  plot.series.push_back({"run <1>", {{0, 0}, {10, 1}, {20, 0.5}}, "#1f77b4", false});
+  plot.series.push_back({"empty series", {}, "", false});
   plot.series.push_back(DriftLine(20.0, 2.0));
-  const std::string svg = RenderSvg(plot);
-  EXPECT_EQ(svg.rfind("<?xml", 0), 0u);
-  EXPECT_THAT(svg, HasSubstr("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"640\""));
-  EXPECT_EQ(svg.substr(svg.size() - 7), "</svg>\n");
-  EXPECT_EQ(Count(svg, "<polyline"), 2);
-  EXPECT_EQ(Count(svg, "stroke-dasharray"), 2);  // the drift line and its legend entry
-  EXPECT_THAT(svg, HasSubstr("errors &amp; &lt;drift&gt;"));
-  EXPECT_THAT(svg, HasSubstr("run &lt;1&gt;"));
-  EXPECT_THAT(svg, Not(HasSubstr("run <1>")));
-  EXPECT_TRUE(TagsBalance(svg)) << svg;
+  const std::string svg = Render(plot);
+  EXPECT_THAT(svg, HasSubstr("<svg"));
+  EXPECT_THAT(svg, HasSubstr("width=\"640\" height=\"400\""));
+  EXPECT_THAT(svg, HasSubstr("</svg>"));
+  EXPECT_THAT(svg, HasSubstr("Produced by GNUPLOT"));
+  EXPECT_EQ(PathPoints(svg, "rgb( 31, 119, 180)").size(), 3u);
+  EXPECT_GE(Count(svg, "stroke-dasharray"), 2);  // the drift line and its key sample
+  EXPECT_THAT(svg, HasSubstr("errors &amp; &lt;drift"));
+  EXPECT_THAT(svg, HasSubstr("run &lt;1"));
+  EXPECT_THAT(svg, Not(HasSubstr("run <1")));
+  EXPECT_THAT(svg, Not(HasSubstr("empty series")));  // neither drawn nor listed
 }
 
 TEST(RenderSvg, PointsLandInsideThePlotAndKeepTheirOrder) {
-  LinePlot plot{"", "", "", {{"s", {{0, 0}, {5, 2}, {10, 1}}, "", false}}, false, 640, 400};
-  const auto px = PolylinePoints(RenderSvg(plot), 0);
+  LinePlot plot{"", "", "", {{"s", {{0, 0}, {5, 2}, {10, 1}}, "#d62728", false}}, false, 640, 400};
+  const auto px = PathPoints(Render(plot), "rgb(214,  39,  40)");
   ASSERT_EQ(px.size(), 3u);
   for (const auto& p : px) {
     EXPECT_GT(p.x(), 0.0);
@@ -86,20 +75,60 @@ TEST(RenderSvg, PointsLandInsideThePlotAndKeepTheirOrder) {
 }
 
 TEST(RenderSvg, EqualAxesKeepMetresSquare) {
-  LinePlot plot{"", "x [m]", "y [m]", {{"path", {{0, 0}, {10, 0}, {10, 1}}, "", false}}, true, 720,
-                480};
-  const auto px = PolylinePoints(RenderSvg(plot), 0);
+  LinePlot plot{"", "x [m]", "y [m]", {{"path", {{0, 0}, {10, 0}, {10, 1}}, "#2ca02c", false}}, true,
+                720, 480};
+  const auto px = PathPoints(Render(plot), "rgb( 44, 160,  44)");
   ASSERT_EQ(px.size(), 3u);
   const double px_per_m_x = (px[1].x() - px[0].x()) / 10.0;
   const double px_per_m_y = (px[1].y() - px[2].y()) / 1.0;
-  EXPECT_NEAR(px_per_m_x, px_per_m_y, 0.02);
+  EXPECT_NEAR(px_per_m_x, px_per_m_y, 0.02 * px_per_m_x);
 }
 
 TEST(RenderSvg, EmptyPlotIsStillADocument) {
-  const std::string svg = RenderSvg(LinePlot{});
-  EXPECT_EQ(Count(svg, "<polyline"), 0);
-  EXPECT_TRUE(TagsBalance(svg)) << svg;
+  const std::string svg = Render(LinePlot{});
+  EXPECT_THAT(svg, HasSubstr("</svg>"));
   EXPECT_THAT(svg, Not(HasSubstr("nan")));
+}
+
+TEST(RenderSvg, AMissingGnuplotIsAFailureNamingTheInstall) {
+  PlotOptions options;
+  options.gnuplot_binary = "/nonexistent/gnuplot";
+  auto svg = RenderSvg(LinePlot{}, options);
+  ASSERT_FALSE(svg.ok());
+  EXPECT_EQ(svg.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_THAT(svg.status().message(), HasSubstr("gnuplot-nox"));
+}
+
+TEST(RenderSvg, AFailingGnuplotIsAnInternalError) {
+  PlotOptions options;
+  options.gnuplot_binary = "false";
+  auto svg = RenderSvg(LinePlot{}, options);
+  ASSERT_FALSE(svg.ok());
+  EXPECT_EQ(svg.status().code(), StatusCode::kInternal);
+}
+
+TEST(RenderSvg, BarChartListsItsSeriesAndCategories) {
+  BarChart chart{"MAE", "MAE [m]", {"reu1 x", "reu1 y"}, {"odometry", "optimised"},
+                 {{0.5, 0.25}, {0.1, NAN}}, 640, 400};
+  auto svg = RenderSvg(chart);
+  ASSERT_TRUE(svg.ok()) << svg.status().ToString();
+  for (const char* text : {"odometry", "optimised", "reu1 x", "reu1 y", "MAE [m]"})
+    EXPECT_THAT(*svg, HasSubstr(text));
+  EXPECT_THAT(*svg, HasSubstr("rgb( 31, 119, 180)"));  // the first series' fill
+  EXPECT_THAT(*svg, HasSubstr("rgb(255, 127,  14)"));  // the second's
+}
+
+TEST(RenderSvg, ImagePlotEmbedsItsRasterAndColourBox) {
+  ImagePlot image;
+  image.title = "height";
+  image.colour_label = "height [m]";
+  image.cell_size_m = 0.5;
+  image.value = Eigen::MatrixXf::Random(8, 6);
+  image.value(2, 3) = NAN;
+  auto svg = RenderSvg(image);
+  ASSERT_TRUE(svg.ok()) << svg.status().ToString();
+  EXPECT_THAT(*svg, HasSubstr("xlink:href='data:image/png;base64,"));
+  EXPECT_THAT(*svg, HasSubstr("height [m]"));
 }
 
 TEST(PlotSeries, ErrorDriftAndPathSeriesHoldTheData) {
