@@ -16,6 +16,7 @@ add_executable(cmap
   bench_match.cpp
   swarm_command.cpp
   map_command.cpp
+  report_command.cpp
   team_map.cpp
   bench_record.cpp
   bench_swarm.cpp
@@ -24,7 +25,7 @@ add_executable(cmap
 target_include_directories(cmap PRIVATE ${PROJECT_SOURCE_DIR}/peers)
 target_link_libraries(cmap PRIVATE CLI11::CLI11 cmap_warnings cmap_io cmap_graph cmap_consensus nlohmann_json::nlohmann_json cmap_evaluation
   cmap_simulation cmap_swarm)
-target_link_libraries(cmap PRIVATE cmap_matching cmap_mapping cmap_map cmap_cli_paths)
+target_link_libraries(cmap PRIVATE cmap_matching cmap_mapping cmap_map cmap_cli_paths cmap_report)
 
 # The commit benchmark tables cite (cmap/build_info.h), refreshed at every
 # build but rewritten only when it changes.

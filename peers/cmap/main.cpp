@@ -1,4 +1,4 @@
-// cmap: the command-line tool (solve, eval, sim, map, bench, swarm, ...).
+// cmap: the command-line tool (solve, eval, sim, map, report, bench, swarm, ...).
 // Robots run cmap-peer; this tool drives, evaluates and benchmarks them.
 #include <CLI/CLI.hpp>
 
@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   cmap::cli::RegisterSimCommand(app, exit_code);
   cmap::cli::RegisterSwarmCommand(app, exit_code);
   cmap::cli::RegisterMapCommand(app, exit_code);
+  cmap::cli::RegisterReportCommand(app, exit_code);
 
   CLI::App* bench = app.add_subcommand("bench", "Speed and accuracy benchmarks");
   bench->require_subcommand(1);

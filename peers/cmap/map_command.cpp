@@ -8,7 +8,9 @@
 // going on from the latest estimate (the seed paper's second approach).
 // Then the team map from every robot's keyframe chunks, at ground-truth,
 // odometry and the final poses, scored when the dataset has the ground
-// truth (team_map.h); --out DIR writes the optimised map into DIR/map/.
+// truth (team_map.h); --out DIR writes the optimised map into DIR/map/,
+// each robot's final estimate into DIR/<robot>/estimate.tum and
+// DIR/summary.json for `cmap report --run DIR` (report/run_summary.h).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -31,6 +33,7 @@
 #include "mapping/front_end_yaml.h"
 #include "peers/peer/peer_config.h"
 #include "peers/peer/peer_outputs.h"
+#include "report/run_summary.h"
 
 namespace cmap::cli {
 namespace {
@@ -216,6 +219,34 @@ StatusOr<nlohmann::json> TeamMapJson(const MapArgs& args, const Dataset& dataset
   return BuildTeamMap(request);
 }
 
+// DIR/<robot>/estimate.tum (T_team_body, stamped KeyIndex * period, as a
+// peer writes it) and DIR/summary.json. Nothing is sent in one process, so
+// no bytes; a robot with separators is in the team's frame.
+Status WriteRunFiles(const MapArgs& args, const Dataset& dataset, const std::map<Key, Pose3>& estimate,
+                     double period, const std::vector<RobotSubgraph>& team, const std::vector<RobotRun>& runs) {
+  report::RunSummary summary{"map", std::filesystem::absolute(args.data).lexically_normal().string(), {}};
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const RobotDataset& robot = dataset.robots[i];
+    Trajectory trajectory;
+    for (const auto& [key, pose] : estimate) {
+      if (KeyRobot(key) == robot.id) trajectory.push_back({static_cast<double>(KeyIndex(key)) * period, pose});
+    }
+    const std::filesystem::path dir = std::filesystem::path(args.out) / robot.name;
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) return IoError(fmt::format("cannot create {}: {}", dir.string(), ec.message()));
+    CMAP_RETURN_IF_ERROR(WriteTum((dir / "estimate.tum").string(), trajectory));
+    const auto& inner = runs[i].front_end->subgraph().inner.constraints();
+    const int loops = static_cast<int>(std::count_if(inner.begin(), inner.end(), [](const PoseConstraint& c) {
+      return c.kind == ConstraintKind::kLoopClosure;
+    }));
+    const int separators = static_cast<int>(team[i].separators.size());
+    summary.robots.push_back({robot.name, robot.id, robot.name + "/estimate.tum", period, separators > 0,
+                              separators, loops, std::nullopt});
+  }
+  return report::WriteRunSummary((std::filesystem::path(args.out) / "summary.json").string(), summary);
+}
+
 int RunMap(const MapArgs& args) {
   auto dataset = ReadDataset(args.data);
   if (!dataset.ok()) {
@@ -357,6 +388,12 @@ int RunMap(const MapArgs& args) {
     }
     j["map"] = std::move(*team_map);
   }
+  if (!args.out.empty()) {
+    if (Status st = WriteRunFiles(args, *dataset, estimate, period, team2, runs); !st.ok()) {
+      std::cerr << "cmap map: " << st.message() << "\n";
+      return 1;
+    }
+  }
   if (args.json) {
     std::cout << j.dump() << "\n";
     return 0;
@@ -380,7 +417,8 @@ void RegisterMapCommand(CLI::App& app, int& exit_code) {
                   "from the latest estimate (default: offline, the whole recording first)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--json", args->json, "one JSON object");
-  cmd->add_option("--out", args->out, "write the optimised team map into DIR/map/ (cloud.ply, cloud.pcd, elevation.tif, elevation.png)");
+  cmd->add_option("--out", args->out, "write the optimised team map into DIR/map/ (cloud.ply, cloud.pcd, elevation.tif, elevation.png), "
+                  "each robot's DIR/<robot>/estimate.tum and DIR/summary.json (for cmap report)");
   cmd->add_flag("!--no-map", args->map, "skip building and scoring the team map");
   cmd->callback([args, &exit_code] { exit_code = RunMap(*args); });
 }

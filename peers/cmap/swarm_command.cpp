@@ -1,6 +1,7 @@
 // `cmap swarm --scenario FILE`: one cmap-peer process per robot on this
 // host over DDS (loopback, one domain), a fault schedule, and the team's
 // result against the centralised optimum as a table or one JSON object.
+// OUT/summary.json records the run for `cmap report --run OUT`.
 // Exit codes: 0 converged, 1 not converged or a runtime failure, 2 usage.
 #include <atomic>
 #include <csignal>
@@ -10,6 +11,7 @@
 #include "cmap/commands.h"
 #include "cmap/paths.h"
 #include "peers/swarm/launcher.h"
+#include "report/run_summary.h"
 
 namespace cmap::cli {
 namespace {
@@ -53,6 +55,21 @@ Status AddFaults(peers::Fault::Kind kind, const std::vector<std::string>& texts,
   return Status::Ok();
 }
 
+// OUT/summary.json for `cmap report --run OUT` (report/run_summary.h). A
+// robot with a separator is in the team's frame, as the swarm evaluation has it.
+Status WriteSummary(const std::string& out_dir, const std::string& data_dir,
+                    const peers::SwarmResult& result) {
+  report::RunSummary summary;
+  summary.command = "swarm";
+  const bool recording = !data_dir.empty() && std::filesystem::exists(std::filesystem::path(data_dir) / "dataset.yaml");
+  summary.dataset = recording ? std::filesystem::absolute(data_dir).lexically_normal().string() : "";
+  for (const peers::RobotReport& r : result.robots) {
+    summary.robots.push_back({r.name, r.robot, r.name + "/estimate.tum", r.keyframe_period_s,
+                              r.separators > 0, r.separators, r.loop_closures, r.bytes_sent});
+  }
+  return report::WriteRunSummary((std::filesystem::path(out_dir) / "summary.json").string(), summary);
+}
+
 int RunSwarmCommand(const SwarmArgs& args) {
   auto scenario = peers::LoadSwarmScenario(args.scenario);
   if (!scenario.ok()) {
@@ -82,6 +99,10 @@ int RunSwarmCommand(const SwarmArgs& args) {
   auto result = peers::RunSwarm(*scenario, options);
   if (!result.ok()) {
     std::cerr << "cmap swarm: " << result.status().ToString() << "\n";
+    return 1;
+  }
+  if (Status s = WriteSummary(options.out_dir, args.data.empty() ? scenario->dataset : args.data, *result); !s.ok()) {
+    std::cerr << "cmap swarm: " << s.ToString() << "\n";
     return 1;
   }
   std::cout << (args.json ? peers::SwarmResultToJson(*result) : peers::SwarmResultToTable(*result));
