@@ -6,7 +6,8 @@
 # over its own recording (add --rate 10 to the cmap swarm line below to play
 # the recordings back online instead), the team optimises, and the table shows per robot
 # the distance driven, odometry drift and ATE, the ATE after optimisation,
-# the separators it found and the bytes it sent. Outputs land in out/.
+# the separators it found and the bytes it sent. Outputs land in out/; it ends
+# with `cmap report`, whose page (out/<name>/swarm/report/index.html) shows it all.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/deps.sh
@@ -26,10 +27,20 @@ status=0
 build/bin/cmap swarm --scenario "$scenario" --data "$dataset" --out "out/$name/swarm" || status=$?
 echo
 echo "per-peer logs, estimates (TUM, g2o) and status: out/$name/swarm/<robot>/"
+echo
+echo "== cmap report: the page to open =="
+# The report is written even when the team missed its convergence rule: it
+# shows each peer's final estimate either way.
+report_status=0
+build/bin/cmap report --run "out/$name/swarm" --data "$dataset" || report_status=$?
 if [[ $status -ne 0 ]]; then
   # The team converges on lunar_team (docs/BENCHMARKS.md, "Team run"); when it
   # does not (a loaded machine past the scenario's timeout, a peer that
   # failed), the table above is still each peer's final estimate.
   echo "cmap swarm exited with status $status: the team did not meet its own convergence rule (see docs/BENCHMARKS.md, Team run)"
+fi
+if [[ $report_status -ne 0 ]]; then
+  echo "cmap report exited with status $report_status"
+  [[ $status -ne 0 ]] || status=$report_status
 fi
 exit $status

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs exactly the Debian 12 packages CMAP needs, and only when one is missing,
-# so a second run costs a dpkg query and nothing else.
+# so a second run costs a dpkg query and nothing else; and the npm packages of
+# the report's browser test (tests/report), when they are not there yet.
 set -euo pipefail
 
 PACKAGES=(
@@ -12,6 +13,10 @@ PACKAGES=(
   libgdal-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   iproute2 procps
+  # cmap report: gnuplot draws the plots (SVG), three.js the 3-D view; its
+  # browser test drives Debian's Chromium through playwright-core from npm.
+  gnuplot-nox libjs-three
+  chromium nodejs
 )
 
 missing=()
@@ -20,13 +25,23 @@ for p in "${PACKAGES[@]}"; do
   [[ "$status" == "install ok installed" ]] || missing+=("$p")
 done
 
-if ((${#missing[@]} == 0)); then
-  exit 0
+# Some nodejs builds (NodeSource's) carry npm themselves and conflict with
+# Debian's npm package: ask for it only when there is no npm at all.
+command -v npm >/dev/null 2>&1 || missing+=(npm)
+
+if ((${#missing[@]} > 0)); then
+  echo "deps.sh: installing ${missing[*]}"
+  SUDO=""
+  if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-echo "deps.sh: installing ${missing[*]}"
-SUDO=""
-if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+# The report's browser test drives Chromium with playwright-core, pinned by
+# tests/report/package-lock.json; node_modules stays out of git.
+report_tests="$(dirname "$0")/../tests/report"
+if [[ ! -f "$report_tests/node_modules/playwright-core/package.json" ]]; then
+  echo "deps.sh: npm ci in tests/report (playwright-core)"
+  (cd "$report_tests" && npm ci --no-audit --no-fund --loglevel=error)
+fi

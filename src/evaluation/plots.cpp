@@ -138,6 +138,29 @@ std::string PaletteCommand(ImagePlot::Palette palette) {
          "1 '#fde725')\n";
 }
 
+// Ranges around the finite points (5 % margin) widened on the tighter axis
+// to the plot's aspect, then one metre per metre: a nearly straight path
+// stays readable instead of collapsing into a sliver.
+std::string EqualAxes(const LinePlot& plot) {
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const PlotSeries& s : plot.series) {
+    for (const Eigen::Vector2d& p : s.points) {
+      if (!p.allFinite()) continue;
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+  }
+  if (!lo.allFinite()) return "set size ratio -1\n";
+  const Eigen::Vector2d centre = 0.5 * (lo + hi);
+  // The frame's own aspect, roughly: gnuplot's margins take about 20 % of each side.
+  const double aspect = (0.8 * plot.height_px) / (0.8 * plot.width_px);
+  double half_x = std::max(0.55 * (hi.x() - lo.x()), 0.5), half_y = std::max(0.55 * (hi.y() - lo.y()), 0.5);
+  half_x = std::max(half_x, half_y / aspect);
+  half_y = std::max(half_y, half_x * aspect);
+  return fmt::format("set size ratio -1\nset xrange [{:.9g}:{:.9g}]\nset yrange [{:.9g}:{:.9g}]\n",
+                     centre.x() - half_x, centre.x() + half_x, centre.y() - half_y, centre.y() + half_y);
+}
+
 }  // namespace
 
 StatusOr<std::string> RenderSvg(const LinePlot& plot, const PlotOptions& options) {
@@ -147,8 +170,8 @@ StatusOr<std::string> RenderSvg(const LinePlot& plot, const PlotOptions& options
   if (!clauses.ok()) return clauses.status();
   std::string script = Preamble(*job, options, plot.width_px, plot.height_px, plot.title) +
                        Labels(plot.x_label, plot.y_label) +
-                       "set key top left box opaque\n";
-  if (plot.equal_axes) script += "set size ratio -1\n";
+                       (plot.equal_axes ? "set key below\n" : "set key top left box opaque\n");
+  if (plot.equal_axes) script += EqualAxes(plot);
   if (clauses->empty()) {
     // Nothing to draw: the axes alone, around [0, 1].
     script += "set xrange [0:1]\nset yrange [0:1]\nplot NaN notitle\n";

@@ -26,19 +26,27 @@ std::string Render(const LinePlot& plot) {
   return svg.ok() ? *svg : "";
 }
 
-// The pixel vertices of the first <path> gnuplot stroked in `rgb` (its
-// "rgb(  r,  g,  b)" spelling): "M x,y L x,y ...".
+// The pixel vertices of the longest subpath ("M x,y L x,y ...") of the first
+// <path> gnuplot stroked in `rgb` (its "rgb(  r,  g,  b)" spelling); the
+// key's sample line may share that path as a subpath of two points.
 std::vector<Eigen::Vector2d> PathPoints(const std::string& svg, const std::string& rgb) {
   const std::size_t at = svg.find("stroke='" + rgb + "'");
   if (at == std::string::npos) return {};
   const std::size_t begin = svg.find("d='", at) + 3;
-  std::string d = svg.substr(begin, svg.find('\'', begin) - begin);
-  for (char& c : d) c = (c == 'M' || c == 'L' || c == ',') ? ' ' : c;
-  std::istringstream in(d);
-  std::vector<Eigen::Vector2d> points;
-  double x, y;
-  while (in >> x >> y) points.emplace_back(x, y);
-  return points;
+  const std::string d = svg.substr(begin, svg.find('\'', begin) - begin);
+  std::vector<Eigen::Vector2d> longest;
+  for (std::size_t m = d.find('M'); m != std::string::npos;) {
+    const std::size_t next = d.find('M', m + 1);
+    std::string sub = d.substr(m, next == std::string::npos ? std::string::npos : next - m);
+    for (char& c : sub) c = (c == 'M' || c == 'L' || c == ',') ? ' ' : c;
+    std::istringstream in(sub);
+    std::vector<Eigen::Vector2d> points;
+    double x, y;
+    while (in >> x >> y) points.emplace_back(x, y);
+    if (points.size() > longest.size()) longest = points;
+    m = next;
+  }
+  return longest;
 }
 
 TEST(RenderSvg, GnuplotDrawsEachNonEmptySeriesInItsColourWithEscapedLabels) {
