@@ -19,17 +19,20 @@
 namespace cmap::peers {
 namespace {
 
-constexpr int kDomain = 156;
+// One domain per test: ctest runs them in parallel, and a test's chunks must
+// not reach the other's readers.
+constexpr int kLateJoinerDomain = 156;
+constexpr int kMalformedDomain = 158;
 
-DdsOptions Loopback() {
+DdsOptions Loopback(int domain) {
   DdsOptions o;
-  o.domain_id = kDomain;
+  o.domain_id = domain;
   o.loopback_only = true;
   return o;
 }
 
-std::unique_ptr<DdsTransport> Open(RobotId robot) {
-  auto t = DdsTransport::Create(robot, {0, 1, 2}, Loopback());
+std::unique_ptr<DdsTransport> Open(RobotId robot, int domain) {
+  auto t = DdsTransport::Create(robot, {0, 1, 2}, Loopback(domain));
   EXPECT_TRUE(t.ok()) << t.status().ToString();
   return t.ok() ? std::move(t).value() : nullptr;
 }
@@ -68,11 +71,11 @@ MapTrajectory Trajectory(RobotId robot, std::uint32_t sequence, int keys) {
 }
 
 TEST(MapTopics, ALateJoinerGetsEveryChunkAndTheNewestTrajectory) {
-  auto a = Open(0);
+  auto a = Open(0, kLateJoinerDomain);
   ASSERT_TRUE(a);
   for (int i = 0; i < 5; ++i) a->PublishMapChunk(Chunk(0, i, 2000));  // 24 kB each: fragmented
   for (std::uint32_t s = 1; s <= 3; ++s) a->PublishMapTrajectory(Trajectory(0, s, 5));
-  auto b = Open(1);
+  auto b = Open(1, kLateJoinerDomain);
   ASSERT_TRUE(b);
   std::vector<map::MapChunk> chunks;
   std::vector<MapTrajectory> trajectories;
@@ -100,8 +103,8 @@ TEST(MapTopics, ALateJoinerGetsEveryChunkAndTheNewestTrajectory) {
 }
 
 TEST(MapTopics, MalformedChunksAndTrajectoriesAreDroppedAndCountedByReason) {
-  const DdsOptions options = Loopback();
-  auto b = Open(1);
+  const DdsOptions options = Loopback(kMalformedDomain);
+  auto b = Open(1, kMalformedDomain);
   ASSERT_TRUE(b);
   testing::RawParticipant bad(2, options);
   const TopicQos chunk_qos = MapChunksQos(), trajectory_qos = MapTrajectoriesQos();
