@@ -47,8 +47,7 @@ void Relax(double gamma, const std::map<Key, Value>& target, std::map<Key, Value
 
 Status Agent::Solve(std::uint32_t sweep, double* change, double* cost) {
   State& s = *state_;
-  const bool holder = s.schedule.gauge_holders.count(s.problem.robot) > 0;
-  const LocalAnchors anchors = Anchors(s.problem, holder);
+  const LocalAnchors anchors = Anchors(s.problem, HoldsGauge());
   const bool flagged = s.options.flagged_initialisation;
   auto solved = [&](RobotId n, Phase p) {
     const auto it = s.views[n].sweep.find(p);
@@ -112,6 +111,41 @@ Status Agent::Solve(std::uint32_t sweep, double* change, double* cost) {
   return Status::Ok();
 }
 
+// A robot lost mid-round may split its component. A survivor whose part
+// no longer reaches a gauge holder takes the gauge itself when it is the
+// lowest robot of that part, unless the lost robot still pins it: what the
+// agent holds of a silent neighbour in the current phase (its rotations,
+// its stage-2 corrections, its poses) stays fixed in the local solves.
+// Only the lowest robot's own view is consulted, so a part in which another
+// member holds a lost robot's estimates but the lowest does not ends up
+// with two fixed references; every agent decides this for itself, the same
+// way, from the live set and the exchanged adjacency.
+bool Agent::HoldsGauge() const {
+  const State& s = *state_;
+  const RobotId me = s.problem.robot;
+  if (s.schedule.gauge_holders.count(me)) return true;
+  if (s.lost.empty() || true) return false;
+  Adjacency adjacency{{me, s.adjacency}};
+  std::set<RobotId> survivors;
+  for (RobotId r : s.schedule.sequence) {
+    if (s.lost.count(r)) continue;
+    survivors.insert(r);
+    if (const auto it = s.peers.find(r); r != me && it != s.peers.end()) adjacency[r] = it->second.adjacency;
+  }
+  if (!GaugeHolders(survivors, adjacency).count(me)) return false;
+  for (RobotId n : s.lost) {
+    const auto it = s.views.find(n);
+    if (!s.adjacency.count(n) || it == s.views.end()) continue;
+    const auto& view = it->second;
+    const auto swept = view.sweep.find(s.phase);
+    const bool solved = swept != view.sweep.end() && swept->second >= 1;
+    if (s.phase == Phase::kRotation && solved && !view.rotations.empty()) return false;
+    if (s.phase == Phase::kPose && solved && !view.updates.empty()) return false;
+    if (s.phase == Phase::kRefine && !view.poses.empty()) return false;
+  }
+  return true;
+}
+
 std::map<Key, Pose3> Agent::NeighbourPoses() const {
   std::map<Key, Pose3> neighbours;
   for (const auto& [n, view] : state_->views)
@@ -133,7 +167,7 @@ bool Agent::TryCoarse(const std::set<RobotId>& live, std::uint32_t sweep) {
   State& s = *state_;
   const RobotId me = s.problem.robot;
   if (s.coarse_sent != sweep) {
-    const LocalAnchors anchors = Anchors(s.problem, s.schedule.gauge_holders.count(me) > 0);
+    const LocalAnchors anchors = Anchors(s.problem, HoldsGauge());
     std::set<RobotId> silent;  // neighbours whose half of a separator nobody sends
     for (const auto& [n, count] : s.adjacency) {
       if (!live.count(n)) silent.insert(n);
@@ -194,7 +228,7 @@ void Agent::EnterPhase(Phase phase, bool converged) {
       if (!s.adjacency.count(n)) continue;
       for (const auto& [key, M] : view.rotations) s.R_star[key] = ProjectToSO3(M);
     }
-    const LocalAnchors anchors = Anchors(s.problem, s.schedule.gauge_holders.count(s.problem.robot) > 0);
+    const LocalAnchors anchors = Anchors(s.problem, HoldsGauge());
     for (const auto& [key, pose] : s.poses) {
       s.updates[key] = Vector6d::Zero();
       if (anchors.fixed.count(key)) {

@@ -14,6 +14,28 @@ int Separators(const Adjacency& adjacency, RobotId a, RobotId b) {
 
 }  // namespace
 
+std::set<RobotId> GaugeHolders(const std::set<RobotId>& robots, const Adjacency& adjacency) {
+  std::set<RobotId> holders, reached;
+  for (RobotId start : robots) {
+    if (reached.count(start)) continue;
+    holders.insert(start);
+    std::vector<RobotId> frontier{start};
+    reached.insert(start);
+    while (!frontier.empty()) {
+      const RobotId r = frontier.back();
+      frontier.pop_back();
+      for (RobotId other : robots) {
+        if (reached.count(other)) continue;
+        if (Separators(adjacency, r, other) > 0 || Separators(adjacency, other, r) > 0) {
+          reached.insert(other);
+          frontier.push_back(other);
+        }
+      }
+    }
+  }
+  return holders;
+}
+
 Schedule ComputeSchedule(const std::set<RobotId>& live, const Adjacency& adjacency, bool sequential) {
   Schedule schedule;
   std::set<RobotId> placed;

@@ -36,4 +36,11 @@ struct Schedule {
 
 Schedule ComputeSchedule(const std::set<RobotId>& live, const Adjacency& adjacency, bool sequential);
 
+// The lowest robot of each connected component of `robots` (a separator
+// reported in either direction connects two robots): the robots that hold a
+// gauge. ComputeSchedule's holders are these; when a robot is lost mid-round
+// its component may split, and each part needs a holder of its own, or its
+// local solves and its share of the coarse system have a free gauge.
+std::set<RobotId> GaugeHolders(const std::set<RobotId>& robots, const Adjacency& adjacency);
+
 }  // namespace cmap::consensus

@@ -76,6 +76,25 @@ TEST(Ordering, EachConnectedComponentStartsAtItsLowestRobotAndHoldsItsOwnGauge) 
   EXPECT_EQ(s.num_colours, 2);
 }
 
+// A chain 0-1-2-3 that loses robot 1 falls apart into {0} and {2, 3}: each
+// part needs a holder, the lowest of it. A separator reported by one side
+// only still connects.
+TEST(Ordering, GaugeHoldersAreTheLowestRobotOfEachPartLeft) {
+  Adjacency adjacency;
+  Link(&adjacency, 0, 1, 2);
+  Link(&adjacency, 1, 2, 2);
+  Link(&adjacency, 2, 3, 1);
+  EXPECT_THAT(GaugeHolders({0, 1, 2, 3}, adjacency), ElementsAre(0));
+  EXPECT_THAT(GaugeHolders({0, 2, 3}, adjacency), ElementsAre(0, 2));
+  EXPECT_THAT(GaugeHolders({0, 3}, adjacency), ElementsAre(0, 3));
+  Adjacency one_sided;
+  one_sided[4][2] = 1;
+  EXPECT_THAT(GaugeHolders({2, 4}, one_sided), ElementsAre(2));
+  EXPECT_THAT(GaugeHolders({}, adjacency), IsEmpty());
+  // The schedule's holders are the same set.
+  EXPECT_EQ(ComputeSchedule({0, 2, 3}, adjacency, false).gauge_holders, GaugeHolders({0, 2, 3}, adjacency));
+}
+
 TEST(Ordering, SequentialModeGivesEveryRobotItsPosition) {
   Adjacency adjacency;
   Link(&adjacency, 0, 1, 1);

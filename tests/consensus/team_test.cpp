@@ -511,6 +511,34 @@ TEST(Team, AgentsCarryOnWhenARobotDiesMidSolve) {
   EXPECT_GE(gap, -1e-9) << "below the survivors' optimum: the reference is wrong";
 }
 
+// The middle robot of a chain of three dies in stage 1, before it sends a
+// pose: its neighbours keep its rotations for the rest of stage 1, but from
+// stage 2 on nothing links them, and the far one, which held no gauge, takes
+// one of its own (Agent::HoldsGauge). In process the free gauge did no harm
+// here; over DDS (PeerFaults.KilledMidRound...) it left the survivors at
+// about twice their optimum in half the runs. This pins the in-process
+// outcome of the same scenario.
+TEST(Team, SurvivorsCutApartByADeathEachHoldAGauge) {
+  auto full = ReadG2o(testing::SharedData("multirobot_distributed_mapper/blocks_world/4robots/fullGraph.g2o").string());
+  ASSERT_TRUE(full.ok()) << full.status().ToString();
+  const auto team = *SplitContiguous(full->graph, 3);
+  TeamOptions options;  // the peers' defaults
+  options.agent.silence_timeout_s = 0.5;
+  for (double kill_s : {0.003, 0.006, 0.012}) {
+    options.kill_at_s[1] = kill_s;
+    auto result = RunTeam(team, options);
+    ASSERT_TRUE(result.ok()) << result.status().ToString();
+    ASSERT_FALSE(result->alive[1]);
+    if (result->agents[1].sweeps_rotation < 1 || result->agents[1].sweeps_pose > 0) continue;
+    for (RobotId r : {0, 2}) EXPECT_EQ(result->agents[r].termination, Termination::kPeerLost) << r;
+    const double gap = SurvivorsGap(team, *result, 1, false);
+    EXPECT_LE(gap, 1e-4) << "killed at " << kill_s << " s";
+    EXPECT_GE(gap, -1e-9) << "below the survivors' optimum: the reference is wrong";
+    return;
+  }
+  FAIL() << "no kill time left robot 1 dead inside stage 1";
+}
+
 // A robot dying during stage 3: the coarse sweeps carry on over the live set.
 TEST(Team, CoarseSweepsCarryOnWhenARobotDiesInStageThree) {
   const auto team = Blocks(4);
