@@ -36,9 +36,8 @@ matching:
   # refuses a closure that drift cannot explain.
   constraint: {min_overlap: 0.15, min_icp_inliers: 50, max_fitness_rmse_m: 0.2}
   icp: {max_correspondence_distance_m: 1.0}
-# Attitude priors (roll and pitch from the levelled odometry) are off in the
-# shipped configs: with them, the DDS map of a robot linked to nobody no longer
-# matches the in-process map at its final estimate (TeamMapOverDds). In one
-# process they bring the elevation target within reach (docs/BENCHMARKS.md,
-# "The team map"); 0.0035 turns them on.
-attitude_prior_sigma_rad: 0.0
+# Attitude priors: roll and pitch of every keyframe from the IMU-levelled
+# odometry, this standard deviation each. They keep the team estimate level,
+# which the elevation map needs (docs/BENCHMARKS.md, "The team map"); 0 turns
+# them off, for a recording whose tilt is not gravity-referenced.
+attitude_prior_sigma_rad: 0.0035
