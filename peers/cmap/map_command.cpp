@@ -204,6 +204,7 @@ struct MapRound {
 // aligned onto the world as the ATE is.
 StatusOr<nlohmann::json> TeamMapJson(const MapArgs& args, const Dataset& dataset,
                                      const std::map<Key, Pose3>& estimate, double period,
+                                     const peers::PeerMapOptions& map_options,
                                      const std::set<RobotId>& connected) {
   auto accuracy = EvaluateTeam(dataset, estimate, period, connected);
   if (!accuracy.ok()) return accuracy.status();
@@ -214,6 +215,9 @@ StatusOr<nlohmann::json> TeamMapJson(const MapArgs& args, const Dataset& dataset
   request.estimate = estimate;
   request.T_world_team = accuracy->T_world_team;
   request.robots = connected;
+  request.voxel_size_m = map_options.voxel_size_m;
+  request.scan_stride = map_options.scan_stride;
+  request.elevation_cell_size_m = map_options.elevation_cell_size_m;
   request.out_dir = args.out;
   request.threads = args.threads;
   return BuildTeamMap(request);
@@ -256,6 +260,7 @@ int RunMap(const MapArgs& args) {
   std::vector<RobotRun> runs(dataset->robots.size());
   double period = 1.0;
   consensus::TeamOptions team_options;
+  peers::PeerMapOptions map_options;
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const auto& robot = dataset->robots[i];
     const std::string path = (std::filesystem::path(args.peer_config_dir) / (robot.name + ".yaml")).string();
@@ -265,7 +270,10 @@ int RunMap(const MapArgs& args) {
       return 1;
     }
     period = config->front_end.keyframe_period_s;
-    if (i == 0) team_options.agent = config->consensus;
+    if (i == 0) {
+      team_options.agent = config->consensus;
+      map_options = config->map;
+    }
     auto fe = mapping::RobotFrontEnd::Create(*dataset, robot.name, config->front_end);
     if (!fe.ok()) {
       std::cerr << "cmap map: " << fe.status().message() << "\n";
@@ -381,7 +389,7 @@ int RunMap(const MapArgs& args) {
                       {"centralised", {{"chi2", central_summary.final_chi2},
                                        {"robots", acc_central.ok() ? AccuracyJson(*acc_central) : nlohmann::json()}}}};
   if (args.map) {
-    auto team_map = TeamMapJson(args, *dataset, estimate, period, connected);
+    auto team_map = TeamMapJson(args, *dataset, estimate, period, map_options, connected);
     if (!team_map.ok()) {
       std::cerr << "cmap map: team map: " << team_map.status().message() << "\n";
       return 1;

@@ -3,6 +3,8 @@
 // result against the centralised optimum as a table or one JSON object.
 // OUT/summary.json records the run for `cmap report --run OUT`.
 // Exit codes: 0 converged, 1 not converged or a runtime failure, 2 usage.
+#include <fmt/format.h>
+
 #include <atomic>
 #include <csignal>
 #include <filesystem>
@@ -10,6 +12,11 @@
 
 #include "cmap/commands.h"
 #include "cmap/paths.h"
+#include "cmap/team_map.h"
+#include "evaluation/team_accuracy.h"
+#include "io/dataset.h"
+#include "io/g2o_io.h"
+#include "peers/peer/peer_config.h"
 #include "peers/swarm/launcher.h"
 #include "report/run_summary.h"
 
@@ -26,6 +33,7 @@ struct SwarmArgs {
   int domain = -1;
   bool json = false;
   bool in_process = false;
+  bool map = true;
   double rate = -1.0;     // < 0: the peer configs' loop.playback_rate
   double epoch_s = -1.0;  // <= 0: the peer configs' loop.online_epoch_s
 };
@@ -55,19 +63,92 @@ Status AddFaults(peers::Fault::Kind kind, const std::vector<std::string>& texts,
   return Status::Ok();
 }
 
+bool IsRecording(const std::string& data_dir) {
+  return !data_dir.empty() && std::filesystem::exists(std::filesystem::path(data_dir) / "dataset.yaml");
+}
+
 // OUT/summary.json for `cmap report --run OUT` (report/run_summary.h). A
 // robot with a separator is in the team's frame, as the swarm evaluation has it.
 Status WriteSummary(const std::string& out_dir, const std::string& data_dir,
                     const peers::SwarmResult& result) {
   report::RunSummary summary;
   summary.command = "swarm";
-  const bool recording = !data_dir.empty() && std::filesystem::exists(std::filesystem::path(data_dir) / "dataset.yaml");
-  summary.dataset = recording ? std::filesystem::absolute(data_dir).lexically_normal().string() : "";
+  summary.dataset = IsRecording(data_dir) ? std::filesystem::absolute(data_dir).lexically_normal().string() : "";
   for (const peers::RobotReport& r : result.robots) {
     summary.robots.push_back({r.name, r.robot, r.name + "/estimate.tum", r.keyframe_period_s,
                               r.separators > 0, r.separators, r.loop_closures, r.bytes_sent});
   }
   return report::WriteRunSummary((std::filesystem::path(out_dir) / "summary.json").string(), summary);
+}
+
+// The peers' final estimates (each robot's own poses from its estimate.g2o).
+StatusOr<std::map<Key, Pose3>> PeerEstimates(const std::string& out_dir, const peers::SwarmResult& result) {
+  std::map<Key, Pose3> estimate;
+  for (const peers::RobotReport& r : result.robots) {
+    auto g2o = ReadG2o((std::filesystem::path(out_dir) / r.name / "estimate.g2o").string());
+    if (!g2o.ok()) return g2o.status();
+    for (const auto& [key, pose] : g2o->graph.poses())
+      if (KeyRobot(key) == r.robot) estimate[key] = pose;
+  }
+  return estimate;
+}
+
+// The team map at the peers' final estimates, built here as `cmap map`
+// builds it (team_map.h) with the peers' `map:` options and scored three
+// ways against the recording's ground truth, into OUT/map/ with the
+// odometry map beside it (each peer built its own over DDS into
+// OUT/<robot>/map/; they agree to within a voxel, TeamMapOverDds).
+// chunk_bytes_total is what the peers sent of chunks over DDS.
+StatusOr<nlohmann::json> SwarmTeamMap(const std::string& data_dir, const peers::SwarmScenario& scenario,
+                                      const std::string& out_dir, const peers::SwarmResult& result) {
+  auto dataset = ReadDataset(data_dir);
+  if (!dataset.ok()) return dataset.status();
+  auto estimate = PeerEstimates(out_dir, result);
+  if (!estimate.ok()) return estimate.status();
+  const peers::RobotReport& first = result.robots.front();
+  auto config = peers::LoadPeerConfig(
+      (std::filesystem::path(scenario.peer_config_dir) / (first.name + ".yaml")).string());
+  if (!config.ok()) return config.status();
+  std::set<RobotId> connected;
+  std::uint64_t chunk_bytes = 0;
+  for (const peers::RobotReport& r : result.robots) {
+    if (r.separators > 0) connected.insert(r.robot);
+    chunk_bytes += r.chunk_bytes_sent;
+  }
+  auto accuracy = EvaluateTeam(*dataset, *estimate, first.keyframe_period_s, connected);
+  if (!accuracy.ok()) return accuracy.status();
+  TeamMapRequest request;
+  request.dataset = &*dataset;
+  request.data_dir = data_dir;
+  request.keyframe_period_s = first.keyframe_period_s;
+  request.estimate = std::move(*estimate);
+  request.T_world_team = accuracy->T_world_team;
+  request.robots = connected;
+  request.voxel_size_m = config->map.voxel_size_m;
+  request.scan_stride = config->map.scan_stride;
+  request.elevation_cell_size_m = config->map.elevation_cell_size_m;
+  request.out_dir = out_dir;
+  auto j = BuildTeamMap(request);
+  if (!j.ok()) return j.status();
+  (*j)["chunk_bytes_total"] = chunk_bytes;
+  return j;
+}
+
+// Two lines under the swarm table: the map's size and its scores.
+std::string MapLines(const nlohmann::json& m) {
+  auto figure = [&](const char* field, const char* set) {
+    const auto it = m.find(field);
+    if (it == m.end() || !it->contains(set) || (*it)[set].is_null()) return std::string("-");
+    return fmt::format("{:.3f}", (*it)[set].get<double>());
+  };
+  return fmt::format(
+      "team map (in process at the peers' estimates): {} voxels, {} elevation cells, {} chunk bytes\n"
+      "elevation RMSE [m] ground truth / odometry / optimised poses: {} / {} / {}; "
+      "box size error [m] odometry / optimised: {} / {}\n",
+      m.value("voxels", 0), m.value("elevation_cells", 0), m.value("chunk_bytes_total", 0),
+      figure("elevation_rmse_m", "ground_truth_poses"), figure("elevation_rmse_m", "odometry_poses"),
+      figure("elevation_rmse_m", "optimised_poses"), figure("box_size_error_m", "odometry_poses"),
+      figure("box_size_error_m", "optimised_poses"));
 }
 
 int RunSwarmCommand(const SwarmArgs& args) {
@@ -101,11 +182,27 @@ int RunSwarmCommand(const SwarmArgs& args) {
     std::cerr << "cmap swarm: " << result.status().ToString() << "\n";
     return 1;
   }
-  if (Status s = WriteSummary(options.out_dir, args.data.empty() ? scenario->dataset : args.data, *result); !s.ok()) {
+  const std::string data_dir = args.data.empty() ? scenario->dataset : args.data;
+  if (Status s = WriteSummary(options.out_dir, data_dir, *result); !s.ok()) {
     std::cerr << "cmap swarm: " << s.ToString() << "\n";
     return 1;
   }
-  std::cout << (args.json ? peers::SwarmResultToJson(*result) : peers::SwarmResultToTable(*result));
+  std::optional<nlohmann::json> team_map;
+  if (args.map && IsRecording(data_dir) && !result->robots.empty()) {
+    auto m = SwarmTeamMap(data_dir, *scenario, options.out_dir, *result);
+    if (!m.ok()) {
+      std::cerr << "cmap swarm: team map: " << m.status().ToString() << "\n";
+      return 1;
+    }
+    team_map = std::move(*m);
+  }
+  if (args.json) {
+    nlohmann::json j = nlohmann::json::parse(peers::SwarmResultToJson(*result));
+    if (team_map) j["map"] = *team_map;
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << peers::SwarmResultToTable(*result) << (team_map ? MapLines(*team_map) : "");
+  }
   return result->converged ? 0 : 1;
 }
 
@@ -130,6 +227,8 @@ void RegisterSwarmCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--epoch", args->epoch_s, "online mode: seconds of recording between rounds (default: the peer configs')")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--json", args->json, "print one JSON object");
+  cmd->add_flag("--no-map{false}", args->map,
+                "on a recording, skip building and scoring the team map at the peers' estimates (OUT/map/)");
   cmd->add_flag("--compare-in-process", args->in_process,
                 "also run the team on the in-process bus and compare");
   cmd->callback([args, &exit_code] { exit_code = RunSwarmCommand(*args); });

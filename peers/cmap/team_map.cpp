@@ -35,6 +35,8 @@ struct RobotChunks {
 RobotChunks BuildRobotChunks(const TeamMapRequest& request, const RobotDataset& robot) {
   mapping::KeyframeChunkOptions options;
   options.window_s = request.keyframe_period_s;
+  options.scan_stride = request.scan_stride;
+  options.chunk.voxel_size_m = request.voxel_size_m;
   RobotChunks out;
   for (const auto& [key, pose] : request.estimate) {
     if (KeyRobot(key) != robot.id) continue;
@@ -103,14 +105,17 @@ std::optional<map::Box> TrueBox(const Dataset& dataset) {
                   dataset.reference_box->size_m};
 }
 
-Status WriteMapFiles(const std::string& out_dir, const map::MapAtPoses& map) {
+Status WriteMapFiles(const std::string& out_dir, const map::MapAtPoses& map,
+                     const map::MapAtPoses& odometry) {
   auto dir = PrepareOutputDir((fs::path(out_dir) / "map").string(), ".cmap-map");
   if (!dir.ok()) return dir.status();
   const fs::path d(dir->path);
   CMAP_RETURN_IF_ERROR(map::WriteCloudPly((d / "cloud.ply").string(), map.cloud));
   CMAP_RETURN_IF_ERROR(map::WriteCloudPcd((d / "cloud.pcd").string(), map.cloud));
   CMAP_RETURN_IF_ERROR(map::WriteElevationGeoTiff((d / "elevation.tif").string(), map.elevation));
-  return map::WriteElevationPng((d / "elevation.png").string(), map.elevation);
+  CMAP_RETURN_IF_ERROR(map::WriteElevationPng((d / "elevation.png").string(), map.elevation));
+  CMAP_RETURN_IF_ERROR(map::WriteElevationGeoTiff((d / "elevation_odometry.tif").string(), odometry.elevation));
+  return map::WriteElevationPng((d / "elevation_odometry.png").string(), odometry.elevation);
 }
 
 // The scored fields of the JSON object (see team_map.h).
@@ -175,6 +180,8 @@ StatusOr<nlohmann::json> BuildTeamMap(const TeamMapRequest& request) {
   // box (a 2 m box at ground-truth poses on lunar_team): 15 cm above the
   // ground and 0.3 m of margin found it within 0.15 m on 40 s of lunar_team.
   map::TeamMapOptions options;
+  options.voxels.voxel_size_m = request.voxel_size_m;
+  options.elevation.cell_size_m = request.elevation_cell_size_m;
   options.box_fit.min_height_above_ground_m = 0.15;
   options.box_search_margin_m = 0.3;
   auto maps = map::BuildTeamMaps(std::move(chunks.chunks), sets, options);
@@ -194,7 +201,8 @@ StatusOr<nlohmann::json> BuildTeamMap(const TeamMapRequest& request) {
   auto scores = map::ScoreTeamMaps(maps->maps, truth, options);
   if (!scores.ok()) return scores.status();
   AddScores(*scores, &j);
-  if (!request.out_dir.empty()) CMAP_RETURN_IF_ERROR(WriteMapFiles(request.out_dir, optimised));
+  if (!request.out_dir.empty())
+    CMAP_RETURN_IF_ERROR(WriteMapFiles(request.out_dir, optimised, maps->maps[1]));
   j["build_seconds"] = SteadySeconds() - t0;
   return j;
 }

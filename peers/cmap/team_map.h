@@ -27,8 +27,16 @@ struct TeamMapRequest {
   std::map<Key, Pose3> estimate;
   Pose3 T_world_team;
   std::set<RobotId> robots;  // whose chunks make the map (empty: every robot)
-  std::string
-      out_dir;  // writes OUT/map/{cloud.ply, cloud.pcd, elevation.tif, elevation.png}; empty: none
+  // The chunks' grid and every scan_stride-th scan of a keyframe's period,
+  // and the elevation cells: the peers' `map:` options (PeerMapOptions), so
+  // that this is the map the peers build over DDS.
+  double voxel_size_m = 0.2;
+  int scan_stride = 2;
+  double elevation_cell_size_m = 0.2;
+  // Writes OUT/map/{cloud.ply, cloud.pcd, elevation.tif, elevation.png} of
+  // the optimised map and elevation_odometry.{tif,png} of the odometry one
+  // (for the report's before/after); empty: none.
+  std::string out_dir;
   int threads = 2;  // robots whose chunks are built at once
 };
 

@@ -67,15 +67,13 @@ struct RemoveDirAtExit {
   }
 } remove_dir_at_exit;
 
-// Measured on this recording (deterministic): elevation RMSE at ground-truth
-// poses 0.043 m, at odometry poses 0.046 m, at the optimised poses 0.18 m.
-// The optimised keyframes are tilted by about 0.4 deg RMS against odometry's 0.17
-// (map.keyframe_pose_errors), which at 20 m is 14 cm of height. So far the
-// test holds the map to "not broken": chunks placed in the sensor frame
-// instead of the body's are 1.2 m off, a wrong alignment metres. Issue 13's
-// target (at most 1.25 times the truth-pose map's RMSE, below the odometry
-// map's) is not met yet: the optimised keyframes lose gravity's roll and pitch.
-constexpr double kOptimisedFactor = 6.0;
+// Issue 13's target: the optimised map's elevation RMSE at most 1.25 times
+// the ground-truth-pose map's, which this recording (deterministic, the
+// shipped configs) meets with attitude priors and misses by a factor of
+// several without them (the optimised keyframes tilt). Forty seconds are
+// too short for odometry to drift much, so the "below odometry" half of the
+// target is measured on the full run (docs/BENCHMARKS.md), not here.
+constexpr double kOptimisedFactor = 1.25;
 
 TEST(MapCommand, ScoresTheTeamMapThreeWaysAndWritesTheOptimisedOne) {
   const nlohmann::json& json = MapJson();
@@ -104,8 +102,36 @@ TEST(MapCommand, ScoresTheTeamMapThreeWaysAndWritesTheOptimisedOne) {
   EXPECT_LT(odometry, 3.0 * truth);
   EXPECT_LT(optimised, kOptimisedFactor * truth);
 
-  for (const char* file : {"cloud.ply", "cloud.pcd", "elevation.tif", "elevation.png"})
+  for (const char* file : {"cloud.ply", "cloud.pcd", "elevation.tif", "elevation.png",
+                           "elevation_odometry.tif", "elevation_odometry.png"})
     EXPECT_GT(fs::file_size(Dir() / "out" / "map" / file), 1000u) << file;
+}
+
+// `cmap swarm --json` on the same recording: the peers over DDS (a domain
+// of its own), then the team map at their estimates, scored and written to
+// OUT/map/ as `cmap map` does it. Same chunks and options, estimates that
+// agree to the consensus tolerance: the same figures to within a few %.
+TEST(SwarmCommand, ScoresTheTeamMapAtThePeersEstimates) {
+  const nlohmann::json& reference = MapJson();
+  ASSERT_TRUE(reference.contains("map"));
+  const std::string command =
+      CmapBinary().string() + " swarm --scenario " +
+      (cmap::testing::SourceDir() / "configs/scenarios/lunar_team.yaml").string() + " --data " +
+      (Dir() / "data").string() + " --domain 159 --timeout 120 --json --out " + (Dir() / "swarm").string();
+  const nlohmann::json json = nlohmann::json::parse(RunCommand(command), nullptr, false);
+  ASSERT_TRUE(json.is_object() && json.contains("map")) << json.dump(2);
+  const nlohmann::json& map = json["map"];
+  std::uint64_t chunk_bytes = 0;
+  for (const auto& r : json["robots"]) chunk_bytes += r["chunk_bytes_sent"].get<std::uint64_t>();
+  EXPECT_EQ(map["chunk_bytes_total"].get<std::uint64_t>(), chunk_bytes);
+  EXPECT_NEAR(map["voxels"].get<double>(), reference["map"]["voxels"].get<double>(),
+              0.02 * reference["map"]["voxels"].get<double>());
+  for (const char* poses : {"ground_truth_poses", "odometry_poses", "optimised_poses"}) {
+    const double expected = reference["map"]["elevation_rmse_m"][poses].get<double>();
+    EXPECT_NEAR(map["elevation_rmse_m"][poses].get<double>(), expected, 0.05 * expected + 0.002) << poses;
+  }
+  for (const char* file : {"cloud.ply", "elevation.tif", "elevation_odometry.tif"})
+    EXPECT_TRUE(fs::exists(Dir() / "swarm" / "map" / file)) << file;
 }
 
 }  // namespace
