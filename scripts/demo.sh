@@ -6,8 +6,11 @@
 # over its own recording (add --rate 10 to the cmap swarm line below to play
 # the recordings back online instead), the team optimises, and the table shows per robot
 # the distance driven, odometry drift and ATE, the ATE after optimisation,
-# the separators it found and the bytes it sent. Outputs land in out/; it ends
-# with `cmap report`, whose page (out/<name>/swarm/report/index.html) shows it all.
+# the separators it found and the bytes it sent; under it, the team map's
+# figures (elevation RMSE at ground-truth, odometry and optimised poses, the
+# reference box's size error at odometry and optimised poses). Outputs land in
+# out/; it ends with `cmap report`, whose page
+# (out/<name>/swarm/report/index.html) shows it all.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/deps.sh
@@ -27,6 +30,8 @@ status=0
 build/bin/cmap swarm --scenario "$scenario" --data "$dataset" --out "out/$name/swarm" || status=$?
 echo
 echo "per-peer logs, estimates (TUM, g2o) and status: out/$name/swarm/<robot>/"
+echo "each peer's own team map (built over DDS): out/$name/swarm/<robot>/map/"
+echo "the scored team map: out/$name/swarm/map/ (cloud.ply, cloud.pcd, elevation.tif, elevation.png, elevation_odometry.tif)"
 echo
 echo "== cmap report: the page to open =="
 # The report is written even when the team missed its convergence rule: it

@@ -13,10 +13,6 @@
 #include "cmap/commands.h"
 #include "cmap/paths.h"
 #include "cmap/team_map.h"
-#include "evaluation/team_accuracy.h"
-#include "io/dataset.h"
-#include "io/g2o_io.h"
-#include "peers/peer/peer_config.h"
 #include "peers/swarm/launcher.h"
 #include "report/run_summary.h"
 
@@ -79,59 +75,6 @@ Status WriteSummary(const std::string& out_dir, const std::string& data_dir,
                               r.separators > 0, r.separators, r.loop_closures, r.bytes_sent});
   }
   return report::WriteRunSummary((std::filesystem::path(out_dir) / "summary.json").string(), summary);
-}
-
-// The peers' final estimates (each robot's own poses from its estimate.g2o).
-StatusOr<std::map<Key, Pose3>> PeerEstimates(const std::string& out_dir, const peers::SwarmResult& result) {
-  std::map<Key, Pose3> estimate;
-  for (const peers::RobotReport& r : result.robots) {
-    auto g2o = ReadG2o((std::filesystem::path(out_dir) / r.name / "estimate.g2o").string());
-    if (!g2o.ok()) return g2o.status();
-    for (const auto& [key, pose] : g2o->graph.poses())
-      if (KeyRobot(key) == r.robot) estimate[key] = pose;
-  }
-  return estimate;
-}
-
-// The team map at the peers' final estimates, built here as `cmap map`
-// builds it (team_map.h) with the peers' `map:` options and scored three
-// ways against the recording's ground truth, into OUT/map/ with the
-// odometry map beside it (each peer built its own over DDS into
-// OUT/<robot>/map/; they agree to within a voxel, TeamMapOverDds).
-// chunk_bytes_total is what the peers sent of chunks over DDS.
-StatusOr<nlohmann::json> SwarmTeamMap(const std::string& data_dir, const peers::SwarmScenario& scenario,
-                                      const std::string& out_dir, const peers::SwarmResult& result) {
-  auto dataset = ReadDataset(data_dir);
-  if (!dataset.ok()) return dataset.status();
-  auto estimate = PeerEstimates(out_dir, result);
-  if (!estimate.ok()) return estimate.status();
-  const peers::RobotReport& first = result.robots.front();
-  auto config = peers::LoadPeerConfig(
-      (std::filesystem::path(scenario.peer_config_dir) / (first.name + ".yaml")).string());
-  if (!config.ok()) return config.status();
-  std::set<RobotId> connected;
-  std::uint64_t chunk_bytes = 0;
-  for (const peers::RobotReport& r : result.robots) {
-    if (r.separators > 0) connected.insert(r.robot);
-    chunk_bytes += r.chunk_bytes_sent;
-  }
-  auto accuracy = EvaluateTeam(*dataset, *estimate, first.keyframe_period_s, connected);
-  if (!accuracy.ok()) return accuracy.status();
-  TeamMapRequest request;
-  request.dataset = &*dataset;
-  request.data_dir = data_dir;
-  request.keyframe_period_s = first.keyframe_period_s;
-  request.estimate = std::move(*estimate);
-  request.T_world_team = accuracy->T_world_team;
-  request.robots = connected;
-  request.voxel_size_m = config->map.voxel_size_m;
-  request.scan_stride = config->map.scan_stride;
-  request.elevation_cell_size_m = config->map.elevation_cell_size_m;
-  request.out_dir = out_dir;
-  auto j = BuildTeamMap(request);
-  if (!j.ok()) return j.status();
-  (*j)["chunk_bytes_total"] = chunk_bytes;
-  return j;
 }
 
 // Two lines under the swarm table: the map's size and its scores.

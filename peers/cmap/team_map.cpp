@@ -10,6 +10,9 @@
 #include <thread>
 
 #include "cmap/paths.h"
+#include "evaluation/team_accuracy.h"
+#include "io/g2o_io.h"
+#include "peers/peer/peer_config.h"
 #include "common/clock.h"
 #include "map/map_io.h"
 #include "map/team_map.h"
@@ -168,6 +171,18 @@ nlohmann::json PoseErrors(const std::vector<map::PoseSet>& sets) {
   return out;
 }
 
+// The peers' final estimates (each robot's own poses from its estimate.g2o).
+StatusOr<std::map<Key, Pose3>> PeerEstimates(const std::string& out_dir, const peers::SwarmResult& result) {
+  std::map<Key, Pose3> estimate;
+  for (const peers::RobotReport& r : result.robots) {
+    auto g2o = ReadG2o((fs::path(out_dir) / r.name / "estimate.g2o").string());
+    if (!g2o.ok()) return g2o.status();
+    for (const auto& [key, pose] : g2o->graph.poses())
+      if (KeyRobot(key) == r.robot) estimate[key] = pose;
+  }
+  return estimate;
+}
+
 }  // namespace
 
 StatusOr<nlohmann::json> BuildTeamMap(const TeamMapRequest& request) {
@@ -204,6 +219,41 @@ StatusOr<nlohmann::json> BuildTeamMap(const TeamMapRequest& request) {
   if (!request.out_dir.empty())
     CMAP_RETURN_IF_ERROR(WriteMapFiles(request.out_dir, optimised, maps->maps[1]));
   j["build_seconds"] = SteadySeconds() - t0;
+  return j;
+}
+
+StatusOr<nlohmann::json> SwarmTeamMap(const std::string& data_dir, const peers::SwarmScenario& scenario,
+                                      const std::string& out_dir, const peers::SwarmResult& result) {
+  auto dataset = ReadDataset(data_dir);
+  if (!dataset.ok()) return dataset.status();
+  auto estimate = PeerEstimates(out_dir, result);
+  if (!estimate.ok()) return estimate.status();
+  const peers::RobotReport& first = result.robots.front();
+  auto config = peers::LoadPeerConfig(
+      (fs::path(scenario.peer_config_dir) / (first.name + ".yaml")).string());
+  if (!config.ok()) return config.status();
+  std::set<RobotId> connected;
+  std::uint64_t chunk_bytes = 0;
+  for (const peers::RobotReport& r : result.robots) {
+    if (r.separators > 0) connected.insert(r.robot);
+    chunk_bytes += r.chunk_bytes_sent;
+  }
+  auto accuracy = EvaluateTeam(*dataset, *estimate, first.keyframe_period_s, connected);
+  if (!accuracy.ok()) return accuracy.status();
+  TeamMapRequest request;
+  request.dataset = &*dataset;
+  request.data_dir = data_dir;
+  request.keyframe_period_s = first.keyframe_period_s;
+  request.estimate = std::move(*estimate);
+  request.T_world_team = accuracy->T_world_team;
+  request.robots = connected;
+  request.voxel_size_m = config->map.voxel_size_m;
+  request.scan_stride = config->map.scan_stride;
+  request.elevation_cell_size_m = config->map.elevation_cell_size_m;
+  request.out_dir = out_dir;
+  auto j = BuildTeamMap(request);
+  if (!j.ok()) return j.status();
+  (*j)["chunk_bytes_total"] = chunk_bytes;
   return j;
 }
 

@@ -13,6 +13,7 @@
 #include "geometry/pose3.h"
 #include "graph/key.h"
 #include "io/dataset.h"
+#include "peers/swarm/launcher.h"
 
 namespace cmap::cli {
 
@@ -57,5 +58,16 @@ struct TeamMapRequest {
 // when no chunk can be built, a map refuses a chunk, the ground-truth
 // elevation cannot be read, or a file cannot be written.
 StatusOr<nlohmann::json> BuildTeamMap(const TeamMapRequest& request);
+
+// BuildTeamMap after a `cmap swarm` run on the recording in `data_dir`: at
+// the peers' final estimates (OUT/<robot>/estimate.g2o), with the peers'
+// `map:` options (the scenario's peer config of the first robot), of the
+// robots with separators, aligned as the swarm's ATE is, written to
+// OUT/map/. Each peer built its own over DDS into OUT/<robot>/map/; they
+// agree to within a voxel (TeamMapOverDds). chunk_bytes_total is what the
+// peers sent of chunks over DDS. Fails like BuildTeamMap, or when a file
+// cannot be read.
+StatusOr<nlohmann::json> SwarmTeamMap(const std::string& data_dir, const peers::SwarmScenario& scenario,
+                                      const std::string& out_dir, const peers::SwarmResult& result);
 
 }  // namespace cmap::cli
