@@ -52,35 +52,60 @@ StatusOr<Eigen::Vector3d> GroundPlane(const std::vector<Eigen::Vector3d>& ring,
   return plane;
 }
 
-double Quantile(std::vector<double> values, double q) {
-  const size_t k = std::min(values.size() - 1, static_cast<size_t>(q * (values.size() - 1) + 0.5));
-  std::nth_element(values.begin(), values.begin() + k, values.end());
-  return values[k];
-}
+// Box points relative to the prior centre in x-y, their world heights and
+// weights (the points each one stands for).
+struct BoxPoints {
+  std::vector<Eigen::Vector2d> xy;
+  std::vector<double> z;
+  std::vector<double> weight;
+};
 
-double Median(std::vector<double> values) { return Quantile(std::move(values), 0.5); }
-
-// The trimmed extents of xy (relative to the prior centre) turned by -yaw.
-Eigen::Vector4d TrimmedExtents(const std::vector<Eigen::Vector2d>& xy, double yaw, double trim) {
-  std::vector<double> u(xy.size()), v(xy.size());
-  const double c = std::cos(yaw), s = std::sin(yaw);
-  for (size_t i = 0; i < xy.size(); ++i) {
-    u[i] = c * xy[i].x() + s * xy[i].y();
-    v[i] = -s * xy[i].x() + c * xy[i].y();
+// The weighted q-quantile: the smallest value with at least q of the weight
+// at or below it.
+double Quantile(const std::vector<double>& values, const std::vector<double>& weights, double q) {
+  std::vector<std::size_t> order(values.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](auto a, auto b) { return values[a] < values[b]; });
+  double total = 0.0;
+  for (double w : weights) total += w;
+  double below = 0.0;
+  for (std::size_t i : order) {
+    below += weights[i];
+    if (below >= q * total) return values[i];
   }
-  return {Quantile(u, trim), Quantile(u, 1 - trim), Quantile(v, trim), Quantile(v, 1 - trim)};
+  return values[order.back()];
 }
 
-double TrimmedArea(const std::vector<Eigen::Vector2d>& xy, double yaw, double trim) {
-  const Eigen::Vector4d e = TrimmedExtents(xy, yaw, trim);
+// The coordinates of `xy` along the axes of a rectangle turned by yaw.
+void Project(const std::vector<Eigen::Vector2d>& xy, double yaw, std::vector<double>* u,
+             std::vector<double>* v) {
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  u->resize(xy.size()), v->resize(xy.size());
+  for (size_t i = 0; i < xy.size(); ++i) {
+    (*u)[i] = c * xy[i].x() + s * xy[i].y();
+    (*v)[i] = -s * xy[i].x() + c * xy[i].y();
+  }
+}
+
+// The weighted trimmed extents of the points turned by -yaw: u low, u high, v low, v high.
+Eigen::Vector4d TrimmedExtents(const BoxPoints& points, double yaw, double trim) {
+  std::vector<double> u, v;
+  Project(points.xy, yaw, &u, &v);
+  const auto& w = points.weight;
+  return {Quantile(u, w, trim), Quantile(u, w, 1 - trim), Quantile(v, w, trim),
+          Quantile(v, w, 1 - trim)};
+}
+
+double TrimmedArea(const BoxPoints& points, double yaw, double trim) {
+  const Eigen::Vector4d e = TrimmedExtents(points, yaw, trim);
   return (e[1] - e[0]) * (e[3] - e[2]);
 }
 
 // Step 3: the yaw in [0, pi/2) of the smallest trimmed rectangle.
-double SearchYaw(const std::vector<Eigen::Vector2d>& xy, const BoxFitOptions& options) {
+double SearchYaw(const BoxPoints& points, const BoxFitOptions& options) {
   double best = 0.0, best_area = std::numeric_limits<double>::max();
   const auto consider = [&](double yaw) {
-    const double area = TrimmedArea(xy, yaw, options.trim_fraction);
+    const double area = TrimmedArea(points, yaw, options.trim_fraction);
     if (area < best_area) best_area = area, best = yaw;
   };
   for (double yaw = 0.0; yaw < M_PI / 2; yaw += options.yaw_step_rad) consider(yaw);
@@ -89,39 +114,58 @@ double SearchYaw(const std::vector<Eigen::Vector2d>& xy, const BoxFitOptions& op
   return std::fmod(best + M_PI / 2, M_PI / 2);
 }
 
-// Step 4: a side (or the top) at the median of the coordinates within `band`
-// of its trimmed extreme: robust to noise, where the extreme itself is not.
-double SideNear(const std::vector<double>& w, double extreme, double band) {
-  std::vector<double> near;
-  for (double x : w)
-    if (std::abs(x - extreme) <= band) near.push_back(x);
-  return near.empty() ? extreme : Median(std::move(near));
+// Step 4: a face (a side, or the top) seen from outside. Going inwards
+// (`inward` +1 or -1) over wall_search_m from the trimmed extreme, the weight
+// per 1 cm (smoothed over 5 cm) is histogrammed; the face starts at the first
+// bin holding half the largest. Sparse, noisy returns smeared beyond the face
+// (far lidar, stereo depth noise) stay below that; a seen face is a spike, an
+// unseen one the edge of a flat density. The face is then the weighted median
+// of the coordinates within wall_band_m of that bin.
+double FaceNear(const std::vector<double>& w, const std::vector<double>& weight, double extreme,
+                int inward, const BoxFitOptions& options) {
+  constexpr double kBin = 0.01;
+  const int bins = std::max(1, static_cast<int>(std::ceil(options.wall_search_m / kBin)));
+  std::vector<double> histogram(static_cast<size_t>(bins), 0.0);
+  for (size_t i = 0; i < w.size(); ++i) {
+    const int b = static_cast<int>(std::floor(inward * (w[i] - extreme) / kBin + 0.5));
+    if (b >= 0 && b < bins) histogram[static_cast<size_t>(b)] += weight[i];
+  }
+  std::vector<double> smooth(histogram.size(), 0.0);
+  for (int b = 0; b < bins; ++b)
+    for (int k = std::max(0, b - 2); k <= std::min(bins - 1, b + 2); ++k)
+      smooth[static_cast<size_t>(b)] += histogram[static_cast<size_t>(k)];
+  const double peak = *std::max_element(smooth.begin(), smooth.end());
+  int first = 0;
+  while (first + 1 < bins && smooth[static_cast<size_t>(first)] < 0.5 * peak) ++first;
+  const double start = extreme + inward * first * kBin;
+  std::vector<double> near, near_weight;
+  for (size_t i = 0; i < w.size(); ++i) {
+    if (std::abs(w[i] - start) > options.wall_band_m) continue;
+    near.push_back(w[i]);
+    near_weight.push_back(weight[i]);
+  }
+  return near.empty() ? start : Quantile(near, near_weight, 0.5);
 }
 
-// Steps 3-4: the yaw, the sides and the height of the box points (xy
-// relative to the prior centre, z their world heights).
-void FitRectangle(const std::vector<Eigen::Vector2d>& xy, const std::vector<double>& z,
-                  const Eigen::Vector3d& plane, const BoxPrior& prior, const BoxFitOptions& options,
-                  BoxFit& fit) {
-  const double yaw = SearchYaw(xy, options);
-  const Eigen::Vector4d e = TrimmedExtents(xy, yaw, options.trim_fraction);
-  std::vector<double> u(xy.size()), v(xy.size());
-  const double c = std::cos(yaw), s = std::sin(yaw);
-  for (size_t i = 0; i < xy.size(); ++i) {
-    u[i] = c * xy[i].x() + s * xy[i].y();
-    v[i] = -s * xy[i].x() + c * xy[i].y();
-  }
-  const double band = options.wall_band_m;
-  const Eigen::Vector2d su(SideNear(u, e[0], band), SideNear(u, e[1], band));
-  const Eigen::Vector2d sv(SideNear(v, e[2], band), SideNear(v, e[3], band));
+// Steps 3-4: the yaw, the sides and the height of the box points.
+void FitRectangle(const BoxPoints& points, const Eigen::Vector3d& plane, const BoxPrior& prior,
+                  const BoxFitOptions& options, BoxFit& fit) {
+  const double yaw = SearchYaw(points, options);
+  const Eigen::Vector4d e = TrimmedExtents(points, yaw, options.trim_fraction);
+  std::vector<double> u, v;
+  Project(points.xy, yaw, &u, &v);
+  const auto& wt = points.weight;
+  const Eigen::Vector2d su(FaceNear(u, wt, e[0], +1, options), FaceNear(u, wt, e[1], -1, options));
+  const Eigen::Vector2d sv(FaceNear(v, wt, e[2], +1, options), FaceNear(v, wt, e[3], -1, options));
   const Eigen::Vector2d centre_uv((su[0] + su[1]) / 2, (sv[0] + sv[1]) / 2);
+  const double c = std::cos(yaw), s = std::sin(yaw);
   const Eigen::Vector2d centre_xy(c * centre_uv.x() - s * centre_uv.y(),
                                   s * centre_uv.x() + c * centre_uv.y());
-  // The top at the median of the heights near their trimmed maximum, above
-  // the ground under the centre (a box on a slope stands on that point).
+  // The top likewise from the trimmed maximum height, above the ground under
+  // the centre (a box on a slope stands on that point).
   fit.ground_height_m = plane.dot(Eigen::Vector3d(centre_xy.x(), centre_xy.y(), 1));
-  const double top_z = SideNear(z, Quantile(z, 1 - options.trim_fraction), band);
-  const double top = top_z - fit.ground_height_m;
+  const double z_max = Quantile(points.z, wt, 1 - options.trim_fraction);
+  const double top = FaceNear(points.z, wt, z_max, -1, options) - fit.ground_height_m;
   fit.box.yaw_rad = yaw;
   fit.box.size_m = {su[1] - su[0], sv[1] - sv[0], top};
   fit.box.centre_in_world << centre_xy + prior.centre_xy_in_world, fit.ground_height_m + top / 2;
@@ -204,6 +248,8 @@ bool BoxFitOptions::IsValid(std::string* why) const {
     message = "box.trim_fraction must be in [0, 0.25)";
   else if (!(wall_band_m >= 0.0))
     message = "box.wall_band_m must be >= 0";
+  else if (!(wall_search_m > 0.0 && wall_search_m <= 5.0))
+    message = "box.wall_search_m must be in (0, 5]";
   else if (!(yaw_step_rad > 0.0 && yaw_step_rad < 0.5))
     message = "box.yaw_step_rad must be in (0, 0.5)";
   else if (min_box_points < 3 || min_ground_points < 3)
@@ -213,19 +259,24 @@ bool BoxFitOptions::IsValid(std::string* why) const {
 }
 
 StatusOr<BoxFit> FitReferenceBox(const Eigen::Matrix3Xf& points_in_world, const BoxPrior& prior,
-                                 const BoxFitOptions& options) {
+                                 const BoxFitOptions& options, std::span<const int> point_weights) {
   std::string why;
   if (!options.IsValid(&why)) return InvalidArgument(why);
   if (!(prior.search_radius_m > 0.0)) return InvalidArgument("search_radius_m must be > 0");
+  if (!point_weights.empty() && point_weights.size() != size_t(points_in_world.cols()))
+    return InvalidArgument(fmt::format("{} point weights for {} points", point_weights.size(),
+                                       points_in_world.cols()));
   const double r_in = prior.search_radius_m, r_out = r_in + options.ground_ring_width_m;
   std::vector<Eigen::Vector3d> inside, ring;  // relative to the prior centre in x-y
+  std::vector<double> inside_weight;
   for (Eigen::Index i = 0; i < points_in_world.cols(); ++i) {
     Eigen::Vector3d p = points_in_world.col(i).cast<double>();
-    if (!p.allFinite()) continue;
+    const double weight = point_weights.empty() ? 1.0 : point_weights[size_t(i)];
+    if (!p.allFinite() || !(weight > 0.0)) continue;
     p.head<2>() -= prior.centre_xy_in_world;
     const double r = p.head<2>().norm();
     if (r <= r_in)
-      inside.push_back(p);
+      inside.push_back(p), inside_weight.push_back(weight);
     else if (r <= r_out)
       ring.push_back(p);
   }
@@ -239,20 +290,21 @@ StatusOr<BoxFit> FitReferenceBox(const Eigen::Matrix3Xf& points_in_world, const 
     fit.ground_points = static_cast<int>(ring.size());
   }
   // Step 2: the points standing above it.
-  std::vector<Eigen::Vector2d> xy;
-  std::vector<double> z;
-  for (const auto& p : inside) {
+  BoxPoints points;
+  for (size_t i = 0; i < inside.size(); ++i) {
+    const Eigen::Vector3d& p = inside[i];
     const double above = p.z() - plane.dot(Eigen::Vector3d(p.x(), p.y(), 1));
     if (above < options.min_height_above_ground_m) continue;
-    xy.push_back(p.head<2>());
-    z.push_back(p.z());
+    points.xy.push_back(p.head<2>());
+    points.z.push_back(p.z());
+    points.weight.push_back(inside_weight[i]);
   }
-  fit.box_points = static_cast<int>(xy.size());
+  fit.box_points = static_cast<int>(points.xy.size());
   if (fit.box_points < options.min_box_points)
     return FailedPrecondition(fmt::format(
         "{} points above the ground within {} m of ({}, {}), need {}", fit.box_points, r_in,
         prior.centre_xy_in_world.x(), prior.centre_xy_in_world.y(), options.min_box_points));
-  FitRectangle(xy, z, plane, prior, options, fit);
+  FitRectangle(points, plane, prior, options, fit);
   return fit;
 }
 

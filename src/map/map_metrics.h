@@ -69,6 +69,7 @@ struct BoxFitOptions {
   double ground_ring_width_m = 1.0;         // the ring the ground plane is fitted to
   double trim_fraction = 0.01;              // of box points, ignored at each extreme
   double wall_band_m = 0.05;                // a side is the median of the points this near it
+  double wall_search_m = 0.3;  // inwards from a trimmed extreme, where a face's dense start is sought
   double yaw_step_rad = 0.5 * 3.14159265358979 / 180;  // coarse search step, then refined
   int min_box_points = 20;
   int min_ground_points = 10;
@@ -88,14 +89,25 @@ struct BoxFit {
 // within the search radius at least min_height_above_ground_m above the
 // ground; step 3: the yaw of the smallest-area trimmed rectangle in x-y (a
 // search in yaw_step_rad steps over [0, pi/2), refined tenfold about the
-// best); step 4: each side at the median of the points within wall_band_m of
-// its trimmed extreme, the top likewise from the (1 - trim_fraction) quantile
-// of the points' heights, the size in z from the ground under the fitted
-// centre to the top. Fails (FAILED_PRECONDITION) with fewer than
+// best); step 4: each face (the four sides and the top) where the points'
+// weight first reaches half its densest 1 cm (smoothed over 5 cm) within
+// wall_search_m inwards of its trimmed extreme, then at the median of the
+// points within wall_band_m of there; the size in z from the ground under the
+// fitted centre to the top. Quantiles and medians are weighted.
+//
+// `point_weights` (empty: 1 each; else one per column, > 0, a point of
+// weight <= 0 is skipped) is how many points each one stands for: give a
+// VoxelCloud's point_count. Unweighted, a voxel cloud lets a few sparse,
+// noisy returns (far lidar rings, stereo depth noise growing with range^2)
+// fill as many voxels around the box as its dense walls do; on lunar_team
+// they were 45 % of the voxels about the box and made it 0.53 m too large at
+// ground-truth poses. Fails (FAILED_PRECONDITION) with fewer than
 // min_box_points box points or min_ground_points ring points, and with
-// INVALID_ARGUMENT on invalid options or a non-positive search radius.
+// INVALID_ARGUMENT on invalid options, a non-positive search radius or
+// weights of another count than the points.
 StatusOr<BoxFit> FitReferenceBox(const Eigen::Matrix3Xf& points_in_world, const BoxPrior& prior,
-                                 const BoxFitOptions& options = {});
+                                 const BoxFitOptions& options = {},
+                                 std::span<const int> point_weights = {});
 
 struct BoxError {
   Eigen::Vector3d size_error_m = Eigen::Vector3d::Zero();  // estimate - truth, per side

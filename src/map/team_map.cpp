@@ -55,7 +55,7 @@ void ScoreBox(const VoxelCloud& cloud, const Box& truth, const TeamMapOptions& o
   BoxPrior prior;
   prior.centre_xy_in_world = truth.centre_in_world.head<2>();
   prior.search_radius_m = 0.5 * truth.size_m.head<2>().norm() + options.box_search_margin_m;
-  auto fit = FitReferenceBox(cloud.points_in_world, prior, options.box_fit);
+  auto fit = FitReferenceBox(cloud.points_in_world, prior, options.box_fit, cloud.point_count);
   if (!fit.ok()) {
     score->box_failure = fit.status().message();
     return;

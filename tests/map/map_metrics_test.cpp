@@ -8,6 +8,8 @@
 #include <random>
 #include <vector>
 
+#include "map/voxel_map.h"
+
 namespace cmap::map {
 namespace {
 
@@ -195,6 +197,86 @@ TEST(FitReferenceBox, FitsASquareBoxOnASlopeWithTheGroundEstimated) {
   EXPECT_LT(e.yaw_error_rad, 1 * kDeg);
   EXPECT_LT(e.max_corner_error_m, 0.04);
   EXPECT_NEAR(fit->box.yaw_rad, 70 * kDeg, 1 * kDeg);  // reported in [0, 90) degrees
+}
+
+// A mapped box as the lunar_team map holds one: robot 1's dense lidar
+// returns (10 per face point, 3 cm range noise along rays from 4 m off the
+// face), and robot 2's sparse, noisy returns from 25 m (one per point, 25 cm
+// along the ray, as stereo depth noise grows with range^2), both also on
+// tilted, rough ground, summed in a 0.1 m VoxelMap.
+VoxelCloud LidarAndStereoCloud(const Box& box, const std::function<double(double, double)>& ground,
+                               std::mt19937& rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(box.yaw_rad, Eigen::Vector3d::UnitZ()).matrix();
+  const Eigen::Vector3d h = box.size_m / 2;
+  std::vector<Eigen::Vector3d> dense, sparse;
+  // One face point with the outward normal of its face (in the box frame).
+  const auto add = [&](const Eigen::Vector3d& in_box, const Eigen::Vector3d& normal) {
+    const Eigen::Vector3d p = box.centre_in_world + R * in_box;
+    const Eigen::Vector3d near_sensor = p + R * (4.0 * normal) + Eigen::Vector3d(0, 0, 0.3);
+    const Eigen::Vector3d far_sensor = p + R * (25.0 * normal) + Eigen::Vector3d(0, 0, 1.0);
+    for (int k = 0; k < 10; ++k) dense.push_back(p + 0.03 * n(rng) * (p - near_sensor).normalized());
+    sparse.push_back(p + 0.25 * n(rng) * (p - far_sensor).normalized());
+  };
+  const double step = 0.04;
+  for (double a = -h.x(); a <= h.x(); a += step)
+    for (double b = -h.y(); b <= h.y(); b += step) add({a, b, h.z()}, {0, 0, 1});
+  for (double z = -h.z(); z <= h.z(); z += step) {
+    for (double a = -h.x(); a <= h.x(); a += step) add({a, -h.y(), z}, {0, -1, 0}), add({a, h.y(), z}, {0, 1, 0});
+    for (double b = -h.y(); b <= h.y(); b += step) add({-h.x(), b, z}, {-1, 0, 0}), add({h.x(), b, z}, {1, 0, 0});
+  }
+  for (double x = -3.0; x <= 3.0; x += 0.05) {
+    for (double y = -3.0; y <= 3.0; y += 0.05) {
+      const Eigen::Vector3d in_box = R.transpose() * Eigen::Vector3d(x, y, 0);
+      if (std::abs(in_box.x()) < h.x() && std::abs(in_box.y()) < h.y()) continue;
+      const double wx = box.centre_in_world.x() + x, wy = box.centre_in_world.y() + y;
+      dense.push_back({wx, wy, ground(wx, wy) + 0.01 * n(rng)});
+      sparse.push_back({wx, wy, ground(wx, wy) + 0.05 * n(rng)});
+    }
+  }
+  VoxelMap voxels = std::move(VoxelMap::Create({})).value();
+  int robot = 1;
+  for (const auto* points : {&dense, &sparse}) {
+    MapChunk chunk;
+    chunk.robot = robot;
+    chunk.keyframe = MakeKey(robot++, 0);
+    chunk.points_in_keyframe.resize(3, static_cast<Eigen::Index>(points->size()));
+    for (size_t i = 0; i < points->size(); ++i)
+      chunk.points_in_keyframe.col(static_cast<Eigen::Index>(i)) = (*points)[i].cast<float>();
+    EXPECT_TRUE(voxels.AddChunk(std::move(chunk), Pose3()).ok());
+  }
+  return voxels.Cloud();
+}
+
+// The lunar_team failure (0.53 m too large at ground-truth poses): in a voxel
+// cloud, sparse noisy returns fill as many voxels as dense walls; weighted by
+// the points each voxel holds, the fit is within 2 cm per side.
+TEST(FitReferenceBox, FitsAVoxelCloudOfDenseAndSparseNoisyReturnsWeightedByCount) {
+  std::mt19937 rng(13);
+  const auto rough = [](double x, double y) {
+    return 0.08 * x - 0.04 * y + 0.03 * std::sin(3 * x) * std::cos(2 * y);
+  };
+  const Box truth = StandingBox(6.0, 4.0, 30 * kDeg, {1.0, 1.0, 1.0}, rough);
+  const VoxelCloud cloud = LidarAndStereoCloud(truth, rough, rng);
+  BoxPrior prior;
+  prior.centre_xy_in_world = {6.05, 3.95};
+  prior.search_radius_m = 0.5 * std::sqrt(2.0) + 0.3;
+  BoxFitOptions options;
+  options.min_height_above_ground_m = 0.15;  // as cmap map fits it
+  const auto fit = FitReferenceBox(cloud.points_in_world, prior, options, cloud.point_count);
+  ASSERT_TRUE(fit.ok()) << fit.status().ToString();
+  const BoxError e = CompareBoxes(fit->box, truth);
+  EXPECT_LT(e.max_abs_size_error_m, 0.02) << e.size_error_m.transpose();
+  EXPECT_LT(e.yaw_error_rad, 1 * kDeg);
+  EXPECT_LT(e.centre_error_m, 0.03);
+  // Each voxel counted once, the sparse returns' share of the voxels makes it
+  // much too large: what the weights are for.
+  const auto unweighted = FitReferenceBox(cloud.points_in_world, prior, options);
+  ASSERT_TRUE(unweighted.ok());
+  EXPECT_GT(CompareBoxes(unweighted->box, truth).max_abs_size_error_m, 0.1);
+  const std::vector<int> too_few(3, 1);
+  EXPECT_EQ(FitReferenceBox(cloud.points_in_world, prior, options, too_few).status().code(),
+            StatusCode::kInvalidArgument);
 }
 
 TEST(FitReferenceBox, FailsWithoutPointsAboveTheGroundOrWithoutGround) {
