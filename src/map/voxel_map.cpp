@@ -18,7 +18,8 @@ struct RobotCount {
 
 // One voxel: the sum and count of its points and how many each robot gave.
 // Three robots fit inline (a voxel is rarely seen by more); more spill over.
-struct Voxel {
+// One cache line each: re-placing a map reads voxels at random.
+struct alignas(64) Voxel {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   std::int32_t count = 0;
   std::array<RobotCount, 3> robots;
@@ -72,12 +73,10 @@ bool MovedBeyond(const Pose3& from, const Pose3& to, const VoxelMapOptions& opti
          RotationAngle(from, to) > options.replace_rotation_rad;
 }
 
-// Packed voxel key -> index into a dense voxel array: open addressing with
-// linear probing over a power-of-two table at most half full. Keys are never
-// erased one by one (Purge rebuilds the table), so probing needs no
-// tombstones. Voxels of one chunk are created together and sit next to each
-// other in the dense array, which keeps re-placing a chunk cache-friendly.
-class VoxelIndex {
+// Packed key -> index: open addressing with linear probing over a
+// power-of-two table at most half full. Keys are never erased one by one
+// (Clear empties it), so probing needs no tombstones.
+class KeyTable {
  public:
   static constexpr std::uint32_t kNone = 0xffffffffu;
 
@@ -126,9 +125,67 @@ class VoxelIndex {
   std::size_t size_ = 0;
 };
 
+// Voxel -> index into the dense voxel array, in two levels: blocks of
+// 8 x 8 x 8 voxels found by a KeyTable, each an array of indices. A chunk's
+// points come sorted by voxel in its keyframe frame (BuildMapChunk), so
+// consecutive points mostly share a block and the last block found answers
+// without hashing: re-placing a map touched a large, randomly hashed table
+// once per point. 2 KiB a block; a surface fills about 64 voxels of a block's
+// 512, so about 32 bytes a voxel, as the half-full table of voxels was.
+class VoxelIndex {
+ public:
+  static constexpr std::uint32_t kNone = KeyTable::kNone;
+
+  // The index stored for voxel `v`, or kNone.
+  std::uint32_t Find(const Eigen::Vector3i& v) {
+    const Block* block = BlockOf(v, false);
+    return block ? (*block)[InBlock(v)] : kNone;
+  }
+  // Stores v -> index; v must not be present.
+  void Insert(const Eigen::Vector3i& v, std::uint32_t index) { (*BlockOf(v, true))[InBlock(v)] = index; }
+  void Clear() {
+    table_.Clear();
+    blocks_.clear();
+    last_ = nullptr;
+  }
+
+ private:
+  static constexpr int kShift = 3, kSide = 1 << kShift;
+  using Block = std::array<std::uint32_t, kSide * kSide * kSide>;
+
+  static std::size_t InBlock(const Eigen::Vector3i& v) {
+    constexpr int m = kSide - 1;
+    return static_cast<std::size_t>(((v.x() & m) << (2 * kShift)) | ((v.y() & m) << kShift) |
+                                    (v.z() & m));
+  }
+  // The block holding v (created filled with kNone when `create`), or null.
+  Block* BlockOf(const Eigen::Vector3i& v, bool create) {
+    const std::uint64_t key = internal::PackVoxel(
+        Eigen::Vector3i(v.x() >> kShift, v.y() >> kShift, v.z() >> kShift));
+    if (last_ && key == last_key_) return last_;
+    std::uint32_t b = table_.Find(key);
+    if (b == kNone) {
+      if (!create) return nullptr;
+      b = static_cast<std::uint32_t>(blocks_.size());
+      blocks_.push_back(std::make_unique<Block>());
+      blocks_.back()->fill(kNone);
+      table_.Insert(key, b);
+    }
+    last_key_ = key;
+    last_ = blocks_[b].get();
+    return last_;
+  }
+
+  KeyTable table_;  // block key -> index into blocks_
+  std::vector<std::unique_ptr<Block>> blocks_;
+  std::uint64_t last_key_ = 0;
+  Block* last_ = nullptr;  // the block of last_key_; null: none cached
+};
+
 }  // namespace
 
 struct VoxelMap::Grid {
+  static constexpr Eigen::Index kPrefetchAhead = 8;
   // Voxels whose count fell to 0 stay (no free and allocate again when a
   // chunk moves away and back); Purge drops them once they are many.
   std::vector<Voxel> voxels;
@@ -139,19 +196,19 @@ struct VoxelMap::Grid {
   int occupied = 0;  // voxels with count >= 1
   double inverse_voxel_size = 10.0;
 
-  // The voxel of `key`, created empty when there is none.
-  std::uint32_t VoxelAt(std::uint64_t key) {
-    std::uint32_t i = index.Find(key);
+  // The voxel `v`, created empty when there is none.
+  std::uint32_t VoxelAt(const Eigen::Vector3i& v) {
+    std::uint32_t i = index.Find(v);
     if (i != VoxelIndex::kNone) return i;
     i = static_cast<std::uint32_t>(voxels.size());
     voxels.emplace_back();
-    voxel_keys.push_back(key);
-    index.Insert(key, i);
+    voxel_keys.push_back(internal::PackVoxel(v));
+    index.Insert(v, i);
     return i;
   }
 
   void AddPoint(const Eigen::Vector3d& p, RobotId robot, std::uint32_t* slot) {
-    *slot = VoxelAt(internal::PackVoxel(internal::VoxelOf(p, inverse_voxel_size)));
+    *slot = VoxelAt(internal::VoxelOf(p, inverse_voxel_size));
     Voxel& v = voxels[*slot];
     if (v.count == 0) ++occupied;
     v.Add(p, robot, +1);
@@ -177,7 +234,11 @@ struct VoxelMap::Grid {
     const Eigen::Matrix3d R_old = c.T_world_keyframe.R(), R_new = T_new.R();
     const Eigen::Vector3d t_old = c.T_world_keyframe.translation, t_new = T_new.translation;
     const Eigen::Matrix3Xf& in_keyframe = c.chunk.points_in_keyframe;
-    for (Eigen::Index i = 0; i < in_keyframe.cols(); ++i) {
+    const auto n = static_cast<Eigen::Index>(c.voxel_of_point.size());
+    for (Eigen::Index i = 0; i < n; ++i) {
+      // The voxel a later point leaves, fetched ahead: a miss each otherwise.
+      if (i + kPrefetchAhead < n)
+        __builtin_prefetch(&voxels[c.voxel_of_point[static_cast<size_t>(i + kPrefetchAhead)]], 1);
       const Eigen::Vector3d q = in_keyframe.col(i).cast<double>();
       const Eigen::Vector3d p_old = R_old * q + t_old, p_new = R_new * q + t_new;
       const Eigen::Vector3i old_voxel = internal::VoxelOf(p_old, inverse_voxel_size);
@@ -212,7 +273,7 @@ struct VoxelMap::Grid {
         voxels[kept] = std::move(voxels[i]);
         voxel_keys[kept] = voxel_keys[i];
       }
-      index.Insert(voxel_keys[kept], static_cast<std::uint32_t>(kept));
+      index.Insert(internal::UnpackVoxel(voxel_keys[kept]), static_cast<std::uint32_t>(kept));
       ++kept;
     }
     voxels.resize(kept);
