@@ -4,9 +4,12 @@
 
 #include <algorithm>
 #include <array>
+#include <limits>
+#include <optional>
 #include <utility>
 
 #include "map/internal/grid_index.h"
+#include "map/internal/radix_sort.h"
 
 namespace cmap::map {
 namespace {
@@ -67,6 +70,16 @@ struct StoredChunk {
   // never purged while this names it; Purge renumbers these.
   std::vector<std::uint32_t> voxel_of_point;
 };
+
+// The median distance from each chunk's pose to its new one (0 for none).
+template <typename Moves>
+double MedianTranslation(const Moves& moves) {
+  std::vector<double> d;
+  for (const auto& [stored, T] : moves) d.push_back(TranslationDistance(stored->T_world_keyframe, T));
+  if (d.empty()) return 0.0;
+  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+  return d[d.size() / 2];
+}
 
 bool MovedBeyond(const Pose3& from, const Pose3& to, const VoxelMapOptions& options) {
   return TranslationDistance(from, to) > options.replace_translation_m ||
@@ -182,6 +195,47 @@ class VoxelIndex {
   Block* last_ = nullptr;  // the block of last_key_; null: none cached
 };
 
+// One point binned by RebuildAll: its voxel's compact key (then its robot's
+// ordinal in the low bits), its world position and its number in the map.
+struct BinnedPoint {
+  std::uint64_t key = 0;
+  Eigen::Vector3f p_world = Eigen::Vector3f::Zero();
+  std::uint32_t point = 0;
+};
+
+int BitsFor(std::int64_t values) {  // bits to hold 0 .. values - 1
+  int bits = 0;
+  while ((std::int64_t{1} << bits) < values) ++bits;
+  return bits;
+}
+
+// Voxels packed relative to the lowest one, in as few bits as the map's extent
+// needs (x highest), so that a radix sort over them takes few passes.
+struct CompactPacking {
+  Eigen::Vector3i lo = Eigen::Vector3i::Zero();
+  Eigen::Vector3i bits = Eigen::Vector3i::Zero();
+  int robot_bits = 0;
+
+  int total_bits() const { return bits.sum() + robot_bits; }
+  std::uint64_t Pack(const Eigen::Vector3i& v, int robot) const {
+    const Eigen::Vector3i d = v - lo;
+    return ((((std::uint64_t(d.x()) << bits.y()) | std::uint64_t(d.y())) << bits.z() |
+             std::uint64_t(d.z()))
+            << robot_bits) |
+           std::uint64_t(robot);
+  }
+  Eigen::Vector3i Voxel(std::uint64_t key) const {  // of a Pack()ed key
+    key >>= robot_bits;
+    const auto field = [&key](int b) {
+      const int f = static_cast<int>(key & ((std::uint64_t{1} << b) - 1));
+      key >>= b;
+      return f;
+    };
+    const int z = field(bits.z()), y = field(bits.y()), x = field(bits.x());
+    return lo + Eigen::Vector3i(x, y, z);
+  }
+};
+
 }  // namespace
 
 struct VoxelMap::Grid {
@@ -257,6 +311,100 @@ struct VoxelMap::Grid {
       AddPoint(p_new, c.chunk.robot, &slot);
     }
     c.T_world_keyframe = T_new;
+  }
+
+  // Calls f(chunk, i, p_world, voxel) for every point of every chunk at its pose.
+  template <typename F>
+  void ForEachPoint(F&& f) const {
+    for (const auto& [key, c] : chunks) {
+      const Eigen::Matrix3d R = c.T_world_keyframe.R();
+      const Eigen::Vector3d& t = c.T_world_keyframe.translation;
+      const Eigen::Matrix3Xf& in_keyframe = c.chunk.points_in_keyframe;
+      for (Eigen::Index i = 0; i < in_keyframe.cols(); ++i) {
+        const Eigen::Vector3d p = R * in_keyframe.col(i).cast<double>() + t;
+        f(c, i, p, internal::VoxelOf(p, inverse_voxel_size));
+      }
+    }
+  }
+
+  // RebuildAll's step 1: the packing of the chunks' voxels and robots;
+  // nullopt when it needs more than 64 bits or the map holds no point.
+  std::optional<CompactPacking> Packing(std::map<RobotId, int>* robot_ordinal) const {
+    Eigen::Vector3i lo = Eigen::Vector3i::Constant(std::numeric_limits<int>::max());
+    Eigen::Vector3i hi = Eigen::Vector3i::Constant(std::numeric_limits<int>::min());
+    ForEachPoint([&](const StoredChunk&, Eigen::Index, const Eigen::Vector3d&,
+                     const Eigen::Vector3i& v) { lo = lo.cwiseMin(v), hi = hi.cwiseMax(v); });
+    if (points == 0 || (lo.array() > hi.array()).any()) return std::nullopt;
+    for (const auto& [key, c] : chunks) robot_ordinal->emplace(c.chunk.robot, 0);
+    int next = 0;
+    for (auto& [robot, ordinal] : *robot_ordinal) ordinal = next++;
+    CompactPacking packing;
+    packing.lo = lo;
+    for (int a = 0; a < 3; ++a) packing.bits[a] = BitsFor(std::int64_t{hi[a]} - lo[a] + 1);
+    packing.robot_bits = BitsFor(next);
+    if (packing.total_bits() > 64) return std::nullopt;
+    return packing;
+  }
+
+  // RebuildAll's step 3: one voxel per run of equal voxel keys in the sorted
+  // points, its robots' counts from the runs of equal robots within it; the
+  // number of each point's voxel into voxel_of (by the point's number).
+  void VoxelsFromSorted(const std::vector<BinnedPoint>& sorted, const CompactPacking& packing,
+                        const std::vector<RobotId>& robot_of_ordinal,
+                        std::vector<std::uint32_t>* voxel_of) {
+    const std::uint64_t robot_mask = (std::uint64_t{1} << packing.robot_bits) - 1;
+    for (std::size_t i = 0; i < sorted.size();) {
+      const std::uint64_t voxel_key = sorted[i].key & ~robot_mask;
+      const auto index = static_cast<std::uint32_t>(voxels.size());
+      Voxel& v = voxels.emplace_back();
+      voxel_keys.push_back(internal::PackVoxel(packing.Voxel(voxel_key)));
+      for (; i < sorted.size() && (sorted[i].key & ~robot_mask) == voxel_key; ++i) {
+        v.sum += sorted[i].p_world.cast<double>();
+        ++v.count;
+        v.SlotOf(robot_of_ordinal[sorted[i].key & robot_mask]).count += 1;
+        (*voxel_of)[sorted[i].point] = index;
+      }
+    }
+    occupied = static_cast<int>(voxels.size());
+  }
+
+  // Re-bins every chunk at its T_world_keyframe from scratch: the points
+  // sorted by voxel (radix, few passes), so the voxels are written in order
+  // instead of found one by one at random, which is what re-placing most of
+  // a map cost. Positions are rounded to float on the way (micrometres at
+  // kilometres). False, and nothing changed, when the map's extent and robots
+  // do not pack into 64 bits (kilometres at 0.1 m fit).
+  bool RebuildAll() {
+    std::map<RobotId, int> robot_ordinal;
+    const auto packing = Packing(&robot_ordinal);
+    if (!packing) return false;
+    std::vector<RobotId> robot_of_ordinal;
+    for (const auto& [robot, ordinal] : robot_ordinal) robot_of_ordinal.push_back(robot);
+    // Step 2: every point with its compact key, sorted.
+    std::vector<BinnedPoint> binned, scratch;
+    binned.reserve(static_cast<std::size_t>(points));
+    ForEachPoint([&](const StoredChunk& c, Eigen::Index, const Eigen::Vector3d& p,
+                     const Eigen::Vector3i& v) {
+      binned.push_back({packing->Pack(v, robot_ordinal.at(c.chunk.robot)), p.cast<float>(),
+                        static_cast<std::uint32_t>(binned.size())});
+    });
+    internal::RadixSortByKey(binned, packing->total_bits(), scratch);
+    scratch = {};
+    // Step 3: the voxels, then the index and each chunk's point -> voxel.
+    voxels.clear();
+    voxel_keys.clear();
+    index.Clear();
+    std::vector<std::uint32_t> voxel_of(binned.size());
+    VoxelsFromSorted(binned, *packing, robot_of_ordinal, &voxel_of);
+    for (std::size_t i = 0; i < voxels.size(); ++i)
+      index.Insert(internal::UnpackVoxel(voxel_keys[i]), static_cast<std::uint32_t>(i));
+    std::size_t next = 0;
+    for (auto& [key, c] : chunks) {
+      std::copy_n(voxel_of.begin() + static_cast<std::ptrdiff_t>(next), c.voxel_of_point.size(),
+                  c.voxel_of_point.begin());
+      next += c.voxel_of_point.size();
+    }
+    return true;
   }
 
   // Drops the empty voxels once they outnumber the occupied ones, keeping
@@ -346,22 +494,32 @@ StatusOr<PoseUpdateSummary> VoxelMap::UpdatePoses(const std::map<Key, Pose3>& T_
     }
   }
   if (!first_error.ok()) return first_error;
-  // Step 2: re-place the chunks that moved beyond the thresholds.
+  // Step 2: the chunks that moved beyond the thresholds.
   PoseUpdateSummary summary;
+  std::vector<std::pair<StoredChunk*, Pose3>> moves;
+  std::int64_t moved_points = 0;
   for (const auto& [key, T] : T_world_keyframes) {
     auto it = grid_->chunks.find(key);
     if (it == grid_->chunks.end()) {
       rejections_.Add(MapRejection::kUnknownKeyframe);
       ++summary.unknown;
-      continue;
-    }
-    if (!MovedBeyond(it->second.T_world_keyframe, T, options_)) {
+    } else if (!MovedBeyond(it->second.T_world_keyframe, T, options_)) {
       ++summary.unchanged;
-      continue;
+    } else {
+      moves.emplace_back(&it->second, T);
+      moved_points += it->second.chunk.size();
     }
-    grid_->Move(it->second, T);
-    ++summary.moved;
   }
+  summary.moved = static_cast<int>(moves.size());
+  // Step 3: re-placed one by one or, when the moves hold most of the map's
+  // points and are mostly a voxel or more (so nearly every point changes
+  // voxel), all binned anew: the same voxels, found in order, not at random.
+  if (2 * moved_points >= grid_->points && MedianTranslation(moves) >= options_.voxel_size_m) {
+    for (auto& [stored, T] : moves) std::swap(stored->T_world_keyframe, T);
+    if (grid_->RebuildAll()) return summary;
+    for (auto& [stored, T] : moves) std::swap(stored->T_world_keyframe, T);  // back, to move
+  }
+  for (auto& [stored, T] : moves) grid_->Move(*stored, T);
   grid_->PurgeEmptyVoxels();
   return summary;
 }

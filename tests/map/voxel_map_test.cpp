@@ -165,6 +165,38 @@ TEST(VoxelMap, MovingChunksAwayAndBackRestoresTheCloud) {
   ExpectSameCloud(map.Cloud(), before, 1e-5);
 }
 
+// Moves of a voxel or more of most of the map bin every point anew (sorted,
+// not found one by one): the same cloud as placing the chunks there, robots
+// and counts included, and later small moves still re-place incrementally.
+TEST(VoxelMap, ReplacingMostOfTheMapByAVoxelOrMoreGivesTheCloudOfPlacingItThere) {
+  VoxelMap map = NewMap();
+  std::vector<Pose3> placed, moved;
+  for (int i = 0; i < 6; ++i) {
+    placed.push_back(PoseXyzYaw(-3.0 + 1.2 * i, 0.5 * i, 0, 0.2 * i));
+    moved.push_back(PoseXyzYaw(-3.0 + 1.2 * i + 0.8, 0.5 * i - 1.1, 0.3, 0.2 * i + 0.05));
+    ASSERT_TRUE(map.AddChunk(GroundChunk(i % 3, i, placed[i]), placed[i]).ok());
+  }
+  std::map<Key, Pose3> poses;
+  for (int i = 0; i < 6; ++i) poses[MakeKey(i % 3, i)] = moved[i];
+  ASSERT_EQ(map.UpdatePoses(poses)->moved, 6);
+  VoxelMap fresh = NewMap();
+  for (int i = 0; i < 6; ++i) ASSERT_TRUE(fresh.AddChunk(GroundChunk(i % 3, i, placed[i]), moved[i]).ok());
+  ExpectSameCloud(map.Cloud(), fresh.Cloud(), 1e-5);
+  EXPECT_EQ(map.num_voxels(), fresh.num_voxels());
+  EXPECT_EQ(map.num_points(), fresh.num_points());
+  // One chunk back by 5 cm: the incremental path, on the rebuilt voxels.
+  const Key one = MakeKey(0, 3);
+  poses = {{one, PoseXyzYaw(-3.0 + 3.6 + 0.75, 1.5 - 1.1, 0.3, 0.65)}};
+  ASSERT_EQ(map.UpdatePoses(poses)->moved, 1);
+  VoxelMap fresh_again = NewMap();
+  for (int i = 0; i < 6; ++i) {
+    const Pose3 T = i == 3 ? poses.at(one) : moved[i];
+    ASSERT_TRUE(fresh_again.AddChunk(GroundChunk(i % 3, i, placed[i]), T).ok());
+  }
+  ExpectSameCloud(map.Cloud(), fresh_again.Cloud(), 1e-5);
+  EXPECT_EQ(map.num_voxels(), fresh_again.num_voxels());
+}
+
 TEST(VoxelMap, CountsPosesForUnknownKeyframesAndIgnoresThem) {
   VoxelMap map = NewMap();
   ASSERT_TRUE(map.AddChunk(GroundChunk(0, 1, Pose3::Identity()), Pose3::Identity()).ok());
