@@ -6,18 +6,25 @@
 // of its points, their count and the count per robot, so its centroid and
 // majority robot are exact and a chunk can be taken out again: re-placing a
 // chunk moves each of its points, which touches only that chunk's points
-// (incremental, no rebuild); a point that stays in its voxel (most, for a
-// correction below the voxel size) only shifts that voxel's sum, the others
-// leave their voxel and join the new one. Only chunks whose keyframe moved by more than the
-// thresholds are re-placed; the pose a chunk is placed at is the reference for the next comparison,
-// so skipped small moves never accumulate beyond a threshold.
+// (incremental); a point that stays in its voxel (most, for a correction
+// below the voxel size) only shifts that voxel's sum, the others leave their
+// voxel and join the new one. When the chunks moved hold at least half the
+// map's points and their median move is a voxel or more (a round that moved
+// the whole map), nearly every point changes voxel anyway, and UpdatePoses
+// instead bins every point anew, radix-sorted by voxel (the same voxels,
+// counts and robots, centroids rounded through float: micrometres), which
+// writes the voxels in order instead of finding each at random. Only chunks
+// whose keyframe moved by more than the thresholds are re-placed; the pose a
+// chunk is placed at is the reference for the next comparison, so skipped
+// small moves never accumulate beyond a threshold.
 //
 // Memory: the voxels grow with the area (and height range) covered, not with
 // the number of robots or the time spent: re-observing ground adds counts, not
 // voxels. The chunks themselves (needed to re-place them) are kept and grow
 // with the number of keyframes, with 4 bytes per point that find its voxel
 // again; voxels emptied by a move are dropped once they outnumber the
-// occupied ones.
+// occupied ones. Binning the whole map anew needs 48 bytes a point for the
+// duration of the call (1.7 GB for the 35 M points of lunar_team at 0.1 m).
 //
 // Every input from another robot is validated (ValidateMapChunk, unit
 // quaternions); a refused call is counted by reason in rejections() and leaves
