@@ -4,9 +4,13 @@
 
 #include <algorithm>
 #include <array>
+#include <limits>
+#include <optional>
 #include <utility>
 
 #include "map/internal/grid_index.h"
+#include "map/internal/radix_sort.h"
+#include "map/internal/voxel_index.h"
 
 namespace cmap::map {
 namespace {
@@ -18,7 +22,8 @@ struct RobotCount {
 
 // One voxel: the sum and count of its points and how many each robot gave.
 // Three robots fit inline (a voxel is rarely seen by more); more spill over.
-struct Voxel {
+// One cache line each: re-placing a map reads voxels at random.
+struct alignas(64) Voxel {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   std::int32_t count = 0;
   std::array<RobotCount, 3> robots;
@@ -67,68 +72,30 @@ struct StoredChunk {
   std::vector<std::uint32_t> voxel_of_point;
 };
 
+// The median distance from each chunk's pose to its new one (0 for none).
+template <typename Moves>
+double MedianTranslation(const Moves& moves) {
+  std::vector<double> d;
+  for (const auto& [stored, T] : moves) d.push_back(TranslationDistance(stored->T_world_keyframe, T));
+  if (d.empty()) return 0.0;
+  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+  return d[d.size() / 2];
+}
+
 bool MovedBeyond(const Pose3& from, const Pose3& to, const VoxelMapOptions& options) {
   return TranslationDistance(from, to) > options.replace_translation_m ||
          RotationAngle(from, to) > options.replace_rotation_rad;
 }
 
-// Packed voxel key -> index into a dense voxel array: open addressing with
-// linear probing over a power-of-two table at most half full. Keys are never
-// erased one by one (Purge rebuilds the table), so probing needs no
-// tombstones. Voxels of one chunk are created together and sit next to each
-// other in the dense array, which keeps re-placing a chunk cache-friendly.
-class VoxelIndex {
- public:
-  static constexpr std::uint32_t kNone = 0xffffffffu;
-
-  // The index stored for `key`, or kNone.
-  std::uint32_t Find(std::uint64_t key) const {
-    if (slots_.empty()) return kNone;
-    for (std::size_t s = Home(key);; s = (s + 1) & mask_) {
-      if (slots_[s].index == kNone) return kNone;
-      if (slots_[s].key == key) return slots_[s].index;
-    }
-  }
-  // Stores key -> index; the key must not be present.
-  void Insert(std::uint64_t key, std::uint32_t index) {
-    if (2 * (size_ + 1) > slots_.size()) Grow();
-    Place(key, index);
-  }
-  void Clear() {
-    slots_.clear();
-    mask_ = 0;
-    size_ = 0;
-  }
-
- private:
-  struct Slot {
-    std::uint64_t key = 0;
-    std::uint32_t index = kNone;
-  };
-  std::size_t Home(std::uint64_t key) const { return internal::GridHash{}(key) & mask_; }
-  void Place(std::uint64_t key, std::uint32_t index) {
-    std::size_t s = Home(key);
-    while (slots_[s].index != kNone) s = (s + 1) & mask_;
-    slots_[s] = {key, index};
-    ++size_;
-  }
-  void Grow() {
-    std::vector<Slot> old = std::move(slots_);
-    slots_.assign(std::max<std::size_t>(1024, 2 * old.size()), Slot{});
-    mask_ = slots_.size() - 1;
-    size_ = 0;
-    for (const Slot& slot : old)
-      if (slot.index != kNone) Place(slot.key, slot.index);
-  }
-
-  std::vector<Slot> slots_;
-  std::size_t mask_ = 0;
-  std::size_t size_ = 0;
-};
-
 }  // namespace
 
+using internal::BinnedPoint;
+using internal::BitsFor;
+using internal::CompactPacking;
+using internal::VoxelIndex;
+
 struct VoxelMap::Grid {
+  static constexpr Eigen::Index kPrefetchAhead = 8;
   // Voxels whose count fell to 0 stay (no free and allocate again when a
   // chunk moves away and back); Purge drops them once they are many.
   std::vector<Voxel> voxels;
@@ -139,19 +106,19 @@ struct VoxelMap::Grid {
   int occupied = 0;  // voxels with count >= 1
   double inverse_voxel_size = 10.0;
 
-  // The voxel of `key`, created empty when there is none.
-  std::uint32_t VoxelAt(std::uint64_t key) {
-    std::uint32_t i = index.Find(key);
+  // The voxel `v`, created empty when there is none.
+  std::uint32_t VoxelAt(const Eigen::Vector3i& v) {
+    std::uint32_t i = index.Find(v);
     if (i != VoxelIndex::kNone) return i;
     i = static_cast<std::uint32_t>(voxels.size());
     voxels.emplace_back();
-    voxel_keys.push_back(key);
-    index.Insert(key, i);
+    voxel_keys.push_back(internal::PackVoxel(v));
+    index.Insert(v, i);
     return i;
   }
 
   void AddPoint(const Eigen::Vector3d& p, RobotId robot, std::uint32_t* slot) {
-    *slot = VoxelAt(internal::PackVoxel(internal::VoxelOf(p, inverse_voxel_size)));
+    *slot = VoxelAt(internal::VoxelOf(p, inverse_voxel_size));
     Voxel& v = voxels[*slot];
     if (v.count == 0) ++occupied;
     v.Add(p, robot, +1);
@@ -177,7 +144,11 @@ struct VoxelMap::Grid {
     const Eigen::Matrix3d R_old = c.T_world_keyframe.R(), R_new = T_new.R();
     const Eigen::Vector3d t_old = c.T_world_keyframe.translation, t_new = T_new.translation;
     const Eigen::Matrix3Xf& in_keyframe = c.chunk.points_in_keyframe;
-    for (Eigen::Index i = 0; i < in_keyframe.cols(); ++i) {
+    const auto n = static_cast<Eigen::Index>(c.voxel_of_point.size());
+    for (Eigen::Index i = 0; i < n; ++i) {
+      // The voxel a later point leaves, fetched ahead: a miss each otherwise.
+      if (i + kPrefetchAhead < n)
+        __builtin_prefetch(&voxels[c.voxel_of_point[static_cast<size_t>(i + kPrefetchAhead)]], 1);
       const Eigen::Vector3d q = in_keyframe.col(i).cast<double>();
       const Eigen::Vector3d p_old = R_old * q + t_old, p_new = R_new * q + t_new;
       const Eigen::Vector3i old_voxel = internal::VoxelOf(p_old, inverse_voxel_size);
@@ -198,6 +169,100 @@ struct VoxelMap::Grid {
     c.T_world_keyframe = T_new;
   }
 
+  // Calls f(chunk, i, p_world, voxel) for every point of every chunk at its pose.
+  template <typename F>
+  void ForEachPoint(F&& f) const {
+    for (const auto& [key, c] : chunks) {
+      const Eigen::Matrix3d R = c.T_world_keyframe.R();
+      const Eigen::Vector3d& t = c.T_world_keyframe.translation;
+      const Eigen::Matrix3Xf& in_keyframe = c.chunk.points_in_keyframe;
+      for (Eigen::Index i = 0; i < in_keyframe.cols(); ++i) {
+        const Eigen::Vector3d p = R * in_keyframe.col(i).cast<double>() + t;
+        f(c, i, p, internal::VoxelOf(p, inverse_voxel_size));
+      }
+    }
+  }
+
+  // RebuildAll's step 1: the packing of the chunks' voxels and robots;
+  // nullopt when it needs more than 64 bits or the map holds no point.
+  std::optional<CompactPacking> Packing(std::map<RobotId, int>* robot_ordinal) const {
+    Eigen::Vector3i lo = Eigen::Vector3i::Constant(std::numeric_limits<int>::max());
+    Eigen::Vector3i hi = Eigen::Vector3i::Constant(std::numeric_limits<int>::min());
+    ForEachPoint([&](const StoredChunk&, Eigen::Index, const Eigen::Vector3d&,
+                     const Eigen::Vector3i& v) { lo = lo.cwiseMin(v), hi = hi.cwiseMax(v); });
+    if (points == 0 || (lo.array() > hi.array()).any()) return std::nullopt;
+    for (const auto& [key, c] : chunks) robot_ordinal->emplace(c.chunk.robot, 0);
+    int next = 0;
+    for (auto& [robot, ordinal] : *robot_ordinal) ordinal = next++;
+    CompactPacking packing;
+    packing.lo = lo;
+    for (int a = 0; a < 3; ++a) packing.bits[a] = BitsFor(std::int64_t{hi[a]} - lo[a] + 1);
+    packing.robot_bits = BitsFor(next);
+    if (packing.total_bits() > 64) return std::nullopt;
+    return packing;
+  }
+
+  // RebuildAll's step 3: one voxel per run of equal voxel keys in the sorted
+  // points, its robots' counts from the runs of equal robots within it; the
+  // number of each point's voxel into voxel_of (by the point's number).
+  void VoxelsFromSorted(const std::vector<BinnedPoint>& sorted, const CompactPacking& packing,
+                        const std::vector<RobotId>& robot_of_ordinal,
+                        std::vector<std::uint32_t>* voxel_of) {
+    const std::uint64_t robot_mask = (std::uint64_t{1} << packing.robot_bits) - 1;
+    for (std::size_t i = 0; i < sorted.size();) {
+      const std::uint64_t voxel_key = sorted[i].key & ~robot_mask;
+      const auto index = static_cast<std::uint32_t>(voxels.size());
+      Voxel& v = voxels.emplace_back();
+      voxel_keys.push_back(internal::PackVoxel(packing.Voxel(voxel_key)));
+      for (; i < sorted.size() && (sorted[i].key & ~robot_mask) == voxel_key; ++i) {
+        v.sum += sorted[i].p_world.cast<double>();
+        ++v.count;
+        v.SlotOf(robot_of_ordinal[sorted[i].key & robot_mask]).count += 1;
+        (*voxel_of)[sorted[i].point] = index;
+      }
+    }
+    occupied = static_cast<int>(voxels.size());
+  }
+
+  // Re-bins every chunk at its T_world_keyframe from scratch: the points
+  // sorted by voxel (radix, few passes), so the voxels are written in order
+  // instead of found one by one at random, which is what re-placing most of
+  // a map cost. Positions are rounded to float on the way (micrometres at
+  // kilometres). False, and nothing changed, when the map's extent and robots
+  // do not pack into 64 bits (kilometres at 0.1 m fit).
+  bool RebuildAll() {
+    std::map<RobotId, int> robot_ordinal;
+    const auto packing = Packing(&robot_ordinal);
+    if (!packing) return false;
+    std::vector<RobotId> robot_of_ordinal;
+    for (const auto& [robot, ordinal] : robot_ordinal) robot_of_ordinal.push_back(robot);
+    // Step 2: every point with its compact key, sorted.
+    std::vector<BinnedPoint> binned, scratch;
+    binned.reserve(static_cast<std::size_t>(points));
+    ForEachPoint([&](const StoredChunk& c, Eigen::Index, const Eigen::Vector3d& p,
+                     const Eigen::Vector3i& v) {
+      binned.push_back({packing->Pack(v, robot_ordinal.at(c.chunk.robot)), p.cast<float>(),
+                        static_cast<std::uint32_t>(binned.size())});
+    });
+    internal::RadixSortByKey(binned, packing->total_bits(), scratch);
+    scratch = {};
+    // Step 3: the voxels, then the index and each chunk's point -> voxel.
+    voxels.clear();
+    voxel_keys.clear();
+    index.Clear();
+    std::vector<std::uint32_t> voxel_of(binned.size());
+    VoxelsFromSorted(binned, *packing, robot_of_ordinal, &voxel_of);
+    for (std::size_t i = 0; i < voxels.size(); ++i)
+      index.Insert(internal::UnpackVoxel(voxel_keys[i]), static_cast<std::uint32_t>(i));
+    std::size_t next = 0;
+    for (auto& [key, c] : chunks) {
+      std::copy_n(voxel_of.begin() + static_cast<std::ptrdiff_t>(next), c.voxel_of_point.size(),
+                  c.voxel_of_point.begin());
+      next += c.voxel_of_point.size();
+    }
+    return true;
+  }
+
   // Drops the empty voxels once they outnumber the occupied ones, keeping
   // the others in their order, and renumbers every chunk's point indices.
   void PurgeEmptyVoxels() {
@@ -212,7 +277,7 @@ struct VoxelMap::Grid {
         voxels[kept] = std::move(voxels[i]);
         voxel_keys[kept] = voxel_keys[i];
       }
-      index.Insert(voxel_keys[kept], static_cast<std::uint32_t>(kept));
+      index.Insert(internal::UnpackVoxel(voxel_keys[kept]), static_cast<std::uint32_t>(kept));
       ++kept;
     }
     voxels.resize(kept);
@@ -285,22 +350,32 @@ StatusOr<PoseUpdateSummary> VoxelMap::UpdatePoses(const std::map<Key, Pose3>& T_
     }
   }
   if (!first_error.ok()) return first_error;
-  // Step 2: re-place the chunks that moved beyond the thresholds.
+  // Step 2: the chunks that moved beyond the thresholds.
   PoseUpdateSummary summary;
+  std::vector<std::pair<StoredChunk*, Pose3>> moves;
+  std::int64_t moved_points = 0;
   for (const auto& [key, T] : T_world_keyframes) {
     auto it = grid_->chunks.find(key);
     if (it == grid_->chunks.end()) {
       rejections_.Add(MapRejection::kUnknownKeyframe);
       ++summary.unknown;
-      continue;
-    }
-    if (!MovedBeyond(it->second.T_world_keyframe, T, options_)) {
+    } else if (!MovedBeyond(it->second.T_world_keyframe, T, options_)) {
       ++summary.unchanged;
-      continue;
+    } else {
+      moves.emplace_back(&it->second, T);
+      moved_points += it->second.chunk.size();
     }
-    grid_->Move(it->second, T);
-    ++summary.moved;
   }
+  summary.moved = static_cast<int>(moves.size());
+  // Step 3: re-placed one by one or, when the moves hold most of the map's
+  // points and are mostly a voxel or more (so nearly every point changes
+  // voxel), all binned anew: the same voxels, found in order, not at random.
+  if (2 * moved_points >= grid_->points && MedianTranslation(moves) >= options_.voxel_size_m) {
+    for (auto& [stored, T] : moves) std::swap(stored->T_world_keyframe, T);
+    if (grid_->RebuildAll()) return summary;
+    for (auto& [stored, T] : moves) std::swap(stored->T_world_keyframe, T);  // back, to move
+  }
+  for (auto& [stored, T] : moves) grid_->Move(*stored, T);
   grid_->PurgeEmptyVoxels();
   return summary;
 }
