@@ -5,7 +5,8 @@
 //              the in-process bus, and the bytes per robot per topic;
 //   team-run   lunar_team from simulation to consensus on several seeds: ATE
 //              after optimisation against odometry, dead reckoning from the
-//              true start and aligned like the estimate.
+//              true start and aligned like the estimate; and the team map of
+//              each run (SwarmTeamMap), scored three ways.
 // Datasets are simulated into --work on first use (and reused while their
 // seed marker matches); nothing outside --work is written or removed.
 #include <fmt/format.h>
@@ -19,6 +20,7 @@
 #include "cmap/bench_record.h"
 #include "cmap/commands.h"
 #include "cmap/paths.h"
+#include "cmap/team_map.h"
 #include "peers/swarm/launcher.h"
 #include "simulation/simulator.h"
 
@@ -199,17 +201,53 @@ std::string TeamFindings(const std::vector<std::pair<std::uint64_t, SwarmResult>
       met, robots, 100 * worst, at, aligned);
 }
 
+// One seed's team map row: cmap swarm's `map` object (SwarmTeamMap).
+std::string MapRow(std::uint64_t seed, const nlohmann::json& m) {
+  auto figure = [&](const char* field, const char* set, const char* format) {
+    const auto it = m.find(field);
+    if (it == m.end() || !it->contains(set) || (*it)[set].is_null()) return std::string("-");
+    return fmt::format(fmt::runtime(format), (*it)[set].get<double>());
+  };
+  const auto rmse = m.find("elevation_rmse_m");
+  std::string ratio = "-";
+  if (rmse != m.end() && rmse->contains("optimised_poses") && rmse->contains("ground_truth_poses"))
+    ratio = fmt::format("{:.2f}", (*rmse)["optimised_poses"].get<double>() / (*rmse)["ground_truth_poses"].get<double>());
+  return fmt::format("| {} | {} | {} | {:.1f} | {} / {} / {} | {} | {} | {} / {} / {} | {:.2f} |\n", seed,
+                     m.value("voxels", 0), m.value("elevation_cells", 0),
+                     m.value("chunk_bytes_total", 0.0) / 1e6, figure("elevation_rmse_m", "ground_truth_poses", "{:.3f}"),
+                     figure("elevation_rmse_m", "odometry_poses", "{:.3f}"),
+                     figure("elevation_rmse_m", "optimised_poses", "{:.3f}"), ratio,
+                     figure("elevation_coverage", "optimised_poses", "{:.2f}"),
+                     figure("box_size_error_m", "ground_truth_poses", "{:.3f}"),
+                     figure("box_size_error_m", "odometry_poses", "{:.3f}"),
+                     figure("box_size_error_m", "optimised_poses", "{:.3f}"), m.value("replace_seconds", 0.0));
+}
+
+std::string MapTable(const std::vector<std::pair<std::uint64_t, nlohmann::json>>& maps) {
+  std::string t =
+      "| seed | voxels | elevation cells | chunk MB sent | elevation RMSE (m): truth / odometry / optimised poses "
+      "| optimised / truth | coverage | box size error (m): truth / odometry / optimised | re-placing (s) |\n"
+      "|---:|---:|---:|---:|---|---:|---:|---|---:|\n";
+  for (const auto& [seed, m] : maps) t += MapRow(seed, m);
+  return t;
+}
+
 StatusOr<std::string> TeamSection(const BenchSwarmArgs& args) {
   const BenchStart start = StartBench();
+  auto scenario = peers::LoadSwarmScenario(args.scenario_dir + "/lunar_team.yaml");
+  if (!scenario.ok()) return scenario.status();
   std::vector<std::pair<std::uint64_t, SwarmResult>> runs;
+  std::vector<std::pair<std::uint64_t, nlohmann::json>> maps;
   for (std::uint64_t seed : args.seeds) {
     auto data = Dataset(args, seed);
     if (!data.ok()) return data.status();
-    auto r = Swarm(args.scenario_dir + "/lunar_team.yaml", *data,
-                   (fs::path(args.work) / fmt::format("lunar_team_s{}", seed) / "swarm").string(),
-                   false);
+    const std::string out = (fs::path(args.work) / fmt::format("lunar_team_s{}", seed) / "swarm").string();
+    auto r = Swarm(args.scenario_dir + "/lunar_team.yaml", *data, out, false);
     if (!r.ok()) return r.status();
+    auto m = SwarmTeamMap(*data, *scenario, out, *r);
+    if (!m.ok()) return m.status();
     runs.emplace_back(seed, std::move(*r));
+    maps.emplace_back(seed, std::move(*m));
   }
   if (runs.empty()) return InvalidArgument("no --seeds");
   std::string header = "| seed | converged | seconds | gap |", rule = "|---:|---|---:|---:|";
@@ -231,9 +269,14 @@ StatusOr<std::string> TeamSection(const BenchSwarmArgs& args) {
       "is dead reckoning from the true start pose, not aligned (the ratio in bold); \"aligned\" is "
       "the ratio "
       "against that robot's odometry aligned onto ground truth with its own SE(3) transform "
-      "(`src/evaluation/team_accuracy.h`).\n\n{}\n{}\nBytes sent per robot per topic, seed "
-      "{}:\n\n{}\n{}",
-      t, TeamFindings(runs), runs.front().first,
+      "(`src/evaluation/team_accuracy.h`).\n\n{}\n{}\n"
+      "The team map of each run (`cmap swarm`'s `map` object: built in one process at the peers' final "
+      "estimates from the same chunks the peers exchanged, with their `map:` options, as each peer builds it over "
+      "DDS; the elevation over cells seen in all three maps, against the simulator's terrain; the reference box "
+      "fitted in the cloud against the true box, largest side error; re-placing: the voxel map from odometry to "
+      "optimised poses, one thread):\n\n{}\n"
+      "Bytes sent per robot per topic, seed {}:\n\n{}\n{}",
+      t, TeamFindings(runs), MapTable(maps), runs.front().first,
       BytesTable({{fmt::format("s{}", runs.front().first), &runs.front().second}}),
       BenchFooter(start));
 }
