@@ -18,6 +18,24 @@ int IndexAt(const Trajectory& t, double stamp) {
   return int(it - t.begin());
 }
 
+Matrix6d DetectionCovariance(const DetectorOptions& d, double range) {
+  const double s_t = d.translation_noise_m + d.translation_noise_per_m * range;
+  const double s_r = d.rotation_noise_rad;
+  Matrix6d covariance = Matrix6d::Zero();
+  covariance.diagonal() << s_t * s_t, s_t * s_t, s_t * s_t, s_r * s_r, s_r * s_r, s_r * s_r;
+  return covariance;
+}
+
+// A plausible measured pose of a robot in the observer's body frame.
+Pose3 PlausibleTarget(const DetectorOptions& d, const Pose3& T_body_sensor, Rng& rng) {
+  const double range = rng.Uniform(2.0, std::max(2.0, 0.8 * d.max_range_m));
+  const double azimuth = rng.Uniform(-0.5, 0.5) * d.horizontal_fov_deg * kDegToRad;
+  const Eigen::Vector3d centre =
+      T_body_sensor.translation + range * Eigen::Vector3d(std::cos(azimuth), std::sin(azimuth), 0.0);
+  const Eigen::Quaterniond yaw(Eigen::AngleAxisd(rng.Uniform(-M_PI, M_PI), Eigen::Vector3d::UnitZ()));
+  return Pose3(yaw, centre - Eigen::Vector3d(0, 0, d.target_height_m));
+}
+
 }  // namespace
 
 bool DetectorOptions::IsValid(std::string* error) const {
@@ -80,13 +98,44 @@ std::vector<RobotDetection> SimulateDetections(const Scene& scene, const Detecta
       det.observer = observer.name;
       det.target = target.name;
       det.T_observer_target = (T_observer_world * T_world_target) * ExpSE3(xi);
-      det.covariance.setZero();
-      det.covariance.diagonal() << s_t * s_t, s_t * s_t, s_t * s_t,
-          d.rotation_noise_rad * d.rotation_noise_rad, d.rotation_noise_rad * d.rotation_noise_rad,
-          d.rotation_noise_rad * d.rotation_noise_rad;
+      det.covariance = DetectionCovariance(d, range);
       out.push_back(det);
     }
   }
+  return out;
+}
+
+std::vector<RobotDetection> SimulateFalseDetections(const DetectableRobot& observer,
+                                                    const std::vector<DetectableRobot>& robots,
+                                                    int count, Rng& rng) {
+  std::vector<RobotDetection> out;
+  const Trajectory& own = *observer.groundtruth;
+  std::vector<const DetectableRobot*> targets;
+  for (const DetectableRobot& r : robots)
+    if (r.name != observer.name && !r.groundtruth->empty()) targets.push_back(&r);
+  if (own.empty() || targets.empty()) return out;
+  const DetectorOptions& d = observer.detector;
+  for (int tries = 0; static_cast<int>(out.size()) < count && tries < 100 * std::max(count, 1); ++tries) {
+    const auto k = static_cast<std::size_t>(rng.Uniform() * static_cast<double>(own.size()));
+    const DetectableRobot& target = *targets[static_cast<std::size_t>(rng.Uniform() * targets.size())];
+    const int j = IndexAt(*target.groundtruth, own[k].stamp_s);
+    if (j < 0) continue;
+    const double apart = ((*target.groundtruth)[j].T_world_body.translation - own[k].T_world_body.translation).norm();
+    if (apart <= 2.0 * d.max_range_m) continue;
+    const bool taken = std::any_of(out.begin(), out.end(), [&](const RobotDetection& o) {
+      return o.target == target.name && std::abs(o.stamp_s - own[k].stamp_s) < kStampTolerance_s;
+    });
+    if (taken) continue;  // one detection per target and stamp, as true ones
+    RobotDetection det;
+    det.stamp_s = own[k].stamp_s;
+    det.observer = observer.name;
+    det.target = target.name;
+    det.T_observer_target = PlausibleTarget(d, observer.T_body_sensor, rng);
+    const Eigen::Vector3d centre = det.T_observer_target * Eigen::Vector3d(0, 0, d.target_height_m);
+    det.covariance = DetectionCovariance(d, (centre - observer.T_body_sensor.translation).norm());
+    out.push_back(det);
+  }
+  std::sort(out.begin(), out.end(), [](const RobotDetection& a, const RobotDetection& b) { return a.stamp_s < b.stamp_s; });
   return out;
 }
 

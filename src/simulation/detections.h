@@ -52,4 +52,16 @@ std::vector<RobotDetection> SimulateDetections(const Scene& scene, const Detecta
                                                const std::vector<DetectableRobot>& robots,
                                                Rng& rng);
 
+// `count` false detections by `observer`: each a relative pose to another
+// robot at one of the observer's stamps at which the two were farther apart
+// than twice max_range_m (so no true detection of that robot is near it),
+// drawn to look plausible: in the field of view at 2 m to 0.8 max_range_m,
+// any heading, level, with the covariance a true detection at that range
+// reports. They test outlier rejection (issue 15); the dataset cannot tell
+// them from true ones, which is the point, so a scorer compares each with
+// the ground truth. Fewer than `count` when too few stamps qualify.
+std::vector<RobotDetection> SimulateFalseDetections(const DetectableRobot& observer,
+                                                    const std::vector<DetectableRobot>& robots,
+                                                    int count, Rng& rng);
+
 }  // namespace cmap::sim

@@ -272,6 +272,8 @@ bool Scenario::IsValid(std::string* error) const {
         return Fail(error, fmt::format("robots[{}] repeats the name or id of robots[{}]", i, j));
     if (!RobotIsValid(r, world, error)) return false;
   }
+  if (outliers.false_detections < 0 || outliers.false_detections > 100000)
+    return Fail(error, "outliers.false_detections must be in [0, 100000]");
   for (const auto& peer : team.peers)
     if (std::none_of(robots.begin(), robots.end(),
                      [&](const RobotOptions& r) { return r.name == peer; }))
@@ -290,6 +292,10 @@ StatusOr<Scenario> LoadScenario(const std::string& path) {
   const YAML::Node robots = r.Child("robots", true);
   CMAP_RETURN_IF_ERROR(ReadSection(r, "team", false, [&](YamlMapReader& t) {
     t.Optional("name", &s.team.name).Optional("peers", &s.team.peers);
+    return Status::Ok();
+  }));
+  CMAP_RETURN_IF_ERROR(ReadSection(r, "outliers", false, [&](YamlMapReader& o) {
+    o.Optional("false_detections", &s.outliers.false_detections);
     return Status::Ok();
   }));
   // `swarm` configures cmap swarm's run of the recording (peers/swarm/scenario.h).

@@ -39,6 +39,13 @@ struct TeamOptions {
   std::vector<std::string> peers;  // robot names; empty means every robot
 };
 
+// Outliers injected on request, to test their rejection (issue 15).
+struct OutlierOptions {
+  // False inter-robot detections over the whole team, spread evenly over
+  // the observers (SimulateFalseDetections).
+  int false_detections = 0;
+};
+
 struct Scenario {
   std::string name;
   std::string source_path;  // the file it was loaded from
@@ -47,6 +54,7 @@ struct Scenario {
   WorldOptions world;
   std::vector<RobotOptions> robots;
   TeamOptions team;
+  OutlierOptions outliers;
 
   bool IsValid(std::string* error) const;
 };

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <time.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -20,7 +21,9 @@ namespace cmap::sim {
 namespace {
 
 // Random stream ids, so each use of the seed is independent of the others.
-enum Stream : uint64_t { kOdometryStream = 1, kDetectionStream = 2, kScanStream = 3 };
+// A stream of its own for false detections, so that asking for them leaves
+// every true measurement of the run as it was.
+enum Stream : uint64_t { kOdometryStream = 1, kDetectionStream = 2, kScanStream = 3, kFalseDetectionStream = 4 };
 
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
@@ -120,6 +123,20 @@ Status WriteGroundTruthElevation(const SimulatedTeam& team, const SimulationOpti
   return Status::Ok();
 }
 
+// Robot r's share of the scenario's false detections (spread evenly over
+// the robots), merged into its true ones in stamp order.
+void AddFalseDetections(const Scenario& s, size_t r, const std::vector<DetectableRobot>& detectable,
+                        std::vector<RobotDetection>* detections) {
+  const int n = static_cast<int>(s.robots.size()), total = s.outliers.false_detections;
+  const int count = total / n + (static_cast<int>(r) < total % n ? 1 : 0);
+  if (count <= 0) return;
+  Rng rng(DeriveSeed(s.seed, {kFalseDetectionStream, uint64_t(s.robots[r].id)}));
+  const auto extra = SimulateFalseDetections(detectable[r], detectable, count, rng);
+  detections->insert(detections->end(), extra.begin(), extra.end());
+  std::stable_sort(detections->begin(), detections->end(),
+                   [](const RobotDetection& a, const RobotDetection& b) { return a.stamp_s < b.stamp_s; });
+}
+
 }  // namespace
 
 SimulatedTeam SimulateTeam(const Scenario& s) {
@@ -163,6 +180,7 @@ SimulatedTeam SimulateTeam(const Scenario& s) {
     Rng rng(DeriveSeed(s.seed, {kDetectionStream, uint64_t(s.robots[r].id)}));
     team.dataset.robots[r].detections =
         SimulateDetections(team.world.scene, detectable[r], detectable, rng);
+    AddFalseDetections(s, r, detectable, &team.dataset.robots[r].detections);
     team.robots.push_back(Summarise(team.dataset.robots[r]));
   }
   return team;

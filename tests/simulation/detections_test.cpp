@@ -91,6 +91,32 @@ TEST(SimulateDetections, NoiseMatchesTheReportedCovariance) {
   EXPECT_EQ(detections[0].target, "b");
 }
 
+// Asked-for false detections: only between robots far apart at that stamp,
+// in view and in range as a true one would be, one per stamp and target,
+// with the covariance of a true detection at their range.
+TEST(SimulateFalseDetections, PlausibleButNeverWhereTheRobotsWere) {
+  const Pose3 mount(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, 0.6));
+  const Trajectory observer = Parked(0, 0, 0), far = Parked(100, 0, 0), near = Parked(10, 0, 0);
+  const DetectorOptions d = Camera();
+  const std::vector<DetectableRobot> apart = {{"a", &observer, mount, d}, {"b", &far, mount, d}};
+  Rng rng(3);
+  const auto out = SimulateFalseDetections(apart[0], apart, 10, rng);
+  ASSERT_EQ(out.size(), 10u);
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const RobotDetection& x = out[i];
+    EXPECT_EQ(x.target, "b");
+    EXPECT_EQ(x.observer, "a");
+    const Eigen::Vector3d centre = x.T_observer_target * Eigen::Vector3d(0, 0, d.target_height_m);
+    EXPECT_TRUE(InFieldOfView(d, mount.translation, centre)) << centre.transpose();
+    const double range = (centre - mount.translation).norm();
+    const double s_t = d.translation_noise_m + d.translation_noise_per_m * range;
+    EXPECT_NEAR(x.covariance(0, 0), s_t * s_t, 1e-12);
+    if (i > 0) EXPECT_LT(out[i - 1].stamp_s, x.stamp_s) << "two at one stamp";
+  }
+  const std::vector<DetectableRobot> close = {{"a", &observer, mount, d}, {"b", &near, mount, d}};
+  EXPECT_TRUE(SimulateFalseDetections(close[0], close, 10, rng).empty());
+}
+
 TEST(InFieldOfView, ChecksRangeAzimuthAndElevation) {
   const DetectorOptions d = Camera();
   const Eigen::Vector3d sensor(0, 0, 1);

@@ -160,5 +160,63 @@ TEST(SimulateTeam, EveryTeamRobotSeesAndIsSeen) {
     EXPECT_GT(seen[robot.name], 0) << robot.name;
 }
 
+// outliers.false_detections adds exactly that many detections over the team,
+// each far from what the ground truth says the two robots' relative pose was,
+// and leaves every true detection as it was (a random stream of their own).
+TEST(SimulateTeam, FalseDetectionsOnRequestLeaveTheTrueOnesAlone) {
+  const Scenario clean = Load("lunar_team.yaml");
+  Scenario spoiled = clean;
+  spoiled.outliers.false_detections = 10;
+  const SimulatedTeam a = SimulateTeam(clean), b = SimulateTeam(spoiled);
+  std::map<std::string, const Trajectory*> truth;
+  for (const RobotDataset& r : b.dataset.robots) truth[r.name] = &r.groundtruth;
+  auto pose_at = [](const Trajectory& t, double stamp) {
+    for (const StampedPose& p : t)
+      if (std::abs(p.stamp_s - stamp) < 1e-3) return p.T_world_body;
+    ADD_FAILURE() << "no pose at " << stamp;
+    return Pose3();
+  };
+  int extra = 0;
+  for (std::size_t r = 0; r < a.dataset.robots.size(); ++r) {
+    const auto& before = a.dataset.robots[r].detections;
+    const auto& after = b.dataset.robots[r].detections;
+    std::size_t matched = 0;
+    for (const RobotDetection& d : after) {
+      const bool kept = matched < before.size() && before[matched].stamp_s == d.stamp_s &&
+                        before[matched].target == d.target &&
+                        before[matched].T_observer_target.translation == d.T_observer_target.translation;
+      if (kept) {
+        ++matched;
+        continue;
+      }
+      ++extra;
+      const Pose3 T_true = pose_at(*truth.at(d.observer), d.stamp_s).Inverse() * pose_at(*truth.at(d.target), d.stamp_s);
+      EXPECT_GT((T_true.translation - d.T_observer_target.translation).norm(), 15.0) << d.observer << " at " << d.stamp_s;
+      EXPECT_LE(d.T_observer_target.translation.norm(), 21.0);
+    }
+    EXPECT_EQ(matched, before.size()) << "a true detection changed";
+  }
+  EXPECT_EQ(extra, 10);
+}
+
+TEST(LoadScenario, ReadsTheOutliersSectionAndRefusesWhatItDoesNotKnow) {
+  const fs::path dir = fs::temp_directory_path() / "cmap_outliers_scenario";
+  fs::create_directories(dir);
+  const std::string base = Bytes(cmap::testing::SourceDir() / "configs/scenarios/lunar_x.yaml");
+  std::ofstream(dir / "ok.yaml") << base << "\noutliers: {false_detections: 7}\n";
+  std::ofstream(dir / "bad.yaml") << base << "\noutliers: {false_team_matches: 7}\n";
+  std::ofstream(dir / "negative.yaml") << base << "\noutliers: {false_detections: -1}\n";
+  auto ok = LoadScenario((dir / "ok.yaml").string());
+  ASSERT_TRUE(ok.ok()) << ok.status().ToString();
+  EXPECT_EQ(ok->outliers.false_detections, 7);
+  auto bad = LoadScenario((dir / "bad.yaml").string());
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("false_team_matches"), std::string::npos) << bad.status().ToString();
+  auto negative = LoadScenario((dir / "negative.yaml").string());
+  ASSERT_FALSE(negative.ok());
+  EXPECT_NE(negative.status().message().find("false_detections"), std::string::npos);
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace cmap::sim
