@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "io/trajectory_io.h"
 #include "peers/swarm/scenario.h"
@@ -71,6 +73,16 @@ TEST(SwarmScenario, ShippedScenariosLoad) {
     ASSERT_TRUE(s.ok()) << s.status().ToString();
     EXPECT_FALSE(s->peers.empty());
   }
+}
+
+// A simulation scenario's own sections, outliers among them, are cmap sim's.
+TEST(SwarmScenario, LeavesTheSimulationSectionsToTheSimulator) {
+  std::ifstream in(cmap::testing::SourceDir() / "configs/scenarios/lunar_team.yaml");
+  const std::string base((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string spoiled = WriteTemp("spoiled.yaml", base + "\noutliers: {false_detections: 5}\n");
+  auto s = LoadSwarmScenario(spoiled);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_TRUE(s->simulation);
 }
 
 TEST(SwarmScenario, ParsesFaultsAndRejectsBadOnes) {
