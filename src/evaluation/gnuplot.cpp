@@ -55,6 +55,8 @@ StatusOr<GnuplotJob> GnuplotJob::Create(const PlotOptions& options) {
   std::error_code ec;
   const fs::path parent = options.work_dir.empty() ? fs::temp_directory_path(ec)
                                                    : fs::path(options.work_dir);
+  // mkdtemp's template: it replaces the X's and makes the folder, a new one,
+  // which is the only folder the destructor removes.
   std::string pattern = (fs::absolute(parent, ec) / "cmap-plot-XXXXXX").string();
   if (::mkdtemp(pattern.data()) == nullptr) {
     return IoError(fmt::format("cannot make a plot folder '{}': {}", pattern, std::strerror(errno)));

@@ -1,7 +1,6 @@
 // `cmap map` end to end on a short simulated recording: the team map placed
 // three ways, scored, and written (peers/cmap/map_command.cpp, team_map.cpp).
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -16,10 +15,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path CmapBinary() {
-  const char* build = std::getenv("CMAP_BINARY_DIR");
-  return fs::path(build ? build : "build") / "bin" / "cmap";
-}
+using cmap::testing::CmapBinary;
 
 // Runs `command`, returning its standard output; fails the test on a non-zero exit.
 std::string RunCommand(const std::string& command) {
@@ -33,8 +29,10 @@ std::string RunCommand(const std::string& command) {
   return out;
 }
 
-fs::path Dir() {
-  return fs::temp_directory_path() / ("cmap_map_command_test_" + std::to_string(::getpid()));
+// This process's folder, removed when it ends.
+const fs::path& Dir() {
+  static const cmap::testing::ScratchDir dir("cmap_map_command_test");
+  return dir.path();
 }
 
 // 40 s of lunar_team (every robot detects another, so the team is connected)
@@ -47,7 +45,6 @@ const nlohmann::json& MapJson() {
     EXPECT_TRUE(scenario.ok()) << scenario.status().ToString();
     scenario->duration_s = 40.0;
     scenario->world.size_m = 200;
-    fs::remove_all(Dir());
     sim::SimulationOptions options;
     options.out_dir = (Dir() / "data").string();
     EXPECT_TRUE(sim::RunSimulation(*scenario, options).ok());
@@ -59,13 +56,6 @@ const nlohmann::json& MapJson() {
   }();
   return json;
 }
-
-struct RemoveDirAtExit {
-  ~RemoveDirAtExit() {
-    std::error_code ec;
-    fs::remove_all(Dir(), ec);
-  }
-} remove_dir_at_exit;
 
 // Issue 13's target: the optimised map's elevation RMSE at most 1.25 times
 // the ground-truth-pose map's, which this recording (deterministic, the

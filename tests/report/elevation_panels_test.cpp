@@ -2,13 +2,13 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <limits>
 
 #include "map/map_io.h"
+#include "test_paths.h"
 
 namespace cmap::report {
 namespace {
@@ -34,8 +34,6 @@ map::ElevationGrid Ramp(int size, double cell, double x0, double y0, double slop
   }
   return g;
 }
-
-fs::path Dir() { return fs::temp_directory_path() / ("cmap_elevation_panels_test_" + std::to_string(::getpid())); }
 
 TEST(Coarsen, AveragesObservedCellsOfEachBlock) {
   const map::ElevationGrid fine = Ramp(10, 0.5, -2.0, 3.0, 1.0, 0.0);
@@ -63,14 +61,16 @@ TEST(Coarsen, LeavesASmallGridAlone) {
 }
 
 TEST(LoadElevationPanels, ScoresTheMapAgainstTheTruthAndNamesWhatIsAbsent) {
-  fs::create_directories(Dir() / "map");
+  const cmap::testing::ScratchDir scratch("cmap_elevation_panels_test");
+  const fs::path& dir = scratch.path();
+  fs::create_directories(dir / "map");
   // The map is the truth raised by 0.1 m; the truth is finer and larger.
-  ASSERT_TRUE(map::WriteElevationGeoTiff((Dir() / "map" / "elevation.tif").string(),
+  ASSERT_TRUE(map::WriteElevationGeoTiff((dir / "map" / "elevation.tif").string(),
                                          Ramp(20, 0.4, 0.0, 0.0, 0.5, 1.1)).ok());
-  ASSERT_TRUE(map::WriteElevationGeoTiff((Dir() / "truth.tif").string(),
+  ASSERT_TRUE(map::WriteElevationGeoTiff((dir / "truth.tif").string(),
                                          Ramp(100, 0.1, -1.0, -1.0, 0.5, 1.0)).ok());
   const ElevationPanels panels =
-      LoadElevationPanels((Dir() / "map").string(), (Dir() / "truth.tif").string(), 300);
+      LoadElevationPanels((dir / "map").string(), (dir / "truth.tif").string(), 300);
   ASSERT_EQ(panels.layers.size(), 1u);
   const ElevationLayer& layer = panels.layers[0];
   EXPECT_EQ(layer.label, "optimised poses");
@@ -81,7 +81,6 @@ TEST(LoadElevationPanels, ScoresTheMapAgainstTheTruthAndNamesWhatIsAbsent) {
   EXPECT_EQ(layer.error_cells, 19 * 20);  // column 0 is unobserved
   ASSERT_EQ(panels.notes.size(), 1u);
   EXPECT_THAT(panels.notes[0], HasSubstr("elevation_odometry.tif"));
-  fs::remove_all(Dir());
 }
 
 TEST(LoadElevationPanels, WithoutAMapItSaysSo) {

@@ -5,7 +5,6 @@
 // Chromium, node or playwright-core is missing. The screenshots stay in
 // build/test_report_browser/.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -20,22 +19,16 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path CmapBinary() {
-  const char* build = std::getenv("CMAP_BINARY_DIR");
-  return fs::path(build ? build : "build") / "bin" / "cmap";
-}
+using cmap::testing::CmapBinary;
 
 // Kept after the test (under the build folder) to look at when it fails.
 fs::path Screenshots() { return CmapBinary().parent_path().parent_path() / "test_report_browser"; }
 
-fs::path Dir() { return fs::temp_directory_path() / ("cmap_report_browser_test_" + std::to_string(::getpid())); }
-
-struct RemoveDirAtExit {
-  ~RemoveDirAtExit() {
-    std::error_code ec;
-    fs::remove_all(Dir(), ec);
-  }
-} remove_dir_at_exit;
+// This process's folder, removed when it ends.
+const fs::path& Dir() {
+  static const cmap::testing::ScratchDir dir("cmap_report_browser_test");
+  return dir.path();
+}
 
 // Runs `command` with stderr folded in; its exit status and output.
 std::pair<int, std::string> Shell(const std::string& command) {
@@ -66,7 +59,6 @@ TEST(ReportBrowser, EveryPlotAndTheThreeDViewRenderInChromiumWithoutErrors) {
   ASSERT_TRUE(fs::exists(source / "tests/report/node_modules/playwright-core"))
       << "playwright-core is not installed: run scripts/deps.sh";
   ASSERT_TRUE(fs::exists("/usr/bin/chromium")) << "Chromium is not installed: run scripts/deps.sh";
-  fs::remove_all(Dir());
   Simulate(Dir() / "data");
   const auto [map_status, map_out] =
       Shell(CmapBinary().string() + " map --data " + (Dir() / "data").string() + " --peer-configs " +

@@ -200,8 +200,8 @@ TEST(SimulateTeam, FalseDetectionsOnRequestLeaveTheTrueOnesAlone) {
 }
 
 TEST(LoadScenario, ReadsTheOutliersSectionAndRefusesWhatItDoesNotKnow) {
-  const fs::path dir = fs::temp_directory_path() / "cmap_outliers_scenario";
-  fs::create_directories(dir);
+  const cmap::testing::ScratchDir scratch("cmap_outliers_scenario");
+  const fs::path& dir = scratch.path();
   const std::string base = Bytes(cmap::testing::SourceDir() / "configs/scenarios/lunar_x.yaml");
   std::ofstream(dir / "ok.yaml") << base << "\noutliers: {false_detections: 7}\n";
   std::ofstream(dir / "bad.yaml") << base << "\noutliers: {false_team_matches: 7}\n";
@@ -215,7 +215,6 @@ TEST(LoadScenario, ReadsTheOutliersSectionAndRefusesWhatItDoesNotKnow) {
   auto negative = LoadScenario((dir / "negative.yaml").string());
   ASSERT_FALSE(negative.ok());
   EXPECT_NE(negative.status().message().find("false_detections"), std::string::npos);
-  fs::remove_all(dir);
 }
 
 }  // namespace
