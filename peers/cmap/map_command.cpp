@@ -206,7 +206,7 @@ StatusOr<nlohmann::json> TeamMapJson(const MapArgs& args, const Dataset& dataset
                                      const std::map<Key, Pose3>& estimate, double period,
                                      const peers::PeerMapOptions& map_options,
                                      const std::set<RobotId>& connected) {
-  auto accuracy = EvaluateTeam(dataset, estimate, period, connected);
+  auto accuracy = EvaluateTeam(dataset, estimate, GridStamps(estimate, period), connected);
   if (!accuracy.ok()) return accuracy.status();
   TeamMapRequest request;
   request.dataset = &dataset;
@@ -336,10 +336,10 @@ int RunMap(const MapArgs& args) {
   std::set<RobotId> connected;
   for (const RobotSubgraph& sub : team2)
     if (!sub.separators.empty()) connected.insert(sub.robot);
-  auto acc_central = EvaluateTeam(*dataset, central.poses(), period, connected);
+  auto acc_central = EvaluateTeam(*dataset, central.poses(), GridStamps(central.poses(), period), connected);
   nlohmann::json rounds_json = nlohmann::json::array();
   for (const MapRound& r : rounds) {
-    auto accuracy = EvaluateTeam(*dataset, r.result.estimate.poses(), period, connected);
+    auto accuracy = EvaluateTeam(*dataset, r.result.estimate.poses(), GridStamps(r.result.estimate.poses(), period), connected);
     if (!accuracy.ok()) {
       std::cerr << "cmap map: evaluation: " << accuracy.status().message() << "\n";
       return 1;
@@ -360,7 +360,7 @@ int RunMap(const MapArgs& args) {
     // what the team's information adds is measured against this.
     for (const RobotDataset& data : dataset->robots) {
       if (data.id != r.front_end->robot()) continue;
-      if (auto ate = DeadReckoningAte(data, r.front_end->subgraph().inner.poses(), period); ate.ok()) {
+      if (auto ate = DeadReckoningAte(data, r.front_end->subgraph().inner.poses(), GridStamps(r.front_end->subgraph().inner.poses(), period)); ate.ok()) {
         s["ate_dead_reckoning_m"] = *ate;
       }
     }

@@ -12,6 +12,7 @@
 #include "cmap/paths.h"
 #include "evaluation/team_accuracy.h"
 #include "io/g2o_io.h"
+#include "io/trajectory_interpolation.h"
 #include "peers/peer/peer_config.h"
 #include "common/clock.h"
 #include "map/map_io.h"
@@ -43,7 +44,7 @@ RobotChunks BuildRobotChunks(const TeamMapRequest& request, const RobotDataset& 
   RobotChunks out;
   for (const auto& [key, pose] : request.estimate) {
     if (KeyRobot(key) != robot.id) continue;
-    auto chunk = mapping::BuildKeyframeChunk(robot, key, request.keyframe_period_s, options);
+    auto chunk = mapping::BuildKeyframeChunk(robot, key, static_cast<double>(KeyIndex(key)) * request.keyframe_period_s, options);
     if (chunk.ok())
       out.chunks.push_back(std::move(*chunk));
     else
@@ -85,9 +86,12 @@ std::vector<map::PoseSet> PoseSets(const TeamMapRequest& request,
   for (const map::MapChunk& c : chunks) {
     for (const RobotDataset& r : request.dataset->robots) {
       if (r.id != c.robot) continue;
-      const auto scan = static_cast<std::size_t>(mapping::ScanAtStamp(r, c.stamp_s));
-      sets[0].T_world_keyframe[c.keyframe] = r.groundtruth[scan].T_world_body;
-      sets[1].T_world_keyframe[c.keyframe] = r.T_world_odom * r.odometry[scan].T_world_body;
+      auto truth = PoseAt(r.groundtruth, c.stamp_s, kEvaluationMaxGap_s);
+      auto odometry = PoseAt(r.odometry, c.stamp_s, kEvaluationMaxGap_s);
+      const std::optional<Pose3> T_world_odom = WorldFromOdometry(r);
+      if (!truth.ok() || !odometry.ok() || !T_world_odom) continue;  // not scored: no truth at its stamp
+      sets[0].T_world_keyframe[c.keyframe] = *truth;
+      sets[1].T_world_keyframe[c.keyframe] = *T_world_odom * *odometry;
       sets[2].T_world_keyframe[c.keyframe] = request.T_world_team * request.estimate.at(c.keyframe);
     }
   }
@@ -238,7 +242,7 @@ StatusOr<nlohmann::json> SwarmTeamMap(const std::string& data_dir, const peers::
     if (r.separators > 0) connected.insert(r.robot);
     chunk_bytes += r.chunk_bytes_sent;
   }
-  auto accuracy = EvaluateTeam(*dataset, *estimate, first.keyframe_period_s, connected);
+  auto accuracy = EvaluateTeam(*dataset, *estimate, GridStamps(*estimate, first.keyframe_period_s), connected);
   if (!accuracy.ok()) return accuracy.status();
   TeamMapRequest request;
   request.dataset = &*dataset;

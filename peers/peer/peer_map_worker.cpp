@@ -136,7 +136,7 @@ void PeerMap::Worker::Place() {
 
 void PeerMap::Worker::BuildOwn(Key key) {
   const double wall0 = SteadySeconds(), cpu0 = ThreadCpuSeconds();
-  auto chunk = mapping::BuildKeyframeChunk(*robot, key, keyframe_period_s, chunk_options);
+  auto chunk = mapping::BuildKeyframeChunk(*robot, key, static_cast<double>(KeyIndex(key)) * keyframe_period_s, chunk_options);
   counters.build_wall_s += SteadySeconds() - wall0;
   counters.build_cpu_s += ThreadCpuSeconds() - cpu0;
   if (!chunk.ok()) {

@@ -125,7 +125,7 @@ void FillRecordingAccuracy(const Dataset& dataset, const PoseGraph& merged, doub
   for (const RobotReport& r : *robots) {
     if (r.separators > 0) connected.insert(r.robot);
   }
-  auto accuracy = EvaluateTeam(dataset, merged.poses(), keyframe_period_s, connected);
+  auto accuracy = EvaluateTeam(dataset, merged.poses(), GridStamps(merged.poses(), keyframe_period_s), connected);
   if (!accuracy.ok()) return;
   for (RobotReport& r : *robots) {
     for (const RobotAccuracy& a : accuracy->robots) {

@@ -6,21 +6,21 @@
 #include <cmath>
 
 #include "evaluation/alignment.h"
-#include "evaluation/association.h"
 #include "evaluation/trajectory_metrics.h"
+#include "io/trajectory_interpolation.h"
 
 namespace cmap {
 namespace {
 
-// A vertex's stamp is key index * period, exact to float rounding: 1 ms
-// matches it to its ground-truth sample and never to a neighbour.
+// Ground truth is resampled at the estimate's stamps, so a pair is matched
+// exactly; 1 ms only absorbs float rounding.
 constexpr double kStampTolerance_s = 1e-3;
 
-// One robot's estimate as a trajectory, and its stamps matched to ground truth.
+// One robot's estimate as a trajectory, with ground truth and dead reckoning
+// read at the same stamps: entry i of the three is one instant.
 struct RobotPart {
   const RobotDataset* data = nullptr;
-  Trajectory estimate;
-  Association association;
+  Trajectory estimate, groundtruth, dead_reckoning;
   bool in_team = false;  // in `align_on`: aligned with the team and given an ATE
 };
 
@@ -33,39 +33,52 @@ bool InTeam(const std::set<RobotId>& align_on, RobotId robot) {
   return align_on.empty() || align_on.count(robot) > 0;
 }
 
-// The estimate split by robot; keys ascend within a robot, so stamps do.
-std::map<RobotId, Trajectory> SplitByRobot(const std::map<Key, Pose3>& estimate,
-                                           double keyframe_period_s) {
+// The estimate split by robot, in stamp order; poses without a stamp are left out.
+std::map<RobotId, Trajectory> SplitByRobot(const std::map<Key, Pose3>& estimate, const KeyStamps& stamps) {
   std::map<RobotId, Trajectory> by_robot;
   for (const auto& [key, T_team_body] : estimate) {
-    if (const auto robot = KeyRobot(key)) {
-      by_robot[*robot].push_back(
-          {static_cast<double>(KeyIndex(key)) * keyframe_period_s, T_team_body});
-    }
+    const auto robot = KeyRobot(key);
+    const auto stamp = stamps.find(key);
+    if (robot && stamp != stamps.end()) by_robot[*robot].push_back({stamp->second, T_team_body});
+  }
+  for (auto& [robot, t] : by_robot) {
+    std::sort(t.begin(), t.end(), [](const StampedPose& a, const StampedPose& b) { return a.stamp_s < b.stamp_s; });
   }
   return by_robot;
 }
 
-// The robots with estimate poses at ground-truth stamps, in dataset order;
-// the team's pairs are appended to `pairs`.
+// `estimate` cut to the stamps where ground truth and odometry can both be
+// read, with those read beside it.
+RobotPart Resample(const RobotDataset& data, const Trajectory& estimate, const Pose3& T_world_odom) {
+  RobotPart part;
+  part.data = &data;
+  for (const StampedPose& e : estimate) {
+    auto gt = PoseAt(data.groundtruth, e.stamp_s, kEvaluationMaxGap_s);
+    auto odom = PoseAt(data.odometry, e.stamp_s, kEvaluationMaxGap_s);
+    if (!gt.ok() || !odom.ok()) continue;
+    part.estimate.push_back(e);
+    part.groundtruth.push_back({e.stamp_s, *gt});
+    part.dead_reckoning.push_back({e.stamp_s, T_world_odom * *odom});
+  }
+  return part;
+}
+
+// The robots with estimate poses where they have ground truth, in dataset
+// order; the team's pairs are appended to `pairs`.
 std::vector<RobotPart> MatchRobots(const Dataset& dataset, std::map<RobotId, Trajectory> by_robot,
                                    const std::set<RobotId>& align_on, AlignmentPairs* pairs) {
   std::vector<RobotPart> parts;
   for (const RobotDataset& data : dataset.robots) {
     const auto it = by_robot.find(data.id);
-    if (it == by_robot.end()) continue;
-    auto association = Associate(data.groundtruth, it->second, kStampTolerance_s);
-    if (!association.ok()) continue;  // no estimate pose at a ground-truth stamp
-    // Dead reckoning is indexed like ground truth; pairs past it are unusable.
-    std::erase_if(association->pairs,
-                  [&](const AssociatedPair& p) { return p.gt_index >= data.odometry.size(); });
-    if (association->pairs.empty()) continue;
-    RobotPart part{&data, std::move(it->second), std::move(*association),
-                   InTeam(align_on, data.id)};
+    const std::optional<Pose3> T_world_odom = WorldFromOdometry(data);
+    if (it == by_robot.end() || !T_world_odom) continue;
+    RobotPart part = Resample(data, it->second, *T_world_odom);
+    if (part.estimate.empty()) continue;
+    part.in_team = InTeam(align_on, data.id);
     if (part.in_team) {
-      for (const AssociatedPair& p : part.association.pairs) {
-        pairs->p_gt.push_back(data.groundtruth[p.gt_index].T_world_body.translation);
-        pairs->p_est.push_back(part.estimate[p.est_index].T_world_body.translation);
+      for (std::size_t i = 0; i < part.estimate.size(); ++i) {
+        pairs->p_gt.push_back(part.groundtruth[i].T_world_body.translation);
+        pairs->p_est.push_back(part.estimate[i].T_world_body.translation);
       }
     }
     parts.push_back(std::move(part));
@@ -87,33 +100,26 @@ std::optional<double> Ratio(const std::optional<double>& ate_m,
 // under the team's alignment.
 StatusOr<RobotAccuracy> EvaluateRobot(const RobotPart& part, const Pose3& T_world_team) {
   const RobotDataset& data = *part.data;
-  Trajectory matched_estimate, dead_reckoning;
-  for (const AssociatedPair& p : part.association.pairs) {
-    matched_estimate.push_back(part.estimate[p.est_index]);
-    dead_reckoning.push_back({data.groundtruth[p.gt_index].stamp_s,
-                              data.T_world_odom * data.odometry[p.gt_index].T_world_body});
-  }
   EvaluationOptions options;  // no alignment of its own: the team's is applied
   options.max_time_diff_s = kStampTolerance_s;
-  auto odometry = EvaluateTrajectory(data.groundtruth, dead_reckoning, options);
+  auto odometry = EvaluateTrajectory(part.groundtruth, part.dead_reckoning, options);
   if (!odometry.ok()) return odometry.status();
   RobotAccuracy a;
   a.name = data.name;
   a.robot = data.id;
-  a.poses = static_cast<int>(part.association.pairs.size());
+  a.poses = static_cast<int>(part.estimate.size());
   a.distance_m = odometry->distance_m;
   a.ate_odometry_m = odometry->ate_rmse_m;
   a.drift_odometry_percent = odometry->distance_m > 0 ? odometry->drift_percent : 0.0;
   EvaluationOptions self_aligned = options;
   self_aligned.alignment = AlignmentMode::kSE3;
   // Fails only below 2 poses, where no alignment exists: the figure is absent.
-  if (auto aligned = EvaluateTrajectory(data.groundtruth, dead_reckoning, self_aligned);
+  if (auto aligned = EvaluateTrajectory(part.groundtruth, part.dead_reckoning, self_aligned);
       aligned.ok()) {
     a.ate_odometry_aligned_m = aligned->ate_rmse_m;
   }
   if (part.in_team) {
-    auto team = EvaluateTrajectory(data.groundtruth,
-                                   TransformTrajectory(T_world_team, matched_estimate), options);
+    auto team = EvaluateTrajectory(part.groundtruth, TransformTrajectory(T_world_team, part.estimate), options);
     if (!team.ok()) return team.status();
     a.ate_m = team->ate_rmse_m;
   }
@@ -133,13 +139,28 @@ int PoseIndexAtStamp(const Trajectory& trajectory, double stamp_s) {
 
 // 1. match each robot's estimate to its ground truth, 2. one SE(3) alignment
 // of the team's matched positions, 3. every robot's figures under it.
+KeyStamps GridStamps(const std::map<Key, Pose3>& poses, double keyframe_period_s) {
+  KeyStamps stamps;
+  for (const auto& [key, pose] : poses) stamps[key] = static_cast<double>(KeyIndex(key)) * keyframe_period_s;
+  return stamps;
+}
+
+std::optional<Pose3> WorldFromOdometry(const RobotDataset& robot) {
+  if (robot.T_world_odom) return robot.T_world_odom;
+  for (const StampedPose& gt : robot.groundtruth) {
+    if (auto odom = PoseAt(robot.odometry, gt.stamp_s, kEvaluationMaxGap_s); odom.ok()) {
+      return gt.T_world_body * odom->Inverse();
+    }
+  }
+  return std::nullopt;
+}
+
 StatusOr<TeamAccuracy> EvaluateTeam(const Dataset& dataset, const std::map<Key, Pose3>& estimate,
-                                    double keyframe_period_s, const std::set<RobotId>& align_on) {
+                                    const KeyStamps& stamps, const std::set<RobotId>& align_on) {
   AlignmentPairs pairs;
-  const std::vector<RobotPart> parts =
-      MatchRobots(dataset, SplitByRobot(estimate, keyframe_period_s), align_on, &pairs);
+  const std::vector<RobotPart> parts = MatchRobots(dataset, SplitByRobot(estimate, stamps), align_on, &pairs);
   if (pairs.p_gt.size() < 3) {
-    return FailedPrecondition(fmt::format("only {} estimate poses match ground-truth stamps of {}",
+    return FailedPrecondition(fmt::format("only {} estimate poses have ground truth at their stamps in {}",
                                           pairs.p_gt.size(), dataset.name));
   }
   auto alignment = AlignSE3(pairs.p_gt, pairs.p_est);
@@ -155,16 +176,23 @@ StatusOr<TeamAccuracy> EvaluateTeam(const Dataset& dataset, const std::map<Key, 
 }
 
 StatusOr<double> DeadReckoningAte(const RobotDataset& data, const std::map<Key, Pose3>& T_odom_body,
-                                  double keyframe_period_s) {
-  Trajectory dead_reckoning;
+                                  const KeyStamps& stamps) {
+  const std::optional<Pose3> T_world_odom = WorldFromOdometry(data);
+  if (!T_world_odom) return FailedPrecondition(fmt::format("robot '{}' has no ground truth", data.name));
+  Trajectory dead_reckoning, groundtruth;
   for (const auto& [key, pose] : T_odom_body) {
-    if (KeyRobot(key) == data.id) {
-      dead_reckoning.push_back({static_cast<double>(KeyIndex(key)) * keyframe_period_s, data.T_world_odom * pose});
-    }
+    const auto stamp = stamps.find(key);
+    if (KeyRobot(key) != data.id || stamp == stamps.end()) continue;
+    auto gt = PoseAt(data.groundtruth, stamp->second, kEvaluationMaxGap_s);
+    if (!gt.ok()) continue;
+    groundtruth.push_back({stamp->second, *gt});
+    dead_reckoning.push_back({stamp->second, *T_world_odom * pose});
   }
+  std::sort(groundtruth.begin(), groundtruth.end(), [](auto& a, auto& b) { return a.stamp_s < b.stamp_s; });
+  std::sort(dead_reckoning.begin(), dead_reckoning.end(), [](auto& a, auto& b) { return a.stamp_s < b.stamp_s; });
   EvaluationOptions options;
   options.max_time_diff_s = kStampTolerance_s;
-  auto evaluation = EvaluateTrajectory(data.groundtruth, dead_reckoning, options);
+  auto evaluation = EvaluateTrajectory(groundtruth, dead_reckoning, options);
   if (!evaluation.ok()) return evaluation.status();
   return evaluation->ate_rmse_m;
 }

@@ -8,8 +8,8 @@
 // every robot's poses), so an error between robots is never aligned away.
 // Odometry is compared two ways, at the same matched stamps:
 //  - unaligned (ate_odometry_m): dead reckoning from each robot's true start
-//    pose (T_world_odom * T_odom_body), the drift a robot has without the
-//    team, as the seed paper reports it;
+//    pose (WorldFromOdometry * T_odom_body), the drift a robot has without
+//    the team, as the seed paper reports it;
 //  - aligned (ate_odometry_aligned_m): the same dead reckoning given an
 //    SE(3) alignment of its own onto ground truth (Umeyama, as the estimate
 //    gets), so neither side of the ratio is favoured by the alignment alone.
@@ -21,8 +21,10 @@
 //    odometry: what it shows the team adding is a lower bound.
 // Both are evaluated at the estimate's poses only, by EvaluateTrajectory
 // (trajectory_metrics.h), so ATE, distance and drift mean what `cmap eval`
-// reports; a vertex's stamp is its key index * keyframe_period_s. Pure
-// functions, thread-safe.
+// reports. A vertex's stamp comes from KeyStamps (the front end's keyframe
+// stamps; GridStamps for a graph on the simulator's grid); ground truth and
+// odometry are read at it by PoseAt (trajectory_interpolation.h), so they may
+// run at rates of their own. Pure functions, thread-safe.
 #pragma once
 
 #include <map>
@@ -63,22 +65,38 @@ struct TeamAccuracy {
   std::vector<RobotAccuracy> robots;  // dataset order; robots without estimate poses are absent
 };
 
+// The stamp (robot clock, seconds) of each vertex, by key.
+using KeyStamps = std::map<Key, double>;
+// Stamps of a graph on the simulator's grid: key index * keyframe_period_s.
+KeyStamps GridStamps(const std::map<Key, Pose3>& poses, double keyframe_period_s);
+
+// Ground truth and odometry are read at most this far from a sample on
+// either side (PoseAt's max_gap_s): a vertex in a longer gap is not scored.
+inline constexpr double kEvaluationMaxGap_s = 0.5;
+
 // Index of `trajectory`'s pose at `stamp_s` (within 1 ms), or -1. Stamps
 // must ascend (binary search).
 int PoseIndexAtStamp(const Trajectory& trajectory, double stamp_s);
 
-// Fails when no estimate pose matches a ground-truth stamp (within 1 ms) or
-// fewer than 3 match in all (no alignment). The alignment uses the robots in
-// `align_on` (empty: all): a robot with no separator to the others sits in a
-// frame of its own, and aligning it with the team would spoil everyone's ATE.
+// T_world_odom of a robot, for evaluation: the dataset's when it has one,
+// else what its first ground-truth pose and the odometry at that stamp say;
+// nullopt without ground truth (nothing to score against).
+std::optional<Pose3> WorldFromOdometry(const RobotDataset& robot);
+
+// Fails when no estimate pose has ground truth at its stamp or fewer than 3
+// have in all (no alignment). Poses without a stamp in `stamps` are not
+// scored. The alignment uses the robots in `align_on` (empty: all): a robot
+// with no separator to the others sits in a frame of its own, and aligning
+// it with the team would spoil everyone's ATE. Robots without ground truth
+// are left out.
 StatusOr<TeamAccuracy> EvaluateTeam(const Dataset& dataset, const std::map<Key, Pose3>& estimate,
-                                    double keyframe_period_s, const std::set<RobotId>& align_on = {});
+                                    const KeyStamps& stamps, const std::set<RobotId>& align_on = {});
 
 // RMSE of a robot's own dead reckoning (poses in its odometry frame, by
 // vertex key; e.g. a front end's initial graph) started from the true start
 // pose, as ate_odometry_m is for the recorded odometry. Fails when fewer
-// than 3 poses match ground-truth stamps.
+// than 3 poses have ground truth at their stamps.
 StatusOr<double> DeadReckoningAte(const RobotDataset& data, const std::map<Key, Pose3>& T_odom_body,
-                                  double keyframe_period_s);
+                                  const KeyStamps& stamps);
 
 }  // namespace cmap

@@ -74,8 +74,11 @@ void EmitRobotEntry(YAML::Emitter& out, const RobotDataset& r) {
   out << YAML::Key << "point_type" << YAML::Value
       << (r.sensor.kind == SensorKind::kStereo ? "xyzrgb" : "xyz");
   out << YAML::EndMap;
-  out << YAML::Key << "T_world_odom" << YAML::Value;
-  EmitPose(out, r.T_world_odom);
+  if (r.has_groundtruth()) out << YAML::Key << "groundtruth" << YAML::Value << "groundtruth.tum";
+  if (r.T_world_odom) {
+    out << YAML::Key << "T_world_odom" << YAML::Value;
+    EmitPose(out, *r.T_world_odom);
+  }
   out << YAML::EndMap;
 }
 
@@ -83,7 +86,7 @@ std::string DatasetYaml(const Dataset& d) {
   YAML::Emitter out;
   out.SetDoublePrecision(12);
   out << YAML::BeginMap;
-  out << YAML::Key << "format_version" << YAML::Value << d.format_version;
+  out << YAML::Key << "format_version" << YAML::Value << kDatasetFormatVersion;
   out << YAML::Key << "name" << YAML::Value << d.name;
   out << YAML::Key << "scenario" << YAML::Value << d.scenario;
   out << YAML::Key << "seed" << YAML::Value << d.seed;
@@ -123,6 +126,56 @@ std::string DetectionsCsv(const std::vector<RobotDetection>& detections) {
     out += "\n";
   }
   return out;
+}
+
+// ---- stamps -----------------------------------------------------------------------------
+
+std::vector<double> Stamps(const Trajectory& t) {
+  std::vector<double> out;
+  out.reserve(t.size());
+  for (const StampedPose& p : t) out.push_back(p.stamp_s);
+  return out;
+}
+
+// OK when every stamp is finite and later than the one before it; else names the first that is not.
+Status CheckIncreasing(const std::vector<double>& stamps, const std::string& what) {
+  for (std::size_t i = 0; i < stamps.size(); ++i) {
+    if (!std::isfinite(stamps[i]) || (i > 0 && !(stamps[i] > stamps[i - 1]))) {
+      return InvalidArgument(fmt::format("{}: stamp {} ({:.9f}) is not finite or not after the one before it",
+                                         what, i, stamps[i]));
+    }
+  }
+  return Status::Ok();
+}
+
+std::string StampLines(const std::vector<double>& stamps) {
+  std::string out;
+  for (double t : stamps) out += fmt::format("{:.9f}\n", t);
+  return out;
+}
+
+StatusOr<std::vector<double>> ReadStampLines(const std::string& path) {
+  auto text = ReadFileToString(path);
+  if (!text.ok()) return text.status();
+  std::istringstream in(*text);
+  std::vector<double> stamps;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    if (line.empty() || line[0] == '#') continue;
+    std::size_t used = 0;
+    double t = 0.0;
+    try {
+      t = std::stod(line, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || line.find_first_not_of(" \t\r", used) != std::string::npos) {
+      return InvalidArgument(fmt::format("{}:{}: '{}' is not a stamp in seconds", path, number, line));
+    }
+    stamps.push_back(t);
+  }
+  CMAP_RETURN_IF_ERROR(CheckIncreasing(stamps, path));
+  return stamps;
 }
 
 // ---- reading ----------------------------------------------------------------------------
@@ -243,8 +296,10 @@ Status ReadSensorEntry(YamlMapReader& parent, SensorCalib* sensor) {
   return Status::Ok();
 }
 
+// A robot's entry in dataset.yaml. Format 1 requires T_world_odom and ground truth; format 2
+// names its ground-truth file when it has one.
 StatusOr<RobotDataset> ReadRobotEntry(const YAML::Node& node, const std::string& context,
-                                      const std::string& file) {
+                                      const std::string& file, int version, std::string* groundtruth_file) {
   RobotDataset robot;
   YamlMapReader r(node, context, file);
   int num_scans = 0;
@@ -252,36 +307,67 @@ StatusOr<RobotDataset> ReadRobotEntry(const YAML::Node& node, const std::string&
   r.Required("num_scans", &num_scans).Required("odom_frame", &robot.odom_frame);
   r.Required("body_frame", &robot.body_frame);
   CMAP_RETURN_IF_ERROR(ReadSensorEntry(r, &robot.sensor));
-  const YAML::Node pose = r.Child("T_world_odom", true);
+  const bool v1 = version == kDatasetFormatVersion1;
+  *groundtruth_file = v1 ? "groundtruth.tum" : "";
+  if (!v1) r.Optional("groundtruth", groundtruth_file);
+  const YAML::Node pose = r.Child("T_world_odom", v1);
   CMAP_RETURN_IF_ERROR(r.Finish());
-  CMAP_RETURN_IF_ERROR(ReadPose(pose, context + ".T_world_odom", file, &robot.T_world_odom));
+  if (pose.IsDefined()) {
+    Pose3 T_world_odom;
+    CMAP_RETURN_IF_ERROR(ReadPose(pose, context + ".T_world_odom", file, &T_world_odom));
+    robot.T_world_odom = T_world_odom;
+  }
   if (robot.name.empty() || robot.name.find('/') != std::string::npos || num_scans < 0) {
     return InvalidArgument(
         fmt::format("{}: name must be a non-empty directory name and "
                     "num_scans >= 0",
                     r.Where("name")));
   }
+  if (groundtruth_file->find('/') != std::string::npos) {
+    return InvalidArgument(fmt::format("{}: groundtruth must name a file in the robot's folder", r.Where("groundtruth")));
+  }
   robot.scan_paths.resize(num_scans);
   return robot;
 }
 
+// The scan stamps: scan_stamps.txt (format 2), or the odometry's, one per scan (format 1).
+Status ReadScanStamps(const std::string& dataset_yaml, int version, RobotDataset* robot) {
+  const size_t n = robot->scan_paths.size();
+  if (version == kDatasetFormatVersion1) {
+    if (robot->groundtruth.size() != n || robot->odometry.size() != n) {
+      return InvalidArgument(fmt::format(
+          "{}: num_scans {} of robot '{}' disagrees with groundtruth.tum ({}) / odometry.tum ({})",
+          dataset_yaml, n, robot->name, robot->groundtruth.size(), robot->odometry.size()));
+    }
+    robot->scan_stamps = Stamps(robot->odometry);
+    return CheckIncreasing(robot->scan_stamps, robot->directory + "/odometry.tum");
+  }
+  auto stamps = ReadStampLines(robot->directory + "/scan_stamps.txt");
+  if (!stamps.ok()) return stamps.status();
+  if (stamps->size() != n) {
+    return InvalidArgument(fmt::format("{}: num_scans {} of robot '{}' disagrees with scan_stamps.txt ({})",
+                                       dataset_yaml, n, robot->name, stamps->size()));
+  }
+  robot->scan_stamps = std::move(*stamps);
+  if (robot->odometry.empty()) return InvalidArgument(robot->directory + "/odometry.tum: no poses");
+  return CheckIncreasing(Stamps(robot->odometry), robot->directory + "/odometry.tum");
+}
+
 // Loads what dataset.yaml refers to for one robot and checks the counts agree.
-Status ReadRobotFiles(const std::string& dir, RobotDataset* robot) {
+Status ReadRobotFiles(const std::string& dir, int version, const std::string& groundtruth_file,
+                      RobotDataset* robot) {
   robot->directory = (fs::path(dir) / robot->name).string();
   CMAP_RETURN_IF_ERROR(ReadCalib(robot->directory + "/calib.yaml", robot));
-  auto gt = ReadTum(robot->directory + "/groundtruth.tum");
-  if (!gt.ok()) return gt.status();
+  if (!groundtruth_file.empty()) {
+    auto gt = ReadTum(robot->directory + "/" + groundtruth_file);
+    if (!gt.ok()) return gt.status();
+    robot->groundtruth = std::move(*gt);
+  }
   auto odom = ReadTum(robot->directory + "/odometry.tum");
   if (!odom.ok()) return odom.status();
-  robot->groundtruth = std::move(*gt);
   robot->odometry = std::move(*odom);
-  const size_t n = robot->scan_paths.size();
-  if (robot->groundtruth.size() != n || robot->odometry.size() != n) {
-    return InvalidArgument(fmt::format(
-        "{}: num_scans {} of robot '{}' disagrees with groundtruth.tum ({}) / odometry.tum ({})",
-        dir + "/dataset.yaml", n, robot->name, robot->groundtruth.size(), robot->odometry.size()));
-  }
-  for (size_t i = 0; i < n; ++i) {
+  CMAP_RETURN_IF_ERROR(ReadScanStamps(dir + "/dataset.yaml", version, robot));
+  for (size_t i = 0; i < robot->scan_paths.size(); ++i) {
     robot->scan_paths[i] = ScanPath(robot->directory, static_cast<int>(i));
     if (!fs::exists(robot->scan_paths[i])) {
       return NotFound(
@@ -307,18 +393,18 @@ Status WriteDatasetMetadata(const std::string& dir, const Dataset& dataset) {
   std::error_code ec;
   for (const auto& robot : dataset.robots) {
     const std::string robot_dir = (fs::path(dir) / robot.name).string();
-    if (robot.groundtruth.size() != robot.scan_paths.size() ||
-        robot.odometry.size() != robot.scan_paths.size()) {
-      return InvalidArgument(fmt::format(
-          "robot '{}': {} ground-truth poses, {} odometry poses, "
-          "{} scans",
-          robot.name, robot.groundtruth.size(), robot.odometry.size(), robot.scan_paths.size()));
+    if (robot.scan_stamps.size() != robot.scan_paths.size()) {
+      return InvalidArgument(fmt::format("robot '{}': {} scan stamps for {} scans", robot.name,
+                                         robot.scan_stamps.size(), robot.scan_paths.size()));
     }
+    CMAP_RETURN_IF_ERROR(CheckIncreasing(robot.scan_stamps, "robot '" + robot.name + "' scan stamps"));
+    CMAP_RETURN_IF_ERROR(CheckIncreasing(Stamps(robot.odometry), "robot '" + robot.name + "' odometry stamps"));
     fs::create_directories(robot_dir + "/scans", ec);
     if (ec) return IoError(fmt::format("cannot create '{}/scans': {}", robot_dir, ec.message()));
     CMAP_RETURN_IF_ERROR(WriteFileAtomically(robot_dir + "/calib.yaml", CalibYaml(robot)));
-    CMAP_RETURN_IF_ERROR(WriteTum(robot_dir + "/groundtruth.tum", robot.groundtruth));
+    if (robot.has_groundtruth()) CMAP_RETURN_IF_ERROR(WriteTum(robot_dir + "/groundtruth.tum", robot.groundtruth));
     CMAP_RETURN_IF_ERROR(WriteTum(robot_dir + "/odometry.tum", robot.odometry));
+    CMAP_RETURN_IF_ERROR(WriteFileAtomically(robot_dir + "/scan_stamps.txt", StampLines(robot.scan_stamps)));
     CMAP_RETURN_IF_ERROR(
         WriteFileAtomically(robot_dir + "/detections.csv", DetectionsCsv(robot.detections)));
   }
@@ -382,15 +468,17 @@ StatusOr<Dataset> ReadDataset(const std::string& dir) {
     return NotFound(fmt::format("{}: groundtruth_elevation '{}' does not exist in {}", path,
                                 dataset.groundtruth_elevation, dir));
   }
-  if (dataset.format_version != kDatasetFormatVersion) {
-    return InvalidArgument(fmt::format("{}: format_version {} is not the supported {}", path,
-                                       dataset.format_version, kDatasetFormatVersion));
+  if (dataset.format_version != kDatasetFormatVersion && dataset.format_version != kDatasetFormatVersion1) {
+    return InvalidArgument(fmt::format("{}: format_version {} is not one of the supported {} and {}", path,
+                                       dataset.format_version, kDatasetFormatVersion1, kDatasetFormatVersion));
   }
   if (!robots.IsSequence() || robots.size() == 0) {
     return InvalidArgument(fmt::format("{}: robots must be a non-empty list", path));
   }
   for (size_t i = 0; i < robots.size(); ++i) {
-    auto robot = ReadRobotEntry(robots[i], fmt::format("robots[{}]", i), path);
+    std::string groundtruth_file;
+    auto robot = ReadRobotEntry(robots[i], fmt::format("robots[{}]", i), path, dataset.format_version,
+                                &groundtruth_file);
     if (!robot.ok()) return robot.status();
     for (const auto& other : dataset.robots) {
       if (other.name == robot->name || other.id == robot->id) {
@@ -398,7 +486,7 @@ StatusOr<Dataset> ReadDataset(const std::string& dir) {
             fmt::format("{}: robots[{}] repeats the name or id of '{}'", path, i, other.name));
       }
     }
-    CMAP_RETURN_IF_ERROR(ReadRobotFiles(dir, &*robot));
+    CMAP_RETURN_IF_ERROR(ReadRobotFiles(dir, dataset.format_version, groundtruth_file, &*robot));
     dataset.robots.push_back(std::move(*robot));
   }
   return dataset;

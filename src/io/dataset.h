@@ -3,13 +3,17 @@
 //
 //   DIR/dataset.yaml              robots, sensors, rates, frames
 //   DIR/<robot>/calib.yaml        T_body_sensor and sensor intrinsics
-//   DIR/<robot>/groundtruth.tum   T_world_body at each scan stamp (evaluation only)
-//   DIR/<robot>/odometry.tum      T_odom_body at each scan stamp
+//   DIR/<robot>/groundtruth.tum   T_world_body at its own stamps (optional; evaluation only)
+//   DIR/<robot>/odometry.tum      T_odom_body at its own stamps and rate
+//   DIR/<robot>/scan_stamps.txt   the stamp of each scan, one per line (format 2)
 //   DIR/<robot>/scans/NNNNNN.pcd  binary PCD in the sensor frame (XYZ lidar, XYZRGB stereo)
 //   DIR/<robot>/detections.csv    relative poses of other robots seen by this one
 //
-// Line i of groundtruth.tum and odometry.tum and scan i share one stamp. Lengths are metres,
-// angles radians unless a name says _deg, stamps seconds. Poses follow T_a_b (maps b into a).
+// Format 2 (written): scans, odometry, ground truth and detections each on their own stamps
+// and rates, on a clock of the robot's (UNIX seconds are normal). Format 1 (still read): line
+// i of groundtruth.tum and odometry.tum and scan i share one stamp, clocks start at 0; its
+// scan stamps are read as the odometry's. Lengths are metres, angles radians unless a name
+// says _deg, stamps seconds. Poses follow T_a_b (maps b into a).
 //
 // Every reader returns a Status naming the offending file (and key or line) for a missing
 // file, a malformed or unknown YAML key, an inconsistent count or a missing scan; nothing
@@ -29,7 +33,9 @@
 
 namespace cmap {
 
-inline constexpr int kDatasetFormatVersion = 1;
+// The version WriteDatasetMetadata writes; ReadDataset also reads kDatasetFormatVersion1.
+inline constexpr int kDatasetFormatVersion = 2;
+inline constexpr int kDatasetFormatVersion1 = 1;
 
 enum class SensorKind { kLidar, kStereo };
 // "lidar" / "stereo", the spelling used in dataset.yaml and scenario files.
@@ -92,11 +98,16 @@ struct RobotDataset {
   std::string odom_frame;
   std::string body_frame;
   SensorCalib sensor;
-  Pose3 T_world_odom;                   // ground truth; for evaluation only, never for estimation
-  Trajectory groundtruth;               // T_world_body, one pose per scan
-  Trajectory odometry;                  // T_odom_body, one pose per scan
-  std::vector<std::string> scan_paths;  // DIR/<name>/scans/NNNNNN.pcd, one per stamp
+  // Ground truth, for evaluation only, never for estimation; a real recording
+  // may have neither.
+  std::optional<Pose3> T_world_odom;
+  Trajectory groundtruth;               // T_world_body at its own stamps; empty: none
+  Trajectory odometry;                  // T_odom_body at its own stamps, increasing
+  std::vector<std::string> scan_paths;  // DIR/<name>/scans/NNNNNN.pcd
+  std::vector<double> scan_stamps;      // one per scan_paths, strictly increasing
   std::vector<RobotDetection> detections;  // observer == name
+
+  bool has_groundtruth() const { return !groundtruth.empty(); }
 };
 
 // A box standing on the terrain whose true pose and size are known (the seed
@@ -134,10 +145,11 @@ struct ScanCloud {
 // every scan file exists. Scans themselves are not loaded (use ReadScan on scan_paths).
 StatusOr<Dataset> ReadDataset(const std::string& dir);
 
-// Writes dataset.yaml and, per robot, calib.yaml, groundtruth.tum, odometry.tum and
-// detections.csv. Scans are written separately with WriteScan (they are produced one by one).
-// Creates DIR and DIR/<robot>/scans as needed. Fails on an IO error or when a robot's
-// groundtruth, odometry and scan_paths differ in length.
+// Writes dataset.yaml (format 2) and, per robot, calib.yaml, odometry.tum, scan_stamps.txt,
+// detections.csv and, when it has one, groundtruth.tum. Scans are written separately with
+// WriteScan (they are produced one by one). Creates DIR and DIR/<robot>/scans as needed.
+// Fails on an IO error, when scan_stamps and scan_paths differ in length, or when the scan
+// or odometry stamps are not strictly increasing.
 Status WriteDatasetMetadata(const std::string& dir, const Dataset& dataset);
 
 // The path of scan `index` of the robot whose directory is `robot_dir`.

@@ -2,12 +2,13 @@
 // recorded around the keyframe, placed in the keyframe's body frame by
 // odometry and merged by map::BuildMapChunk.
 //
-// The front end's vertices are the scans on the keyframe_period_s grid
-// (robot_front_end.h, step 1) and it keeps only those, in a cache that drops
-// them after a few metres; a chunk wants the scans between vertices too (at
-// 10 Hz, nine of every ten), so it is built from the recording itself. Over
-// one keyframe period wheel odometry is accurate to millimetres, so each
-// scan's pose in the keyframe frame is the odometry increment between them.
+// The front end's vertices are a few of the scans (robot_front_end.h, step
+// 1) and it keeps only those, in a cache that drops them after a few metres;
+// a chunk wants the scans between vertices too (at 10 Hz, nine of every
+// ten), so it is built from the recording itself. Over one keyframe period
+// wheel odometry is accurate to millimetres, so each scan's pose in the
+// keyframe frame is the odometry increment between their stamps (read
+// between odometry samples by PoseAt).
 //
 // Frames: T_keyframe_sensor maps the scan's sensor frame (its PCD's frame)
 // into the keyframe's body frame. Reads only the recording's scans, odometry
@@ -33,32 +34,35 @@ struct KeyframeChunkOptions {
   double window_s = 1.0;
   // Every scan_stride-th scan counted from the keyframe's own (1: all).
   int scan_stride = 1;
+  // A scan whose stamp falls in an odometry gap longer than this is left
+  // out (as the front end's odometry_max_gap_s refuses such a vertex).
+  double odometry_max_gap_s = 0.5;
   map::MapChunkOptions chunk;  // voxel size and range filter
 
   bool IsValid(std::string* why) const;
 };
 
 struct ScanNearKeyframe {
-  int scan = 0;  // index into the recording's scans (and odometry)
+  int scan = 0;  // index into the recording's scans
   Pose3 T_keyframe_sensor;
 };
 
 // The index of the recording's scan stamped `stamp_s` (within 1 ms), or -1.
 int ScanAtStamp(const RobotDataset& robot, double stamp_s);
 
-// The scans around scan `keyframe_scan` (0 <= keyframe_scan < odometry size,
-// checked) within the window and stride, in stamp order; the keyframe's own
-// is always among them, with the sensor's mounting as its pose.
+// The scans around scan `keyframe_scan` (0 <= keyframe_scan < scans, checked)
+// within the window and stride and with odometry at their stamps, in stamp
+// order; the keyframe's own is always among them, with the sensor's
+// mounting as its pose.
 std::vector<ScanNearKeyframe> ScansNearKeyframe(const RobotDataset& robot, int keyframe_scan,
                                                 const KeyframeChunkOptions& options);
 
-// The chunk of vertex `keyframe` (a key of this robot, whose stamp is
-// KeyIndex(keyframe) * keyframe_period_s): its scans read and merged.
-// Fails with INVALID_ARGUMENT on invalid options or a key of another robot,
-// NOT_FOUND when no scan has the keyframe's stamp, the scan reader's error
-// for an unreadable scan, and BuildMapChunk's when nothing is left in range.
-StatusOr<map::MapChunk> BuildKeyframeChunk(const RobotDataset& robot, Key keyframe,
-                                           double keyframe_period_s,
+// The chunk of vertex `keyframe` (a key of this robot) stamped `stamp_s`:
+// its scans read and merged. Fails with INVALID_ARGUMENT on invalid options
+// or a key of another robot, NOT_FOUND when no scan has the keyframe's stamp
+// or the odometry does not reach it, the scan reader's error for an
+// unreadable scan, and BuildMapChunk's when nothing is left in range.
+StatusOr<map::MapChunk> BuildKeyframeChunk(const RobotDataset& robot, Key keyframe, double stamp_s,
                                            const KeyframeChunkOptions& options);
 
 }  // namespace cmap::mapping

@@ -6,13 +6,13 @@
 #include <algorithm>
 
 #include "evaluation/alignment.h"
-#include "evaluation/association.h"
 #include "evaluation/team_accuracy.h"
+#include "io/trajectory_interpolation.h"
 
 namespace cmap::report {
 namespace {
 
-// A vertex's stamp is key index * period up to float rounding (team_accuracy.h).
+// Ground truth is read at the estimate's stamps: a pair is exact up to float rounding.
 constexpr double kStampTolerance_s = 1e-3;
 
 const RobotDataset* FindRobot(const Dataset& dataset, RobotId id) {
@@ -30,11 +30,11 @@ StatusOr<Pose3> TeamAlignment(const Dataset& dataset, const std::vector<RobotRun
   for (std::size_t i = 0; i < robots.size(); ++i) {
     const RobotDataset* data = FindRobot(dataset, robots[i].robot);
     if (!robots[i].in_team || data == nullptr || estimates[i].empty()) continue;
-    auto association = Associate(data->groundtruth, estimates[i], kStampTolerance_s);
-    if (!association.ok()) continue;  // scored (and its failure named) per robot below
-    for (const AssociatedPair& pair : association->pairs) {
-      p_gt.push_back(data->groundtruth[pair.gt_index].T_world_body.translation);
-      p_est.push_back(estimates[i][pair.est_index].T_world_body.translation);
+    for (const StampedPose& e : estimates[i]) {
+      auto gt = PoseAt(data->groundtruth, e.stamp_s, kEvaluationMaxGap_s);
+      if (!gt.ok()) continue;  // scored (and a robot with nothing to score named) below
+      p_gt.push_back(gt->translation);
+      p_est.push_back(e.T_world_body.translation);
     }
   }
   if (p_gt.size() < 3) {
@@ -45,19 +45,9 @@ StatusOr<Pose3> TeamAlignment(const Dataset& dataset, const std::vector<RobotRun
 }
 
 Trajectory DeadReckoning(const RobotDataset& data) {
+  const Pose3 T_world_odom = WorldFromOdometry(data).value_or(Pose3());
   Trajectory out;
-  for (const StampedPose& p : data.odometry) out.push_back({p.stamp_s, data.T_world_odom * p.T_world_body});
-  return out;
-}
-
-// The dead reckoning at the stamps the estimate has (so both are scored on
-// the same poses).
-Trajectory AtStamps(const Trajectory& trajectory, const Trajectory& stamps) {
-  Trajectory out;
-  for (const StampedPose& s : stamps) {
-    const int i = PoseIndexAtStamp(trajectory, s.stamp_s);
-    if (i >= 0) out.push_back(trajectory[static_cast<std::size_t>(i)]);
-  }
+  for (const StampedPose& p : data.odometry) out.push_back({p.stamp_s, T_world_odom * p.T_world_body});
   return out;
 }
 
@@ -73,13 +63,16 @@ StatusOr<RobotResult> EvaluateOne(const RobotDataset& data, const RobotRunSummar
   EvaluationOptions own = options;
   own.alignment = AlignmentMode::kSE3;
   r.own_alignment = !T_world_team.has_value();
-  auto est = T_world_team ? EvaluateTrajectory(data.groundtruth, TransformTrajectory(*T_world_team, estimate), options)
-                          : EvaluateTrajectory(data.groundtruth, estimate, own);
+  // Ground truth at the estimate's stamps, so both are scored on the same instants.
+  const Trajectory groundtruth = ResampleAt(data.groundtruth, estimate, kEvaluationMaxGap_s);
+  auto est = T_world_team ? EvaluateTrajectory(groundtruth, TransformTrajectory(*T_world_team, estimate), options)
+                          : EvaluateTrajectory(groundtruth, estimate, own);
   if (!est.ok()) return Status(est.status().code(), run.name + ": " + est.status().message());
   r.estimate_errors = std::move(*est);
   r.estimate_in_world =
       TransformTrajectory(T_world_team ? *T_world_team : r.estimate_errors.T_gtworld_estworld, estimate);
-  auto odom = EvaluateTrajectory(data.groundtruth, AtStamps(r.odometry_in_world, estimate), options);
+  auto odom = EvaluateTrajectory(groundtruth, ResampleAt(r.odometry_in_world, groundtruth, kEvaluationMaxGap_s),
+                                 options);
   if (!odom.ok()) return Status(odom.status().code(), run.name + " odometry: " + odom.status().message());
   r.odometry_errors = std::move(*odom);
   return r;

@@ -46,7 +46,7 @@ RobotSummary Summarise(const RobotDataset& d) {
   s.frames = int(d.groundtruth.size());
   s.path_length_m = PathLength(d.groundtruth);
   s.relative_drift_percent = RelativeDriftPercent(d.groundtruth, d.odometry, {50.0, 100.0});
-  const Pose3 end_estimate = d.T_world_odom * d.odometry.back().T_world_body;
+  const Pose3 end_estimate = *d.T_world_odom * d.odometry.back().T_world_body;
   s.endpoint_drift_percent =
       s.path_length_m > 0
           ? 100.0 * TranslationDistance(end_estimate, d.groundtruth.back().T_world_body) /
@@ -169,6 +169,7 @@ SimulatedTeam SimulateTeam(const Scenario& s) {
     d.T_world_odom = odom.T_world_odom;
     d.odometry = std::move(odom.odometry);
     d.scan_paths.resize(d.groundtruth.size());
+    for (const StampedPose& p : d.groundtruth) d.scan_stamps.push_back(p.stamp_s);
     team.dataset.robots.push_back(std::move(d));
   }
   // Step 4: detections, once every ground truth exists.

@@ -22,6 +22,8 @@ constexpr double kPeriod_s = 0.5;
 // Aligned figures are exact up to the SVD's rounding.
 constexpr double kTolerance = 1e-9;
 
+KeyStamps Grid(const std::map<Key, Pose3>& estimate) { return GridStamps(estimate, kPeriod_s); }
+
 Trajectory OnKeyStamps(const Trajectory& t) {
   return MakeTrajectory(
       static_cast<int>(t.size()), [&](int i) { return t[i].T_world_body; }, kPeriod_s, 0.0);
@@ -55,7 +57,7 @@ RobotDataset MakeRobot(int id, const Trajectory& groundtruth, const Trajectory& 
   r.id = id;
   r.T_world_odom = Pose3(AxisRotation(0.7, Eigen::Vector3d::UnitZ()), Eigen::Vector3d(3, -2, 1));
   r.groundtruth = groundtruth;
-  r.odometry = Moved(r.T_world_odom.Inverse(), odometry_in_world);
+  r.odometry = Moved(r.T_world_odom->Inverse(), odometry_in_world);
   return r;
 }
 
@@ -94,7 +96,7 @@ void ExpectPoseNear(const Pose3& actual, const Pose3& expected) {
 TEST(EvaluateTeam, AnOffsetOfTheWholeTeamIsAlignedAway) {
   const Dataset d = TwoHelices();
   const Pose3 T_team_world(Eigen::Quaterniond::Identity(), Eigen::Vector3d(-40, 12, 3));
-  auto accuracy = EvaluateTeam(d, TeamEstimate(d, T_team_world), kPeriod_s);
+  auto accuracy = EvaluateTeam(d, TeamEstimate(d, T_team_world), Grid(TeamEstimate(d, T_team_world)));
   ASSERT_TRUE(accuracy.ok()) << accuracy.status().ToString();
   ExpectPoseNear(accuracy->T_world_team, T_team_world.Inverse());
   ASSERT_EQ(accuracy->robots.size(), 2u);
@@ -109,7 +111,7 @@ TEST(EvaluateTeam, ARotationOfTheWholeTeamIsAlignedAway) {
   const Dataset d = TwoHelices();
   const Pose3 T_team_world(AxisRotation(40 * kDegToRad, Eigen::Vector3d(1, 2, 3)),
                            Eigen::Vector3d(5, -7, 2));
-  auto accuracy = EvaluateTeam(d, TeamEstimate(d, T_team_world), kPeriod_s);
+  auto accuracy = EvaluateTeam(d, TeamEstimate(d, T_team_world), Grid(TeamEstimate(d, T_team_world)));
   ASSERT_TRUE(accuracy.ok()) << accuracy.status().ToString();
   ExpectPoseNear(accuracy->T_world_team, T_team_world.Inverse());
   for (const RobotAccuracy& r : accuracy->robots) {
@@ -134,7 +136,7 @@ class ARobotInAFrameOfItsOwn : public ::testing::Test {
 };
 
 TEST_F(ARobotInAFrameOfItsOwn, HasNoAteOutsideAlignOnAndDoesNotSpoilTheOthers) {
-  auto accuracy = EvaluateTeam(d_, estimate_, kPeriod_s, {0, 1});
+  auto accuracy = EvaluateTeam(d_, estimate_, Grid(estimate_), {0, 1});
   ASSERT_TRUE(accuracy.ok()) << accuracy.status().ToString();
   ASSERT_EQ(accuracy->robots.size(), 3u);
   const RobotAccuracy& outside = accuracy->robots[2];
@@ -151,7 +153,7 @@ TEST_F(ARobotInAFrameOfItsOwn, HasNoAteOutsideAlignOnAndDoesNotSpoilTheOthers) {
 }
 
 TEST_F(ARobotInAFrameOfItsOwn, SpoilsEveryonesAteWhenAligned) {
-  auto accuracy = EvaluateTeam(d_, estimate_, kPeriod_s);
+  auto accuracy = EvaluateTeam(d_, estimate_, Grid(estimate_));
   ASSERT_TRUE(accuracy.ok()) << accuracy.status().ToString();
   ASSERT_TRUE(accuracy->robots[0].ate_m.has_value());
   EXPECT_GT(*accuracy->robots[0].ate_m, 1.0);
@@ -174,7 +176,7 @@ TEST(EvaluateTeam, AnErrorNoRigidMotionRemovesIsItsRms) {
   std::map<Key, Pose3> estimate;
   AddEstimate(0, Perturbed(d.robots[0].groundtruth, kH_m), &estimate);
   AddEstimate(1, d.robots[1].groundtruth, &estimate);
-  auto accuracy = EvaluateTeam(d, estimate, kPeriod_s);
+  auto accuracy = EvaluateTeam(d, estimate, Grid(estimate));
   ASSERT_TRUE(accuracy.ok()) << accuracy.status().ToString();
   ExpectPoseNear(accuracy->T_world_team, Pose3::Identity());
   ASSERT_TRUE(accuracy->robots[0].ate_m && accuracy->robots[1].ate_m);
@@ -201,7 +203,7 @@ TEST(EvaluateTeam, AlignedOdometryKeepsScaleDriftButNotItsOffset) {
   std::map<Key, Pose3> estimate;
   AddEstimate(0, Perturbed(line, kH_m), &estimate);
   AddEstimate(1, d.robots[1].groundtruth, &estimate);
-  auto accuracy = EvaluateTeam(d, estimate, kPeriod_s);
+  auto accuracy = EvaluateTeam(d, estimate, Grid(estimate));
   ASSERT_TRUE(accuracy.ok()) << accuracy.status().ToString();
   const RobotAccuracy& r = accuracy->robots[0];
   const double unaligned_m = kScale * RmsIndex(kN), aligned_m = kScale * StdIndex(kN);
@@ -223,7 +225,7 @@ TEST(EvaluateTeam, AlignedOdometryRemovesAHeadingError) {
   const Pose3 T_turn(AxisRotation(kTheta, Eigen::Vector3d::UnitZ()), Eigen::Vector3d::Zero());
   Dataset d;
   d.robots = {MakeRobot(0, line, Moved(T_turn, line))};
-  auto accuracy = EvaluateTeam(d, TeamEstimate(d, Pose3::Identity()), kPeriod_s);
+  auto accuracy = EvaluateTeam(d, TeamEstimate(d, Pose3::Identity()), Grid(TeamEstimate(d, Pose3::Identity())));
   ASSERT_TRUE(accuracy.ok()) << accuracy.status().ToString();
   const RobotAccuracy& r = accuracy->robots[0];
   EXPECT_NEAR(r.ate_odometry_m, 2.0 * std::sin(kTheta / 2) * RmsIndex(kN), kTolerance);
@@ -236,7 +238,7 @@ TEST(EvaluateTeam, AlignedOdometryRemovesAHeadingError) {
 TEST(EvaluateTeam, GivesNoRatioAgainstExactOdometry) {
   Dataset d;
   d.robots = {MakeRobot(0, Helix(30, Eigen::Vector3d::Zero()))};
-  auto accuracy = EvaluateTeam(d, TeamEstimate(d, Pose3::Identity()), kPeriod_s);
+  auto accuracy = EvaluateTeam(d, TeamEstimate(d, Pose3::Identity()), Grid(TeamEstimate(d, Pose3::Identity())));
   ASSERT_TRUE(accuracy.ok()) << accuracy.status().ToString();
   const RobotAccuracy& r = accuracy->robots[0];
   EXPECT_NEAR(r.ate_odometry_m, 0.0, kTolerance);
@@ -248,7 +250,7 @@ TEST(EvaluateTeam, GivesNoRatioAgainstExactOdometry) {
 TEST(EvaluateTeam, FailsWithFewerThanThreeMatchedPoses) {
   Dataset d;
   d.robots = {MakeRobot(0, Line(2))};
-  auto accuracy = EvaluateTeam(d, TeamEstimate(d, Pose3::Identity()), kPeriod_s);
+  auto accuracy = EvaluateTeam(d, TeamEstimate(d, Pose3::Identity()), Grid(TeamEstimate(d, Pose3::Identity())));
   EXPECT_FALSE(accuracy.ok());
   EXPECT_THAT(accuracy.status().message(), ::testing::HasSubstr("only 2 estimate poses"));
 }

@@ -52,9 +52,10 @@ RobotDataset MakeRobot(const std::string& name, int id, SensorKind kind, int sca
   for (int i = 0; i < scans; ++i) {
     const Pose3 p(Eigen::Quaterniond(Eigen::AngleAxisd(0.1 * i, Eigen::Vector3d::UnitZ())),
                   Eigen::Vector3d(i, 0.5 * i, 0.01 * i));
-    r.groundtruth.push_back({0.1 * i, r.T_world_odom * p});
+    r.groundtruth.push_back({0.1 * i, *r.T_world_odom * p});
     r.odometry.push_back({0.1 * i, p});
     r.scan_paths.push_back("");
+    r.scan_stamps.push_back(0.1 * i);
   }
   RobotDetection d;
   d.stamp_s = 0.1;
@@ -110,7 +111,9 @@ TEST(Dataset, RoundTripsThroughItsReader) {
     EXPECT_EQ(r.sensor.lidar.num_beams, w.sensor.kind == SensorKind::kLidar ? 32 : 16);
     EXPECT_DOUBLE_EQ(r.sensor.stereo.fx_px, w.sensor.kind == SensorKind::kStereo ? 123.5 : 95.0);
     ExpectPoseNear(r.sensor.T_body_sensor, w.sensor.T_body_sensor);
-    ExpectPoseNear(r.T_world_odom, w.T_world_odom);
+    ASSERT_TRUE(r.T_world_odom.has_value());
+    ExpectPoseNear(*r.T_world_odom, *w.T_world_odom);
+    EXPECT_EQ(r.scan_stamps, w.scan_stamps);
     ASSERT_EQ(r.odometry.size(), w.odometry.size());
     ExpectPoseNear(r.odometry.back().T_world_body, w.odometry.back().T_world_body);
     ExpectPoseNear(r.groundtruth.back().T_world_body, w.groundtruth.back().T_world_body);

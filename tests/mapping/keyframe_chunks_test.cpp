@@ -84,7 +84,7 @@ TEST(BuildKeyframeChunk, AtTrueKeyframePosesMatchesTheTrueTerrain) {
   const RobotDataset& robot = Reu1();
   std::vector<map::MapChunk> chunks;
   for (std::uint64_t k = 0; k <= 11; ++k) {
-    auto chunk = BuildKeyframeChunk(robot, MakeKey(robot.id, k), 1.0, {});
+    auto chunk = BuildKeyframeChunk(robot, MakeKey(robot.id, k), double(k), {});
     ASSERT_TRUE(chunk.ok()) << chunk.status().ToString();
     EXPECT_EQ(chunk->keyframe, MakeKey(robot.id, k));
     EXPECT_NEAR(chunk->stamp_s, double(k), 1e-9);
@@ -108,13 +108,13 @@ TEST(BuildKeyframeChunk, AtTrueKeyframePosesMatchesTheTrueTerrain) {
 
 TEST(BuildKeyframeChunk, RefusesAnotherRobotsKeyAndAStampWithoutScan) {
   const RobotDataset& robot = Reu1();
-  EXPECT_EQ(BuildKeyframeChunk(robot, MakeKey(robot.id + 1, 3), 1.0, {}).status().code(),
+  EXPECT_EQ(BuildKeyframeChunk(robot, MakeKey(robot.id + 1, 3), 3.0, {}).status().code(),
             StatusCode::kInvalidArgument);
-  EXPECT_EQ(BuildKeyframeChunk(robot, MakeKey(robot.id, 500), 1.0, {}).status().code(),
+  EXPECT_EQ(BuildKeyframeChunk(robot, MakeKey(robot.id, 500), 500.0, {}).status().code(),
             StatusCode::kNotFound);
   KeyframeChunkOptions bad;
   bad.scan_stride = 0;
-  EXPECT_EQ(BuildKeyframeChunk(robot, MakeKey(robot.id, 3), 1.0, bad).status().code(),
+  EXPECT_EQ(BuildKeyframeChunk(robot, MakeKey(robot.id, 3), 3.0, bad).status().code(),
             StatusCode::kInvalidArgument);
 }
 

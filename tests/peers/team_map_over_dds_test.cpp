@@ -108,7 +108,7 @@ map::MapAtPoses InProcessMap(const Dataset& dataset, const std::set<RobotId>& ro
     if (!robots.count(r.id)) continue;
     for (const auto& [key, pose] : estimate) {
       if (KeyRobot(key) != r.id) continue;
-      auto chunk = mapping::BuildKeyframeChunk(r, key, peer.front_end.keyframe_period_s, chunk_options);
+      auto chunk = mapping::BuildKeyframeChunk(r, key, static_cast<double>(KeyIndex(key)) * peer.front_end.keyframe_period_s, chunk_options);
       if (!chunk.ok()) continue;
       chunks.push_back(std::move(*chunk));
       poses.T_world_keyframe[key] = pose;

@@ -58,7 +58,7 @@ TEST(RunSimulation, WritesADatasetItsReaderAccepts) {
     EXPECT_LE(stereo ? scan->xyz.row(2).maxCoeff() : scan->xyz.colwise().norm().maxCoeff(),
               max_range);
     // Ground truth and odometry start together (odometry frame = start pose, gravity-aligned).
-    const Pose3 start = robot.T_world_odom * robot.odometry.front().T_world_body;
+    const Pose3 start = *robot.T_world_odom * robot.odometry.front().T_world_body;
     EXPECT_LT(TranslationDistance(start, robot.groundtruth.front().T_world_body), 1e-6);
   }
   // The scenario's reference box, standing on the terrain, for scoring maps.
