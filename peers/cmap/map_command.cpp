@@ -21,6 +21,7 @@
 #include <set>
 #include <nlohmann/json.hpp>
 #include <thread>
+#include <utility>
 
 #include "cmap/commands.h"
 #include "cmap/team_map.h"
@@ -30,6 +31,7 @@
 #include "graph/chi2.h"
 #include "graph/pose_graph_solver.h"
 #include "io/dataset.h"
+#include "io/trajectory_interpolation.h"
 #include "mapping/front_end_yaml.h"
 #include "peers/peer/peer_config.h"
 #include "peers/peer/peer_outputs.h"
@@ -89,24 +91,54 @@ std::vector<RobotSubgraph> Distribute(const std::vector<RobotRun>& runs, const s
 }
 
 // Ground truth T_world_body at a vertex (evaluation only), or nullopt.
-std::optional<Pose3> TruthAt(const Dataset& dataset, Key key, double period_s) {
+std::optional<Pose3> TruthAt(const Dataset& dataset, Key key, const KeyStamps& stamps) {
   const auto robot = KeyRobot(key);
+  const auto stamp = stamps.find(key);
+  if (stamp == stamps.end()) return std::nullopt;
   for (const RobotDataset& r : dataset.robots) {
     if (!robot || r.id != *robot) continue;
-    const int i = PoseIndexAtStamp(r.groundtruth, static_cast<double>(KeyIndex(key)) * period_s);
-    if (i >= 0) return r.groundtruth[static_cast<std::size_t>(i)].T_world_body;
+    if (auto pose = PoseAt(r.groundtruth, stamp->second, kEvaluationMaxGap_s); pose.ok()) return *pose;
   }
   return std::nullopt;
+}
+
+// Every robot's vertex stamps.
+KeyStamps TeamStamps(const std::vector<RobotRun>& runs) {
+  KeyStamps stamps;
+  for (const RobotRun& r : runs) {
+    const auto own = r.front_end->VertexStamps();
+    stamps.insert(own.begin(), own.end());
+  }
+  return stamps;
+}
+
+// Step 4 across the team: every sighting made since the last call to its
+// target, which completes it into a separator of its own; those near
+// vertices the target has not processed yet wait in `pending`.
+void DeliverSightings(std::vector<RobotRun>& runs, std::vector<std::size_t>* sent,
+                      std::vector<mapping::Sighting>* pending) {
+  std::vector<mapping::Sighting> todo = std::exchange(*pending, {});
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const auto& all = runs[i].front_end->sightings();
+    for (; (*sent)[i] < all.size(); ++(*sent)[i]) todo.push_back(all[(*sent)[i]]);
+  }
+  for (const mapping::Sighting& s : todo) {
+    for (RobotRun& r : runs) {
+      if (r.front_end->robot() != s.target) continue;
+      auto c = r.front_end->ResolveSighting(s);
+      if (!c.ok() && c.status().code() == StatusCode::kFailedPrecondition) pending->push_back(s);
+    }
+  }
 }
 
 // How far constraints are from the truth: what a user checks first when a
 // second round makes things worse. Per kind: count, median and worst
 // translation error (m), median rotation error (deg).
 nlohmann::json ConstraintErrors(const Dataset& dataset, const std::vector<PoseConstraint>& constraints,
-                                double period_s) {
+                                const KeyStamps& stamps) {
   std::vector<double> t, r;
   for (const auto& c : constraints) {
-    const auto a = TruthAt(dataset, c.from, period_s), b = TruthAt(dataset, c.to, period_s);
+    const auto a = TruthAt(dataset, c.from, stamps), b = TruthAt(dataset, c.to, stamps);
     if (!a || !b) continue;
     const Pose3 truth = a->Inverse() * *b;
     t.push_back(TranslationDistance(c.T_from_to, truth));
@@ -203,15 +235,16 @@ struct MapRound {
 // The team map at the final estimate, of the robots connected to the team,
 // aligned onto the world as the ATE is.
 StatusOr<nlohmann::json> TeamMapJson(const MapArgs& args, const Dataset& dataset,
-                                     const std::map<Key, Pose3>& estimate, double period,
-                                     const peers::PeerMapOptions& map_options,
+                                     const std::map<Key, Pose3>& estimate, const KeyStamps& stamps,
+                                     double period, const peers::PeerMapOptions& map_options,
                                      const std::set<RobotId>& connected) {
-  auto accuracy = EvaluateTeam(dataset, estimate, GridStamps(estimate, period), connected);
+  auto accuracy = EvaluateTeam(dataset, estimate, stamps, connected);
   if (!accuracy.ok()) return accuracy.status();
   TeamMapRequest request;
   request.dataset = &dataset;
   request.data_dir = args.data;
-  request.keyframe_period_s = period;
+  request.stamps = stamps;
+  request.chunk_window_s = period;
   request.estimate = estimate;
   request.T_world_team = accuracy->T_world_team;
   request.robots = connected;
@@ -223,17 +256,19 @@ StatusOr<nlohmann::json> TeamMapJson(const MapArgs& args, const Dataset& dataset
   return BuildTeamMap(request);
 }
 
-// DIR/<robot>/estimate.tum (T_team_body, stamped KeyIndex * period, as a
-// peer writes it) and DIR/summary.json. Nothing is sent in one process, so
-// no bytes; a robot with separators is in the team's frame.
+// DIR/<robot>/estimate.tum (T_team_body at the vertices' stamps, as a peer
+// writes it) and DIR/summary.json. Nothing is sent in one process, so no
+// bytes; a robot with separators is in the team's frame.
 Status WriteRunFiles(const MapArgs& args, const Dataset& dataset, const std::map<Key, Pose3>& estimate,
-                     double period, const std::vector<RobotSubgraph>& team, const std::vector<RobotRun>& runs) {
+                     const KeyStamps& stamps, double period, const std::vector<RobotSubgraph>& team,
+                     const std::vector<RobotRun>& runs) {
   report::RunSummary summary{"map", std::filesystem::absolute(args.data).lexically_normal().string(), {}};
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const RobotDataset& robot = dataset.robots[i];
     Trajectory trajectory;
     for (const auto& [key, pose] : estimate) {
-      if (KeyRobot(key) == robot.id) trajectory.push_back({static_cast<double>(KeyIndex(key)) * period, pose});
+      const auto stamp = stamps.find(key);
+      if (KeyRobot(key) == robot.id && stamp != stamps.end()) trajectory.push_back({stamp->second, pose});
     }
     const std::filesystem::path dir = std::filesystem::path(args.out) / robot.name;
     std::error_code ec;
@@ -298,11 +333,14 @@ int RunMap(const MapArgs& args) {
   };
   const bool online = args.online_epoch_s > 0;
   std::vector<int> matched_keyframes(runs.size(), 0);
+  std::vector<std::size_t> sightings_sent(runs.size(), 0);
+  std::vector<mapping::Sighting> sightings_pending;
   double front_end_seconds = 0.0;
   for (double until_s = online ? args.online_epoch_s : std::numeric_limits<double>::infinity();;
        until_s += args.online_epoch_s) {
     const double t0 = SteadySeconds();
     Status st = ProcessFrontEnds(runs, *dataset, until_s, estimate, args.threads);
+    if (st.ok()) DeliverSightings(runs, &sightings_sent, &sightings_pending);
     front_end_seconds += SteadySeconds() - t0;
     if (st.ok()) st = run_round(until_s);
     if (!st.ok()) {
@@ -336,10 +374,11 @@ int RunMap(const MapArgs& args) {
   std::set<RobotId> connected;
   for (const RobotSubgraph& sub : team2)
     if (!sub.separators.empty()) connected.insert(sub.robot);
-  auto acc_central = EvaluateTeam(*dataset, central.poses(), GridStamps(central.poses(), period), connected);
+  const KeyStamps stamps = TeamStamps(runs);
+  auto acc_central = EvaluateTeam(*dataset, central.poses(), stamps, connected);
   nlohmann::json rounds_json = nlohmann::json::array();
   for (const MapRound& r : rounds) {
-    auto accuracy = EvaluateTeam(*dataset, r.result.estimate.poses(), GridStamps(r.result.estimate.poses(), period), connected);
+    auto accuracy = EvaluateTeam(*dataset, r.result.estimate.poses(), stamps, connected);
     if (!accuracy.ok()) {
       std::cerr << "cmap map: evaluation: " << accuracy.status().message() << "\n";
       return 1;
@@ -360,7 +399,7 @@ int RunMap(const MapArgs& args) {
     // what the team's information adds is measured against this.
     for (const RobotDataset& data : dataset->robots) {
       if (data.id != r.front_end->robot()) continue;
-      if (auto ate = DeadReckoningAte(data, r.front_end->subgraph().inner.poses(), GridStamps(r.front_end->subgraph().inner.poses(), period)); ate.ok()) {
+      if (auto ate = DeadReckoningAte(data, r.front_end->subgraph().inner.poses(), stamps); ate.ok()) {
         s["ate_dead_reckoning_m"] = *ate;
       }
     }
@@ -375,9 +414,9 @@ int RunMap(const MapArgs& args) {
     detections.insert(detections.end(), seps.begin(), seps.end());
   }
   nlohmann::json j = {{"dataset", dataset->name},
-                      {"constraint_errors", {{"loop_closures", ConstraintErrors(*dataset, loops, period)},
-                                             {"detections", ConstraintErrors(*dataset, detections, period)},
-                                             {"team_matches", ConstraintErrors(*dataset, matched, period)}}},
+                      {"constraint_errors", {{"loop_closures", ConstraintErrors(*dataset, loops, stamps)},
+                                             {"detections", ConstraintErrors(*dataset, detections, stamps)},
+                                             {"team_matches", ConstraintErrors(*dataset, matched, stamps)}}},
                       {"mode", team_options.agent.mode == consensus::Mode::kDgs ? "dgs" : "full"},
                       {"online_epoch_s", online ? nlohmann::json(args.online_epoch_s) : nlohmann::json(nullptr)},
                       {"front_end_seconds", front_end_seconds},
@@ -389,7 +428,7 @@ int RunMap(const MapArgs& args) {
                       {"centralised", {{"chi2", central_summary.final_chi2},
                                        {"robots", acc_central.ok() ? AccuracyJson(*acc_central) : nlohmann::json()}}}};
   if (args.map) {
-    auto team_map = TeamMapJson(args, *dataset, estimate, period, map_options, connected);
+    auto team_map = TeamMapJson(args, *dataset, estimate, stamps, period, map_options, connected);
     if (!team_map.ok()) {
       std::cerr << "cmap map: team map: " << team_map.status().message() << "\n";
       return 1;
@@ -397,7 +436,7 @@ int RunMap(const MapArgs& args) {
     j["map"] = std::move(*team_map);
   }
   if (!args.out.empty()) {
-    if (Status st = WriteRunFiles(args, *dataset, estimate, period, team2, runs); !st.ok()) {
+    if (Status st = WriteRunFiles(args, *dataset, estimate, stamps, period, team2, runs); !st.ok()) {
       std::cerr << "cmap map: " << st.message() << "\n";
       return 1;
     }

@@ -12,6 +12,7 @@
 #include "cmap/paths.h"
 #include "evaluation/team_accuracy.h"
 #include "io/g2o_io.h"
+#include "io/key_stamps.h"
 #include "io/trajectory_interpolation.h"
 #include "peers/peer/peer_config.h"
 #include "common/clock.h"
@@ -38,13 +39,14 @@ struct RobotChunks {
 // One robot's chunk for each of its keys in the estimate.
 RobotChunks BuildRobotChunks(const TeamMapRequest& request, const RobotDataset& robot) {
   mapping::KeyframeChunkOptions options;
-  options.window_s = request.keyframe_period_s;
+  options.window_s = request.chunk_window_s;
   options.scan_stride = request.scan_stride;
   options.chunk.voxel_size_m = request.voxel_size_m;
   RobotChunks out;
   for (const auto& [key, pose] : request.estimate) {
-    if (KeyRobot(key) != robot.id) continue;
-    auto chunk = mapping::BuildKeyframeChunk(robot, key, static_cast<double>(KeyIndex(key)) * request.keyframe_period_s, options);
+    const auto stamp = request.stamps.find(key);
+    if (KeyRobot(key) != robot.id || stamp == request.stamps.end()) continue;
+    auto chunk = mapping::BuildKeyframeChunk(robot, key, stamp->second, options);
     if (chunk.ok())
       out.chunks.push_back(std::move(*chunk));
     else
@@ -175,14 +177,19 @@ nlohmann::json PoseErrors(const std::vector<map::PoseSet>& sets) {
   return out;
 }
 
-// The peers' final estimates (each robot's own poses from its estimate.g2o).
-StatusOr<std::map<Key, Pose3>> PeerEstimates(const std::string& out_dir, const peers::SwarmResult& result) {
+// The peers' final estimates (each robot's own poses from its estimate.g2o)
+// and their vertices' stamps (beside it).
+StatusOr<std::map<Key, Pose3>> PeerEstimates(const std::string& out_dir, const peers::SwarmResult& result,
+                                             std::map<Key, double>* stamps) {
   std::map<Key, Pose3> estimate;
   for (const peers::RobotReport& r : result.robots) {
     auto g2o = ReadG2o((fs::path(out_dir) / r.name / "estimate.g2o").string());
     if (!g2o.ok()) return g2o.status();
     for (const auto& [key, pose] : g2o->graph.poses())
       if (KeyRobot(key) == r.robot) estimate[key] = pose;
+    auto own = ReadKeyStamps((fs::path(out_dir) / r.name / kVertexStampsFile).string());
+    if (!own.ok()) return own.status();
+    stamps->insert(own->begin(), own->end());
   }
   return estimate;
 }
@@ -230,7 +237,8 @@ StatusOr<nlohmann::json> SwarmTeamMap(const std::string& data_dir, const peers::
                                       const std::string& out_dir, const peers::SwarmResult& result) {
   auto dataset = ReadDataset(data_dir);
   if (!dataset.ok()) return dataset.status();
-  auto estimate = PeerEstimates(out_dir, result);
+  std::map<Key, double> stamps;
+  auto estimate = PeerEstimates(out_dir, result, &stamps);
   if (!estimate.ok()) return estimate.status();
   const peers::RobotReport& first = result.robots.front();
   auto config = peers::LoadPeerConfig(
@@ -242,12 +250,13 @@ StatusOr<nlohmann::json> SwarmTeamMap(const std::string& data_dir, const peers::
     if (r.separators > 0) connected.insert(r.robot);
     chunk_bytes += r.chunk_bytes_sent;
   }
-  auto accuracy = EvaluateTeam(*dataset, *estimate, GridStamps(*estimate, first.keyframe_period_s), connected);
+  auto accuracy = EvaluateTeam(*dataset, *estimate, stamps, connected);
   if (!accuracy.ok()) return accuracy.status();
   TeamMapRequest request;
   request.dataset = &*dataset;
   request.data_dir = data_dir;
-  request.keyframe_period_s = first.keyframe_period_s;
+  request.stamps = std::move(stamps);
+  request.chunk_window_s = config->front_end.keyframe_period_s;
   request.estimate = std::move(*estimate);
   request.T_world_team = accuracy->T_world_team;
   request.robots = connected;

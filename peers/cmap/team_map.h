@@ -20,7 +20,10 @@ namespace cmap::cli {
 struct TeamMapRequest {
   const Dataset* dataset = nullptr;  // borrowed for the call
   std::string data_dir;              // where the dataset's groundtruth_elevation file is
-  double keyframe_period_s = 1.0;
+  // Each keyframe's chunk holds the scans within chunk_window_s about its
+  // stamp (the front end's keyframe_period_s).
+  std::map<Key, double> stamps;
+  double chunk_window_s = 1.0;
   // The team's estimate (T_team_body by vertex key) and its alignment onto
   // the world (evaluation only: EvaluateTeam's T_world_team, the one the ATE
   // uses; a yaw-and-translation alignment was tried and left the maps worse,

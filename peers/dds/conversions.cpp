@@ -372,6 +372,39 @@ StatusOr<SeparatorSample> FromIdl(const idl::SeparatorConstraint& s,
   return out;
 }
 
+idl::Sighting ToIdl(const mapping::Sighting& s) {
+  idl::Sighting out;
+  out.observer(static_cast<std::uint16_t>(KeyRobot(s.observer_keyframe).value_or(0)));
+  out.observer_index(KeyIndex(s.observer_keyframe));
+  out.target(static_cast<std::uint16_t>(s.target));
+  out.stamp_s(s.stamp_s);
+  out.T_keyframe_target(PoseToIdl(s.T_keyframe_target));
+  const Eigen::Matrix<double, 21, 1> upper = UpperTriangle(s.covariance);
+  std::copy(upper.data(), upper.data() + 21, out.covariance_upper().begin());
+  return out;
+}
+
+StatusOr<mapping::Sighting> FromIdl(const idl::Sighting& s, const ValidationContext& context) {
+  CMAP_RETURN_IF_ERROR(CheckRobot(s.observer(), context, "observer"));
+  CMAP_RETURN_IF_ERROR(CheckRobot(s.target(), context, "target"));
+  if (s.observer() == s.target()) return InvalidArgument(fmt::format("robot {} sights itself", s.observer()));
+  if (s.observer_index() > kIndexMask) return InvalidArgument("observer index does not fit a key");
+  if (!std::isfinite(s.stamp_s())) return InvalidArgument("non-finite stamp");
+  auto pose = PoseFromIdl(s.T_keyframe_target(), "T_keyframe_target");
+  if (!pose.ok()) return pose.status();
+  Eigen::Matrix<double, 21, 1> upper;
+  std::copy(s.covariance_upper().begin(), s.covariance_upper().end(), upper.data());
+  const Matrix6d covariance = FromUpperTriangle(upper);
+  if (Status st = CheckInformation(covariance); !st.ok()) return InvalidArgument("covariance: " + st.message());
+  mapping::Sighting out;
+  out.observer_keyframe = MakeKey(s.observer(), s.observer_index());
+  out.target = s.target();
+  out.stamp_s = s.stamp_s();
+  out.T_keyframe_target = *pose;
+  out.covariance = covariance;
+  return out;
+}
+
 idl::LandmarkSummary ToIdl(const matching::LandmarkSummary& s) {
   idl::LandmarkSummary out;
   out.robot(static_cast<std::uint16_t>(s.robot_id));

@@ -19,6 +19,7 @@
 #include "common/status.h"
 #include "consensus/messages.h"
 #include "map/map_chunk.h"
+#include "mapping/sighting.h"
 #include "matching/types.h"
 #include "peers/dds/samples.h"
 
@@ -69,6 +70,10 @@ StatusOr<consensus::CoarseContribution> FromIdl(const idl::CoarseContributions& 
 // pose, positive-definite information, a known origin, a finite score.
 StatusOr<SeparatorSample> FromIdl(const idl::SeparatorConstraint& s,
                                   const ValidationContext& context);
+idl::Sighting ToIdl(const mapping::Sighting& s);
+// Observer and target known and different, an index that fits a key, a
+// finite stamp, a valid pose and a positive-definite covariance.
+StatusOr<mapping::Sighting> FromIdl(const idl::Sighting& s, const ValidationContext& context);
 // A known robot, a finite stamp, a valid pose, and matching::ValidateSummary.
 StatusOr<matching::LandmarkSummary> FromIdl(const idl::LandmarkSummary& s,
                                             const ValidationContext& context);

@@ -67,11 +67,14 @@ class StatusReaderListener : public dds::DataReaderListener {
   LiveSet* live_;
 };
 
-// Consensus messages are addressed; mapping samples are for everyone.
+// Consensus messages are addressed, sightings are for their target; other
+// mapping samples are for everyone.
 template <typename T>
 bool AddressedTo(const T& sample, RobotId self) {
   if constexpr (requires { sample.destination(); }) {
     return sample.destination() == idl::kBroadcast || sample.destination() == self;
+  } else if constexpr (requires { sample.target(); }) {
+    return sample.target() == self;
   } else {
     return true;
   }
@@ -85,6 +88,7 @@ int ClaimedRobot(const idl::PeerStatus& m) { return m.sender(); }
 int ClaimedRobot(const idl::CoarseContributions& m) { return m.sender(); }
 int ClaimedRobot(const idl::SeparatorConstraint& s) { return s.publisher(); }
 int ClaimedRobot(const idl::LandmarkSummary& s) { return s.robot(); }
+int ClaimedRobot(const idl::Sighting& s) { return s.observer(); }
 int ClaimedRobot(const idl::MapChunk& c) { return c.robot(); }
 int ClaimedRobot(const idl::MapTrajectory& t) { return t.robot(); }
 
@@ -124,6 +128,7 @@ struct DdsTransport::Impl {
   Channel<idl::PeerStatus, idl::PeerStatusPubSubType> status;
   Channel<idl::CoarseContributions, idl::CoarseContributionsPubSubType> coarse;
   Channel<idl::SeparatorConstraint, idl::SeparatorConstraintPubSubType> separators;
+  Channel<idl::Sighting, idl::SightingPubSubType> sightings;
   Channel<idl::LandmarkSummary, idl::LandmarkSummaryPubSubType> landmarks;
   Channel<idl::MapChunk, idl::MapChunkPubSubType> chunks;
   Channel<idl::MapTrajectory, idl::MapTrajectoryPubSubType> trajectories;
@@ -150,6 +155,7 @@ Status DdsTransport::Impl::Open() {
                                    &status_listener, status_mask));
   CMAP_RETURN_IF_ERROR(coarse.Open(participant, pub, sub, CoarseContributionsQos(options), options));
   CMAP_RETURN_IF_ERROR(separators.Open(participant, pub, sub, SeparatorsQos(), options));
+  CMAP_RETURN_IF_ERROR(sightings.Open(participant, pub, sub, SightingsQos(), options));
   CMAP_RETURN_IF_ERROR(landmarks.Open(participant, pub, sub, LandmarksQos(), options));
   CMAP_RETURN_IF_ERROR(chunks.Open(participant, pub, sub, MapChunksQos(), options));
   return trajectories.Open(participant, pub, sub, MapTrajectoriesQos(), options);
@@ -266,6 +272,9 @@ std::vector<RobotId> DdsTransport::LiveRobots() const {
 void DdsTransport::PublishSeparator(const SeparatorSample& separator) {
   impl_->separators.Write(ToIdl(separator));
 }
+void DdsTransport::PublishSighting(const mapping::Sighting& sighting) {
+  impl_->sightings.Write(ToIdl(sighting));
+}
 void DdsTransport::PublishLandmarks(const matching::LandmarkSummary& summary) {
   impl_->landmarks.Write(ToIdl(summary));
 }
@@ -285,6 +294,9 @@ std::vector<Plain> TakeAll(Take take) {
 
 std::vector<SeparatorSample> DdsTransport::TakeSeparators() {
   return TakeAll<SeparatorSample>([this] { return impl_->TakeValid<SeparatorSample>(impl_->separators); });
+}
+std::vector<mapping::Sighting> DdsTransport::TakeSightings() {
+  return TakeAll<mapping::Sighting>([this] { return impl_->TakeValid<mapping::Sighting>(impl_->sightings); });
 }
 std::vector<matching::LandmarkSummary> DdsTransport::TakeLandmarks() {
   return TakeAll<matching::LandmarkSummary>([this] { return impl_->TakeValid<matching::LandmarkSummary>(impl_->landmarks); });
@@ -314,7 +326,8 @@ std::map<std::string, TopicStats> DdsTransport::stats() const {
   return {{i.rotations.name(), i.rotations.stats},   {i.updates.name(), i.updates.stats},
           {i.estimates.name(), i.estimates.stats},   {i.status.name(), i.status.stats},
           {i.coarse.name(), i.coarse.stats},
-          {i.separators.name(), i.separators.stats}, {i.landmarks.name(), i.landmarks.stats},
+          {i.separators.name(), i.separators.stats}, {i.sightings.name(), i.sightings.stats},
+          {i.landmarks.name(), i.landmarks.stats},
           {i.chunks.name(), i.chunks.stats},         {i.trajectories.name(), i.trajectories.stats}};
 }
 

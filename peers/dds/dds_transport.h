@@ -30,6 +30,7 @@
 #include "map/map_chunk.h"
 #include "matching/types.h"
 #include "peers/dds/dds_options.h"
+#include "mapping/sighting.h"
 #include "peers/dds/samples.h"
 
 namespace cmap::peers {
@@ -68,6 +69,10 @@ class DdsTransport : public consensus::Transport {
   // Take* return every valid sample received since the last call.
   void PublishSeparator(const SeparatorSample& separator);
   std::vector<SeparatorSample> TakeSeparators();
+  // Detections composed by their observers (mapping/sighting.h), durable:
+  // each target completes those of it into separators.
+  void PublishSighting(const mapping::Sighting& sighting);
+  std::vector<mapping::Sighting> TakeSightings();
   void PublishLandmarks(const matching::LandmarkSummary& summary);
   std::vector<matching::LandmarkSummary> TakeLandmarks();
   void PublishMapChunk(const map::MapChunk& chunk);

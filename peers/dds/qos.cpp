@@ -62,6 +62,7 @@ TopicQos CoarseContributionsQos(const DdsOptions& o) {
 }
 TopicQos LandmarksQos() { return {"cmap/landmarks", true, 1, false}; }
 TopicQos SeparatorsQos() { return {"cmap/separators", true, 1, false}; }
+TopicQos SightingsQos() { return {"cmap/sightings", true, 1, false}; }
 TopicQos MapChunksQos() { return {"cmap/map_chunks", true, 1, false}; }
 // Keep-last 1 per robot: a late joiner needs only the newest poses.
 TopicQos MapTrajectoriesQos() { return {"cmap/map_trajectories", true, 1, false}; }

@@ -31,6 +31,7 @@ TopicQos PeerStatusQos(const DdsOptions& options);
 TopicQos CoarseContributionsQos(const DdsOptions& options);
 TopicQos LandmarksQos();
 TopicQos SeparatorsQos();
+TopicQos SightingsQos();
 TopicQos MapChunksQos();
 TopicQos MapTrajectoriesQos();
 

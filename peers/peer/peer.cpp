@@ -67,10 +67,10 @@ StatusOr<PeerState> StateFromRecording(const PeerConfig& config,
   } else {
     const mapping::FrontEndStats& f = (*created)->stats();
     spdlog::info("front end: {} vertices, {} keyframes ({} scans rejected), {} loop closures ({} refused "
-                 "by the odometry gate), {} separators from detections, in {:.1f} s ({:.1f} s CPU in "
+                 "by the odometry gate), {} sightings of other robots, in {:.1f} s ({:.1f} s CPU in "
                  "features, {:.1f} s in matching)",
                  f.vertices, f.keyframes, f.scans_rejected, f.loop_closures, f.loop_closures_gated,
-                 f.detection_separators, SteadySeconds() - t0, f.features_cpu_s, f.matching_cpu_s);
+                 f.sightings, SteadySeconds() - t0, f.features_cpu_s, f.matching_cpu_s);
   }
   state.problem = (*created)->subgraph();
   *front_end = std::move(*created);
@@ -93,6 +93,24 @@ Status ResumePlayback(const PeerConfig& config, const PeerState& state,
                state.played_until_s, (*created)->subgraph().inner.num_poses());
   *front_end = std::move(*created);
   return Status::Ok();
+}
+
+}  // namespace
+
+namespace {
+
+// The recording's stamp of every vertex: the front end's, or for a peer
+// restarted without one, the same choice of vertices made again (cheap: no
+// scan is read). None for a team from g2o files.
+StatusOr<std::map<Key, double>> VertexStamps(const PeerConfig& config, mapping::RobotFrontEnd* front_end) {
+  if (front_end) return front_end->VertexStamps();
+  if (config.dataset.empty()) return std::map<Key, double>();
+  auto dataset = ReadDataset(config.dataset);
+  if (!dataset.ok()) return dataset.status();
+  auto planner = mapping::RobotFrontEnd::Create(*dataset, config.robot_name, config.front_end);
+  if (!planner.ok()) return planner.status();
+  CMAP_RETURN_IF_ERROR((*planner)->Plan());
+  return (*planner)->VertexStamps();
 }
 
 }  // namespace
@@ -120,6 +138,9 @@ StatusOr<std::unique_ptr<Peer>> Peer::Create(const PeerConfig& config) {
   }
   state->incarnation += 1;
   std::unique_ptr<Peer> peer(new Peer(config, std::move(*state), recovered));
+  auto stamps = VertexStamps(config, front_end.get());
+  if (!stamps.ok()) return stamps.status();
+  peer->vertex_stamps_ = std::move(*stamps);
   if (front_end) {
     peer->front_end_ = std::move(front_end);
     peer->team_matching_ = config.front_end.team_matching ? TeamMatching::kWaitingForRound : TeamMatching::kOff;
@@ -161,6 +182,9 @@ Status Peer::Start(const std::atomic<bool>& stop) {
     neighbours.insert(a == problem.robot ? b : a);
     if (i < own) transport_->PublishSeparator({c, problem.robot, SeparatorOrigin::kGiven, 1.0f});
   }
+  if (front_end_) {
+    for (const mapping::Sighting& s : front_end_->sightings()) neighbours.insert(s.target);
+  }
   spdlog::info("robot {} incarnation {} ({}): {} poses, {} separators to robots [{}]",
                problem.robot, state_.incarnation, recovered_ ? "recovered from state" : "from data",
                problem.inner.num_poses(), problem.separators.size(), fmt::join(neighbours, ", "));
@@ -170,16 +194,14 @@ Status Peer::Start(const std::atomic<bool>& stop) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   spdlog::info("live robots after {:.2f} s: [{}]", Now(), fmt::join(transport_->LiveRobots(), ", "));
+  PublishSightings();
   auto agent = consensus::Agent::Create(state_.problem, config_.consensus, transport_.get(),
                                         state_.incarnation);
   if (!agent.ok()) return agent.status();
   agent_ = std::move(*agent);
+  TakeSightings();
   live_ = transport_->LiveRobots();
-  if (map_) {
-    std::vector<Key> keyframes;
-    for (const auto& [key, pose] : agent_->problem().inner.poses()) keyframes.push_back(key);
-    map_->AddOwnKeyframes(keyframes);
-  }
+  if (map_) map_->AddOwnKeyframes(OwnStamps(agent_->problem().inner.poses()));
   // Recording time goes on from where a restarted peer had played to.
   const double played = std::max(0.0, state_.played_until_s);
   const double rate = config_.loop.playback_rate;
@@ -217,6 +239,54 @@ void Peer::TakeSeparators() {
   }
 }
 
+// Own detections, composed by the front end, to their targets.
+void Peer::PublishSightings() {
+  if (!front_end_) return;
+  const std::vector<mapping::Sighting>& all = front_end_->sightings();
+  for (; published_sightings_ < all.size(); ++published_sightings_) transport_->PublishSighting(all[published_sightings_]);
+}
+
+// Other robots' sightings of this one completed into separators (added and
+// published: the observer learns them from the separator topic). One near
+// vertices not played yet waits; a refused one is counted by the front end.
+void Peer::TakeSightings() {
+  std::vector<mapping::Sighting> sightings = transport_->TakeSightings();
+  if (!front_end_) return;  // a g2o team has no odometry to compose
+  sightings.insert(sightings.begin(), pending_sightings_.begin(), pending_sightings_.end());
+  pending_sightings_.clear();
+  std::set<std::pair<Key, Key>> known;
+  for (const auto& c : agent_->problem().separators) known.insert(Identity(c));
+  for (const mapping::Sighting& s : sightings) {
+    auto c = front_end_->ResolveSighting(s);
+    if (!c.ok()) {
+      if (c.status().code() == StatusCode::kFailedPrecondition) {
+        pending_sightings_.push_back(s);
+      } else {
+        spdlog::warn("{}", c.status().message());
+      }
+      continue;
+    }
+    if (!known.insert(Identity(*c)).second) continue;
+    transport_->PublishSeparator({*c, config_.robot_id, SeparatorOrigin::kDetection, 1.0f});
+    if (Status st = agent_->AddSeparator(*c); !st.ok()) {
+      spdlog::warn("detection {}->{} not added: {}", KeyToString(c->from), KeyToString(c->to), st.message());
+      continue;
+    }
+    spdlog::info("added separator {}->{} (detection of this robot)", KeyToString(c->from), KeyToString(c->to));
+    dirty_ = true;
+    last_persist_s_ = -1e9;
+  }
+}
+
+// The stamps of those of `poses` that are own vertices with a stamp.
+std::map<Key, double> Peer::OwnStamps(const std::map<Key, Pose3>& poses) const {
+  std::map<Key, double> out;
+  for (const auto& [key, pose] : poses) {
+    if (const auto it = vertex_stamps_.find(key); it != vertex_stamps_.end()) out.insert(*it);
+  }
+  return out;
+}
+
 bool Peer::Playing() const { return front_end_ && config_.loop.playback_rate > 0.0 && !front_end_->done(); }
 
 // Online mode: once the recording clock (wall time since the agent started,
@@ -229,7 +299,6 @@ void Peer::StepPlayback() {
   const RobotSubgraph& sub = front_end_->subgraph();
   const std::size_t old_constraints = sub.inner.constraints().size();
   const std::size_t old_priors = sub.inner.attitude_priors().size();
-  const std::size_t old_separators = sub.separators.size();
   if (Status st = front_end_->ProcessUntil(next_epoch_s_, agent_->estimate()); !st.ok()) {
     spdlog::error("front end at {:.0f} s of the recording: {}; playback stops", next_epoch_s_, st.message());
     config_.loop.playback_rate = 0.0;
@@ -246,20 +315,13 @@ void Peer::StepPlayback() {
   if (Status st = agent_->Extend(poses, edges, priors); !st.ok()) {
     spdlog::error("graph up to {:.0f} s of the recording not added: {}", next_epoch_s_, st.message());
   } else if (map_) {
-    std::vector<Key> keyframes;
-    for (const auto& [key, pose] : poses) keyframes.push_back(key);
-    map_->AddOwnKeyframes(keyframes);
+    map_->AddOwnKeyframes(OwnStamps(poses));
   }
-  for (std::size_t i = old_separators; i < sub.separators.size(); ++i) {
-    const PoseConstraint& c = sub.separators[i];
-    transport_->PublishSeparator({c, config_.robot_id, SeparatorOrigin::kDetection, 1.0f});
-    if (Status st = agent_->AddSeparator(c); !st.ok()) {
-      spdlog::warn("detection {}->{} not added: {}", KeyToString(c.from), KeyToString(c.to), st.message());
-    }
-  }
+  const std::size_t old_sightings = published_sightings_;
+  PublishSightings();
   state_.played_until_s = next_epoch_s_;
-  spdlog::info("played the recording to {:.0f} s: {} vertices, {} constraints and {} detections more{}",
-               next_epoch_s_, poses.size(), edges.size(), sub.separators.size() - old_separators,
+  spdlog::info("played the recording to {:.0f} s: {} vertices, {} constraints and {} sightings more{}",
+               next_epoch_s_, poses.size(), edges.size(), published_sightings_ - old_sightings,
                front_end_->done() ? " (the end of the recording)" : "");
   next_epoch_s_ += config_.loop.online_epoch_s;
   dirty_ = true;
@@ -414,9 +476,7 @@ Status Peer::Persist() {
 
 Status Peer::WriteOutputs(bool estimate) {
   if (estimate) {
-    // A recording's vertices carry its stamps; a g2o team has only indices.
-    const double period_s = front_end_ ? config_.front_end.keyframe_period_s : 0.0;
-    CMAP_RETURN_IF_ERROR(WriteEstimate(paths_, agent_->problem(), agent_->estimate(), period_s));
+    CMAP_RETURN_IF_ERROR(WriteEstimate(paths_, agent_->problem(), agent_->estimate(), vertex_stamps_));
   }
   PeerStatusReport r;
   r.robot = config_.robot_id;
@@ -454,6 +514,7 @@ Status Peer::Run(const std::atomic<bool>& stop) {
   while (!stop) {
     CMAP_RETURN_IF_ERROR(RejoinAfterStop());
     TakeSeparators();
+    TakeSightings();
     WatchMembership();
     StepPlayback();
     StepTeamMatching();

@@ -69,6 +69,9 @@ class Peer {
   Peer(PeerConfig config, PeerState state, bool recovered);
   Status Start(const std::atomic<bool>& stop);
   void TakeSeparators();
+  void PublishSightings();
+  std::map<Key, double> OwnStamps(const std::map<Key, Pose3>& poses) const;
+  void TakeSightings();
   bool Playing() const;
   void StepPlayback();
   void StepTeamMatching();
@@ -88,6 +91,7 @@ class Peer {
   std::unique_ptr<consensus::Agent> agent_;
   // Recording runs only (null for a g2o folder or a recovered state).
   std::unique_ptr<mapping::RobotFrontEnd> front_end_;
+  std::map<Key, double> vertex_stamps_;  // the recording's stamp of each own vertex; empty for a g2o team
   enum class TeamMatching { kOff, kWaitingForRound, kCollecting, kMatching, kDone };
   TeamMatching team_matching_ = TeamMatching::kOff;
   double summaries_published_s_ = 0.0;
@@ -102,6 +106,8 @@ class Peer {
   double playback_start_s_ = 0.0;  // Now() when the agent started: recording time 0
   double next_epoch_s_ = 0.0;      // recording time the front end plays to next
   std::vector<SeparatorSample> pending_separators_;  // to own vertices not played yet
+  std::vector<mapping::Sighting> pending_sightings_;  // of own vertices not played yet
+  std::size_t published_sightings_ = 0;               // front_end_->sightings() sent so far
   double start_time_ = 0.0;  // steady clock at construction, seconds
   double last_persist_s_ = -1e9;
   double last_status_s_ = -1e9;

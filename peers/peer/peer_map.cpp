@@ -83,12 +83,12 @@ PeerMap::~PeerMap() {
   if (worker_->thread.joinable()) worker_->thread.join();
 }
 
-void PeerMap::AddOwnKeyframes(const std::vector<Key>& keyframes) {
+void PeerMap::AddOwnKeyframes(const std::map<Key, double>& keyframes) {
   std::lock_guard lock(worker_->inbox_mutex);
   if (!worker_->robot) return;
-  for (Key k : keyframes) {
+  for (const auto& [k, stamp_s] : keyframes) {
     if (KeyRobot(k) != worker_->self || !worker_->handed_over.insert(k).second) continue;
-    worker_->to_build.push_back(k);
+    worker_->to_build.emplace_back(k, stamp_s);
     ++worker_->snapshot.own_keyframes;
   }
   worker_->wake.notify_all();
@@ -193,7 +193,7 @@ bool PeerMap::Worker::OwnChunksAwaited() const {
 bool PeerMap::Worker::Pass(bool build) {
   std::vector<map::MapChunk> chunks;
   std::vector<MapTrajectory> trajectories_in;
-  std::optional<Key> to_build_now;
+  std::optional<std::pair<Key, double>> to_build_now;
   bool write = false, more_to_build = false;
   {
     std::lock_guard lock(inbox_mutex);
@@ -215,7 +215,7 @@ bool PeerMap::Worker::Pass(bool build) {
   counters.chunks_received += static_cast<int>(chunks.size());
   for (map::MapChunk& c : chunks) Accept(std::move(c));
   for (MapTrajectory& t : trajectories_in) ApplyTrajectory(std::move(t));
-  if (to_build_now) BuildOwn(*to_build_now);
+  if (to_build_now) BuildOwn(to_build_now->first, to_build_now->second);
   // Own chunks first: the peer is busy until they are all published, and
   // placing the team's chunks costs more than building them.
   if (!more_to_build) Place();

@@ -107,7 +107,7 @@ class PeerMap {
 
   // Own keyframes to build chunks for, in the order given; a key already
   // handed over, or of another robot, is ignored.
-  void AddOwnKeyframes(const std::vector<Key>& keyframes);
+  void AddOwnKeyframes(const std::map<Key, double>& keyframes);
   // Own chunks built since the last call, to publish.
   std::vector<map::MapChunk> TakeBuiltChunks();
   // A received chunk (chunks of `self` are ignored: it builds its own).

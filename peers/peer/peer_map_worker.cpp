@@ -134,9 +134,9 @@ void PeerMap::Worker::Place() {
   }
 }
 
-void PeerMap::Worker::BuildOwn(Key key) {
+void PeerMap::Worker::BuildOwn(Key key, double stamp_s) {
   const double wall0 = SteadySeconds(), cpu0 = ThreadCpuSeconds();
-  auto chunk = mapping::BuildKeyframeChunk(*robot, key, static_cast<double>(KeyIndex(key)) * keyframe_period_s, chunk_options);
+  auto chunk = mapping::BuildKeyframeChunk(*robot, key, stamp_s, chunk_options);
   counters.build_wall_s += SteadySeconds() - wall0;
   counters.build_cpu_s += ThreadCpuSeconds() - cpu0;
   if (!chunk.ok()) {

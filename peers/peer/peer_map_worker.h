@@ -38,7 +38,7 @@ struct PeerMap::Worker {
   void Accept(map::MapChunk chunk);
   void ApplyTrajectory(MapTrajectory t);
   void Place();
-  void BuildOwn(Key key);
+  void BuildOwn(Key key, double stamp_s);
   Status Write();
   std::set<RobotId> RobotsInMap() const;
   void PublishStats();
@@ -54,7 +54,7 @@ struct PeerMap::Worker {
   // What the owner hands over and takes back, guarded by inbox_mutex.
   mutable std::mutex inbox_mutex;
   std::condition_variable wake;
-  std::vector<Key> to_build;
+  std::vector<std::pair<Key, double>> to_build;  // own keyframes and their stamps
   std::set<Key> handed_over;
   std::vector<map::MapChunk> inbox_chunks;
   std::vector<MapTrajectory> inbox_trajectories;

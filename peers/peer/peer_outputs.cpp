@@ -1,9 +1,11 @@
 #include "peers/peer/peer_outputs.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "io/g2o_io.h"
+#include "io/key_stamps.h"
 #include "io/trajectory_io.h"
 
 namespace cmap::peers {
@@ -72,7 +74,7 @@ nlohmann::json FrontEndStatsJson(const mapping::FrontEndStats& f) {
 
 PeerPaths MakePeerPaths(const std::string& output_dir) {
   const std::filesystem::path dir(output_dir);
-  return {(dir / "estimate.tum").string(), (dir / "estimate.g2o").string(),
+  return {(dir / "estimate.tum").string(), (dir / "estimate.g2o").string(), (dir / kVertexStampsFile).string(),
           (dir / "status.json").string(), (dir / "state.json").string()};
 }
 
@@ -122,16 +124,21 @@ Status WriteStatusJson(const std::string& path, const PeerStatusReport& r) {
 }
 
 Status WriteEstimate(const PeerPaths& paths, const RobotSubgraph& problem,
-                     const std::map<Key, Pose3>& estimate, double keyframe_period_s) {
-  const double stamp_per_index = keyframe_period_s > 0 ? keyframe_period_s : 1.0;
+                     const std::map<Key, Pose3>& estimate, const std::map<Key, double>& stamps) {
   PoseGraph graph = problem.inner;
   Trajectory trajectory;
+  std::map<Key, double> own_stamps;
   for (const auto& [key, pose] : estimate) {
     if (!graph.HasPose(key)) continue;
     CMAP_RETURN_IF_ERROR(graph.SetPose(key, pose));
-    trajectory.push_back({static_cast<double>(KeyIndex(key)) * stamp_per_index, pose});
+    const auto stamp = stamps.find(key);
+    trajectory.push_back({stamp != stamps.end() ? stamp->second : static_cast<double>(KeyIndex(key)), pose});
+    if (stamp != stamps.end()) own_stamps.insert(*stamp);
   }
+  std::sort(trajectory.begin(), trajectory.end(),
+            [](const StampedPose& a, const StampedPose& b) { return a.stamp_s < b.stamp_s; });
   CMAP_RETURN_IF_ERROR(WriteTum(paths.estimate_tum, trajectory));
+  if (!own_stamps.empty()) CMAP_RETURN_IF_ERROR(WriteKeyStamps(paths.vertex_stamps_csv, own_stamps));
   return WriteG2o(paths.estimate_g2o, graph);
 }
 

@@ -28,6 +28,7 @@ namespace cmap::peers {
 struct PeerPaths {
   std::string estimate_tum;
   std::string estimate_g2o;
+  std::string vertex_stamps_csv;  // io/key_stamps.h
   std::string status_json;
   std::string state_json;
 };
@@ -58,7 +59,7 @@ struct PeerStatusReport {
   bool busy = false;
   std::string front_end_phase;  // empty without a front end
   std::optional<mapping::FrontEndStats> front_end;
-  double keyframe_period_s = 0.0;  // vertex stamp = key index * this
+  double keyframe_period_s = 0.0;  // the front end's longest time between vertices
 };
 
 Status WriteStatusJson(const std::string& path, const PeerStatusReport& report);
@@ -66,11 +67,12 @@ Status WriteStatusJson(const std::string& path, const PeerStatusReport& report);
 // The front end's counters as status.json's "front_end" holds them (and
 // `cmap map` prints them).
 nlohmann::json FrontEndStatsJson(const mapping::FrontEndStats& stats);
-// estimate.tum and estimate.g2o of `problem` at `estimate`. A vertex's TUM
-// stamp is KeyIndex * keyframe_period_s (the recording's stamp, so `cmap eval
-// --gt groundtruth.tum --est estimate.tum` associates directly), or KeyIndex
-// when keyframe_period_s is 0 (a team from g2o files has no stamps).
+// estimate.tum, estimate.g2o and vertex_stamps.csv of `problem` at
+// `estimate`. A vertex's TUM stamp is its stamp in `stamps` (the recording's,
+// so `cmap eval --gt groundtruth.tum --est estimate.tum` associates
+// directly), or its KeyIndex when it has none (a team from g2o files has no
+// stamps; no vertex_stamps.csv is written then).
 Status WriteEstimate(const PeerPaths& paths, const RobotSubgraph& problem,
-                     const std::map<Key, Pose3>& estimate, double keyframe_period_s);
+                     const std::map<Key, Pose3>& estimate, const std::map<Key, double>& stamps);
 
 }  // namespace cmap::peers

@@ -13,6 +13,7 @@
 #include "evaluation/trajectory_metrics.h"
 #include "graph/chi2.h"
 #include "graph/pose_graph_solver.h"
+#include "io/key_stamps.h"
 #include "io/trajectory_io.h"
 #include "peers/peer/peer_state.h"
 
@@ -119,13 +120,13 @@ StatusOr<PoseGraph> MergePeerStates(const std::vector<PeerOutcome>& peers) {
 
 // The seed paper's figures per robot: ATE of dead reckoning and of the team
 // estimate, and the distance driven.
-void FillRecordingAccuracy(const Dataset& dataset, const PoseGraph& merged, double keyframe_period_s,
+void FillRecordingAccuracy(const Dataset& dataset, const PoseGraph& merged, const KeyStamps& stamps,
                            std::vector<RobotReport>* robots) {
   std::set<RobotId> connected;
   for (const RobotReport& r : *robots) {
     if (r.separators > 0) connected.insert(r.robot);
   }
-  auto accuracy = EvaluateTeam(dataset, merged.poses(), GridStamps(merged.poses(), keyframe_period_s), connected);
+  auto accuracy = EvaluateTeam(dataset, merged.poses(), stamps, connected);
   if (!accuracy.ok()) return;
   for (RobotReport& r : *robots) {
     for (const RobotAccuracy& a : accuracy->robots) {
@@ -177,10 +178,16 @@ Status EvaluateSwarm(const TeamData& data, const std::vector<PeerOutcome>& peers
   if (!solved.ok()) return Internal("centralised solve failed: " + solved.message);
   result->centralised_chi2 = solved.final_chi2;
   double total_cost = 0.0;
+  KeyStamps stamps;
   for (const PeerOutcome& peer : peers) {
     auto report = ReadPeerReport(peer);
     if (!report.ok()) return report.status();
     CMAP_RETURN_IF_ERROR(ApplyEstimate(peer, &*merged));
+    if (data.recording) {
+      auto own = ReadKeyStamps((fs::path(peer.out_dir) / kVertexStampsFile).string());
+      if (!own.ok()) return own.status();
+      stamps.insert(own->begin(), own->end());
+    }
     result->rounds = std::max(result->rounds, report->round);
     result->round_seconds = std::max(result->round_seconds, report->round_seconds);
     total_cost += report->local_cost;
@@ -192,7 +199,7 @@ Status EvaluateSwarm(const TeamData& data, const std::vector<PeerOutcome>& peers
                          std::max(result->centralised_chi2, 1e-300);
   if (!data.ground_truth.empty()) FillAte(data.ground_truth, *merged, &result->robots);
   if (data.recording && !result->robots.empty()) {
-    FillRecordingAccuracy(*data.recording, *merged, result->robots.front().keyframe_period_s, &result->robots);
+    FillRecordingAccuracy(*data.recording, *merged, stamps, &result->robots);
   }
   return Status::Ok();
 }

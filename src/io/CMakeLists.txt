@@ -1,5 +1,5 @@
 cmap_library(cmap_io
-  SOURCES trajectory_io.cpp trajectory_interpolation.cpp g2o_io.cpp
+  SOURCES trajectory_io.cpp trajectory_interpolation.cpp key_stamps.cpp g2o_io.cpp
   DEPS cmap_graph fmt::fmt)
 
 # The dataset format (docs/DATASET.md): its own target because it brings yaml-cpp; PCL-free

@@ -22,6 +22,10 @@ struct Field {
 // The one table that ties YAML keys to fields, for reading and writing.
 std::vector<Field> Bind(FrontEndOptions& o) {
   return {{"keyframe_period_s", &o.keyframe_period_s},
+          {"keyframe_distance_m", &o.keyframe_distance_m},
+          {"keyframe_angle_deg", &o.keyframe_angle_deg},
+          {"odometry_max_gap_s", &o.odometry_max_gap_s},
+          {"detection_max_offset_s", &o.detection_max_offset_s},
           {"odometry_translation_sigma_per_m", &o.odometry_translation_sigma_per_m},
           {"odometry_min_translation_sigma_m", &o.odometry_min_translation_sigma_m},
           {"odometry_rotation_sigma_per_m", &o.odometry_rotation_sigma_per_m},

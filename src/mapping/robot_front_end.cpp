@@ -2,12 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
 #include <utility>
 
 #include "common/clock.h"
+#include "io/trajectory_interpolation.h"
 #include "graph/key.h"
 
 namespace cmap::mapping {
@@ -45,14 +47,24 @@ void AppendTransformed(const matching::PointCloud& cloud, const Pose3& T_a_b, ma
   out->colors.insert(out->colors.end(), cloud.colors.begin(), cloud.colors.end());
 }
 
-// The vertex index of `stamp_s` on the keyframe_period_s grid, or nullopt
-// when it is more than 1 ms off it (the simulator's detection tolerance), so
-// a detection between two vertices is never pinned to the nearer one.
-std::optional<std::uint64_t> GridIndex(double stamp_s, double period_s) {
-  const double cell = stamp_s / period_s;
-  if (!(cell >= 0.0) || std::abs(cell - std::round(cell)) * period_s > 1e-3) return std::nullopt;
-  return static_cast<std::uint64_t>(std::llround(cell));
+// The information of a covariance, or nullopt when it is not positive
+// definite (an indefinite covariance would poison the solve).
+std::optional<Matrix6d> Information(const Matrix6d& covariance) {
+  if (!covariance.allFinite()) return std::nullopt;
+  Eigen::LDLT<Matrix6d> ldlt(covariance);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || !(ldlt.vectorD().minCoeff() > 0)) return std::nullopt;
+  Matrix6d information = ldlt.solve(Matrix6d::Identity());
+  return Matrix6d(0.5 * (information + information.transpose()));
 }
+
+// The covariance of A * B given each one's, for right perturbations:
+// A Exp(a) B Exp(b) = A B Exp(Ad(B^-1) a) Exp(b).
+Matrix6d ComposedCovariance(const Matrix6d& cov_a, const Pose3& B, const Matrix6d& cov_b) {
+  const Matrix6d ad = Adjoint(B.Inverse());
+  return ad * cov_a * ad.transpose() + cov_b;
+}
+
+bool Finite(const Pose3& T) { return T.translation.allFinite() && T.rotation.coeffs().allFinite(); }
 
 // Whether `measured` lies within the translation and rotation bounds of `expected`.
 bool WithinGate(const Pose3& measured, const Pose3& expected, double gate_m, double gate_rad) {
@@ -67,6 +79,10 @@ bool FrontEndOptions::IsValid(std::string* why) const {
     return false;
   };
   if (!(keyframe_period_s > 0)) return fail("keyframe_period_s");
+  if (!(keyframe_distance_m > 0)) return fail("keyframe_distance_m");
+  if (!(keyframe_angle_deg > 0)) return fail("keyframe_angle_deg");
+  if (!(odometry_max_gap_s > 0)) return fail("odometry_max_gap_s");
+  if (!(detection_max_offset_s > 0)) return fail("detection_max_offset_s");
   if (!(odometry_translation_sigma_per_m > 0)) return fail("odometry_translation_sigma_per_m");
   if (!(odometry_min_translation_sigma_m > 0)) return fail("odometry_min_translation_sigma_m");
   if (!(odometry_rotation_sigma_per_m > 0)) return fail("odometry_rotation_sigma_per_m");
@@ -129,21 +145,87 @@ Key RobotFrontEnd::VertexKey(int vertex) const {
   return MakeKey(robot_id_, vertices_[static_cast<std::size_t>(vertex)].index);
 }
 
-// Step 1: the scans whose stamps fall on the keyframe_period_s grid (within
-// 1 ms, the tolerance the simulator's detections use).
-void RobotFrontEnd::SelectVertices() {
-  double path_m = 0.0;
-  const Pose3* previous = nullptr;
-  for (std::size_t i = 0; i < robot_.odometry.size(); ++i) {
-    const StampedPose& p = robot_.odometry[i];
-    if (previous) path_m += (p.T_world_body.translation - previous->translation).norm();
-    previous = &p.T_world_body;
-    const auto index = GridIndex(p.stamp_s, options_.keyframe_period_s);
-    if (!index || vertex_by_index_.count(*index)) continue;
-    vertex_by_index_[*index] = static_cast<int>(vertices_.size());
-    vertices_.push_back({*index, static_cast<int>(i), p.stamp_s, path_m, p.T_world_body});
+// The distance driven by `stamp_s`, along the odometry samples.
+StatusOr<double> RobotFrontEnd::PathAt(double stamp_s) const {
+  const Trajectory& odometry = robot_.odometry;
+  if (odometry.empty() || stamp_s < odometry.front().stamp_s || stamp_s > odometry.back().stamp_s) {
+    return InvalidArgument(fmt::format("stamp {:.6f} is outside the odometry", stamp_s));
+  }
+  const auto after = std::lower_bound(odometry.begin(), odometry.end(), stamp_s,
+                                      [](const StampedPose& p, double t) { return p.stamp_s < t; });
+  const auto i = static_cast<std::size_t>(after - odometry.begin());
+  if (i == 0 || after->stamp_s == stamp_s) return odometry_path_m_[i];
+  const double alpha = (stamp_s - odometry[i - 1].stamp_s) / (odometry[i].stamp_s - odometry[i - 1].stamp_s);
+  return odometry_path_m_[i - 1] + alpha * (odometry_path_m_[i] - odometry_path_m_[i - 1]);
+}
+
+// Step 1: a scan becomes a vertex when the time, the driving or the turning
+// since the last vertex reaches its bound. A scan stamped outside the
+// odometry is skipped and counted; one inside a gap is an error.
+Status RobotFrontEnd::SelectVertices() {
+  vertices_.clear();
+  vertex_by_index_.clear();
+  stats_.scans_outside_odometry = 0;
+  odometry_path_m_.assign(robot_.odometry.size(), 0.0);
+  for (std::size_t i = 1; i < robot_.odometry.size(); ++i) {
+    odometry_path_m_[i] = odometry_path_m_[i - 1] + (robot_.odometry[i].T_world_body.translation -
+                                                     robot_.odometry[i - 1].T_world_body.translation).norm();
+  }
+  const double slack_s = 0.25 / robot_.sensor.rate_hz;
+  const double angle_rad = options_.keyframe_angle_deg * M_PI / 180.0;
+  for (std::size_t i = 0; i < robot_.scan_stamps.size(); ++i) {
+    const double t = robot_.scan_stamps[i];
+    auto path = PathAt(t);
+    if (!path.ok()) {
+      ++stats_.scans_outside_odometry;
+      continue;
+    }
+    auto pose = PoseAt(robot_.odometry, t, options_.odometry_max_gap_s);
+    if (!pose.ok()) {
+      return InvalidArgument(fmt::format("robot '{}', scan {}: {}", robot_.name, i, pose.status().message()));
+    }
+    if (!vertices_.empty()) {
+      const Vertex& last = vertices_.back();
+      if (t - last.stamp_s < options_.keyframe_period_s - slack_s && *path - last.path_m < options_.keyframe_distance_m &&
+          RotationAngle(last.T_odom_body_wheel, *pose) < angle_rad) {
+        continue;
+      }
+    }
+    const std::uint64_t index = vertices_.size();
+    vertex_by_index_[index] = static_cast<int>(vertices_.size());
+    vertices_.push_back({index, static_cast<int>(i), t, *path, *pose, *pose});
   }
   stats_.vertices = static_cast<int>(vertices_.size());
+  return Status::Ok();
+}
+
+std::optional<int> RobotFrontEnd::NearestVertex(double stamp_s) const {
+  if (vertices_.empty()) return std::nullopt;
+  const auto after = std::lower_bound(vertices_.begin(), vertices_.end(), stamp_s,
+                                      [](const Vertex& v, double t) { return v.stamp_s < t; });
+  auto i = static_cast<int>(after - vertices_.begin());
+  if (i == static_cast<int>(vertices_.size()) ||
+      (i > 0 && stamp_s - vertices_[static_cast<std::size_t>(i - 1)].stamp_s < after->stamp_s - stamp_s)) {
+    --i;
+  }
+  return i;
+}
+
+// The odometry's uncertainty over the driving between two paths: the
+// increments' per-metre sigmas, without their floor (a robot standing still
+// between a detection and its vertex adds nothing).
+Matrix6d RobotFrontEnd::RelativeCovariance(double path_a_m, double path_b_m) const {
+  const double d = std::abs(path_b_m - path_a_m);
+  const double st = options_.odometry_translation_sigma_per_m * d, sr = options_.odometry_rotation_sigma_per_m * d;
+  Vector6d v;
+  v << Eigen::Vector3d::Constant(st * st), Eigen::Vector3d::Constant(sr * sr);
+  return v.asDiagonal();
+}
+
+std::map<Key, double> RobotFrontEnd::VertexStamps() const {
+  std::map<Key, double> stamps;
+  for (std::size_t v = 0; v < vertices_.size(); ++v) stamps[VertexKey(static_cast<int>(v))] = vertices_[v].stamp_s;
+  return stamps;
 }
 
 // The wheel increments, with a noise that grows with the distance driven.
@@ -232,8 +314,8 @@ Status RobotFrontEnd::AddVertex(std::size_t v, const std::map<Key, Pose3>& estim
   const int vi = static_cast<int>(v);
   CMAP_RETURN_IF_ERROR(subgraph_.inner.AddPose(VertexKey(vi), Predicted(vi, estimate)));
   if (options_.attitude_prior_sigma_rad > 0) {
-    // The raw odometry sample's tilt: scan odometry may have moved the vertex's chain, not its IMU.
-    const Pose3& T_odom_body = robot_.odometry[static_cast<std::size_t>(vertices_[v].scan)].T_world_body;
+    // The recorded odometry's tilt: scan odometry may have moved the vertex's chain, not its IMU.
+    const Pose3& T_odom_body = vertices_[v].T_odom_body_wheel;
     AttitudePrior prior;
     prior.pose = VertexKey(vi);
     prior.up_in_pose = T_odom_body.rotation.conjugate() * Eigen::Vector3d::UnitZ();
@@ -273,33 +355,94 @@ void RobotFrontEnd::MoveKeyframes(const std::map<Key, Pose3>& estimate) {
   }
 }
 
-// Step 4: a detection at a vertex stamp of both robots is a separator
-// T_observer_target between them; its covariance comes with it.
+void RobotFrontEnd::SkipDetection(const std::string& reason) {
+  ++stats_.detections_skipped;
+  ++stats_.detections_skipped_by_reason[reason];
+}
+
+// Step 4, the observer's side: each detection stamped up to until_s
+// composed with the odometry from its nearest vertex to its stamp. One whose
+// nearest vertex is not processed yet waits for the next call.
 void RobotFrontEnd::AddDetections(double until_s) {
   detection_done_.resize(robot_.detections.size(), false);
   for (std::size_t i = 0; i < robot_.detections.size(); ++i) {
     const RobotDetection& d = robot_.detections[i];
     if (detection_done_[i] || d.stamp_s > until_s) continue;
+    const std::optional<int> nearest = NearestVertex(d.stamp_s);
+    if (nearest && static_cast<std::size_t>(*nearest) >= processed_) continue;
     detection_done_[i] = true;
     const auto target = robot_ids_.find(d.target);
-    const auto index = GridIndex(d.stamp_s, options_.keyframe_period_s);
-    Eigen::LDLT<Matrix6d> ldlt(d.covariance);
-    if (target == robot_ids_.end() || target->second == robot_id_ || !index || !vertex_by_index_.count(*index) ||
-        static_cast<std::size_t>(vertex_by_index_.at(*index)) >= processed_ || ldlt.info() != Eigen::Success ||
-        !ldlt.isPositive()) {
-      ++stats_.detections_skipped;
+    if (target == robot_ids_.end() || target->second == robot_id_) {
+      SkipDetection("unknown target");
       continue;
     }
-    PoseConstraint c;
-    c.from = MakeKey(robot_id_, *index);
-    c.to = MakeKey(target->second, *index);
-    c.T_from_to = d.T_observer_target;
-    c.information = ldlt.solve(Matrix6d::Identity());
-    c.information = 0.5 * (c.information + c.information.transpose()).eval();
-    c.kind = ConstraintKind::kSeparator;
-    subgraph_.separators.push_back(c);
-    ++stats_.detection_separators;
+    if (!Finite(d.T_observer_target) || !Information(d.covariance)) {
+      SkipDetection("non-finite pose or indefinite covariance");
+      continue;
+    }
+    const Vertex* v = nearest ? &vertices_[static_cast<std::size_t>(*nearest)] : nullptr;
+    if (!v || std::abs(v->stamp_s - d.stamp_s) > options_.detection_max_offset_s) {
+      SkipDetection("no own vertex near the stamp");
+      continue;
+    }
+    auto T_vertex_observer = RelativePose(robot_.odometry, v->stamp_s, d.stamp_s, options_.odometry_max_gap_s);
+    auto path = PathAt(d.stamp_s);
+    if (!T_vertex_observer.ok() || !path.ok()) {
+      SkipDetection("outside the own recording");
+      continue;
+    }
+    Sighting s;
+    s.observer_keyframe = VertexKey(*nearest);
+    s.target = target->second;
+    s.stamp_s = d.stamp_s;
+    s.T_keyframe_target = *T_vertex_observer * d.T_observer_target;
+    s.covariance = ComposedCovariance(RelativeCovariance(v->path_m, *path), d.T_observer_target, d.covariance);
+    sightings_.push_back(s);
+    ++stats_.sightings;
   }
+}
+
+StatusOr<PoseConstraint> RobotFrontEnd::ResolveSighting(const Sighting& sighting) {
+  const auto refuse = [&](const std::string& reason) {
+    SkipDetection(reason);
+    return InvalidArgument(fmt::format("sighting by {} at {:.6f} s: {}", KeyToString(sighting.observer_keyframe),
+                                       sighting.stamp_s, reason));
+  };
+  if (sighting.target != robot_id_) return refuse(fmt::format("it names robot {}, not {}", sighting.target, robot_id_));
+  const auto observer = KeyRobot(sighting.observer_keyframe);
+  if (!observer || *observer == robot_id_) return refuse("its observer is not another robot");
+  if (!std::isfinite(sighting.stamp_s) || !Finite(sighting.T_keyframe_target) ||
+      std::abs(sighting.T_keyframe_target.rotation.norm() - 1.0) > 1e-3 || !Information(sighting.covariance)) {
+    return refuse("non-finite pose or indefinite covariance");
+  }
+  if (!started_) return FailedPrecondition("the recording is not processed yet");
+  const std::optional<int> nearest = NearestVertex(sighting.stamp_s);
+  const Vertex* v = nearest ? &vertices_[static_cast<std::size_t>(*nearest)] : nullptr;
+  if (!v || std::abs(v->stamp_s - sighting.stamp_s) > options_.detection_max_offset_s) {
+    return refuse("no vertex of the target near the stamp");
+  }
+  if (static_cast<std::size_t>(*nearest) >= processed_) {
+    return FailedPrecondition(fmt::format("vertex {} is not processed yet", KeyToString(VertexKey(*nearest))));
+  }
+  auto T_target_vertex = RelativePose(robot_.odometry, sighting.stamp_s, v->stamp_s, options_.odometry_max_gap_s);
+  auto path = PathAt(sighting.stamp_s);
+  if (!T_target_vertex.ok() || !path.ok()) return refuse("outside the target's recording");
+  const Matrix6d covariance =
+      ComposedCovariance(sighting.covariance, *T_target_vertex, RelativeCovariance(*path, v->path_m));
+  const std::optional<Matrix6d> information = Information(covariance);
+  if (!information) return refuse("indefinite composed covariance");
+  PoseConstraint c;
+  c.from = sighting.observer_keyframe;
+  c.to = VertexKey(*nearest);
+  c.T_from_to = sighting.T_keyframe_target * *T_target_vertex;
+  c.information = *information;
+  c.kind = ConstraintKind::kSeparator;
+  for (const PoseConstraint& known : subgraph_.separators) {
+    if (known.from == c.from && known.to == c.to) return known;  // sent again (a restarted observer)
+  }
+  subgraph_.separators.push_back(c);
+  ++stats_.detection_separators;
+  return c;
 }
 
 // Step 2: the vertex scans of the last submap_length_m of driving, in the
@@ -374,13 +517,17 @@ void RobotFrontEnd::TryLoopClosure(int vertex, const matching::ScanFeatures& fea
   if (subgraph_.inner.AddConstraint(c).ok()) ++stats_.loop_closures;
 }
 
+Status RobotFrontEnd::Plan() {
+  if (started_) return Status::Ok();
+  CMAP_RETURN_IF_ERROR(SelectVertices());
+  WheelIncrements();
+  next_submap_m_ = options_.submap_length_m;  // the first submap needs a full length
+  started_ = true;
+  return Status::Ok();
+}
+
 Status RobotFrontEnd::ProcessUntil(double until_s, const std::map<Key, Pose3>& estimate) {
-  if (!started_) {
-    SelectVertices();
-    WheelIncrements();
-    next_submap_m_ = options_.submap_length_m;  // the first submap needs a full length
-    started_ = true;
-  }
+  CMAP_RETURN_IF_ERROR(Plan());
   MoveKeyframes(estimate);
   for (; processed_ < vertices_.size() && vertices_[processed_].stamp_s <= until_s; ++processed_) {
     const std::size_t v = processed_;

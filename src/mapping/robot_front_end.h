@@ -3,9 +3,11 @@
 // (ProcessRecording: match the whole run, then optimise) or its online mode
 // (ProcessUntil, a piece at a time from the team's latest estimate):
 //
-//   1. vertices: one pose per keyframe_period_s of the robot's clock, at its
-//      odometry (T_odom_body), joined by odometry constraints whose noise
-//      grows with the distance driven;
+//   1. vertices (keyframes): a scan becomes one after keyframe_period_s,
+//      keyframe_distance_m of driving or keyframe_angle_deg of turning since
+//      the last, whichever comes first, at the scan's own stamp and the
+//      odometry (T_odom_body) interpolated there on SE(3); joined by
+//      odometry constraints whose noise grows with the distance driven;
 //  1b. optionally (scan_odometry), each increment also measured by
 //      registering the vertex's scan to the scans of the last few metres,
 //      and fused with the wheel increment (scan_odometry.h);
@@ -17,8 +19,10 @@
 //      keyframes at least loop_min_path_m of driving older, in a window
 //      around its dead-reckoning pose (online: its predicted pose), and kept
 //      when it agrees with that within the drift it could have accumulated;
-//   4. detections of other robots (detections.csv) become separators
-//      between the two robots' vertices at the detection stamp;
+//   4. detections of other robots (detections.csv) become sightings
+//      (sighting.h): composed with this robot's odometry to its vertex
+//      nearest the stamp, for the target, whose ResolveSighting() composes
+//      its own side into a separator between the two robots' vertices;
 //   5. once the team estimate has put every robot in one frame, Summaries()
 //      gives the landmark summaries to publish at that estimate, AddSummary()
 //      takes the other robots', and MatchAgainstTeam() matches each own
@@ -47,13 +51,24 @@
 #include "matching/options.h"
 #include "matching/submap_matcher.h"
 #include "mapping/scan_odometry.h"
+#include "mapping/sighting.h"
 
 namespace cmap::mapping {
 
 struct FrontEndOptions {
-  // A vertex every this many seconds. Detections (1 Hz in the simulation)
-  // land on vertices when this divides their period.
+  // A new vertex after this long, this much driving or this much turning
+  // since the last, whichever comes first (time within a quarter of the
+  // sensor's scan interval, so stamp jitter does not skip a scan).
   double keyframe_period_s = 1.0;
+  double keyframe_distance_m = 2.0;
+  double keyframe_angle_deg = 30.0;
+  // A vertex whose stamp falls between odometry samples further apart than
+  // this is an error naming the stamps: nothing says what happened in it.
+  double odometry_max_gap_s = 0.5;
+  // A detection is composed to a vertex at most this far from its stamp, on
+  // each robot (so it also bounds the clock offset between robots it
+  // tolerates); further, it is skipped and counted.
+  double detection_max_offset_s = 0.6;
   // Odometry constraint noise between consecutive vertices: sigma =
   // max(min, per_m * distance driven). Wheel odometry drifts by about 2 %.
   double odometry_translation_sigma_per_m = 0.02;
@@ -103,8 +118,11 @@ struct FrontEndStats {
   int scan_odometry_refused = 0;  // registration failed a gate: wheel alone
   int loop_closures = 0;
   int loop_closures_gated = 0;  // matched but refused by the odometry gate
-  int detection_separators = 0;
-  int detections_skipped = 0;  // off the vertex grid, or an unknown target
+  int scans_outside_odometry = 0;  // stamped before the first or after the last odometry sample
+  int detection_separators = 0;    // sightings of this robot resolved into separators
+  int sightings = 0;               // own detections composed and sent to their targets
+  int detections_skipped = 0;      // own detections or others' sightings refused, by reason below
+  std::map<std::string, int> detections_skipped_by_reason;
   int team_matches = 0;
   int team_matches_gated = 0;
   std::uint64_t summary_bytes = 0;  // keypoint and descriptor payload published
@@ -135,12 +153,30 @@ class RobotFrontEnd {
   // growing until_s add to the subgraph; ProcessRecording() is one call with
   // until_s = infinity and no estimate. Fails as ProcessRecording().
   Status ProcessUntil(double until_s, const std::map<Key, Pose3>& estimate);
+  // Step 1 alone: the vertices chosen (so VertexStamps() is complete), none
+  // processed; ProcessUntil() does it first itself. Fails on an odometry gap.
+  Status Plan();
   // Every vertex of the recording processed.
   bool done() const { return started_ && processed_ == vertices_.size(); }
 
   // The robot's subgraph: vertices at odometry, odometry constraints, loop
-  // closures, and separators from its own detections.
+  // closures, and separators from the sightings of it it resolved.
   const RobotSubgraph& subgraph() const { return subgraph_; }
+  // The stamp (the robot's clock) of every vertex chosen so far, by key.
+  std::map<Key, double> VertexStamps() const;
+
+  // Step 4, the observer's side: this robot's detections processed so far,
+  // each composed to its nearest vertex, in stamp order; grows with
+  // ProcessUntil. Send each to its target.
+  const std::vector<Sighting>& sightings() const { return sightings_; }
+  // Step 4, the target's side: another robot's sighting of this one, with
+  // this robot's odometry from the stamp to its own nearest vertex composed
+  // in, as a separator (observer keyframe -> own vertex), also added to the
+  // subgraph. INVALID_ARGUMENT (counted, with its reason) for a sighting of
+  // another robot, a non-finite pose or an indefinite covariance, a stamp
+  // outside the recording or too far from any vertex; FAILED_PRECONDITION
+  // (not counted: retry) while the vertices near the stamp are not processed.
+  StatusOr<PoseConstraint> ResolveSighting(const Sighting& sighting);
 
   // Step 5. The summaries of every own keyframe at `estimate` (T_team_body
   // by vertex key; keyframes missing from it keep their last pose). Also
@@ -166,13 +202,14 @@ class RobotFrontEnd {
     matching::ScanFeatures features;
   };
   struct Vertex {
-    std::uint64_t index = 0;  // key index: stamp / keyframe_period_s
+    std::uint64_t index = 0;  // key index: the vertex's place in stamp order
     int scan = 0;             // index into the recording
     double stamp_s = 0.0;
     double path_m = 0.0;  // distance driven since the start (wheel odometry)
     // Dead reckoning: wheel odometry, or with scan odometry the chain of
     // fused increments from the first wheel pose.
     Pose3 T_odom_body;
+    Pose3 T_odom_body_wheel;  // the recorded odometry at stamp_s (its tilt is the IMU's)
   };
   struct Increment {  // from the previous vertex to this one
     Pose3 T_previous_current;
@@ -181,7 +218,11 @@ class RobotFrontEnd {
 
   RobotFrontEnd(const FrontEndOptions& options, RobotDataset robot, std::map<std::string, RobotId> ids,
                 std::unique_ptr<matching::SubmapMatcher> matcher);
-  void SelectVertices();
+  Status SelectVertices();
+  StatusOr<double> PathAt(double stamp_s) const;
+  std::optional<int> NearestVertex(double stamp_s) const;
+  Matrix6d RelativeCovariance(double path_a_m, double path_b_m) const;
+  void SkipDetection(const std::string& reason);
   void WheelIncrements();
   void ScanOdometryStep(std::size_t v);
   Status AddVertex(std::size_t v, const std::map<Key, Pose3>& estimate);
@@ -206,6 +247,8 @@ class RobotFrontEnd {
   std::size_t processed_ = 0;          // vertices_[0, processed_) are in the subgraph
   double next_submap_m_ = 0.0;         // path at which the next submap is due
   std::vector<bool> detection_done_;   // by index into robot_.detections
+  std::vector<Sighting> sightings_;
+  std::vector<double> odometry_path_m_;  // distance driven at each odometry sample
   std::map<std::uint64_t, int> vertex_by_index_;  // key index -> vertices_
   std::vector<Keyframe> keyframes_;
   // Vertex -> scan in body frame, the last max(submap_length_m,

@@ -9,7 +9,9 @@
 #include <filesystem>
 #include <functional>
 #include <limits>
+#include <random>
 
+#include "io/trajectory_interpolation.h"
 #include "mapping/front_end_yaml.h"
 #include "simulation/simulator.h"
 #include "test_paths.h"
@@ -218,7 +220,7 @@ TEST(RobotFrontEnd, ProcessUntilInStepsBuildsTheGraphOneCallBuilds) {
   ASSERT_TRUE(steps->ProcessUntil(9.5, {}).ok());
   EXPECT_FALSE(steps->done());
   EXPECT_EQ(steps->subgraph().inner.num_poses(), 10);  // stamps 0..9
-  EXPECT_EQ(steps->subgraph().separators.size(), 10u);  // one detection per second from the start
+  EXPECT_EQ(steps->sightings().size(), 10u);  // one detection per second from the start
   ASSERT_TRUE(steps->ProcessUntil(17.0, {}).ok());
   ASSERT_TRUE(steps->ProcessUntil(std::numeric_limits<double>::infinity(), {}).ok());
   EXPECT_TRUE(steps->done());
@@ -230,7 +232,7 @@ TEST(RobotFrontEnd, ProcessUntilInStepsBuildsTheGraphOneCallBuilds) {
     EXPECT_LT(TranslationDistance(pose, b.pose(key)), 1e-12);
   }
   EXPECT_EQ(a.constraints().size(), b.constraints().size());
-  EXPECT_EQ(whole->subgraph().separators.size(), steps->subgraph().separators.size());
+  EXPECT_EQ(whole->sightings().size(), steps->sightings().size());
   EXPECT_EQ(whole->num_keyframes(), steps->num_keyframes());
 }
 
@@ -256,25 +258,136 @@ TEST(RobotFrontEnd, ProcessUntilContinuesFromTheEstimate) {
   EXPECT_EQ(g.constraints().size(), whole->subgraph().inner.constraints().size());
 }
 
-TEST(RobotFrontEnd, DetectionsBecomeSeparatorsCloseToTheTruth) {
-  const auto front_end = Processed("reu3");
-  const RobotDataset& observer = Robot("reu3");
-  ASSERT_FALSE(observer.detections.empty());
-  const auto& separators = front_end->subgraph().separators;
-  EXPECT_EQ(separators.size(), observer.detections.size());
+// Every sighting of `observer` completed by its target's front end.
+std::vector<PoseConstraint> Resolved(const RobotFrontEnd& observer,
+                                     std::map<RobotId, std::unique_ptr<RobotFrontEnd>>& targets) {
+  std::vector<PoseConstraint> out;
+  for (const Sighting& s : observer.sightings()) {
+    auto c = targets.at(s.target)->ResolveSighting(s);
+    EXPECT_TRUE(c.ok()) << c.status().ToString();
+    if (c.ok()) out.push_back(*c);
+  }
+  return out;
+}
+
+// Each robot composes its own side (the observer to its nearest vertex, the
+// target from the stamp to its own): the separator between the two vertices
+// agrees with the truth at their stamps within the detector's noise.
+void ExpectSeparatorsNearTheTruth(const Dataset& data, const std::string& observer_name, double clock_offset_s) {
+  const auto observer = Processed(observer_name, TestOptions(), data);
+  std::map<RobotId, std::unique_ptr<RobotFrontEnd>> targets;
+  std::map<Key, double> stamps = observer->VertexStamps();
+  for (const RobotDataset& r : data.robots) {
+    if (r.name == observer_name) continue;
+    targets[r.id] = Processed(r.name, TestOptions(), data);
+    const auto own = targets[r.id]->VertexStamps();
+    stamps.insert(own.begin(), own.end());
+  }
+  const RobotDataset& o = Robot(observer_name, data);
+  ASSERT_FALSE(o.detections.empty());
+  EXPECT_EQ(observer->sightings().size(), o.detections.size());
+  const std::vector<PoseConstraint> separators = Resolved(*observer, targets);
+  EXPECT_EQ(separators.size(), o.detections.size());
   for (const PoseConstraint& c : separators) {
     EXPECT_EQ(c.kind, ConstraintKind::kSeparator);
-    EXPECT_EQ(KeyRobot(c.from), observer.id);
-    const RobotDataset* target = nullptr;
-    for (const auto& r : Recording().robots) target = r.id == KeyRobot(c.to) ? &r : target;
-    ASSERT_NE(target, nullptr);
-    const double stamp = static_cast<double>(KeyIndex(c.from));
-    const Pose3 truth = TruthAt(observer, stamp).Inverse() * TruthAt(*target, stamp);
-    // 5 cm + 0.5 % of range, 0.02 rad per axis: 4 sigma.
-    EXPECT_LT(TranslationDistance(c.T_from_to, truth), 0.6) << KeyToString(c.from) << "->" << KeyToString(c.to);
+    EXPECT_EQ(KeyRobot(c.from), o.id);
+    const RobotDataset& target = *std::find_if(data.robots.begin(), data.robots.end(),
+                                               [&](const RobotDataset& r) { return r.id == KeyRobot(c.to); });
+    auto a = PoseAt(o.groundtruth, stamps.at(c.from), 0.5);
+    // Only reu2's clock is off (FieldRecording); ground truth is on the true clock.
+    auto b = PoseAt(target.groundtruth, stamps.at(c.to) - (target.name == "reu2" ? clock_offset_s : 0.0), 0.5);
+    ASSERT_TRUE(a.ok() && b.ok());
+    const Pose3 truth = a->Inverse() * *b;
+    // 5 cm + 0.5 % of range, 0.02 rad per axis (4 sigma), and a clock
+    // offset's worth of driving.
+    EXPECT_LT(TranslationDistance(c.T_from_to, truth), 0.6 + std::abs(clock_offset_s)) << KeyToString(c.from);
     EXPECT_LT(RotationAngle(c.T_from_to, truth), 0.14);
     EXPECT_GT(c.information(0, 0), 0.0);
   }
+}
+
+TEST(RobotFrontEnd, DetectionsBecomeSeparatorsCloseToTheTruth) {
+  ExpectSeparatorsNearTheTruth(Recording(), "reu3", 0.0);
+}
+
+// The recording as a field robot's would be: absolute clocks (each robot's
+// own, one 40 ms off), odometry at 50 Hz read between its samples, and scan
+// stamps jittered by up to 3 ms. The odometry is the 10 Hz one interpolated,
+// so the vertices must land where the idealised run put them.
+Dataset FieldRecording(const Dataset& ideal, double clock_offset_s) {
+  Dataset d = ideal;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> jitter(-0.003, 0.003);
+  for (RobotDataset& r : d.robots) {
+    const double epoch = 1.7e9 + (r.name == "reu2" ? clock_offset_s : 0.0);
+    Trajectory odometry;
+    for (double t = r.odometry.front().stamp_s; t <= r.odometry.back().stamp_s + 1e-9; t += 0.02) {
+      odometry.push_back({epoch + t, *PoseAt(r.odometry, std::min(t, r.odometry.back().stamp_s), 1.0)});
+    }
+    r.odometry = std::move(odometry);
+    for (double& t : r.scan_stamps) t = epoch + t + (&t == &r.scan_stamps.front() ? 0.0 : jitter(rng));
+    for (StampedPose& p : r.groundtruth) p.stamp_s += 1.7e9;  // the true clock
+    for (RobotDetection& det : r.detections) det.stamp_s += epoch;
+  }
+  return d;
+}
+
+TEST(RobotFrontEnd, AFieldRecordingGivesTheIdealisedVerticesAtItsOwnStamps) {
+  const Dataset field = FieldRecording(Recording(), 0.0);
+  const auto ideal = Processed("reu1");
+  const auto real = Processed("reu1", TestOptions(), field);
+  const auto ideal_stamps = ideal->VertexStamps(), real_stamps = real->VertexStamps();
+  ASSERT_EQ(real_stamps.size(), ideal_stamps.size());
+  for (const auto& [key, t] : ideal_stamps) {
+    EXPECT_NEAR(real_stamps.at(key), 1.7e9 + t, 0.004) << KeyToString(key);
+    // Odometry read at a jittered stamp: within 3 ms of driving.
+    EXPECT_LT(TranslationDistance(real->subgraph().inner.pose(key), ideal->subgraph().inner.pose(key)), 0.01);
+  }
+}
+
+TEST(RobotFrontEnd, AClockOffsetWithinTheBoundStillGivesSeparatorsNearTheTruth) {
+  ExpectSeparatorsNearTheTruth(FieldRecording(Recording(), 0.04), "reu3", 0.04);
+}
+
+TEST(RobotFrontEnd, AnOdometryGapAtAVertexIsAnErrorNamingTheStamps) {
+  Dataset d = Recording();
+  RobotDataset& r = d.robots.front();
+  std::erase_if(r.odometry, [](const StampedPose& p) { return p.stamp_s > 4.05 && p.stamp_s < 6.95; });
+  auto front_end = Created(r.name, TestOptions(), d);
+  const Status st = front_end->ProcessRecording();
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("4.000000"), std::string::npos) << st.message();
+  EXPECT_NE(st.message().find("7.000000"), std::string::npos) << st.message();
+}
+
+TEST(RobotFrontEnd, BadSightingsAreRefusedCountedAndLeaveTheGraphAlone) {
+  auto target = Processed("reu1");
+  const auto observer = Processed("reu3");
+  Sighting good;
+  for (const Sighting& s : observer->sightings()) {
+    if (s.target == target->robot()) good = s;
+  }
+  ASSERT_EQ(good.target, target->robot());
+  const std::size_t before = target->subgraph().separators.size();
+  const int skipped = target->stats().detections_skipped;
+  const std::size_t reasons = target->stats().detections_skipped_by_reason.size();
+  Sighting other = good;
+  other.target = target->robot() + 1;
+  Sighting nan = good;
+  nan.T_keyframe_target.translation.x() = std::nan("");
+  Sighting indefinite = good;
+  indefinite.covariance(0, 0) = -1.0;
+  Sighting late = good;
+  late.stamp_s = 1e6;
+  for (const Sighting& bad : {other, nan, indefinite, late}) {
+    EXPECT_EQ(target->ResolveSighting(bad).status().code(), StatusCode::kInvalidArgument);
+  }
+  EXPECT_EQ(target->subgraph().separators.size(), before);
+  EXPECT_EQ(target->stats().detections_skipped, skipped + 4);
+  EXPECT_LE(target->stats().detections_skipped_by_reason.size(), reasons + 3);
+  EXPECT_TRUE(target->ResolveSighting(good).ok());
+  EXPECT_TRUE(target->ResolveSighting(good).ok());  // sent again: the same separator, once
+  EXPECT_EQ(target->subgraph().separators.size(), before + 1);
 }
 
 // Team matching at the true poses (the estimate every robot would have after

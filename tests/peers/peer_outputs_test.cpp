@@ -1,5 +1,6 @@
 // What a peer writes: estimate.tum carries the recording's stamps, so it
 // associates with groundtruth.tum directly, and a g2o team's indices.
+#include "io/key_stamps.h"
 #include "peers/peer/peer_outputs.h"
 
 #include <gtest/gtest.h>
@@ -23,6 +24,8 @@ RobotSubgraph ThreePoses(RobotId robot) {
   return sub;
 }
 
+// Writes the estimate with vertex i stamped 1e9 + period_s * i (a recording
+// on an absolute clock), or no stamps when period_s is 0.
 StatusOr<Trajectory> WriteAndRead(const RobotSubgraph& sub, double period_s,
                                   const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / name;
@@ -30,8 +33,23 @@ StatusOr<Trajectory> WriteAndRead(const RobotSubgraph& sub, double period_s,
   const PeerPaths paths = MakePeerPaths(dir.string());
   std::map<Key, Pose3> estimate(sub.inner.poses().begin(), sub.inner.poses().end());
   estimate[MakeKey(sub.robot + 1, 0)] = Pose3::Identity();  // another robot's pose: not written
-  const Status written = WriteEstimate(paths, sub, estimate, period_s);
+  std::map<Key, double> stamps;
+  if (period_s > 0) {
+    for (const auto& [key, pose] : estimate) stamps[key] = 1e9 + period_s * static_cast<double>(KeyIndex(key));
+  }
+  std::filesystem::remove(paths.vertex_stamps_csv);
+  const Status written = WriteEstimate(paths, sub, estimate, stamps);
   if (!written.ok()) return written;
+  auto read_stamps = ReadKeyStamps(paths.vertex_stamps_csv);
+  if (period_s > 0) {
+    EXPECT_TRUE(read_stamps.ok()) << read_stamps.status().ToString();
+    if (read_stamps.ok()) {
+      EXPECT_EQ(read_stamps->size(), 3u);  // own vertices only
+      for (const auto& [key, t] : *read_stamps) EXPECT_DOUBLE_EQ(t, stamps.at(key));
+    }
+  } else {
+    EXPECT_FALSE(read_stamps.ok());  // none written without stamps
+  }
   return ReadTum(paths.estimate_tum);
 }
 
@@ -40,7 +58,7 @@ TEST(PeerOutputs, EstimateStampsAreTheRecordingsStamps) {
   ASSERT_TRUE(tum.ok()) << tum.status().ToString();
   ASSERT_EQ(tum->size(), 3u);
   for (std::size_t i = 0; i < 3; ++i) {
-    EXPECT_DOUBLE_EQ((*tum)[i].stamp_s, 0.5 * static_cast<double>(4 + i));
+    EXPECT_NEAR((*tum)[i].stamp_s, 1e9 + 0.5 * static_cast<double>(4 + i), 1e-6);
     EXPECT_DOUBLE_EQ((*tum)[i].T_world_body.translation.x(), static_cast<double>(4 + i));
   }
 }
