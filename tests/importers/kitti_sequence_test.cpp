@@ -155,6 +155,33 @@ TEST(ImportKittiSequence, RefusesAFolderWithoutPosesForWantOfOdometry) {
   EXPECT_FALSE(fs::exists(f.scratch.path() / "data" / "car"));
 }
 
+TEST(ImportKittiSequence, TakesOdometryFromATumFileWhenGivenOne) {
+  const Folder f;
+  fs::remove(f.dir / "poses.txt");
+  const fs::path tum = f.scratch.path() / "odometry.tum";
+  std::ofstream(tum) << "-0.05 0 0 0 0 0 0 1\n0.1 0.1 0 0 0 0 0 1\n0.3 0.3 0 0 0 0 0 1\n0.4 0.4 0 0 0 0 0 1\n";
+  KittiImportOptions options;
+  options.robot_name = "car";
+  options.odometry_tum = tum.string();
+  options.to_scan = 2;
+  const fs::path out = f.scratch.path() / "data";
+  const auto imported = ImportKittiSequence(f.dir.string(), out.string(), options);
+  ASSERT_TRUE(imported.ok()) << imported.status().ToString();
+  auto read = ReadDataset(out.string());
+  ASSERT_TRUE(read.ok()) << read.status().ToString();
+  const RobotDataset& car = read->robots.at(0);
+  EXPECT_FALSE(car.has_groundtruth());
+  EXPECT_FALSE(car.T_world_odom.has_value());
+  ASSERT_EQ(car.odometry.size(), 3u);  // from the sample before stamp 0 to the one after 0.1036
+  EXPECT_DOUBLE_EQ(car.odometry.front().stamp_s, -0.05);
+  EXPECT_DOUBLE_EQ(car.odometry.back().stamp_s, 0.3);
+  options.robot_name = "late";
+  options.to_scan.reset();
+  std::ofstream(tum) << "0.1 0 0 0 0 0 0 1\n0.3 0 0 0 0 0 0 1\n";
+  ExpectRefused(ImportKittiSequence(f.dir.string(), out.string(), options).status(),
+                "odometry does not span the scans' stamps");
+}
+
 TEST(ImportKittiSequence, RefusesASliceOutsideTheSequence) {
   const Folder f;
   KittiImportOptions options;
