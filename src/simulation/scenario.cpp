@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "io/dataset_yaml.h"
 #include "simulation/sensors.h"
@@ -216,6 +217,56 @@ bool Fail(std::string* error, const std::string& message) {
   return false;
 }
 
+// A map from robot name to seconds under `key` (which names are robots is checked by
+// Scenario::IsValid, once the robots are read).
+void ReadPerRobotSeconds(YamlMapReader& r, const std::string& key, std::map<std::string, double>* out) {
+  const YAML::Node node = r.Child(key, false);
+  if (!node.IsDefined() || !r.status().ok()) return;
+  if (!node.IsMap()) return r.Fail(key, "must map robot names to seconds, e.g. {reu2: 7.5}");
+  for (const auto& entry : node) {
+    try {
+      (*out)[entry.first.as<std::string>()] = entry.second.as<double>();
+    } catch (const YAML::Exception&) {
+      return r.Fail(key, fmt::format("'{}' must be a number of seconds", entry.first.as<std::string>("?")));
+    }
+  }
+}
+
+// The optional `recording` section; empty (`recording:`) is the idealised recording too.
+Status ReadRecording(YamlMapReader& root, RecordingOptions* rec) {
+  if (root.Has("recording") && root.Child("recording", false).IsNull()) return Status::Ok();
+  return ReadSection(root, "recording", false, [&](YamlMapReader& r) {
+    r.Optional("odometry_rate_hz", &rec->odometry_rate_hz)
+        .Optional("scan_stamp_jitter_s", &rec->scan_stamp_jitter_s);
+    r.Optional("start_epoch_s", &rec->start_epoch_s).Optional("groundtruth", &rec->groundtruth);
+    ReadPerRobotSeconds(r, "robot_start_s", &rec->robot_start_s);
+    ReadPerRobotSeconds(r, "clock_offsets_s", &rec->clock_offsets_s);
+    return Status::Ok();
+  });
+}
+
+// The recording's ranges, that it names only robots, and that the jitter keeps every
+// robot's scan stamps increasing.
+bool RecordingFitsRobots(const RecordingOptions& rec, const std::vector<RobotOptions>& robots,
+                         std::string* error) {
+  if (!rec.IsValid(error)) return false;
+  auto is_robot = [&](const std::string& name) {
+    return std::any_of(robots.begin(), robots.end(), [&](const RobotOptions& r) { return r.name == name; });
+  };
+  for (const auto* per_robot : {&rec.robot_start_s, &rec.clock_offsets_s})
+    for (const auto& [name, value] : *per_robot)
+      if (!is_robot(name))
+        return Fail(error, fmt::format("recording.{}: '{}' is not a robot",
+                                       per_robot == &rec.robot_start_s ? "robot_start_s" : "clock_offsets_s",
+                                       name));
+  for (const RobotOptions& r : robots)
+    if (!(rec.scan_stamp_jitter_s < 0.5 / r.sensor.rate_hz))
+      return Fail(error, fmt::format("recording.scan_stamp_jitter_s must be under half robot '{}''s scan "
+                                     "period ({} s), or its stamps could go backwards",
+                                     r.name, 0.5 / r.sensor.rate_hz));
+  return true;
+}
+
 // The path must stay inside the world and clear of the skylight and the reference box.
 bool PathFitsWorld(const RobotOptions& r, const WorldOptions& w, std::string* error) {
   const double limit = 0.5 * w.size_m - 5.0;
@@ -278,7 +329,7 @@ bool Scenario::IsValid(std::string* error) const {
     if (std::none_of(robots.begin(), robots.end(),
                      [&](const RobotOptions& r) { return r.name == peer; }))
       return Fail(error, fmt::format("team.peers: '{}' is not a robot", peer));
-  return true;
+  return RecordingFitsRobots(recording, robots, error);
 }
 
 StatusOr<Scenario> LoadScenario(const std::string& path) {
@@ -298,6 +349,7 @@ StatusOr<Scenario> LoadScenario(const std::string& path) {
     o.Optional("false_detections", &s.outliers.false_detections);
     return Status::Ok();
   }));
+  CMAP_RETURN_IF_ERROR(ReadRecording(r, &s.recording));
   // `swarm` configures cmap swarm's run of the recording (peers/swarm/scenario.h).
   (void)r.Child("swarm", false);
   CMAP_RETURN_IF_ERROR(r.Finish());

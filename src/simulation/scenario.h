@@ -2,7 +2,7 @@
 // (configs/scenarios/*.yaml; docs/DATASET.md documents the schema).
 //
 // Defaults live in the option structs' initialisers (world.h, trajectory.h, odometry.h,
-// detections.h and io/dataset.h for the sensor intrinsics); a file sets only what differs.
+// detections.h, recording.h and io/dataset.h for the sensor intrinsics); a file sets only what differs.
 // Loading is strict: an unknown or misspelt key, a wrong type, a duplicate robot name or id, a
 // peer that names no robot, or a value out of range is an error naming the file, the line and
 // the key. Lengths in metres, angles in degrees where the key says _deg.
@@ -17,6 +17,7 @@
 #include "io/dataset.h"
 #include "simulation/detections.h"
 #include "simulation/odometry.h"
+#include "simulation/recording.h"
 #include "simulation/trajectory.h"
 #include "simulation/world.h"
 
@@ -55,6 +56,7 @@ struct Scenario {
   std::vector<RobotOptions> robots;
   TeamOptions team;
   OutlierOptions outliers;
+  RecordingOptions recording;  // absent from the file: the idealised recording
 
   bool IsValid(std::string* error) const;
 };

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "test_paths.h"
 
@@ -113,6 +114,46 @@ TEST(LoadScenario, InvalidValuesAreErrors) {
   ExpectError("world: {size_m: 100}", "world: {size_m: 100, rocks: {min_diameter_m: -1}}",
               {"world.rocks"});
   EXPECT_EQ(LoadScenario("/nonexistent/scenario.yaml").status().code(), StatusCode::kNotFound);
+}
+
+// The optional recording section: every key read, an empty section is the default, and
+// what it cannot mean is refused naming the key.
+TEST(LoadScenario, ReadsTheRecordingSection) {
+  const std::string full = std::string(kMinimal) +
+                           "recording: {odometry_rate_hz: 50, scan_stamp_jitter_s: 0.003, "
+                           "start_epoch_s: 1700000000, robot_start_s: {b: 7.5}, "
+                           "clock_offsets_s: {a: -0.02}, groundtruth: false}\n";
+  auto s = LoadScenario(WriteTemp("recording", full));
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  const RecordingOptions& r = s->recording;
+  EXPECT_EQ(r.odometry_rate_hz, 50);
+  EXPECT_EQ(r.scan_stamp_jitter_s, 0.003);
+  EXPECT_EQ(r.start_epoch_s, 1700000000);
+  EXPECT_EQ(r.robot_start_s, (std::map<std::string, double>{{"b", 7.5}}));
+  EXPECT_EQ(r.clock_offsets_s, (std::map<std::string, double>{{"a", -0.02}}));
+  EXPECT_FALSE(r.groundtruth);
+  for (const char* empty : {"recording:\n", "recording: {}\n"}) {
+    auto d = LoadScenario(WriteTemp("empty_recording", std::string(kMinimal) + empty));
+    ASSERT_TRUE(d.ok()) << d.status().ToString();
+    EXPECT_EQ(d->recording.odometry_rate_hz, 0);
+    EXPECT_TRUE(d->recording.groundtruth);
+    EXPECT_TRUE(d->recording.robot_start_s.empty());
+  }
+}
+
+TEST(LoadScenario, RefusesARecordingItCannotMean) {
+  const std::string team = "team: {name: pair, peers: [a, b]}";
+  auto with = [&](const std::string& recording) { return team + "\nrecording: " + recording; };
+  ExpectError(team, with("{odometry_hz: 50}"), {"unknown key 'odometry_hz'", "recording"});
+  ExpectError(team, with("{odometry_rate_hz: -50}"), {"recording.odometry_rate_hz"});
+  ExpectError(team, with("{scan_stamp_jitter_s: -0.01}"), {"recording.scan_stamp_jitter_s"});
+  // At 10 Hz a jitter of half the period could put a scan's stamp before the one before it.
+  ExpectError(team, with("{scan_stamp_jitter_s: 0.05}"), {"recording.scan_stamp_jitter_s", "'a'"});
+  ExpectError(team, with("{robot_start_s: {c: 3}}"), {"recording.robot_start_s", "'c' is not a robot"});
+  ExpectError(team, with("{robot_start_s: {a: -3}}"), {"recording.robot_start_s.a"});
+  ExpectError(team, with("{clock_offsets_s: {b: soon}}"), {"recording.clock_offsets_s", "'b'"});
+  ExpectError(team, with("{clock_offsets_s: [0.1]}"), {"recording.clock_offsets_s"});
+  ExpectError(team, with("{groundtruth: maybe}"), {"recording.groundtruth", "wrong type"});
 }
 
 }  // namespace
