@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
+
+#include "io/trajectory_interpolation.h"
 
 namespace cmap::sim {
 namespace {
@@ -10,12 +14,21 @@ constexpr double kDegToRad = M_PI / 180.0;
 constexpr double kStampTolerance_s = 1e-3;
 constexpr float kTargetRadius_m = 0.3;  // a hit this close to the target is the target itself
 
-// The index of the pose at `stamp`, or -1 (trajectories are sampled at k / rate from 0).
+// The index of the pose within kStampTolerance_s of `stamp`, or -1.
 int IndexAt(const Trajectory& t, double stamp) {
   auto it = std::lower_bound(t.begin(), t.end(), stamp - kStampTolerance_s,
                              [](const StampedPose& p, double s) { return p.stamp_s < s; });
   if (it == t.end() || std::abs(it->stamp_s - stamp) > kStampTolerance_s) return -1;
   return int(it - t.begin());
+}
+
+// The target's true pose at `stamp`, read between its samples when it has none there (the
+// robots' samples need not line up when they start at different times); nullopt outside its
+// recording. Ground truth has no gaps, so no gap is too long.
+std::optional<Pose3> TargetPoseAt(const DetectableRobot& target, double stamp) {
+  auto pose = PoseAt(*target.groundtruth, stamp, std::numeric_limits<double>::infinity());
+  if (!pose.ok()) return std::nullopt;
+  return *pose;
 }
 
 Matrix6d DetectionCovariance(const DetectorOptions& d, double range) {
@@ -69,17 +82,17 @@ std::vector<RobotDetection> SimulateDetections(const Scene& scene, const Detecta
   const DetectorOptions& d = observer.detector;
   const Trajectory& own = *observer.groundtruth;
   if (!d.enabled || own.empty()) return out;
-  const double period = 1.0 / d.rate_hz;
-  for (int m = 0; m * period <= own.back().stamp_s + kStampTolerance_s; ++m) {
-    const int k = IndexAt(own, m * period);
+  const double period = 1.0 / d.rate_hz, first = own.front().stamp_s;
+  for (int m = 0; first + m * period <= own.back().stamp_s + kStampTolerance_s; ++m) {
+    const int k = IndexAt(own, first + m * period);
     if (k < 0) continue;
     const Pose3& T_world_observer = own[k].T_world_body;
     const Eigen::Vector3d sensor_in_world = T_world_observer * observer.T_body_sensor.translation;
     for (const DetectableRobot& target : robots) {
       if (target.name == observer.name) continue;
-      const int j = IndexAt(*target.groundtruth, own[k].stamp_s);
-      if (j < 0) continue;
-      const Pose3& T_world_target = (*target.groundtruth)[j].T_world_body;
+      const std::optional<Pose3> at = TargetPoseAt(target, own[k].stamp_s);
+      if (!at) continue;
+      const Pose3& T_world_target = *at;
       const Eigen::Vector3d centre = T_world_target * Eigen::Vector3d(0, 0, d.target_height_m);
       const Pose3 T_observer_world = T_world_observer.Inverse();
       if (!InFieldOfView(d, observer.T_body_sensor.translation, T_observer_world * centre))
@@ -118,9 +131,9 @@ std::vector<RobotDetection> SimulateFalseDetections(const DetectableRobot& obser
   for (int tries = 0; static_cast<int>(out.size()) < count && tries < 100 * std::max(count, 1); ++tries) {
     const auto k = static_cast<std::size_t>(rng.Uniform() * static_cast<double>(own.size()));
     const DetectableRobot& target = *targets[static_cast<std::size_t>(rng.Uniform() * targets.size())];
-    const int j = IndexAt(*target.groundtruth, own[k].stamp_s);
-    if (j < 0) continue;
-    const double apart = ((*target.groundtruth)[j].T_world_body.translation - own[k].T_world_body.translation).norm();
+    const std::optional<Pose3> at = TargetPoseAt(target, own[k].stamp_s);
+    if (!at) continue;
+    const double apart = (at->translation - own[k].T_world_body.translation).norm();
     if (apart <= 2.0 * d.max_range_m) continue;
     const bool taken = std::any_of(out.begin(), out.end(), [&](const RobotDetection& o) {
       return o.target == target.name && std::abs(o.stamp_s - own[k].stamp_s) < kStampTolerance_s;

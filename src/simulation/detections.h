@@ -35,7 +35,9 @@ struct DetectorOptions {
 // One robot as the detector sees it: its ground truth and sensor mount.
 struct DetectableRobot {
   std::string name;
-  const Trajectory* groundtruth = nullptr;  // T_world_body, not owned, must outlive the call
+  // T_world_body, stamps increasing on a clock every robot shares (the simulator's team
+  // clock, recording.h); not owned, must outlive the call.
+  const Trajectory* groundtruth = nullptr;
   Pose3 T_body_sensor;
   DetectorOptions detector;
 };
@@ -45,15 +47,18 @@ struct DetectableRobot {
 bool InFieldOfView(const DetectorOptions& detector, const Eigen::Vector3d& sensor_in_body,
                    const Eigen::Vector3d& target_in_body);
 
-// The detections robot `observer` makes of every other robot. Stamps are the observer's stamps
-// closest to multiples of 1 / rate_hz at which the target also has a pose (same stamp within
-// 1 ms; robots share a clock starting at 0).
+// The detections robot `observer` makes of every other robot. Stamps are the observer's
+// ground-truth stamps within 1 ms of its first stamp plus multiples of 1 / rate_hz, at which
+// the target's ground truth has a pose: its sample at that stamp (within 1 us), else the
+// SE(3) interpolation between its samples either side (io/trajectory_interpolation.h); none
+// outside the target's first and last stamp. Stamps are on the shared clock.
 std::vector<RobotDetection> SimulateDetections(const Scene& scene, const DetectableRobot& observer,
                                                const std::vector<DetectableRobot>& robots,
                                                Rng& rng);
 
 // `count` false detections by `observer`: each a relative pose to another
-// robot at one of the observer's stamps at which the two were farther apart
+// robot at one of the observer's stamps (the target's pose there read as by
+// SimulateDetections) at which the two were farther apart
 // than twice max_range_m (so no true detection of that robot is near it),
 // drawn to look plausible: in the field of view at 2 m to 0.8 max_range_m,
 // any heading, level, with the covariance a true detection at that range

@@ -183,9 +183,15 @@ Trajectory SampleTrajectory(const Scene& scene, const TimedPath& path,
                             const ChassisOptions& chassis, double rate_hz, double max_duration_s) {
   const double duration = std::min(path.duration_s(), max_duration_s);
   const int frames = int(std::floor(duration * rate_hz + 1e-9)) + 1;
+  return SampleTrajectoryOver(scene, path, chassis, rate_hz, 0, frames - 1);
+}
+
+Trajectory SampleTrajectoryOver(const Scene& scene, const TimedPath& path,
+                                const ChassisOptions& chassis, double rate_hz, int first_k,
+                                int last_k) {
   Trajectory out;
-  out.reserve(frames);
-  for (int k = 0; k < frames; ++k) {
+  out.reserve(std::max(0, last_k - first_k + 1));
+  for (int k = first_k; k <= last_k; ++k) {
     const double t = k / rate_hz;
     out.push_back({t, PoseOnTerrain(scene, path.At(t), chassis)});
   }

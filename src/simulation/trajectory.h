@@ -96,4 +96,11 @@ Pose3 PoseOnTerrain(const Scene& scene, const PlanarPose& planar, const ChassisO
 Trajectory SampleTrajectory(const Scene& scene, const TimedPath& path,
                             const ChassisOptions& chassis, double rate_hz, double max_duration_s);
 
+// Ground-truth poses at stamps k / rate_hz for k = first_k .. last_k (none when last_k <
+// first_k). Before 0 the robot stands at the path's start, after its end at its end, as
+// TimedPath::At clamps.
+Trajectory SampleTrajectoryOver(const Scene& scene, const TimedPath& path,
+                                const ChassisOptions& chassis, double rate_hz, int first_k,
+                                int last_k);
+
 }  // namespace cmap::sim
