@@ -23,7 +23,14 @@ namespace {
 // Random stream ids, so each use of the seed is independent of the others.
 // A stream of its own for false detections, so that asking for them leaves
 // every true measurement of the run as it was.
-enum Stream : uint64_t { kOdometryStream = 1, kDetectionStream = 2, kScanStream = 3, kFalseDetectionStream = 4 };
+// Scan stamp jitter likewise, so a field recording measures what the idealised one does.
+enum Stream : uint64_t {
+  kOdometryStream = 1,
+  kDetectionStream = 2,
+  kScanStream = 3,
+  kFalseDetectionStream = 4,
+  kScanStampStream = 5
+};
 
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
@@ -40,20 +47,59 @@ RobotDataset MakeRobotDataset(const RobotOptions& r) {
   return d;
 }
 
-RobotSummary Summarise(const RobotDataset& d) {
+// From the truth the simulator keeps, so a recording without ground truth is summarised
+// all the same. The odometry is sampled with truth.at_odometry, index for index.
+RobotSummary Summarise(const RobotDataset& d, const RobotTruth& truth) {
+  const Trajectory& gt = truth.at_odometry;
   RobotSummary s;
   s.name = d.name;
-  s.frames = int(d.groundtruth.size());
-  s.path_length_m = PathLength(d.groundtruth);
-  s.relative_drift_percent = RelativeDriftPercent(d.groundtruth, d.odometry, {50.0, 100.0});
-  const Pose3 end_estimate = *d.T_world_odom * d.odometry.back().T_world_body;
+  s.frames = int(truth.at_scans.size());
+  s.path_length_m = PathLength(gt);
+  s.relative_drift_percent = RelativeDriftPercent(gt, d.odometry, {50.0, 100.0});
+  const Pose3 end_estimate = truth.T_world_odom * d.odometry.back().T_world_body;
   s.endpoint_drift_percent =
       s.path_length_m > 0
-          ? 100.0 * TranslationDistance(end_estimate, d.groundtruth.back().T_world_body) /
-                s.path_length_m
+          ? 100.0 * TranslationDistance(end_estimate, gt.back().T_world_body) / s.path_length_m
           : 0.0;
   s.detections = int(d.detections.size());
   return s;
+}
+
+// `trajectory` with each stamp replaced by `clock(stamp)`.
+template <typename Clock>
+Trajectory Restamped(Trajectory trajectory, Clock clock) {
+  for (StampedPose& p : trajectory) p.stamp_s = clock(p.stamp_s);
+  return trajectory;
+}
+
+// Steps 2-3 for robot r: its truth at each scan and at the odometry rate on the team clock,
+// odometry integrated from the latter, and what the dataset holds stamped on the clock it
+// is written on (recording.h): odometry and scans on the robot's, ground truth on the true.
+void RecordRobot(const Scenario& s, const Scene& scene, const TimedPath& path, size_t r,
+                 RobotDataset* d, RobotTruth* truth) {
+  const RobotOptions& options = s.robots[r];
+  truth->recording = PlanRecording(s.recording, options.name, options.sensor.rate_hz,
+                                   std::min(path.duration_s(), s.duration_s));
+  const RobotRecording& rec = truth->recording;
+  const auto team_clock = [&](double local_s) { return rec.TeamTime(local_s); };
+  truth->at_scans = Restamped(SampleTrajectoryOver(scene, path, options.chassis, rec.scan_rate_hz,
+                                                   0, rec.num_scans - 1),
+                              team_clock);
+  truth->at_odometry =
+      Restamped(SampleTrajectoryOver(scene, path, options.chassis, rec.odometry_rate_hz,
+                                     rec.first_odometry, rec.last_odometry),
+                team_clock);
+  Rng rng(DeriveSeed(s.seed, {kOdometryStream, uint64_t(options.id)}));
+  OdometryResult odom = SimulateOdometry(truth->at_odometry, options.odometry, rng);
+  truth->T_world_odom = odom.T_world_odom;
+  d->odometry = Restamped(std::move(odom.odometry), [&](double t) { return rec.RobotStamp(t); });
+  if (s.recording.groundtruth) {
+    d->groundtruth = Restamped(truth->at_odometry, [&](double t) { return rec.TrueStamp(t); });
+    d->T_world_odom = odom.T_world_odom;
+  }
+  Rng stamp_rng(DeriveSeed(s.seed, {kScanStampStream, uint64_t(options.id)}));
+  d->scan_stamps = ScanStamps(rec, stamp_rng);
+  d->scan_paths.resize(rec.num_scans);
 }
 
 // The sensor models of one robot, built once per run.
@@ -78,7 +124,8 @@ void ScanWorker(const Scenario& scenario, const SimulatedTeam& team,
   for (size_t j = work.next++; j < work.jobs.size(); j = work.next++) {
     const auto [r, k] = work.jobs[j];
     const RobotDataset& robot = team.dataset.robots[r];
-    const Pose3 T_world_sensor = robot.groundtruth[k].T_world_body * robot.sensor.T_body_sensor;
+    const Pose3 T_world_sensor =
+        team.truth[r].at_scans[k].T_world_body * robot.sensor.T_body_sensor;
     Rng rng(DeriveSeed(scenario.seed, {kScanStream, uint64_t(robot.id), uint64_t(k)}));
     const double cpu0 = ThreadCpuSeconds();
     const ScanCloud cloud = sensors[r].lidar
@@ -152,37 +199,31 @@ SimulatedTeam SimulateTeam(const Scenario& s) {
   team.dataset.name = s.name;
   team.dataset.scenario = s.source_path;
   team.dataset.seed = s.seed;
-  if (team.world.reference_box_solid >= 0) {
+  if (team.world.reference_box_solid >= 0 && s.recording.groundtruth) {
     const Solid& box = team.world.scene.solids()[team.world.reference_box_solid];
     team.dataset.reference_box =
         ReferenceBox{box.center_m.cast<double>(), 2.0 * box.half_extent_m.cast<double>(),
                      s.world.reference_box.yaw_deg * M_PI / 180.0};
   }
   // Steps 2-3: ground truth on the terrain and odometry.
+  team.truth.resize(s.robots.size());
   for (size_t r = 0; r < s.robots.size(); ++r) {
-    const RobotOptions& options = s.robots[r];
-    RobotDataset d = MakeRobotDataset(options);
-    d.groundtruth = SampleTrajectory(team.world.scene, paths[r], options.chassis,
-                                     options.sensor.rate_hz, s.duration_s);
-    Rng rng(DeriveSeed(s.seed, {kOdometryStream, uint64_t(options.id)}));
-    OdometryResult odom = SimulateOdometry(d.groundtruth, options.odometry, rng);
-    d.T_world_odom = odom.T_world_odom;
-    d.odometry = std::move(odom.odometry);
-    d.scan_paths.resize(d.groundtruth.size());
-    for (const StampedPose& p : d.groundtruth) d.scan_stamps.push_back(p.stamp_s);
+    RobotDataset d = MakeRobotDataset(s.robots[r]);
+    RecordRobot(s, team.world.scene, paths[r], r, &d, &team.truth[r]);
     team.dataset.robots.push_back(std::move(d));
   }
-  // Step 4: detections, once every ground truth exists.
+  // Step 4: detections on the team clock, once every ground truth exists.
   std::vector<DetectableRobot> detectable;
   for (size_t r = 0; r < s.robots.size(); ++r)
-    detectable.push_back({s.robots[r].name, &team.dataset.robots[r].groundtruth,
+    detectable.push_back({s.robots[r].name, &team.truth[r].at_odometry,
                           s.robots[r].sensor.T_body_sensor, s.robots[r].detector});
   for (size_t r = 0; r < s.robots.size(); ++r) {
     Rng rng(DeriveSeed(s.seed, {kDetectionStream, uint64_t(s.robots[r].id)}));
-    team.dataset.robots[r].detections =
-        SimulateDetections(team.world.scene, detectable[r], detectable, rng);
-    AddFalseDetections(s, r, detectable, &team.dataset.robots[r].detections);
-    team.robots.push_back(Summarise(team.dataset.robots[r]));
+    auto& detections = team.dataset.robots[r].detections;
+    detections = SimulateDetections(team.world.scene, detectable[r], detectable, rng);
+    AddFalseDetections(s, r, detectable, &detections);
+    for (RobotDetection& d : detections) d.stamp_s = team.truth[r].recording.RobotStamp(d.stamp_s);
+    team.robots.push_back(Summarise(team.dataset.robots[r], team.truth[r]));
   }
   return team;
 }
@@ -211,7 +252,8 @@ StatusOr<SimulationSummary> RunSimulation(const Scenario& scenario,
   std::filesystem::create_directories(options.out_dir, made);
   if (made) return IoError(fmt::format("{}: {}", options.out_dir, made.message()));
   const auto truth_start = std::chrono::steady_clock::now();
-  CMAP_RETURN_IF_ERROR(WriteGroundTruthElevation(team, options, &team.dataset));
+  if (scenario.recording.groundtruth)
+    CMAP_RETURN_IF_ERROR(WriteGroundTruthElevation(team, options, &team.dataset));
   summary.groundtruth_elevation_s = Seconds(truth_start);
   CMAP_RETURN_IF_ERROR(WriteDatasetMetadata(options.out_dir, team.dataset));
   // Step 5: scans on worker threads; progress is reported from this thread.

@@ -3,14 +3,18 @@
 // Method, per run:
 //  1. plan every robot's path (trajectory.h) and generate the world around the corridors,
 //     so big rocks never sit on a path (world.h);
-//  2. lift the paths onto the terrain at each robot's sensor rate (ground truth);
-//  3. integrate drifting odometry from the ground truth (odometry.h);
-//  4. simulate inter-robot detections (detections.h);
+//  2. lift the paths onto the terrain at each scan's time and at the odometry rate
+//     (ground truth), each robot from its own start (recording.h);
+//  3. integrate drifting odometry from the ground truth at the odometry rate (odometry.h)
+//     and stamp scans, odometry and ground truth on their clocks;
+//  4. simulate inter-robot detections on the team clock (detections.h), stamped on the
+//     observer's;
 //  5. ray cast every scan (sensors.h) on `num_threads` workers and write it;
 //  6. sample the true top surface over the driven area into groundtruth_elevation.tif
-//     (groundtruth_elevation.h), for scoring maps.
-// Each robot's odometry, detections and each scan draw from their own random stream derived
-// from the seed, so the output is identical for a given seed whatever the thread count.
+//     (groundtruth_elevation.h), for scoring maps, unless the recording has no ground truth.
+// Each robot's odometry, detections, scan stamps and each scan draw from their own random
+// stream derived from the seed, so the output is identical for a given seed whatever the
+// thread count.
 #pragma once
 
 #include <functional>
@@ -21,6 +25,7 @@
 #include "common/status.h"
 #include "io/dataset.h"
 #include "simulation/groundtruth_elevation.h"
+#include "simulation/recording.h"
 #include "simulation/scenario.h"
 #include "simulation/world.h"
 
@@ -35,11 +40,21 @@ struct RobotSummary {
   int detections = 0;
 };
 
+// What the simulator knows of one robot whether or not the dataset gets it (recording.h
+// names the clocks).
+struct RobotTruth {
+  RobotRecording recording;
+  Trajectory at_scans;     // T_world_body at each scan's nominal time, team clock
+  Trajectory at_odometry;  // T_world_body at each odometry sample, team clock
+  Pose3 T_world_odom;
+};
+
 // Everything but the scans: the world, the dataset's metadata and trajectories, summaries.
 struct SimulatedTeam {
   World world;
   Dataset dataset;  // scan_paths sized but empty (set when written)
   std::vector<RobotSummary> robots;
+  std::vector<RobotTruth> truth;  // one per robot, in the dataset's order
 };
 
 // Steps 1-4 for `scenario` (which must be valid). Deterministic in scenario.seed.

@@ -2,10 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
 
+#include "io/trajectory_interpolation.h"
 #include "map/map_io.h"
 #include "test_paths.h"
 
@@ -23,6 +25,27 @@ Scenario Load(const std::string& name) {
 std::string Bytes(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Every file under `dir` by its path relative to `dir`, with its bytes.
+std::map<std::string, std::string> Files(const fs::path& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& entry : fs::recursive_directory_iterator(dir))
+    if (entry.is_regular_file()) out[fs::relative(entry.path(), dir).string()] = Bytes(entry.path());
+  return out;
+}
+
+void ExpectSameFiles(const fs::path& a, const fs::path& b) {
+  const auto files_a = Files(a), files_b = Files(b);
+  ASSERT_EQ(files_a.size(), files_b.size());
+  for (const auto& [name, bytes] : files_a) {
+    ASSERT_TRUE(files_b.count(name)) << name;
+    EXPECT_TRUE(files_b.at(name) == bytes) << name << " differs";
+  }
+}
+
+double ValueOr0(const std::map<std::string, double>& values, const std::string& robot) {
+  return values.count(robot) ? values.at(robot) : 0.0;
 }
 
 SimulationSummary RunInto(const Scenario& s, const fs::path& dir, int threads) {
@@ -215,6 +238,144 @@ TEST(LoadScenario, ReadsTheOutliersSectionAndRefusesWhatItDoesNotKnow) {
   auto negative = LoadScenario((dir / "negative.yaml").string());
   ASSERT_FALSE(negative.ok());
   EXPECT_NE(negative.status().message().find("false_detections"), std::string::npos);
+}
+
+// An empty recording section is the idealised recording: not a byte differs.
+TEST(RunSimulation, AnEmptyRecordingSectionChangesNoByte) {
+  const cmap::testing::ScratchDir scratch("cmap_sim_empty_recording");
+  const fs::path& dir = scratch.path();
+  std::ofstream(dir / "empty.yaml")
+      << Bytes(cmap::testing::SourceDir() / "configs/scenarios/lunar_team.yaml") << "\nrecording:\n";
+  Scenario plain = Load("lunar_team.yaml");
+  auto empty = LoadScenario((dir / "empty.yaml").string());
+  ASSERT_TRUE(empty.ok()) << empty.status().ToString();
+  for (Scenario* s : {&plain, &*empty}) {
+    s->duration_s = 1.5;
+    s->world.size_m = 200;
+    s->source_path = plain.source_path;  // dataset.yaml names it
+  }
+  RunInto(plain, dir / "plain", 2);
+  RunInto(*empty, dir / "empty", 2);
+  ExpectSameFiles(dir / "plain", dir / "empty");
+}
+
+// lunar_team_field's stamps: odometry at 50 Hz, ground truth with it on the true clock, scans
+// within the jitter of their nominal times on the robot's clock, each robot driving from its
+// start, and detections stamped on the observer's clock with the relative pose at that instant.
+TEST(SimulateTeam, AFieldRecordingIsStampedAsConfigured) {
+  Scenario s = Load("lunar_team_field.yaml");
+  s.duration_s = 40.0;
+  s.world.size_m = 200;
+  const RecordingOptions& rec = s.recording;
+  ASSERT_EQ(rec.odometry_rate_hz, 50.0);
+  ASSERT_GT(rec.scan_stamp_jitter_s, 0.0);
+  const SimulatedTeam team = SimulateTeam(s);
+  std::map<std::string, const RobotDataset*> by_name;
+  for (const RobotDataset& robot : team.dataset.robots) by_name[robot.name] = &robot;
+  std::map<std::string, int> detections;
+  for (const RobotDataset& robot : team.dataset.robots) {
+    const double start = ValueOr0(rec.robot_start_s, robot.name);
+    const double offset = ValueOr0(rec.clock_offsets_s, robot.name);
+    const double true_start = rec.start_epoch_s + start;
+    const Trajectory& odom = robot.odometry;
+    const Trajectory& gt = robot.groundtruth;
+    ASSERT_EQ(gt.size(), odom.size()) << robot.name;
+    for (size_t k = 1; k < odom.size(); ++k) {
+      ASSERT_NEAR(odom[k].stamp_s - odom[k - 1].stamp_s, 0.02, 1e-6) << robot.name << " " << k;
+      ASSERT_NEAR(gt[k].stamp_s, odom[k].stamp_s - offset, 1e-6) << robot.name << " " << k;
+    }
+    ASSERT_EQ(robot.scan_stamps.size(), size_t(s.duration_s * 10 + 1)) << robot.name;
+    int jittered = 0;
+    for (size_t k = 0; k < robot.scan_stamps.size(); ++k) {
+      const double off_nominal = robot.scan_stamps[k] - (true_start + offset + k / robot.sensor.rate_hz);
+      EXPECT_LE(std::abs(off_nominal), rec.scan_stamp_jitter_s + 1e-6) << robot.name << " " << k;
+      jittered += std::abs(off_nominal) > 0.1 * rec.scan_stamp_jitter_s;
+    }
+    EXPECT_GT(jittered, 150) << robot.name;
+    // Standing at the start pose until its start time, then driving.
+    const auto at_start = PoseAt(gt, true_start, 0.1), later = PoseAt(gt, true_start + 2.0, 0.1);
+    ASSERT_TRUE(at_start.ok() && later.ok()) << robot.name;
+    EXPECT_LT(TranslationDistance(*at_start, gt.front().T_world_body), 1e-9) << robot.name;
+    EXPECT_GT(TranslationDistance(*later, *at_start), 1.0) << robot.name;
+    for (const RobotDetection& d : robot.detections) {
+      // At one of the observer's odometry samples, on its clock.
+      const auto next = std::lower_bound(odom.begin(), odom.end(), d.stamp_s - 1e-6,
+                                         [](const StampedPose& p, double t) { return p.stamp_s < t; });
+      ASSERT_TRUE(next != odom.end() && std::abs(next->stamp_s - d.stamp_s) < 1e-6)
+          << robot.name << " at " << d.stamp_s;
+      const double true_s = d.stamp_s - offset;
+      const RobotDataset& target = *by_name.at(d.target);
+      const auto observer_pose = PoseAt(gt, true_s, 0.1);
+      const auto target_pose = PoseAt(target.groundtruth, true_s, 0.1);
+      ASSERT_TRUE(observer_pose.ok() && target_pose.ok()) << robot.name << " at " << d.stamp_s;
+      const Pose3 T_true = observer_pose->Inverse() * *target_pose;
+      EXPECT_LT((T_true.translation - d.T_observer_target.translation).norm(), 0.5) << robot.name;
+      ++detections[robot.name];
+    }
+  }
+  // reu3 sees reu1 once it starts; reu2, whose clock is off, sees reu3 later on.
+  EXPECT_GT(detections["reu3"], 0);
+  EXPECT_GT(detections["reu2"], 0);
+}
+
+// The odometry read at a scan's stamp is where the ground truth, moved into the odometry
+// frame, says the robot was when the scan was taken, up to the odometry's drift.
+TEST(SimulateTeam, FieldOdometryAtAScanStampAgreesWithTheGroundTruth) {
+  Scenario s = Load("lunar_team_field.yaml");
+  s.duration_s = 20.0;
+  s.world.size_m = 200;
+  const SimulatedTeam team = SimulateTeam(s);
+  for (const RobotDataset& robot : team.dataset.robots) {
+    ASSERT_TRUE(robot.T_world_odom.has_value());
+    const double offset = ValueOr0(s.recording.clock_offsets_s, robot.name);
+    double driven_m = 0.0;
+    Eigen::Vector3d last = robot.groundtruth.front().T_world_body.translation;
+    for (double stamp : robot.scan_stamps) {
+      const auto odom = PoseAt(robot.odometry, stamp, 0.1);
+      const auto truth = PoseAt(robot.groundtruth, stamp - offset, 0.1);
+      ASSERT_TRUE(odom.ok()) << odom.status().ToString();
+      ASSERT_TRUE(truth.ok()) << truth.status().ToString();
+      driven_m += (truth->translation - last).norm();
+      last = truth->translation;
+      const Pose3 truth_in_odom = robot.T_world_odom->Inverse() * *truth;
+      EXPECT_LE(TranslationDistance(*odom, truth_in_odom), 0.025 * driven_m + 0.01)
+          << robot.name << " at " << stamp << " after " << driven_m << " m";
+    }
+    EXPECT_GT(driven_m, 10.0) << robot.name;
+  }
+}
+
+// groundtruth: false writes no ground truth of any kind; the field recording is the same
+// for any thread count, and its scans are the idealised recording's (taken at the nominal
+// times, from the same random streams).
+TEST(RunSimulation, FieldRecordingWithoutGroundTruth) {
+  const cmap::testing::ScratchDir scratch("cmap_sim_field");
+  const fs::path& dir = scratch.path();
+  Scenario field = Load("lunar_team_field.yaml"), ideal = Load("lunar_team.yaml");
+  for (Scenario* s : {&field, &ideal}) {
+    s->duration_s = 1.0;
+    s->world.size_m = 200;
+  }
+  field.recording.groundtruth = false;
+  RunInto(field, dir / "one", 1);
+  RunInto(field, dir / "two", 2);
+  RunInto(ideal, dir / "ideal", 2);
+  ExpectSameFiles(dir / "one", dir / "two");
+  EXPECT_FALSE(fs::exists(dir / "one/groundtruth_elevation.tif"));
+  auto dataset = ReadDataset((dir / "one").string());
+  ASSERT_TRUE(dataset.ok()) << dataset.status().ToString();
+  EXPECT_FALSE(dataset->reference_box.has_value());
+  EXPECT_TRUE(dataset->groundtruth_elevation.empty());
+  for (const RobotDataset& robot : dataset->robots) {
+    EXPECT_FALSE(fs::exists(dir / "one" / robot.name / "groundtruth.tum")) << robot.name;
+    EXPECT_FALSE(robot.has_groundtruth()) << robot.name;
+    EXPECT_FALSE(robot.T_world_odom.has_value()) << robot.name;
+    EXPECT_EQ(robot.scan_stamps.size(), 11u) << robot.name;
+    EXPECT_GT(robot.odometry.size(), 50u) << robot.name;
+    for (const char* scan : {"scans/000000.pcd", "scans/000007.pcd"})
+      EXPECT_TRUE(Bytes(dir / "one" / robot.name / scan) == Bytes(dir / "ideal" / robot.name / scan))
+          << robot.name << " " << scan;
+  }
 }
 
 }  // namespace
