@@ -82,7 +82,7 @@ std::vector<RobotDetection> SimulateDetections(const Scene& scene, const Detecta
   const DetectorOptions& d = observer.detector;
   const Trajectory& own = *observer.groundtruth;
   if (!d.enabled || own.empty()) return out;
-  const double period = 1.0 / d.rate_hz, first = own.front().stamp_s;
+  const double period = 1.0 / d.rate_hz, first = observer.first_look_s;
   for (int m = 0; first + m * period <= own.back().stamp_s + kStampTolerance_s; ++m) {
     const int k = IndexAt(own, first + m * period);
     if (k < 0) continue;

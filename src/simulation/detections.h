@@ -40,6 +40,9 @@ struct DetectableRobot {
   const Trajectory* groundtruth = nullptr;
   Pose3 T_body_sensor;
   DetectorOptions detector;
+  // As an observer it looks at this stamp and every 1 / detector.rate_hz after it (the
+  // robot's start; its ground truth may begin earlier, while it stands there).
+  double first_look_s = 0.0;
 };
 
 // Whether `target_in_body` (observer body frame) passes range and field-of-view tests as seen
@@ -48,7 +51,7 @@ bool InFieldOfView(const DetectorOptions& detector, const Eigen::Vector3d& senso
                    const Eigen::Vector3d& target_in_body);
 
 // The detections robot `observer` makes of every other robot. Stamps are the observer's
-// ground-truth stamps within 1 ms of its first stamp plus multiples of 1 / rate_hz, at which
+// ground-truth stamps within 1 ms of first_look_s plus multiples of 1 / rate_hz, at which
 // the target's ground truth has a pose: its sample at that stamp (within 1 us), else the
 // SE(3) interpolation between its samples either side (io/trajectory_interpolation.h); none
 // outside the target's first and last stamp. Stamps are on the shared clock.

@@ -216,7 +216,8 @@ SimulatedTeam SimulateTeam(const Scenario& s) {
   std::vector<DetectableRobot> detectable;
   for (size_t r = 0; r < s.robots.size(); ++r)
     detectable.push_back({s.robots[r].name, &team.truth[r].at_odometry,
-                          s.robots[r].sensor.T_body_sensor, s.robots[r].detector});
+                          s.robots[r].sensor.T_body_sensor, s.robots[r].detector,
+                          team.truth[r].recording.start_s});
   for (size_t r = 0; r < s.robots.size(); ++r) {
     Rng rng(DeriveSeed(s.seed, {kDetectionStream, uint64_t(s.robots[r].id)}));
     auto& detections = team.dataset.robots[r].detections;

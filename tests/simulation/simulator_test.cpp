@@ -145,7 +145,7 @@ TEST(RunSimulation, IsDeterministicForASeedWhateverTheThreads) {
 // The default scenarios are meant to drift like a real rover (the paper's ~2 % line).
 // Odometry needs no scans, so the full-length trajectories are checked.
 TEST(SimulateTeam, DefaultScenariosDriftOneToThreePercent) {
-  for (const char* name : {"lunar_x.yaml", "lunar_team.yaml"}) {
+  for (const char* name : {"lunar_x.yaml", "lunar_team.yaml", "lunar_team_field.yaml"}) {
     const SimulatedTeam team = SimulateTeam(Load(name));
     for (const RobotSummary& r : team.robots) {
       EXPECT_GE(r.relative_drift_percent, 1.0) << name << " " << r.name;
@@ -298,6 +298,7 @@ TEST(SimulateTeam, AFieldRecordingIsStampedAsConfigured) {
     EXPECT_LT(TranslationDistance(*at_start, gt.front().T_world_body), 1e-9) << robot.name;
     EXPECT_GT(TranslationDistance(*later, *at_start), 1.0) << robot.name;
     for (const RobotDetection& d : robot.detections) {
+      EXPECT_GE(d.stamp_s, true_start + offset - 1e-6) << robot.name;  // looks once it starts
       // At one of the observer's odometry samples, on its clock.
       const auto next = std::lower_bound(odom.begin(), odom.end(), d.stamp_s - 1e-6,
                                          [](const StampedPose& p, double t) { return p.stamp_s < t; });
