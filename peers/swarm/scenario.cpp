@@ -106,7 +106,7 @@ StatusOr<SwarmScenario> LoadSwarmScenario(const std::string& path) {
   // A simulation scenario (src/simulation/scenario.h): its own sections are
   // cmap sim's business; the swarm runs on the recording cmap sim made of it.
   s.simulation = top.Has("robots");
-  for (const char* key : {"seed", "duration_s", "world", "robots", "outliers"}) {
+  for (const char* key : {"seed", "duration_s", "world", "robots", "outliers", "recording"}) {
     if (s.simulation) (void)top.Child(key, false);
   }
   if (const YAML::Node node = top.Child("data", !s.simulation); node.IsDefined()) {
