@@ -36,6 +36,9 @@ find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
+# ROS 1 bags for `cmap import rosbag`: optional for CMake (without it the command says what
+# is missing), always present where scripts/deps.sh ran.
+include(cmake/CmapRos1.cmake)
 
 # Warnings apply to project code only; third-party headers come in as SYSTEM.
 add_library(cmap_warnings INTERFACE)

@@ -11,6 +11,10 @@ PACKAGES=(
   libfastrtps-dev fastddsgen
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libgdal-dev
+  # cmap import rosbag: Debian's own ROS 1 bag reader and the message types it
+  # converts (PointCloud2, Odometry, PoseStamped, /tf_static's TFMessage).
+  librosbag-storage-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev
+  libtf2-msgs-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   iproute2 procps
   # cmap report: gnuplot draws the plots (SVG), three.js the 3-D view; its

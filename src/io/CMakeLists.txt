@@ -7,3 +7,17 @@ cmap_library(cmap_io
 cmap_library(cmap_dataset
   SOURCES dataset.cpp dataset_pcd.cpp dataset_yaml.cpp
   DEPS cmap_io cmap_geometry cmap_common yaml-cpp fmt::fmt)
+
+# `cmap import rosbag` (rosbag_import.h): ROS 1 headers stay inside this library (PRIVATE,
+# C++17 for them); without them it builds a stand-in that reports what is missing.
+if(CMAP_ROS1_FOUND)
+  cmap_library(cmap_rosbag_import
+    SOURCES rosbag_import.cpp rosbag_convert.cpp
+    DEPS cmap_dataset cmap_geometry cmap_common
+    PRIVATE_DEPS cmap_ros1 fmt::fmt)
+  cmap_ros1_cxx17(cmap_rosbag_import)
+else()
+  cmap_library(cmap_rosbag_import
+    SOURCES rosbag_import_unavailable.cpp
+    DEPS cmap_dataset cmap_geometry cmap_common)
+endif()
