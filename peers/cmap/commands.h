@@ -24,4 +24,7 @@ void RegisterBenchSimCommand(CLI::App& bench, int& exit_code);
 void RegisterBenchMatchCommand(CLI::App& bench, int& exit_code);
 void RegisterBenchSwarmCommand(CLI::App& bench, int& exit_code);
 
+// `cmap import <format>` subcommands, one source file each: import_<format>.cpp.
+void RegisterImportRosbagCommand(CLI::App& import, int& exit_code);
+
 }  // namespace cmap::cli

@@ -26,6 +26,9 @@ int main(int argc, char** argv) {
   cmap::cli::RegisterBenchMatchCommand(*bench, exit_code);
   cmap::cli::RegisterBenchSwarmCommand(*bench, exit_code);
 
+  CLI::App* import = app.add_subcommand("import", "Import real recordings into a CMAP dataset");
+  cmap::cli::RegisterImportRosbagCommand(*import, exit_code);
+
   CLI11_PARSE(app, argc, argv);
   return exit_code;
 }
