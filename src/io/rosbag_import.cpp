@@ -138,7 +138,7 @@ struct Reader {
   StaticTransforms static_transforms;
   std::string world_frame;
   std::optional<rosbag_import::CloudLayout> first_layout;  // tells whether scans have colour
-  std::map<std::string, std::pair<int, double>> last_stamp;  // topic -> (message index, stamp)
+  std::map<std::string, std::pair<int, double>> last_stamp;  // topic -> (last message's index from 0, its stamp)
   RosbagImportSummary summary;
 };
 
@@ -150,7 +150,7 @@ Status CheckStamp(Reader& reader, const std::string& topic, double stamp_s, bool
   if (strictly ? !(stamp_s > previous_s) : stamp_s < previous_s) {
     return InvalidArgument(fmt::format(
         "topic '{}': message {} has stamp {:.9f} s, {} message {}'s {:.9f} s (stamps must {})", topic,
-        index + 1, stamp_s, strictly ? "not after" : "before", index, previous_s,
+        index + 2, stamp_s, strictly ? "not after" : "before", index + 1, previous_s,
         strictly ? "increase" : "not decrease"));
   }
   ++index;
