@@ -53,10 +53,7 @@ int RunImportRosbag(ImportRosbagArgs& args) {
   auto summary = ImportRosbag(args.bag, args.out, args.options, PrintProgress);
   if (!summary.ok()) {
     std::cerr << "cmap import rosbag: " << summary.status().message() << "\n";
-    return summary.status().code() == StatusCode::kInvalidArgument ||
-                   summary.status().code() == StatusCode::kFailedPrecondition
-               ? 2
-               : 1;
+    return 1;
   }
   const RosbagImportSummary& s = *summary;
   std::cout << fmt::format(
