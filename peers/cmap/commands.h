@@ -26,5 +26,6 @@ void RegisterBenchSwarmCommand(CLI::App& bench, int& exit_code);
 
 // `cmap import <format>` subcommands, one source file each: import_<format>.cpp.
 void RegisterImportKittiCommand(CLI::App& import, int& exit_code);
+void RegisterImportRosbagCommand(CLI::App& import, int& exit_code);
 
 }  // namespace cmap::cli

@@ -27,7 +27,9 @@ int main(int argc, char** argv) {
   cmap::cli::RegisterBenchSwarmCommand(*bench, exit_code);
 
   CLI::App* import = app.add_subcommand("import", "Import real recordings into a CMAP dataset");
+  import->require_subcommand(1);
   cmap::cli::RegisterImportKittiCommand(*import, exit_code);
+  cmap::cli::RegisterImportRosbagCommand(*import, exit_code);
 
   CLI11_PARSE(app, argc, argv);
   return exit_code;
