@@ -239,14 +239,16 @@ StatusOr<nlohmann::json> TeamMapJson(const MapArgs& args, const Dataset& dataset
                                      double period, const peers::PeerMapOptions& map_options,
                                      const std::set<RobotId>& connected) {
   auto accuracy = EvaluateTeam(dataset, estimate, stamps, connected);
-  if (!accuracy.ok()) return accuracy.status();
+  const bool scored = HasGroundTruth(dataset);
+  if (scored && !accuracy.ok()) return accuracy.status();
   TeamMapRequest request;
   request.dataset = &dataset;
   request.data_dir = args.data;
   request.stamps = stamps;
   request.chunk_window_s = period;
   request.estimate = estimate;
-  request.T_world_team = accuracy->T_world_team;
+  request.scored = scored;
+  request.T_world_team = scored ? accuracy->T_world_team : Pose3();
   request.robots = connected;
   request.voxel_size_m = map_options.voxel_size_m;
   request.scan_stride = map_options.scan_stride;
@@ -379,6 +381,13 @@ int RunMap(const MapArgs& args) {
   nlohmann::json rounds_json = nlohmann::json::array();
   for (const MapRound& r : rounds) {
     auto accuracy = EvaluateTeam(*dataset, r.result.estimate.poses(), stamps, connected);
+    if (!accuracy.ok() && !HasGroundTruth(*dataset)) {
+      rounds_json.push_back({{"until_s", std::isfinite(r.until_s) ? nlohmann::json(r.until_s) : nlohmann::json("end")},
+                             {"converged", r.result.converged},
+                             {"chi2", GraphChi2(r.result.estimate)},
+                             {"robots", "not scored: the recording has no ground truth"}});
+      continue;
+    }
     if (!accuracy.ok()) {
       std::cerr << "cmap map: evaluation: " << accuracy.status().message() << "\n";
       return 1;

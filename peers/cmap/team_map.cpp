@@ -115,7 +115,7 @@ std::optional<map::Box> TrueBox(const Dataset& dataset) {
 }
 
 Status WriteMapFiles(const std::string& out_dir, const map::MapAtPoses& map,
-                     const map::MapAtPoses& odometry) {
+                     const map::MapAtPoses* odometry) {
   auto dir = PrepareOutputDir((fs::path(out_dir) / "map").string(), ".cmap-map");
   if (!dir.ok()) return dir.status();
   const fs::path d(dir->path);
@@ -123,8 +123,9 @@ Status WriteMapFiles(const std::string& out_dir, const map::MapAtPoses& map,
   CMAP_RETURN_IF_ERROR(map::WriteCloudPcd((d / "cloud.pcd").string(), map.cloud));
   CMAP_RETURN_IF_ERROR(map::WriteElevationGeoTiff((d / "elevation.tif").string(), map.elevation));
   CMAP_RETURN_IF_ERROR(map::WriteElevationPng((d / "elevation.png").string(), map.elevation));
-  CMAP_RETURN_IF_ERROR(map::WriteElevationGeoTiff((d / "elevation_odometry.tif").string(), odometry.elevation));
-  return map::WriteElevationPng((d / "elevation_odometry.png").string(), odometry.elevation);
+  if (!odometry) return Status::Ok();  // a recording without ground truth: no true start to dead-reckon from
+  CMAP_RETURN_IF_ERROR(map::WriteElevationGeoTiff((d / "elevation_odometry.tif").string(), odometry->elevation));
+  return map::WriteElevationPng((d / "elevation_odometry.png").string(), odometry->elevation);
 }
 
 // The scored fields of the JSON object (see team_map.h).
@@ -194,14 +195,45 @@ StatusOr<std::map<Key, Pose3>> PeerEstimates(const std::string& out_dir, const p
   return estimate;
 }
 
+// The map of a recording without ground truth: the estimate alone, in the
+// team's frame, written but not scored.
+StatusOr<nlohmann::json> UnscoredTeamMap(const TeamMapRequest& request, RobotChunks chunks, double t0) {
+  map::PoseSet optimised{kPoseSetNames[2], {}};
+  for (const map::MapChunk& c : chunks.chunks) optimised.T_world_keyframe[c.keyframe] = request.estimate.at(c.keyframe);
+  map::TeamMapOptions options;
+  options.voxels.voxel_size_m = request.voxel_size_m;
+  options.elevation.cell_size_m = request.elevation_cell_size_m;
+  auto maps = map::BuildTeamMaps(std::move(chunks.chunks), std::span<const map::PoseSet>(&optimised, 1), options);
+  if (!maps.ok()) return maps.status();
+  const map::MapAtPoses& map = maps->maps.back();
+  nlohmann::json j = {{"voxels", map.cloud.size()},
+                      {"elevation_cells", map.elevation.num_observed()},
+                      {"chunks", maps->chunks},
+                      {"chunks_skipped", chunks.skipped},
+                      {"chunk_bytes_total", maps->chunk_bytes},
+                      {"replace_seconds", map.replace_seconds},
+                      {"scored", false}};
+  if (!request.out_dir.empty()) CMAP_RETURN_IF_ERROR(WriteMapFiles(request.out_dir, map, nullptr));
+  j["build_seconds"] = SteadySeconds() - t0;
+  return j;
+}
+
 }  // namespace
+
+bool HasGroundTruth(const Dataset& dataset) {
+  return std::any_of(dataset.robots.begin(), dataset.robots.end(),
+                     [](const RobotDataset& r) { return r.has_groundtruth(); });
+}
 
 StatusOr<nlohmann::json> BuildTeamMap(const TeamMapRequest& request) {
   const double t0 = SteadySeconds();
   RobotChunks chunks = BuildAllChunks(request);
   if (chunks.chunks.empty())
     return FailedPrecondition("team map: no keyframe chunk could be built");
+  if (!request.scored) return UnscoredTeamMap(request, std::move(chunks), t0);
   const std::vector<map::PoseSet> sets = PoseSets(request, chunks.chunks);
+  // A chunk at a stamp ground truth does not reach is placed by no set.
+  std::erase_if(chunks.chunks, [&](const map::MapChunk& c) { return !sets[0].T_world_keyframe.count(c.keyframe); });
   // The box fit's defaults took rough ground within 1.2 m of a 1 m box for
   // box (a 2 m box at ground-truth poses on lunar_team): 15 cm above the
   // ground and 0.3 m of margin found it within 0.15 m on 40 s of lunar_team.
@@ -228,7 +260,7 @@ StatusOr<nlohmann::json> BuildTeamMap(const TeamMapRequest& request) {
   if (!scores.ok()) return scores.status();
   AddScores(*scores, &j);
   if (!request.out_dir.empty())
-    CMAP_RETURN_IF_ERROR(WriteMapFiles(request.out_dir, optimised, maps->maps[1]));
+    CMAP_RETURN_IF_ERROR(WriteMapFiles(request.out_dir, optimised, &maps->maps[1]));
   j["build_seconds"] = SteadySeconds() - t0;
   return j;
 }
@@ -251,14 +283,16 @@ StatusOr<nlohmann::json> SwarmTeamMap(const std::string& data_dir, const peers::
     chunk_bytes += r.chunk_bytes_sent;
   }
   auto accuracy = EvaluateTeam(*dataset, *estimate, stamps, connected);
-  if (!accuracy.ok()) return accuracy.status();
+  const bool scored = HasGroundTruth(*dataset);
+  if (scored && !accuracy.ok()) return accuracy.status();
   TeamMapRequest request;
+  request.scored = scored;
   request.dataset = &*dataset;
   request.data_dir = data_dir;
   request.stamps = std::move(stamps);
   request.chunk_window_s = config->front_end.keyframe_period_s;
   request.estimate = std::move(*estimate);
-  request.T_world_team = accuracy->T_world_team;
+  request.T_world_team = scored ? accuracy->T_world_team : Pose3();
   request.robots = connected;
   request.voxel_size_m = config->map.voxel_size_m;
   request.scan_stride = config->map.scan_stride;

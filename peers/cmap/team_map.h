@@ -17,6 +17,9 @@
 
 namespace cmap::cli {
 
+// Whether any robot of `dataset` has ground truth to score against.
+bool HasGroundTruth(const Dataset& dataset);
+
 struct TeamMapRequest {
   const Dataset* dataset = nullptr;  // borrowed for the call
   std::string data_dir;              // where the dataset's groundtruth_elevation file is
@@ -30,6 +33,9 @@ struct TeamMapRequest {
   // as the estimate's own tilt errors then show in full).
   std::map<Key, Pose3> estimate;
   Pose3 T_world_team;
+  // False for a recording without ground truth: the optimised map alone, in
+  // the team's frame (T_world_team unused), unscored.
+  bool scored = true;
   std::set<RobotId> robots;  // whose chunks make the map (empty: every robot)
   // The chunks' grid and every scan_stride-th scan of a keyframe's period,
   // and the elevation cells: the peers' `map:` options (PeerMapOptions), so

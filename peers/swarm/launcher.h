@@ -61,7 +61,14 @@ struct RobotReport {
   std::optional<double> drift_odometry_percent;  // dead reckoning's final error / distance
   int separators_found = 0;              // detections and team matches this robot made
   int loop_closures = 0;
-  double keyframe_period_s = 1.0;        // its vertices' stamps: key index * this
+  // Detections (mapping/sighting.h): this robot's own sent to their targets,
+  // others' of it completed into separators, and both kinds refused, by reason.
+  bool from_recording = false;           // the peer ran a front end (status.json has its counters)
+  int sightings = 0;
+  int detections_used = 0;
+  int detections_skipped = 0;
+  std::map<std::string, int> detections_skipped_by_reason;
+  double keyframe_period_s = 1.0;        // the front end's longest time between vertices
   std::string termination;
   std::uint32_t incarnation = 0;
   std::uint32_t round = 0;

@@ -1,6 +1,7 @@
 #include "peers/swarm/swarm_report.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <chrono>
 #include <cmath>
@@ -45,6 +46,11 @@ StatusOr<RobotReport> ReadPeerReport(const PeerOutcome& peer) {
     const json& f = j["front_end"];
     r.separators_found = f.value("detection_separators", 0) + f.value("team_matches", 0);
     r.loop_closures = f.value("loop_closures", 0);
+    r.from_recording = true;
+    r.sightings = f.value("sightings", 0);
+    r.detections_used = f.value("detection_separators", 0);
+    r.detections_skipped = f.value("detections_skipped", 0);
+    r.detections_skipped_by_reason = f.value("detections_skipped_by_reason", std::map<std::string, int>{});
     r.keyframe_period_s = f.value("keyframe_period_s", 1.0);
   }
   const double done_s = j.value("done_s", -1.0);
@@ -160,9 +166,29 @@ std::optional<double> AsPercent(const std::optional<double>& ratio) {
 std::string RecordingColumns(const std::string& distance, const std::string& drift,
                              const std::string& odom, const std::string& odom_aligned,
                              const std::string& ratio, const std::string& ratio_aligned,
-                             const std::string& found, const std::string& loops) {
-  return fmt::format(" {:>8} {:>7} {:>8} {:>8} {:>6} {:>9} {:>6} {:>6}", distance, drift, odom,
-                     odom_aligned, ratio, ratio_aligned, found, loops);
+                             const std::string& found, const std::string& loops,
+                             const std::string& sightings, const std::string& used, const std::string& skipped) {
+  return fmt::format(" {:>8} {:>7} {:>8} {:>8} {:>6} {:>9} {:>6} {:>6} {:>6} {:>6} {:>6}", distance, drift, odom,
+                     odom_aligned, ratio, ratio_aligned, found, loops, sightings, used, skipped);
+}
+
+// The team's detections accounted for: every one sent is used, skipped
+// (with why) or still waiting for its target.
+std::string DetectionLine(const SwarmResult& r) {
+  int sent = 0, used = 0, skipped = 0;
+  std::map<std::string, int> reasons;
+  for (const RobotReport& x : r.robots) {
+    sent += x.sightings;
+    used += x.detections_used;
+    skipped += x.detections_skipped;
+    for (const auto& [why, n] : x.detections_skipped_by_reason) reasons[why] += n;
+  }
+  std::string out = fmt::format("detections: {} sent as sightings, {} used as separators, {} skipped", sent, used,
+                                skipped);
+  std::vector<std::string> parts;
+  for (const auto& [why, n] : reasons) parts.push_back(fmt::format("{} {}", n, why));
+  if (!parts.empty()) out += fmt::format(" ({})", fmt::join(parts, ", "));
+  return out + "\n";
 }
 
 }  // namespace
@@ -243,6 +269,9 @@ std::string SwarmResultToJson(const SwarmResult& r) {
                       {"distance_m", OrNull(x.distance_m)},
                       {"drift_odometry_percent", OrNull(x.drift_odometry_percent)},
                       {"separators_found", x.separators_found}, {"loop_closures", x.loop_closures},
+                      {"sightings", x.sightings}, {"detections_used", x.detections_used},
+                      {"detections_skipped", x.detections_skipped},
+                      {"detections_skipped_by_reason", x.detections_skipped_by_reason},
                       {"termination", x.termination}, {"incarnation", x.incarnation},
                       {"round", x.round}, {"chi2_share", x.chi2_share},
                       {"samples_rejected", x.samples_rejected}, {"exit_status", x.exit_status},
@@ -266,13 +295,13 @@ std::string SwarmResultToTable(const SwarmResult& r) {
                                 r.scenario, r.converged ? "converged" : "NOT converged", r.seconds,
                                 r.round_seconds, r.rounds);
   if (!r.message.empty()) out += "  " + r.message + "\n";
-  const bool recording = !r.robots.empty() && r.robots.front().ate_odometry_m.has_value();
+  const bool recording = !r.robots.empty() && r.robots.front().from_recording;
   out += fmt::format("{:<10} {:>5} {:>6} {:>10} {:>12} {:>11} {:>10} {:>10} {:>9} {:>11} {:>5} {:>8}",
                      "robot", "poses", "seps", "chi2 share", "bytes sent", "chunk bytes",
                      "traj bytes", "ATE [m]", "rejected", "termination", "inc", "exit");
   if (recording) {
     out += RecordingColumns("dist [m]", "drift", "odom ATE", "odom al.", "ratio", "ratio al.",
-                            "found", "loops");
+                            "found", "loops", "sight", "used", "skip");
   }
   out += "\n";
   for (const RobotReport& x : r.robots) {
@@ -285,7 +314,9 @@ std::string SwarmResultToTable(const SwarmResult& r) {
                               Fixed(x.ate_odometry_m, 3), Fixed(x.ate_odometry_aligned_m, 3),
                               Percent(AsPercent(x.ate_ratio), 0),
                               Percent(AsPercent(x.ate_ratio_aligned), 0),
-                              std::to_string(x.separators_found), std::to_string(x.loop_closures));
+                              std::to_string(x.separators_found), std::to_string(x.loop_closures),
+                              std::to_string(x.sightings), std::to_string(x.detections_used),
+                              std::to_string(x.detections_skipped));
     }
     out += "\n";
   }
@@ -293,7 +324,10 @@ std::string SwarmResultToTable(const SwarmResult& r) {
          "cmap/map_trajectories)\n";
   if (recording) {
     out += "odom ATE: dead reckoning from the true start; odom al.: the same, SE(3)-aligned per "
-           "robot; ratio: ATE / odom ATE; ratio al.: ATE / odom al.\n";
+           "robot; ratio: ATE / odom ATE; ratio al.: ATE / odom al.; sight: own detections sent; "
+           "used: others' of it made separators; skip: refused\n";
+    out += DetectionLine(r);
+    if (!r.robots.front().ate_odometry_m) out += "no ground truth: ATE, distance and drift could not be scored\n";
   }
   out += fmt::format("final chi2 {:.10g}, centralised {:.10g}, relative gap {:.3e}\n", r.final_chi2,
                      r.centralised_chi2, r.relative_gap);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <iterator>
 
 #include "map/map_io.h"
 
@@ -23,6 +24,14 @@ StatusOr<Figure> Draw(const std::string& id, const std::string& caption, const L
 
 StatusOr<Figure> PathFigure(const RobotResult& r, const PlotOptions& options) {
   LinePlot plot{r.run.name + ": path (x-y)", "x [m]", "y [m]", {}, true, 560, 520};
+  if (!r.scored) {
+    plot.series.push_back(PathSeries(r.estimate_in_world, "optimised"));
+    plot.series.back().colour = kEstimateColour;
+    return Draw("paths-" + HtmlId(r.run.name),
+                fmt::format("{}: the optimised estimate in the team's frame (no ground truth to compare with).",
+                            r.run.name),
+                plot, options);
+  }
   plot.series.push_back(PathSeries(r.groundtruth, "ground truth"));
   plot.series.back().colour = kGroundTruthColour;
   plot.series.push_back(PathSeries(r.odometry_in_world, "odometry"));
@@ -108,8 +117,11 @@ StatusOr<std::vector<Figure>> TrajectoryFigures(const std::vector<RobotResult>& 
     if (!f.ok()) return f.status();
     figures.push_back(std::move(*f));
   }
-  for (auto f : {ErrorFigure(robots, drift_line_percent, options), MaeFigure(robots, false, options),
-                 MaeFigure(robots, true, options)}) {
+  std::vector<RobotResult> scored;
+  std::copy_if(robots.begin(), robots.end(), std::back_inserter(scored), [](const RobotResult& r) { return r.scored; });
+  if (scored.empty()) return figures;  // nothing to draw errors of
+  for (auto f : {ErrorFigure(scored, drift_line_percent, options), MaeFigure(scored, false, options),
+                 MaeFigure(scored, true, options)}) {
     if (!f.ok()) return f.status();
     figures.push_back(std::move(*f));
   }

@@ -38,6 +38,12 @@ std::string RobotRow(const RobotResult& r) {
   const TrajectoryErrors& o = r.odometry_errors;
   const TrajectoryErrors& e = r.estimate_errors;
   std::string row = "<tr>" + Cell(EscapeHtml(r.run.name) + (r.own_alignment ? " *" : ""));
+  if (!r.scored) {
+    for (int i = 0; i < 11; ++i) row += Cell("&ndash;");
+    row += Cell(std::to_string(r.run.separators)) + Cell(std::to_string(r.run.loop_closures));
+    row += Cell(r.run.bytes_sent ? fmt::format("{}", *r.run.bytes_sent) : "&ndash; (one process)");
+    return row + "</tr>\n";
+  }
   row += Cell(Number(e.distance_m, 1)) + Cell(Number(o.ate_rmse_m, 3)) + Cell(Number(e.ate_rmse_m, 3));
   row += Cell(Change(o.rot_rmse_deg, e.rot_rmse_deg, 2));
   for (int a = 0; a < 3; ++a) row += Cell(Change(o.mae_xyz_m[a], e.mae_xyz_m[a], 3));

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <optional>
@@ -124,6 +125,11 @@ StatusOr<ReportResult> WriteReport(const std::string& run_dir, const ReportOptio
   ElevationPanels elevation = LoadElevationPanels(map_dir, truth, options.max_elevation_side_cells);
   auto elevation_figures = ElevationFigures(elevation, options.plots);
   if (!elevation_figures.ok()) return elevation_figures.status();
+  if (std::none_of(robots->begin(), robots->end(), [](const RobotResult& r) { return r.scored; })) {
+    elevation.notes.insert(elevation.notes.begin(),
+                           "Nothing could be scored: the recording has no ground truth. The paths are the "
+                           "optimised estimate in the team's frame.");
+  }
   ReportResult result;
   result.notes = elevation.notes;
   const std::optional<CloudSample> cloud = LoadCloud(map_dir, options.max_cloud_points, &result.notes);

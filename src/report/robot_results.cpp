@@ -84,6 +84,16 @@ StatusOr<std::vector<RobotResult>> EvaluateRobots(const Dataset& dataset,
                                                   const std::vector<RobotRunSummary>& robots,
                                                   const std::vector<Trajectory>& estimates) {
   if (robots.size() != estimates.size()) return InvalidArgument("one estimate per robot is needed");
+  if (std::none_of(dataset.robots.begin(), dataset.robots.end(),
+                   [](const RobotDataset& r) { return r.has_groundtruth(); })) {
+    std::vector<RobotResult> unscored(robots.size());
+    for (std::size_t i = 0; i < robots.size(); ++i) {
+      unscored[i].run = robots[i];
+      unscored[i].estimate_in_world = estimates[i];
+      unscored[i].scored = false;
+    }
+    return unscored;
+  }
   std::optional<Pose3> T_world_team;
   if (std::any_of(robots.begin(), robots.end(), [](const RobotRunSummary& r) { return r.in_team; })) {
     auto alignment = TeamAlignment(dataset, robots, estimates);

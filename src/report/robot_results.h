@@ -30,12 +30,16 @@ struct RobotResult {
   TrajectoryErrors odometry_errors;  // dead reckoning at the estimate's stamps
   TrajectoryErrors estimate_errors;  // the aligned estimate
   bool own_alignment = false;       // not in the team: aligned on its own
+  // False for a recording without ground truth: only estimate_in_world (the
+  // team's frame, unaligned) is set; nothing could be scored.
+  bool scored = true;
 };
 
-// `estimates[i]` is robots[i]'s estimate (T_team_body, stamps KeyIndex *
-// period). Fails naming the robot when it is not in the dataset, when no
-// estimate stamp matches a ground-truth stamp (within 1 ms), or when the team
-// has fewer than 3 matched poses to align on.
+// `estimates[i]` is robots[i]'s estimate (T_team_body at the recording's
+// stamps). Fails naming the robot when it is not in the dataset, when it has
+// no ground truth at any estimate stamp, or when the team has fewer than 3
+// such poses to align on. A dataset with no ground truth at all gives
+// unscored results instead.
 StatusOr<std::vector<RobotResult>> EvaluateRobots(const Dataset& dataset,
                                                   const std::vector<RobotRunSummary>& robots,
                                                   const std::vector<Trajectory>& estimates);

@@ -26,8 +26,9 @@ Eigen::Vector3d Origin(const std::vector<RobotResult>& robots, const std::option
   }
   for (const RobotResult& r : robots) {
     if (n > 0) break;
-    for (const StampedPose& p : r.groundtruth) sum += p.T_world_body.translation;
-    n += static_cast<double>(r.groundtruth.size());
+    const Trajectory& path = r.scored ? r.groundtruth : r.estimate_in_world;
+    for (const StampedPose& p : path) sum += p.T_world_body.translation;
+    n += static_cast<double>(path.size());
   }
   return n > 0 ? Eigen::Vector3d(sum / n) : Eigen::Vector3d::Zero();
 }

@@ -20,6 +20,7 @@ SwarmResult RecordingResult() {
   result.scenario = "test";
   RobotReport in_team;
   in_team.name = "r0";
+  in_team.from_recording = true;
   in_team.ate_m = 0.5;
   in_team.ate_odometry_m = 2.0;
   in_team.ate_odometry_aligned_m = 1.0;
@@ -75,6 +76,43 @@ TEST(SwarmReport, JsonCarriesBothOdometryFiguresAndRatios) {
   EXPECT_TRUE(r1["ate_ratio"].is_null());
   EXPECT_TRUE(r1["ate_ratio_aligned"].is_null());
   EXPECT_EQ(r1["ate_odometry_aligned_m"], 1.0);
+}
+
+// Every detection accounted for: sent, used or skipped with its reason.
+TEST(SwarmReport, TableAccountsForEveryDetection) {
+  SwarmResult result = RecordingResult();
+  for (RobotReport& r : result.robots) r.from_recording = true;
+  result.robots[0].sightings = 12;
+  result.robots[1].sightings = 3;
+  result.robots[0].detections_used = 2;
+  result.robots[1].detections_used = 11;
+  result.robots[1].detections_skipped = 2;
+  result.robots[1].detections_skipped_by_reason = {{"no vertex of the target near the stamp", 2}};
+  const std::string table = SwarmResultToTable(result);
+  EXPECT_THAT(Row(table, "r1"), ::testing::IsSupersetOf({"3", "11", "2"})) << table;
+  EXPECT_NE(table.find("detections: 15 sent as sightings, 13 used as separators, 2 skipped "
+                       "(2 no vertex of the target near the stamp)"),
+            std::string::npos)
+      << table;
+  EXPECT_EQ(table.find("no ground truth"), std::string::npos);
+}
+
+TEST(SwarmReport, ARecordingWithoutGroundTruthSaysWhatCouldNotBeScored) {
+  SwarmResult result = RecordingResult();
+  for (RobotReport& r : result.robots) {
+    r.from_recording = true;
+    r.ate_m.reset();
+    r.ate_odometry_m.reset();
+    r.ate_odometry_aligned_m.reset();
+    r.ate_ratio.reset();
+    r.ate_ratio_aligned.reset();
+    r.distance_m.reset();
+    r.drift_odometry_percent.reset();
+  }
+  const std::string table = SwarmResultToTable(result);
+  EXPECT_NE(table.find("no ground truth: ATE, distance and drift could not be scored"), std::string::npos) << table;
+  const std::vector<std::string> row = Row(table, "r0");
+  EXPECT_GE(std::count(row.begin(), row.end(), "-"), 7) << table;
 }
 
 }  // namespace

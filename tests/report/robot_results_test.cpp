@@ -122,5 +122,43 @@ TEST(EvaluateRobots, FailsWhenNoEstimateStampMatchesGroundTruth) {
   EXPECT_FALSE(results.ok());
 }
 
+// Ground truth at 50 Hz, an estimate at stamps between its samples (a
+// real recording's keyframes): read by interpolation, still exact.
+TEST(EvaluateRobots, GroundTruthIsReadBetweenItsSamples) {
+  Dataset d;
+  d.name = "between";
+  RobotDataset r = Robot(0, 40, Pose3(), 0.0);
+  for (StampedPose& p : r.groundtruth) p.stamp_s *= 0.02;  // 50 Hz, within kEvaluationMaxGap_s
+  for (StampedPose& p : r.odometry) p.stamp_s *= 0.02;
+  Trajectory estimate;
+  for (std::size_t i = 0; i + 1 < r.groundtruth.size(); i += 3) {
+    const StampedPose& a = r.groundtruth[i];
+    const StampedPose& b = r.groundtruth[i + 1];
+    const Pose3 mid = a.T_world_body * ExpSE3(0.5 * LogSE3(a.T_world_body.Inverse() * b.T_world_body));
+    estimate.push_back({0.5 * (a.stamp_s + b.stamp_s), kTeamWorld * mid});
+  }
+  d.robots = {r};
+  RobotRunSummary run{r.name, r.id, "", 1.0, true, 1, 0, std::nullopt};
+  auto results = EvaluateRobots(d, {run}, {estimate});
+  ASSERT_TRUE(results.ok()) << results.status().ToString();
+  EXPECT_LT((*results)[0].estimate_errors.ate_rmse_m, 1e-9);
+  EXPECT_EQ((*results)[0].estimate_errors.poses.size(), estimate.size());
+}
+
+TEST(EvaluateRobots, WithoutGroundTruthNothingIsScored) {
+  Dataset d;
+  d.name = "no truth";
+  RobotDataset r = Robot(0, 20, Pose3(), 0.0);
+  const Trajectory estimate = EstimateInTeamFrame(r, kTeamWorld);
+  r.groundtruth.clear();
+  r.T_world_odom.reset();
+  d.robots = {r};
+  RobotRunSummary run{r.name, r.id, "", 1.0, true, 1, 0, std::nullopt};
+  auto results = EvaluateRobots(d, {run}, {estimate});
+  ASSERT_TRUE(results.ok()) << results.status().ToString();
+  EXPECT_FALSE((*results)[0].scored);
+  EXPECT_EQ((*results)[0].estimate_in_world.size(), estimate.size());
+}
+
 }  // namespace
 }  // namespace cmap::report
