@@ -21,12 +21,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// lunar_team cut to `duration_s` on a 200 m world.
-fs::path SimulateLunarTeam(const fs::path& dir, double duration_s) {
+// lunar_team cut to `duration_s` on a 200 m world (without ground truth
+// when `groundtruth` is false, as a real recording may be).
+fs::path SimulateLunarTeam(const fs::path& dir, double duration_s, bool groundtruth = true) {
   auto scenario = sim::LoadScenario(
       (cmap::testing::SourceDir() / "configs/scenarios/lunar_team.yaml").string());
   EXPECT_TRUE(scenario.ok()) << scenario.status().ToString();
   scenario->duration_s = duration_s;
+  scenario->recording.groundtruth = groundtruth;
   scenario->world.size_m = 200;
   fs::remove_all(dir);
   sim::SimulationOptions options;
@@ -37,17 +39,18 @@ fs::path SimulateLunarTeam(const fs::path& dir, double duration_s) {
 }
 
 // `cmap map ... --json`'s one JSON line, or null (after a failure naming the log).
-nlohmann::json RunCmapMap(const fs::path& data, const fs::path& log) {
+nlohmann::json RunCmapMap(const fs::path& data, const fs::path& log, const fs::path& out = {}) {
   fs::remove(log);
-  const std::vector<std::string> argv = {(testing::BinaryDir() / "bin" / "cmap").string(),
-                                         "map",
-                                         "--data",
-                                         data.string(),
-                                         "--peer-configs",
-                                         (cmap::testing::SourceDir() / "configs/peers").string(),
-                                         "--threads",
-                                         "1",
-                                         "--json"};
+  std::vector<std::string> argv = {(testing::BinaryDir() / "bin" / "cmap").string(),
+                                   "map",
+                                   "--data",
+                                   data.string(),
+                                   "--peer-configs",
+                                   (cmap::testing::SourceDir() / "configs/peers").string(),
+                                   "--threads",
+                                   "1",
+                                   "--json"};
+  if (!out.empty()) argv.insert(argv.end(), {"--out", out.string()});
   auto child = ChildProcess::Spawn(argv, log.string());
   EXPECT_TRUE(child.ok()) << child.status().ToString();
   if (!child.ok()) return nullptr;
@@ -93,6 +96,35 @@ TEST(MapCommand, EveryRoverEndsWellUnderItsOdometryAteOnAShortLunarTeam) {
     EXPECT_LT(ate, 0.5 * odometry)
         << name << ": ATE " << ate << " m, odometry " << odometry << " m";
   }
+}
+
+// A recording without ground truth (issue 14) still maps and optimises,
+// writes its estimates and map, and its report says nothing could be scored.
+TEST(MapCommand, ARecordingWithoutGroundTruthMapsAndItsReportSaysNothingWasScored) {
+  const cmap::testing::ScratchDir scratch("cmap_map_nogt");
+  const fs::path data = SimulateLunarTeam(scratch.path() / "data", 20.0, /*groundtruth=*/false);
+  ASSERT_FALSE(fs::exists(data / "reu1" / "groundtruth.tum"));
+  const fs::path out = scratch.path() / "run";
+  const nlohmann::json j = RunCmapMap(data, scratch.path() / "map.log", out);
+  ASSERT_TRUE(j.is_object());
+  EXPECT_TRUE(j["final"]["robots"].is_string()) << j["final"].dump();
+  EXPECT_EQ(j["map"]["scored"], false);
+  EXPECT_GT(j["map"]["voxels"].get<int>(), 1000);
+  for (const char* robot : {"reu1", "reu2", "reu3"}) EXPECT_TRUE(fs::exists(out / robot / "estimate.tum")) << robot;
+  EXPECT_TRUE(fs::exists(out / "map" / "elevation.tif"));
+  const fs::path log = scratch.path() / "report.log";
+  auto report = ChildProcess::Spawn({(testing::BinaryDir() / "bin" / "cmap").string(), "report", "--run", out.string()},
+                                    log.string());
+  ASSERT_TRUE(report.ok()) << report.status().ToString();
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (report->Running() && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  if (report->Running()) report->Stop(1.0);
+  ASSERT_EQ(report->ExitStatus(), 0) << "see " << log;
+  std::ifstream page(out / "report" / "index.html");
+  const std::string html((std::istreambuf_iterator<char>(page)), std::istreambuf_iterator<char>());
+  EXPECT_NE(html.find("Nothing could be scored: the recording has no ground truth"), std::string::npos);
 }
 
 }  // namespace
