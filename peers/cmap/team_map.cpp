@@ -197,22 +197,39 @@ StatusOr<std::map<Key, Pose3>> PeerEstimates(const std::string& out_dir, const p
 
 // The map of a recording without ground truth: the estimate alone, in the
 // team's frame, written but not scored.
-StatusOr<nlohmann::json> UnscoredTeamMap(const TeamMapRequest& request, RobotChunks chunks, double t0) {
-  map::PoseSet optimised{kPoseSetNames[2], {}};
-  for (const map::MapChunk& c : chunks.chunks) optimised.T_world_keyframe[c.keyframe] = request.estimate.at(c.keyframe);
+// The maps' grids as the peers' `map:` options set them. The box fit's
+// defaults took rough ground within 1.2 m of a 1 m box for box (a 2 m box at
+// ground-truth poses on lunar_team): 15 cm above the ground and 0.3 m of
+// margin found it within 0.15 m on 40 s of lunar_team.
+map::TeamMapOptions MapOptions(const TeamMapRequest& request) {
   map::TeamMapOptions options;
   options.voxels.voxel_size_m = request.voxel_size_m;
   options.elevation.cell_size_m = request.elevation_cell_size_m;
-  auto maps = map::BuildTeamMaps(std::move(chunks.chunks), std::span<const map::PoseSet>(&optimised, 1), options);
+  options.box_fit.min_height_above_ground_m = 0.15;
+  options.box_search_margin_m = 0.3;
+  return options;
+}
+
+// What every map reports, scored or not: its size and what it took.
+nlohmann::json MapSize(const map::TeamMaps& maps, int chunks_skipped) {
+  const map::MapAtPoses& optimised = maps.maps.back();
+  return {{"voxels", optimised.cloud.size()},
+          {"elevation_cells", optimised.elevation.num_observed()},
+          {"chunks", maps.chunks},
+          {"chunks_skipped", chunks_skipped},
+          {"chunk_bytes_total", maps.chunk_bytes},
+          {"replace_seconds", optimised.replace_seconds}};
+}
+
+StatusOr<nlohmann::json> UnscoredTeamMap(const TeamMapRequest& request, RobotChunks chunks, double t0) {
+  map::PoseSet optimised{kPoseSetNames[2], {}};
+  for (const map::MapChunk& c : chunks.chunks) optimised.T_world_keyframe[c.keyframe] = request.estimate.at(c.keyframe);
+  auto maps = map::BuildTeamMaps(std::move(chunks.chunks), std::span<const map::PoseSet>(&optimised, 1),
+                                 MapOptions(request));
   if (!maps.ok()) return maps.status();
   const map::MapAtPoses& map = maps->maps.back();
-  nlohmann::json j = {{"voxels", map.cloud.size()},
-                      {"elevation_cells", map.elevation.num_observed()},
-                      {"chunks", maps->chunks},
-                      {"chunks_skipped", chunks.skipped},
-                      {"chunk_bytes_total", maps->chunk_bytes},
-                      {"replace_seconds", map.replace_seconds},
-                      {"scored", false}};
+  nlohmann::json j = MapSize(*maps, chunks.skipped);
+  j["scored"] = false;
   if (!request.out_dir.empty()) CMAP_RETURN_IF_ERROR(WriteMapFiles(request.out_dir, map, nullptr));
   j["build_seconds"] = SteadySeconds() - t0;
   return j;
@@ -234,24 +251,12 @@ StatusOr<nlohmann::json> BuildTeamMap(const TeamMapRequest& request) {
   const std::vector<map::PoseSet> sets = PoseSets(request, chunks.chunks);
   // A chunk at a stamp ground truth does not reach is placed by no set.
   std::erase_if(chunks.chunks, [&](const map::MapChunk& c) { return !sets[0].T_world_keyframe.count(c.keyframe); });
-  // The box fit's defaults took rough ground within 1.2 m of a 1 m box for
-  // box (a 2 m box at ground-truth poses on lunar_team): 15 cm above the
-  // ground and 0.3 m of margin found it within 0.15 m on 40 s of lunar_team.
-  map::TeamMapOptions options;
-  options.voxels.voxel_size_m = request.voxel_size_m;
-  options.elevation.cell_size_m = request.elevation_cell_size_m;
-  options.box_fit.min_height_above_ground_m = 0.15;
-  options.box_search_margin_m = 0.3;
+  const map::TeamMapOptions options = MapOptions(request);
   auto maps = map::BuildTeamMaps(std::move(chunks.chunks), sets, options);
   if (!maps.ok()) return maps.status();
   const map::MapAtPoses& optimised = maps->maps.back();
-  nlohmann::json j = {{"voxels", optimised.cloud.size()},
-                      {"elevation_cells", optimised.elevation.num_observed()},
-                      {"chunks", maps->chunks},
-                      {"chunks_skipped", chunks.skipped},
-                      {"chunk_bytes_total", maps->chunk_bytes},
-                      {"replace_seconds", optimised.replace_seconds},
-                      {"keyframe_pose_errors", PoseErrors(sets)}};
+  nlohmann::json j = MapSize(*maps, chunks.skipped);
+  j["keyframe_pose_errors"] = PoseErrors(sets);
   auto truth_elevation = TrueElevation(request);
   if (!truth_elevation.ok()) return truth_elevation.status();
   const map::MapTruth truth{*truth_elevation ? &**truth_elevation : nullptr,
