@@ -23,6 +23,7 @@ void RegisterBenchConsensusCommand(CLI::App& bench, int& exit_code);
 void RegisterBenchSimCommand(CLI::App& bench, int& exit_code);
 void RegisterBenchMatchCommand(CLI::App& bench, int& exit_code);
 void RegisterBenchSwarmCommand(CLI::App& bench, int& exit_code);
+void RegisterBenchImportCommand(CLI::App& bench, int& exit_code);
 
 // `cmap import <format>` subcommands, one source file each: import_<format>.cpp.
 void RegisterImportKittiCommand(CLI::App& import, int& exit_code);

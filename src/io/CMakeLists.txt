@@ -12,7 +12,7 @@ cmap_library(cmap_dataset
 # C++17 for them); without them it builds a stand-in that reports what is missing.
 if(CMAP_ROS1_FOUND)
   cmap_library(cmap_rosbag_import
-    SOURCES rosbag_import.cpp rosbag_convert.cpp
+    SOURCES rosbag_import.cpp rosbag_convert.cpp rosbag_write.cpp
     DEPS cmap_dataset cmap_geometry cmap_common
     PRIVATE_DEPS cmap_ros1 fmt::fmt)
   cmap_ros1_cxx17(cmap_rosbag_import)

@@ -5,7 +5,7 @@ cmap_test(g2o_io_test g2o_io_test.cpp DEPS cmap_io)
 # ROS message headers); only where the importer is real.
 if(CMAP_ROS1_FOUND)
   add_library(rosbag_test_bags STATIC rosbag_test_bags.cpp)
-  target_link_libraries(rosbag_test_bags PUBLIC cmap_dataset PRIVATE cmap_ros1 cmap_warnings)
+  target_link_libraries(rosbag_test_bags PUBLIC cmap_dataset cmap_rosbag_import PRIVATE cmap_ros1 cmap_warnings)
   cmap_ros1_cxx17(rosbag_test_bags)
   cmap_test(rosbag_import_test rosbag_import_test.cpp DEPS cmap_rosbag_import cmap_simulation rosbag_test_bags)
 endif()
