@@ -124,7 +124,7 @@ bool Agent::HoldsGauge() const {
   const State& s = *state_;
   const RobotId me = s.problem.robot;
   if (s.schedule.gauge_holders.count(me)) return true;
-  if (s.lost.empty() || true) return false;
+  if (s.lost.empty()) return false;
   Adjacency adjacency{{me, s.adjacency}};
   std::set<RobotId> survivors;
   for (RobotId r : s.schedule.sequence) {
