@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "cmap/commands.h"
+#include "cmap/paths.h"
 #include "common/clock.h"
 #include "io/dataset.h"
 #include "io/rosbag_import.h"
@@ -36,10 +37,14 @@ int RunBenchImport(const BenchImportArgs& args) {
     return 1;
   }
   namespace fs = std::filesystem;
+  // Emptied only when an earlier run of this bench left its marker there.
+  auto work = PrepareOutputDir(args.work, ".cmap-bench-import");
+  if (!work.ok()) {
+    std::cerr << "cmap bench import: " << work.status().message() << "\n";
+    return 1;
+  }
   std::error_code ec;
-  fs::remove_all(args.work, ec);
-  fs::create_directories(args.work, ec);
-  const std::string bag = (fs::path(args.work) / (robot->name + ".bag")).string();
+  const std::string bag = (fs::path(work->path) / (robot->name + ".bag")).string();
   const double write0 = SteadySeconds();
   if (Status st = WriteRobotRosbag(*robot, bag, 1.7e9); !st.ok()) {
     std::cerr << "cmap bench import: " << st.message() << "\n";
@@ -51,7 +56,7 @@ int RunBenchImport(const BenchImportArgs& args) {
   options.points_topic = "/points";
   options.odometry_topic = "/odom";
   const double wall0 = SteadySeconds(), cpu0 = ThreadCpuSeconds();
-  auto summary = ImportRosbag(bag, (fs::path(args.work) / "dataset").string(), options);
+  auto summary = ImportRosbag(bag, (fs::path(work->path) / "dataset").string(), options);
   const double wall_s = SteadySeconds() - wall0, cpu_s = ThreadCpuSeconds() - cpu0;
   if (!summary.ok()) {
     std::cerr << "cmap bench import: " << summary.status().message() << "\n";
@@ -74,7 +79,8 @@ void RegisterBenchImportCommand(CLI::App& bench, int& exit_code) {
   CLI::App* cmd = bench.add_subcommand("import", "A recording's robot written as a ROS 1 bag, then imported: the import timed");
   cmd->add_option("--data", args->data, "the recording (cmap sim's output)")->required();
   cmd->add_option("--robot", args->robot, "its robot to import")->capture_default_str();
-  cmd->add_option("--work", args->work, "scratch folder (emptied first)")->capture_default_str();
+  cmd->add_option("--work", args->work, "scratch folder: new, empty, or this bench's from an earlier run")
+      ->capture_default_str();
   cmd->callback([args, &exit_code] { exit_code = RunBenchImport(*args); });
 }
 

@@ -85,15 +85,16 @@ std::vector<map::PoseSet> PoseSets(const TeamMapRequest& request,
                                    const std::vector<map::MapChunk>& chunks) {
   std::vector<map::PoseSet> sets(3);
   for (int i = 0; i < 3; ++i) sets[static_cast<std::size_t>(i)].name = kPoseSetNames[i];
+  std::map<RobotId, std::optional<Pose3>> T_world_odom;  // once per robot, not per chunk
+  for (const RobotDataset& r : request.dataset->robots) T_world_odom[r.id] = WorldFromOdometry(r);
   for (const map::MapChunk& c : chunks) {
     for (const RobotDataset& r : request.dataset->robots) {
       if (r.id != c.robot) continue;
       auto truth = PoseAt(r.groundtruth, c.stamp_s, kEvaluationMaxGap_s);
       auto odometry = PoseAt(r.odometry, c.stamp_s, kEvaluationMaxGap_s);
-      const std::optional<Pose3> T_world_odom = WorldFromOdometry(r);
-      if (!truth.ok() || !odometry.ok() || !T_world_odom) continue;  // not scored: no truth at its stamp
+      if (!truth.ok() || !odometry.ok() || !T_world_odom[r.id]) continue;  // not scored: no truth at its stamp
       sets[0].T_world_keyframe[c.keyframe] = *truth;
-      sets[1].T_world_keyframe[c.keyframe] = *T_world_odom * *odometry;
+      sets[1].T_world_keyframe[c.keyframe] = *T_world_odom[r.id] * *odometry;
       sets[2].T_world_keyframe[c.keyframe] = request.T_world_team * request.estimate.at(c.keyframe);
     }
   }
