@@ -38,30 +38,53 @@ const char* TerminationName(Termination t) {
   return "UNKNOWN";
 }
 
+Status CheckSeparator(const RobotSubgraph& problem, const PoseConstraint& c) {
+  const bool from_own = problem.inner.HasPose(c.from), to_own = problem.inner.HasPose(c.to);
+  const std::string name = KeyToString(c.from) + "->" + KeyToString(c.to);
+  if (from_own == to_own) {
+    return InvalidArgument(fmt::format("separator {} must join one vertex of robot {} to another "
+                                       "robot's vertex", name, problem.robot));
+  }
+  const Key far = from_own ? c.to : c.from;
+  const auto far_robot = KeyRobot(far);
+  if (!far_robot || *far_robot == problem.robot) {
+    return InvalidArgument(fmt::format("separator {} names unknown robot (vertex {})", name, KeyToString(far)));
+  }
+  if (Status st = ValidatePose(c.T_from_to); !st.ok()) {
+    return InvalidArgument(fmt::format("separator {}: {}", name, st.message()));
+  }
+  PoseGraph check;  // the graph's information check, without touching the problem
+  CMAP_RETURN_IF_ERROR(check.AddPose(c.from, Pose3()));
+  CMAP_RETURN_IF_ERROR(check.AddPose(c.to, Pose3()));
+  if (Status st = check.AddConstraint(c); !st.ok()) {
+    return InvalidArgument(fmt::format("separator {}: {}", name, st.message()));
+  }
+  return Status::Ok();
+}
+
+void Agent::State::IndexSeparators() {
+  shared_with.clear();
+  adjacency.clear();
+  neighbour_keys.clear();
+  for (const auto& c : problem.separators) {
+    const bool from_own = problem.inner.HasPose(c.from);
+    const Key far = from_own ? c.to : c.from;
+    const RobotId far_robot = *KeyRobot(far);
+    shared_with[far_robot].insert(from_own ? c.from : c.to);
+    adjacency[far_robot] += 1;
+    neighbour_keys.insert(far);
+  }
+}
+
 StatusOr<std::unique_ptr<Agent>> Agent::Create(RobotSubgraph problem, AgentOptions options,
                                                Transport* transport, std::uint32_t incarnation) {
   std::string why;
   if (!options.IsValid(&why)) return InvalidArgument("agent options: " + why);
   if (transport == nullptr) return InvalidArgument("agent needs a transport");
+  for (const auto& c : problem.separators) CMAP_RETURN_IF_ERROR(CheckSeparator(problem, c));
   auto state = std::make_unique<State>();
-  for (const auto& c : problem.separators) {
-    const bool from_own = problem.inner.HasPose(c.from), to_own = problem.inner.HasPose(c.to);
-    const std::string name = KeyToString(c.from) + "->" + KeyToString(c.to);
-    if (from_own == to_own) {
-      return InvalidArgument(fmt::format("separator {} must join one vertex of robot {} to another "
-                                         "robot's vertex", name, problem.robot));
-    }
-    const Key far = from_own ? c.to : c.from;
-    const auto far_robot = KeyRobot(far);
-    if (!far_robot || *far_robot == problem.robot) {
-      return InvalidArgument(fmt::format("separator {} names unknown robot (vertex {})", name,
-                                         KeyToString(far)));
-    }
-    state->shared_with[*far_robot].insert(from_own ? c.from : c.to);
-    state->adjacency[*far_robot] += 1;
-    state->neighbour_keys.insert(far);
-  }
   state->problem = std::move(problem);
+  state->IndexSeparators();
   state->options = std::move(options);
   state->options.local_solver.max_iterations = state->options.refine_local_iterations;
   state->transport = transport;

@@ -131,8 +131,8 @@ struct AgentSummary {
 class Agent {
  public:
   // Fails (via `status()` of the result) when the subgraph is inconsistent:
-  // a separator that does not touch this robot, names an unknown robot, or
-  // joins two vertices of this robot. `transport` is not owned and must
+  // a separator that does not touch this robot, names an unknown robot,
+  // joins two vertices of this robot, or fails AddSeparator's checks. `transport` is not owned and must
   // outlive the agent.
   static StatusOr<std::unique_ptr<Agent>> Create(RobotSubgraph problem, AgentOptions options,
                                                  Transport* transport,
@@ -149,7 +149,16 @@ class Agent {
   void StartRound();
 
   // Adds a separator (from matching or detection) and starts a new round.
+  // Fails, with the agent unchanged, on a separator that does not join one
+  // own vertex to another robot's, a non-finite pose or an information that
+  // is not finite, symmetric and positive definite.
   Status AddSeparator(const PoseConstraint& separator);
+
+  // Takes out the separator joining `from` and `to` (either direction; an
+  // outlier filter changed its mind) and starts a new round. A neighbour
+  // that shares no separator any more drops out of the schedule. NOT_FOUND
+  // when the agent holds no such separator.
+  Status RemoveSeparator(Key from, Key to);
 
   // Grows the robot's own graph (online mode: the part of the recording
   // played since the last call): new vertices at their initial poses

@@ -308,25 +308,26 @@ void Agent::StartRound() { StartRoundNumber(state_->round + 1); }
 
 Status Agent::AddSeparator(const PoseConstraint& separator) {
   State& s = *state_;
-  const bool from_own = s.problem.inner.HasPose(separator.from);
-  const bool to_own = s.problem.inner.HasPose(separator.to);
-  if (from_own == to_own) return InvalidArgument("separator must join one own vertex to another robot's");
-  const Key far = from_own ? separator.to : separator.from;
-  const auto far_robot = KeyRobot(far);
-  if (!far_robot || *far_robot == s.problem.robot) {
-    return InvalidArgument("separator names unknown robot (vertex " + KeyToString(far) + ")");
-  }
-  CMAP_RETURN_IF_ERROR(ValidatePose(separator.T_from_to));
-  PoseGraph check;  // reuse the graph's information check without touching ours
-  CMAP_RETURN_IF_ERROR(check.AddPose(separator.from, Pose3()));
-  CMAP_RETURN_IF_ERROR(check.AddPose(separator.to, Pose3()));
-  CMAP_RETURN_IF_ERROR(check.AddConstraint(separator));
+  CMAP_RETURN_IF_ERROR(CheckSeparator(s.problem, separator));
   PoseConstraint stored = separator;
   stored.kind = ConstraintKind::kSeparator;
   s.problem.separators.push_back(stored);
-  s.shared_with[*far_robot].insert(from_own ? separator.from : separator.to);
-  s.adjacency[*far_robot] += 1;
-  s.neighbour_keys.insert(far);
+  s.IndexSeparators();
+  StartRound();
+  return Status::Ok();
+}
+
+Status Agent::RemoveSeparator(Key from, Key to) {
+  State& s = *state_;
+  auto& all = s.problem.separators;
+  const auto it = std::find_if(all.begin(), all.end(), [&](const PoseConstraint& c) {
+    return (c.from == from && c.to == to) || (c.from == to && c.to == from);
+  });
+  if (it == all.end()) {
+    return NotFound(fmt::format("no separator {}->{} to remove", KeyToString(from), KeyToString(to)));
+  }
+  all.erase(it);
+  s.IndexSeparators();
   StartRound();
   return Status::Ok();
 }

@@ -12,6 +12,11 @@
 
 namespace cmap::consensus {
 
+// OK when `c` joins one vertex of `problem`'s robot to a vertex of another
+// valid robot with a finite pose and a finite, symmetric, positive-definite
+// information; else INVALID_ARGUMENT naming the separator and the defect.
+Status CheckSeparator(const RobotSubgraph& problem, const PoseConstraint& c);
+
 // What one robot reported for one sweep.
 struct SweepReport {
   double change = 0.0;
@@ -36,6 +41,9 @@ struct Agent::State {
   std::map<RobotId, std::set<Key>> shared_with;  // my vertices each neighbour's separators touch
   std::map<RobotId, int> adjacency;              // my separator count per neighbour
   std::set<Key> neighbour_keys;
+  // Rebuilds the three indices above from problem.separators (each already
+  // passed CheckSeparator).
+  void IndexSeparators();
 
   std::map<Key, Eigen::Matrix3d> relaxed;  // stage 1, own
   std::map<Key, Eigen::Matrix3d> R_star;   // stage-1 rotations projected, own + neighbours

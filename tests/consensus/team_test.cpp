@@ -637,5 +637,64 @@ TEST(Team, SeparatorNamingAnUnknownRobotIsRejected) {
   EXPECT_NE(result.status().message().find("unknown robot"), std::string::npos) << result.status().message();
 }
 
+TEST(Team, ASeparatorWithAnIndefiniteInformationIsRefusedAtCreation) {
+  auto team = Blocks(2);
+  PoseConstraint bad = team[0].separators.front();
+  bad.information(2, 2) = -1.0;
+  team[0].separators.push_back(bad);
+  InProcessBus bus({0, 1});
+  auto agent = Agent::Create(team[0], Full().agent, bus.Endpoint(0));
+  ASSERT_FALSE(agent.ok());
+  EXPECT_NE(agent.status().message().find("separator"), std::string::npos) << agent.status().message();
+}
+
+// A false separator between robots 0 and 1 bends round 1; once both agents
+// take it out (an outlier filter's verdict), round 2 ends on the clean
+// team's centralised optimum, as if it had never been there.
+TEST(Team, RemovingAFalseSeparatorFromBothEndsReachesTheCleanOptimum) {
+  std::vector<RobotSubgraph> team = Blocks(4);
+  const double central = CentralChi2(team);
+  auto shared = std::find_if(team[0].separators.begin(), team[0].separators.end(),
+                             [](const PoseConstraint& c) { return KeyRobot(c.to) == 1 || KeyRobot(c.from) == 1; });
+  ASSERT_NE(shared, team[0].separators.end());
+  PoseConstraint wrong = *shared;
+  wrong.T_from_to = wrong.T_from_to * Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(0.8, Eigen::Vector3d::UnitZ())),
+                                            Eigen::Vector3d(3.0, -2.0, 0.5));
+  wrong.information = 100.0 * Matrix6d::Identity();
+  InProcessBus bus({0, 1, 2, 3});
+  std::vector<std::unique_ptr<Agent>> agents;
+  for (const auto& sub : team) {
+    auto agent = Agent::Create(sub, Full().agent, bus.Endpoint(sub.robot));
+    ASSERT_TRUE(agent.ok()) << agent.status().ToString();
+    agents.push_back(std::move(*agent));
+  }
+  // On a vertex pair of its own, so taking it out cannot take the true one.
+  wrong.to = team[0].inner.HasPose(wrong.from) ? wrong.to + 1 : wrong.to;
+  wrong.from = team[0].inner.HasPose(wrong.from) ? wrong.from : wrong.from + 1;
+  ASSERT_TRUE(agents[0]->AddSeparator(wrong).ok());
+  ASSERT_TRUE(agents[1]->AddSeparator(wrong).ok());
+  double t = 0.0;
+  RunUntilDone(bus, agents, &t);
+  auto gap_of = [&] {
+    std::vector<RobotSubgraph> final_team;
+    for (const auto& a : agents) {
+      RobotSubgraph sub = a->problem();
+      for (const auto& [key, pose] : a->estimate()) EXPECT_TRUE(sub.inner.SetPose(key, pose).ok());
+      std::erase_if(sub.separators, [&](const PoseConstraint& c) { return c.from == wrong.from && c.to == wrong.to; });
+      final_team.push_back(std::move(sub));
+    }
+    return (GraphChi2(*MergeTeam(final_team)) - central) / central;
+  };
+  EXPECT_GT(gap_of(), 1e-2) << "the false separator should have bent round 1";
+  EXPECT_TRUE(agents[0]->RemoveSeparator(wrong.from, wrong.to).ok());
+  EXPECT_TRUE(agents[1]->RemoveSeparator(wrong.to, wrong.from).ok()) << "either direction";
+  EXPECT_EQ(agents[0]->RemoveSeparator(wrong.from, wrong.to).code(), StatusCode::kNotFound);
+  RunUntilDone(bus, agents, &t);
+  for (const auto& a : agents) EXPECT_EQ(a->summary().termination, Termination::kConverged);
+  const double gap = gap_of();
+  EXPECT_LE(gap, 1e-4);
+  EXPECT_GE(gap, -1e-9);
+}
+
 }  // namespace
 }  // namespace cmap::consensus
