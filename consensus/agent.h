@@ -154,8 +154,9 @@ class Agent {
   // is not finite, symmetric and positive definite.
   Status AddSeparator(const PoseConstraint& separator);
 
-  // Takes out the separator joining `from` and `to` (either direction; an
-  // outlier filter changed its mind) and starts a new round. A neighbour
+  // Takes out the separator from `from` to `to` (an outlier filter changed
+  // its mind; separators are identified by their directed vertex pair, as
+  // the peers' topic keys them) and starts a new round. A neighbour
   // that shares no separator any more drops out of the schedule. NOT_FOUND
   // when the agent holds no such separator.
   Status RemoveSeparator(Key from, Key to);

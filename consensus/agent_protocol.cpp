@@ -321,7 +321,7 @@ Status Agent::RemoveSeparator(Key from, Key to) {
   State& s = *state_;
   auto& all = s.problem.separators;
   const auto it = std::find_if(all.begin(), all.end(), [&](const PoseConstraint& c) {
-    return (c.from == from && c.to == to) || (c.from == to && c.to == from);
+    return c.from == from && c.to == to;
   });
   if (it == all.end()) {
     return NotFound(fmt::format("no separator {}->{} to remove", KeyToString(from), KeyToString(to)));

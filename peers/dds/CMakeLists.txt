@@ -39,5 +39,5 @@ cmap_library(cmap_dds
     qos.cpp
     rejection_log.cpp
     samples.cpp
-  DEPS cmap_graph cmap_matching cmap_map cmap_consensus
+  DEPS cmap_graph cmap_matching cmap_map cmap_consensus cmap_outliers
   PRIVATE_DEPS cmap_dds_idl spdlog::spdlog fmt::fmt)

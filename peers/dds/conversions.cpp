@@ -539,4 +539,56 @@ StatusOr<MapTrajectory> FromIdl(const idl::MapTrajectory& t, const ValidationCon
   return out;
 }
 
+idl::OdometryChain ToIdl(const OdometryChainSample& c) {
+  idl::OdometryChain out;
+  out.robot(static_cast<std::uint16_t>(c.chain.robot));
+  out.incarnation(c.incarnation);
+  out.publication(c.publication);
+  out.keys(std::vector<std::uint64_t>(c.chain.keys.begin(), c.chain.keys.end()));
+  out.steps().reserve(c.chain.steps.size());
+  for (const PoseConstraint& step : c.chain.steps) {
+    idl::OdometryStep s;
+    s.from_key(step.from);
+    s.to_key(step.to);
+    s.T_from_to(PoseToIdl(step.T_from_to));
+    const Eigen::Matrix<double, 21, 1> upper = UpperTriangle(step.information);
+    std::copy(upper.data(), upper.data() + 21, s.information_upper().begin());
+    out.steps().push_back(std::move(s));
+  }
+  return out;
+}
+
+StatusOr<OdometryChainSample> FromIdl(const idl::OdometryChain& c, const ValidationContext& context) {
+  if (Status st = CheckRobot(c.robot(), context, "robot"); !st.ok()) {
+    return InvalidArgument("unknown_robot: " + st.message());
+  }
+  if (c.incarnation() == 0) return InvalidArgument("invalid_header: incarnation 0 (incarnations start at 1)");
+  if (c.keys().size() > static_cast<std::size_t>(context.max_trajectory_keys) || c.steps().size() > c.keys().size()) {
+    return InvalidArgument(fmt::format("too_many_keys: {} keys and {} steps, at most {} keys and a step fewer",
+                                       c.keys().size(), c.steps().size(), context.max_trajectory_keys));
+  }
+  OdometryChainSample out;
+  out.incarnation = c.incarnation();
+  out.publication = c.publication();
+  out.chain.robot = c.robot();
+  out.chain.keys.assign(c.keys().begin(), c.keys().end());
+  for (const idl::OdometryStep& s : c.steps()) {
+    PoseConstraint step;
+    step.from = s.from_key();
+    step.to = s.to_key();
+    step.kind = ConstraintKind::kOdometry;
+    auto pose = PoseFromIdl(s.T_from_to(), "odometry step");
+    if (!pose.ok()) return InvalidArgument("invalid_pose: " + pose.status().message());
+    step.T_from_to = *pose;
+    Eigen::Matrix<double, 21, 1> upper;
+    std::copy(s.information_upper().begin(), s.information_upper().end(), upper.data());
+    step.information = FromUpperTriangle(upper);
+    out.chain.steps.push_back(step);
+  }
+  if (auto built = outliers::BuildChain(out.chain); !built.ok()) {
+    return InvalidArgument("invalid_chain: " + built.status().message());
+  }
+  return out;
+}
+
 }  // namespace cmap::peers

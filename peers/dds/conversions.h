@@ -48,6 +48,7 @@ idl::SeparatorConstraint ToIdl(const SeparatorSample& s);
 idl::LandmarkSummary ToIdl(const matching::LandmarkSummary& s);
 idl::MapChunk ToIdl(const map::MapChunk& c);
 idl::MapTrajectory ToIdl(const MapTrajectory& t);
+idl::OdometryChain ToIdl(const OdometryChainSample& c);
 
 // Wire -> plain, validated. The sender of a consensus message must be a
 // known robot other than `context.self`, and every key it carries must be
@@ -89,6 +90,9 @@ StatusOr<map::MapChunk> FromIdl(const idl::MapChunk& c, const ValidationContext&
 // robot_key_mismatch, invalid_pose (non-finite or a quaternion further than
 // 1e-6 from unit norm; accepted ones are normalised), duplicate_key.
 StatusOr<MapTrajectory> FromIdl(const idl::MapTrajectory& t, const ValidationContext& context);
+// Checked as outliers::BuildChain checks a chain, and bounded by
+// max_trajectory_keys.
+StatusOr<OdometryChainSample> FromIdl(const idl::OdometryChain& c, const ValidationContext& context);
 
 // The serialised size of a sample (CDR payload plus the 4-byte
 // encapsulation), the bytes it takes on the wire before RTPS headers.

@@ -91,6 +91,7 @@ int ClaimedRobot(const idl::LandmarkSummary& s) { return s.robot(); }
 int ClaimedRobot(const idl::Sighting& s) { return s.observer(); }
 int ClaimedRobot(const idl::MapChunk& c) { return c.robot(); }
 int ClaimedRobot(const idl::MapTrajectory& t) { return t.robot(); }
+int ClaimedRobot(const idl::OdometryChain& c) { return c.robot(); }
 
 }  // namespace
 
@@ -132,6 +133,7 @@ struct DdsTransport::Impl {
   Channel<idl::LandmarkSummary, idl::LandmarkSummaryPubSubType> landmarks;
   Channel<idl::MapChunk, idl::MapChunkPubSubType> chunks;
   Channel<idl::MapTrajectory, idl::MapTrajectoryPubSubType> trajectories;
+  Channel<idl::OdometryChain, idl::OdometryChainPubSubType> chains;
   int next_consensus_channel = 0;  // round robin, so no topic starves the others
 };
 
@@ -158,7 +160,8 @@ Status DdsTransport::Impl::Open() {
   CMAP_RETURN_IF_ERROR(sightings.Open(participant, pub, sub, SightingsQos(), options));
   CMAP_RETURN_IF_ERROR(landmarks.Open(participant, pub, sub, LandmarksQos(), options));
   CMAP_RETURN_IF_ERROR(chunks.Open(participant, pub, sub, MapChunksQos(), options));
-  return trajectories.Open(participant, pub, sub, MapTrajectoriesQos(), options);
+  CMAP_RETURN_IF_ERROR(trajectories.Open(participant, pub, sub, MapTrajectoriesQos(), options));
+  return chains.Open(participant, pub, sub, OdometryChainsQos(), options);
 }
 
 // The next sample on `channel` that is addressed to this peer and valid;
@@ -283,6 +286,8 @@ void DdsTransport::PublishMapTrajectory(const MapTrajectory& trajectory) {
   impl_->trajectories.Write(ToIdl(trajectory));
 }
 
+void DdsTransport::PublishOdometryChain(const OdometryChainSample& chain) { impl_->chains.Write(ToIdl(chain)); }
+
 namespace {
 template <typename Plain, typename Take>
 std::vector<Plain> TakeAll(Take take) {
@@ -308,6 +313,25 @@ std::vector<MapTrajectory> DdsTransport::TakeMapTrajectories() {
   return TakeAll<MapTrajectory>([this] { return impl_->TakeValid<MapTrajectory>(impl_->trajectories); });
 }
 
+std::vector<OdometryChainSample> DdsTransport::TakeOdometryChains() {
+  return TakeAll<OdometryChainSample>([this] { return impl_->TakeValid<OdometryChainSample>(impl_->chains); });
+}
+
+// Through the wire types and back, with a context that knows every robot:
+// the values a receiver's FromIdl gives, bit for bit.
+PoseConstraint DdsTransport::AsReceived(const PoseConstraint& separator) {
+  const ValidationContext any;
+  const RobotId publisher = KeyRobot(separator.from).value_or(0);
+  auto back = FromIdl(ToIdl(SeparatorSample{separator, publisher, SeparatorOrigin::kGiven, 1.0f}), any);
+  return back.ok() ? back->constraint : separator;
+}
+
+outliers::TrajectoryChain DdsTransport::AsReceived(const outliers::TrajectoryChain& chain) {
+  const ValidationContext any;
+  auto back = FromIdl(ToIdl(OdometryChainSample{chain, 1, 0}), any);
+  return back.ok() ? back->chain : chain;
+}
+
 Status DdsTransport::Rejoin() {
   impl_->Close();
   impl_->live.Clear();
@@ -316,6 +340,7 @@ Status DdsTransport::Rejoin() {
   impl_->landmarks.Republish();
   impl_->chunks.Republish();
   impl_->trajectories.Republish();
+  impl_->chains.Republish();
   return Status::Ok();
 }
 
@@ -328,7 +353,8 @@ std::map<std::string, TopicStats> DdsTransport::stats() const {
           {i.coarse.name(), i.coarse.stats},
           {i.separators.name(), i.separators.stats}, {i.sightings.name(), i.sightings.stats},
           {i.landmarks.name(), i.landmarks.stats},
-          {i.chunks.name(), i.chunks.stats},         {i.trajectories.name(), i.trajectories.stats}};
+          {i.chunks.name(), i.chunks.stats},         {i.trajectories.name(), i.trajectories.stats},
+          {i.chains.name(), i.chains.stats}};
 }
 
 std::uint64_t DdsTransport::samples_rejected() const { return impl_->rejections.total(); }

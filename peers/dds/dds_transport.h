@@ -81,6 +81,18 @@ class DdsTransport : public consensus::Transport {
   // what Rejoin writes again.
   void PublishMapTrajectory(const MapTrajectory& trajectory);
   std::vector<MapTrajectory> TakeMapTrajectories();
+  // Odometry chains for the separators' consistency test, one instance per
+  // robot (the newest replaces the previous one).
+  void PublishOdometryChain(const OdometryChainSample& chain);
+  std::vector<OdometryChainSample> TakeOdometryChains();
+
+  // A separator or chain exactly as every receiver will hold it (quaternion
+  // normalised, information rebuilt from its upper triangle). A robot runs
+  // its consistency test on these forms of its own data, so that it and its
+  // neighbours compute on bit-identical numbers. Invalid input comes back
+  // as given.
+  static PoseConstraint AsReceived(const PoseConstraint& separator);
+  static outliers::TrajectoryChain AsReceived(const outliers::TrajectoryChain& chain);
 
   // Leaves the domain and joins it again with a new participant, then
   // writes again every separator, landmark summary and map chunk published

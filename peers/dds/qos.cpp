@@ -66,6 +66,8 @@ TopicQos SightingsQos() { return {"cmap/sightings", true, 1, false}; }
 TopicQos MapChunksQos() { return {"cmap/map_chunks", true, 1, false}; }
 // Keep-last 1 per robot: a late joiner needs only the newest poses.
 TopicQos MapTrajectoriesQos() { return {"cmap/map_trajectories", true, 1, false}; }
+// Keep-last 1 per robot: a chain only grows, the newest holds the older.
+TopicQos OdometryChainsQos() { return {"cmap/odometry_chains", true, 1, false}; }
 
 std::string ParticipantName(RobotId robot) { return kParticipantPrefix + std::to_string(robot); }
 

@@ -34,6 +34,7 @@ TopicQos SeparatorsQos();
 TopicQos SightingsQos();
 TopicQos MapChunksQos();
 TopicQos MapTrajectoriesQos();
+TopicQos OdometryChainsQos();
 
 // The participant of robot `robot`: named ParticipantName(robot), leases
 // and transports from `options`.

@@ -11,6 +11,7 @@
 #include "geometry/pose3.h"
 #include "graph/key.h"
 #include "graph/pose_graph.h"
+#include "outliers/separator_filter.h"
 
 namespace cmap::peers {
 
@@ -45,6 +46,19 @@ struct MapTrajectory {
   // True when this publication replaces `other` of the same robot: a newer
   // incarnation, or the same one with a higher publication number.
   bool NewerThan(const MapTrajectory& other) const {
+    return incarnation != other.incarnation ? incarnation > other.incarnation
+                                            : publication > other.publication;
+  }
+};
+
+// A robot's odometry chain for the consistency test of its separators
+// (idl::OdometryChain).
+struct OdometryChainSample {
+  outliers::TrajectoryChain chain;
+  std::uint32_t incarnation = 1;
+  std::uint32_t publication = 0;  // +1 per publication within an incarnation
+
+  bool NewerThan(const OdometryChainSample& other) const {
     return incarnation != other.incarnation ? incarnation > other.incarnation
                                             : publication > other.publication;
   }

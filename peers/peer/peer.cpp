@@ -137,7 +137,12 @@ StatusOr<std::unique_ptr<Peer>> Peer::Create(const PeerConfig& config) {
     CMAP_RETURN_IF_ERROR(ResumePlayback(config, *state, &front_end));
   }
   state->incarnation += 1;
+  PeerOutlierOptions outlier_options = config.outliers;
+  if (config.dataset.empty() && !outlier_options.pcm_data) outlier_options.pcm_enabled = false;  // a g2o team's own
+  auto outliers = PeerOutliers::Create(config.robot_id, outlier_options);
+  if (!outliers.ok()) return outliers.status();
   std::unique_ptr<Peer> peer(new Peer(config, std::move(*state), recovered));
+  peer->outliers_ = std::move(*outliers);
   auto stamps = VertexStamps(config, front_end.get());
   if (!stamps.ok()) return stamps.status();
   peer->vertex_stamps_ = std::move(*stamps);
@@ -173,8 +178,10 @@ double Peer::Now() const { return SteadySeconds() - start_time_; }
 // Publishes the separators this robot brought, waits for its neighbours,
 // and creates the agent.
 Status Peer::Start(const std::atomic<bool>& stop) {
-  const RobotSubgraph& problem = state_.problem;
-  const std::size_t own = problem.separators.size() - static_cast<std::size_t>(state_.received_separators);
+  RobotSubgraph& problem = state_.problem;
+  const std::size_t held = problem.separators.size();
+  const auto received = static_cast<std::size_t>(state_.received_separators);
+  const std::size_t own = held > received ? held - received : 0;
   std::set<RobotId> neighbours;
   for (std::size_t i = 0; i < problem.separators.size(); ++i) {
     const PoseConstraint& c = problem.separators[i];
@@ -188,12 +195,24 @@ Status Peer::Start(const std::atomic<bool>& stop) {
   spdlog::info("robot {} incarnation {} ({}): {} poses, {} separators to robots [{}]",
                problem.robot, state_.incarnation, recovered_ ? "recovered from state" : "from data",
                problem.inner.num_poses(), problem.separators.size(), fmt::join(neighbours, ", "));
+  // A recovered graph was tested when it was made.
+  if (!recovered_) problem.inner = outliers_->FilterLoopClosures(problem.inner);
+  for (const PoseConstraint& c : problem.separators) (void)outliers_->AddCandidate(DdsTransport::AsReceived(c));
+  problem.separators.clear();
+  PublishChain();
   while (!stop && Now() < config_.loop.startup_wait_s) {
+    TakeChains();
     const auto live = transport_->LiveRobots();
-    if (std::includes(live.begin(), live.end(), neighbours.begin(), neighbours.end())) break;
+    if (std::includes(live.begin(), live.end(), neighbours.begin(), neighbours.end()) &&
+        outliers_->num_waiting() == 0) {
+      break;
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  spdlog::info("live robots after {:.2f} s: [{}]", Now(), fmt::join(transport_->LiveRobots(), ", "));
+  TakeChains();
+  for (const PoseConstraint& c : outliers_->Update().admit) problem.separators.push_back(c);
+  spdlog::info("live robots after {:.2f} s: [{}]; {} separators kept, {} waiting for a neighbour's odometry chain",
+               Now(), fmt::join(transport_->LiveRobots(), ", "), problem.separators.size(), outliers_->num_waiting());
   PublishSightings();
   auto agent = consensus::Agent::Create(state_.problem, config_.consensus, transport_.get(),
                                         state_.incarnation);
@@ -211,8 +230,6 @@ Status Peer::Start(const std::atomic<bool>& stop) {
 }
 
 void Peer::TakeSeparators() {
-  std::set<std::pair<Key, Key>> known;
-  for (const auto& c : agent_->problem().separators) known.insert(Identity(c));
   const PoseGraph& inner = agent_->problem().inner;
   std::vector<SeparatorSample> samples = transport_->TakeSeparators();
   // Separators to own vertices the playback has not reached yet, retried.
@@ -225,18 +242,64 @@ void Peer::TakeSeparators() {
       pending_separators_.push_back(s);
       continue;
     }
-    if (inner.HasPose(c.from) == inner.HasPose(c.to) || !known.insert(Identity(c)).second) continue;
-    if (Status st = agent_->AddSeparator(c); !st.ok()) {
-      spdlog::warn("separator {}->{} from robot {} not added: {}", KeyToString(c.from),
-                   KeyToString(c.to), s.publisher, st.message());
+    if (inner.HasPose(c.from) == inner.HasPose(c.to)) continue;
+    auto added = outliers_->AddCandidate(c);  // as received: the wire form already
+    if (!added.ok()) {
+      spdlog::warn("separator {}->{} from robot {} refused: {}", KeyToString(c.from), KeyToString(c.to),
+                   s.publisher, added.status().message());
       continue;
     }
-    spdlog::info("added separator {}->{} ({}) from robot {}", KeyToString(c.from),
-                 KeyToString(c.to), SeparatorOriginName(s.origin), s.publisher);
+    if (!*added) continue;
+    spdlog::info("separator {}->{} ({}) from robot {}", KeyToString(c.from), KeyToString(c.to),
+                 SeparatorOriginName(s.origin), s.publisher);
     ++state_.received_separators;
-    dirty_ = true;
-    last_persist_s_ = -1e9;  // a new constraint is persisted at once
   }
+}
+
+void Peer::TakeChains() {
+  for (const OdometryChainSample& chain : transport_->TakeOdometryChains()) outliers_->TakeChain(chain);
+}
+
+// With PCM off no chain is needed, and none is sent.
+void Peer::PublishChain() {
+  if (!outliers_->pcm_enabled()) return;
+  const PoseGraph& inner = agent_ ? agent_->problem().inner : state_.problem.inner;
+  transport_->PublishOdometryChain(outliers_->OwnChain(inner, state_.incarnation));
+}
+
+// One of this robot's own separators (detections of it, team matches) to
+// the consistency test, in the form its neighbours receive it.
+void Peer::Offer(const PoseConstraint& separator) {
+  auto added = outliers_->AddCandidate(DdsTransport::AsReceived(separator));
+  if (!added.ok()) {
+    spdlog::warn("own separator {}->{} refused: {}", KeyToString(separator.from), KeyToString(separator.to),
+                 added.status().message());
+  }
+}
+
+// The agent takes out what the test no longer keeps and adds what it keeps
+// anew; a separator the agent holds already (the same directed vertex pair)
+// is not added twice.
+void Peer::ApplyOutlierDecision() {
+  const auto decision = outliers_->Update();
+  if (decision.admit.empty() && decision.withdraw.empty()) return;
+  for (const PoseConstraint& c : decision.withdraw) {
+    if (Status st = agent_->RemoveSeparator(c.from, c.to); st.ok()) {
+      spdlog::info("withdrew separator {}->{}: no longer pairwise consistent", KeyToString(c.from), KeyToString(c.to));
+    }
+  }
+  std::set<std::pair<Key, Key>> known;
+  for (const auto& c : agent_->problem().separators) known.insert(Identity(c));
+  for (const PoseConstraint& c : decision.admit) {
+    if (!known.insert(Identity(c)).second) continue;
+    if (Status st = agent_->AddSeparator(c); !st.ok()) {
+      spdlog::warn("separator {}->{} not added: {}", KeyToString(c.from), KeyToString(c.to), st.message());
+      continue;
+    }
+    spdlog::info("added separator {}->{}", KeyToString(c.from), KeyToString(c.to));
+  }
+  dirty_ = true;
+  last_persist_s_ = -1e9;  // a changed constraint set is persisted at once
 }
 
 // Own detections, composed by the front end, to their targets.
@@ -254,8 +317,7 @@ void Peer::TakeSightings() {
   if (!front_end_) return;  // a g2o team has no odometry to compose
   sightings.insert(sightings.begin(), pending_sightings_.begin(), pending_sightings_.end());
   pending_sightings_.clear();
-  std::set<std::pair<Key, Key>> known;
-  for (const auto& c : agent_->problem().separators) known.insert(Identity(c));
+  std::set<std::pair<Key, Key>> known;  // in this batch
   for (const mapping::Sighting& s : sightings) {
     auto c = front_end_->ResolveSighting(s);
     if (!c.ok()) {
@@ -268,13 +330,7 @@ void Peer::TakeSightings() {
     }
     if (!known.insert(Identity(*c)).second) continue;
     transport_->PublishSeparator({*c, config_.robot_id, SeparatorOrigin::kDetection, 1.0f});
-    if (Status st = agent_->AddSeparator(*c); !st.ok()) {
-      spdlog::warn("detection {}->{} not added: {}", KeyToString(c->from), KeyToString(c->to), st.message());
-      continue;
-    }
-    spdlog::info("added separator {}->{} (detection of this robot)", KeyToString(c->from), KeyToString(c->to));
-    dirty_ = true;
-    last_persist_s_ = -1e9;
+    Offer(*c);
   }
 }
 
@@ -314,8 +370,9 @@ void Peer::StepPlayback() {
                                           sub.inner.attitude_priors().end());
   if (Status st = agent_->Extend(poses, edges, priors); !st.ok()) {
     spdlog::error("graph up to {:.0f} s of the recording not added: {}", next_epoch_s_, st.message());
-  } else if (map_) {
-    map_->AddOwnKeyframes(OwnStamps(poses));
+  } else {
+    PublishChain();
+    if (map_) map_->AddOwnKeyframes(OwnStamps(poses));
   }
   const std::size_t old_sightings = published_sightings_;
   PublishSightings();
@@ -375,9 +432,7 @@ void Peer::StepTeamMatching() {
       }
       for (const PoseConstraint& c : matched_) {
         transport_->PublishSeparator({c, config_.robot_id, SeparatorOrigin::kMatching, 1.0f});
-        if (Status st = agent_->AddSeparator(c); !st.ok()) {
-          spdlog::warn("matched separator {}->{} not added: {}", KeyToString(c.from), KeyToString(c.to), st.message());
-        }
+        Offer(c);
       }
       spdlog::info("team matching: {} separators ({} more refused by the gate against the team estimate)",
                    matched_.size(), front_end_->stats().team_matches_gated);
@@ -495,6 +550,11 @@ Status Peer::WriteOutputs(bool estimate) {
   r.topics = transport_->stats();
   r.samples_rejected = transport_->samples_rejected();
   r.rejections_by_reason = transport_->rejections_by_reason();
+  r.pcm_enabled = outliers_->pcm_enabled();
+  r.pcm_pairs = outliers_->pairs();
+  r.loop_closures = outliers_->loop_closures();
+  r.pcm_waiting = outliers_->num_waiting();
+  r.chains_refused = outliers_->chains_refused();
   if (map_) r.map = map_->stats();
   if (front_end_) {
     static constexpr const char* kPhase[] = {"off", "waiting_for_round", "collecting_summaries", "matching", "done"};
@@ -515,6 +575,8 @@ Status Peer::Run(const std::atomic<bool>& stop) {
     CMAP_RETURN_IF_ERROR(RejoinAfterStop());
     TakeSeparators();
     TakeSightings();
+    TakeChains();
+    ApplyOutlierDecision();
     WatchMembership();
     StepPlayback();
     StepTeamMatching();

@@ -10,9 +10,17 @@
 // It publishes its separators (durable, for peers that start later), waits
 // up to loop.startup_wait_s for its neighbours, then runs the Agent.
 //
+// Outliers (peer_outliers.h): loop closures are tested against the robot's
+// own odometry before the agent is made; every separator (from the data,
+// the topic, detections, team matching) is a candidate of the robot pair's
+// consistency test, which runs on both robots' odometry chains (published
+// on cmap/odometry_chains at start and whenever the graph grows), and the
+// agent holds exactly the separators it keeps: a later run may withdraw
+// one (Agent::RemoveSeparator) or readmit it.
+//
 // Run loop (one thread): take new separators from the topic (each one that
-// touches this robot and is new is added to the agent, which starts a
-// round), start a new round once the current one is finished if a robot
+// touches this robot and is new becomes a candidate; what the test keeps
+// is added to the agent, which starts a round), start a new round once the current one is finished if a robot
 // that had left the live set came back during it (a paused peer resumed
 // with its old incarnation; a restarted peer's new incarnation and a late
 // starter already make the agents start one), Step the agent with a steady clock,
@@ -37,6 +45,7 @@
 #include <atomic>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <vector>
 
@@ -46,6 +55,7 @@
 #include "peers/dds/dds_transport.h"
 #include "peers/peer/peer_config.h"
 #include "peers/peer/peer_map.h"
+#include "peers/peer/peer_outliers.h"
 #include "peers/peer/peer_outputs.h"
 #include "peers/peer/peer_state.h"
 
@@ -69,6 +79,10 @@ class Peer {
   Peer(PeerConfig config, PeerState state, bool recovered);
   Status Start(const std::atomic<bool>& stop);
   void TakeSeparators();
+  void TakeChains();
+  void PublishChain();
+  void Offer(const PoseConstraint& separator);
+  void ApplyOutlierDecision();
   void PublishSightings();
   std::map<Key, double> OwnStamps(const std::map<Key, Pose3>& poses) const;
   void TakeSightings();
@@ -89,6 +103,8 @@ class Peer {
   bool recovered_ = false;
   std::unique_ptr<DdsTransport> transport_;
   std::unique_ptr<consensus::Agent> agent_;
+  // Every separator passes through it; the agent holds what it keeps.
+  std::optional<PeerOutliers> outliers_;
   // Recording runs only (null for a g2o folder or a recovered state).
   std::unique_ptr<mapping::RobotFrontEnd> front_end_;
   std::map<Key, double> vertex_stamps_;  // the recording's stamp of each own vertex; empty for a g2o team

@@ -116,6 +116,38 @@ void ReadMap(YamlMapReader& r, PeerMapOptions* o) {
       .Optional("max_pending_chunks", &o->max_pending_chunks);
 }
 
+// outliers: {pcm: {enabled, probability, loop_closures}, robust: {kernel, scale}}
+void ReadOutliers(YamlMapReader& r, PeerOutlierOptions* o) {
+  if (Status st = ReadSection(r, "pcm", [&](YamlMapReader& pcm) {
+        pcm.Optional("enabled", &o->pcm_enabled)
+            .Optional("probability", &o->pcm_probability)
+            .Optional("loop_closures", &o->pcm_loop_closures)
+            .Optional("data", &o->pcm_data);
+      });
+      !st.ok()) {
+    r.Fail("pcm", st.message());
+    return;
+  }
+  std::string kernel = "none";
+  double scale = 1.0;
+  bool given = false;
+  if (Status st = ReadSection(r, "robust", [&](YamlMapReader& robust) {
+        given = true;
+        robust.Optional("kernel", &kernel).Optional("scale", &scale);
+      });
+      !st.ok()) {
+    r.Fail("robust", st.message());
+    return;
+  }
+  if (!given) return;
+  auto loss = RobustLoss::Parse(kernel == "none" ? kernel : fmt::format("{}:{}", kernel, scale));
+  if (!loss.ok()) {
+    r.Fail("robust", loss.status().message() + " (kernel: none, huber or cauchy; scale > 0)");
+    return;
+  }
+  o->robust = *loss;
+}
+
 const char* ModeName(consensus::Mode m) { return m == consensus::Mode::kFull ? "full" : "dgs"; }
 const char* WeightsName(ChordalWeights w) {
   return w == ChordalWeights::kInformation ? "information" : "unit";
@@ -150,6 +182,7 @@ bool PeerConfig::IsValid(std::string* why) const {
   if (!g2o_folder.empty() && !dataset.empty()) return fail("data: give g2o_folder or dataset, not both");
   if (!front_end.IsValid(&inner)) return fail(inner);
   if (!map.IsValid(&inner)) return fail(inner);
+  if (!outliers.IsValid(&inner)) return fail(inner);
   return true;
 }
 
@@ -168,6 +201,11 @@ StatusOr<PeerConfig> LoadPeerConfig(const std::string& path) {
   }));
   CMAP_RETURN_IF_ERROR(ReadSection(top, "loop", [&](YamlMapReader& r) { ReadLoop(r, &config.loop); }));
   CMAP_RETURN_IF_ERROR(ReadSection(top, "map", [&](YamlMapReader& r) { ReadMap(r, &config.map); }));
+  CMAP_RETURN_IF_ERROR(ReadSection(top, "outliers", [&](YamlMapReader& r) { ReadOutliers(r, &config.outliers); }));
+  if (config.outliers.robust) {  // over consensus.loss, for these two kinds
+    config.consensus.local_solver.separator_loss = *config.outliers.robust;
+    config.consensus.local_solver.loop_closure_loss = *config.outliers.robust;
+  }
   CMAP_RETURN_IF_ERROR(ReadSection(top, "output", [&](YamlMapReader& r) {
     r.Optional("dir", &config.output_dir);
   }));
@@ -224,7 +262,7 @@ std::string PeerConfigToYaml(const PeerConfig& c) {
       << YAML::Key << "warm_start_rounds" << YAML::Value << a.warm_start_rounds
       << YAML::Key << "resend_interval_s" << YAML::Value << a.resend_interval_s
       << YAML::Key << "silence_timeout_s" << YAML::Value << a.silence_timeout_s
-      << YAML::Key << "loss" << YAML::Value << a.local_solver.separator_loss.ToString()
+      << YAML::Key << "loss" << YAML::Value << a.local_solver.odometry_loss.ToString()
       << YAML::EndMap;
   out << YAML::Key << "loop" << YAML::Value << YAML::BeginMap
       << YAML::Key << "idle_sleep_s" << YAML::Value << c.loop.idle_sleep_s
@@ -243,6 +281,17 @@ std::string PeerConfigToYaml(const PeerConfig& c) {
       << YAML::Key << "elevation_cell_size_m" << YAML::Value << c.map.elevation_cell_size_m
       << YAML::Key << "max_pending_chunks" << YAML::Value << c.map.max_pending_chunks
       << YAML::EndMap;
+  const RobustLoss& robust = c.consensus.local_solver.separator_loss;
+  out << YAML::Key << "outliers" << YAML::Value << YAML::BeginMap
+      << YAML::Key << "pcm" << YAML::Value << YAML::BeginMap
+      << YAML::Key << "enabled" << YAML::Value << c.outliers.pcm_enabled
+      << YAML::Key << "probability" << YAML::Value << c.outliers.pcm_probability
+      << YAML::Key << "loop_closures" << YAML::Value << c.outliers.pcm_loop_closures
+      << YAML::Key << "data" << YAML::Value << c.outliers.pcm_data << YAML::EndMap
+      << YAML::Key << "robust" << YAML::Value << YAML::BeginMap
+      << YAML::Key << "kernel" << YAML::Value
+      << (robust.type == RobustLoss::Type::kHuber ? "huber" : robust.type == RobustLoss::Type::kCauchy ? "cauchy" : "none")
+      << YAML::Key << "scale" << YAML::Value << robust.scale << YAML::EndMap << YAML::EndMap;
   out << YAML::Key << "output" << YAML::Value << YAML::BeginMap << YAML::Key << "dir"
       << YAML::Value << c.output_dir << YAML::EndMap;
   out << YAML::EndMap;

@@ -15,6 +15,10 @@
 //               team_matching_quiet_s, team_matching_timeout_s, playback_rate, online_epoch_s}
 //   map:       PeerMapOptions fields (peer_map.h): {enabled, voxel_size_m,
 //              scan_stride, elevation_cell_size_m, max_pending_chunks}
+//   outliers:  {pcm: {enabled, probability, loop_closures, data},
+//               robust: {kernel: none|huber|cauchy, scale}} (peer_outliers.h);
+//               robust sets stage 3's loss on separators and loop closures,
+//               over consensus.loss (which sets every kind's)
 //   output:    {dir}
 // A key nothing reads is an error naming the key and the file.
 #pragma once
@@ -27,6 +31,7 @@
 #include "mapping/robot_front_end.h"
 #include "peers/dds/dds_options.h"
 #include "peers/peer/peer_map.h"
+#include "peers/peer/peer_outliers.h"
 
 namespace cmap::peers {
 
@@ -66,6 +71,7 @@ struct PeerConfig {
   consensus::AgentOptions consensus;
   PeerLoopOptions loop;
   PeerMapOptions map;               // the team map (recording runs)
+  PeerOutlierOptions outliers;      // PCM on separators and loop closures, stage 3's kernel
   std::string output_dir;           // estimate, status, state and logs
   mapping::FrontEndOptions front_end;  // loaded from front_end_config
 

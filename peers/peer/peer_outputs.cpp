@@ -51,6 +51,46 @@ json MapJson(const PeerMapStats& m, const std::map<std::string, TopicStats>& top
           {"trajectory_bytes_sent", sent("cmap/map_trajectories")}};
 }
 
+json VerdictsJson(const std::vector<outliers::MeasurementVerdict>& verdicts) {
+  json out = json::array();
+  for (const auto& v : verdicts) {
+    out.push_back({{"from", KeyToString(v.measurement.from)},
+                   {"to", KeyToString(v.measurement.to)},
+                   {"from_key", v.measurement.from},
+                   {"to_key", v.measurement.to},
+                   {"verdict", outliers::VerdictName(v.verdict)},
+                   {"consistent_with", v.consistent_with},
+                   {"detail", v.detail}});
+  }
+  return out;
+}
+
+// status.json's "outliers": what the consistency test kept and rejected.
+json OutliersJson(const PeerStatusReport& r) {
+  json pairs = json::array();
+  int rejected = 0;
+  for (const auto& p : r.pcm_pairs) {
+    rejected += static_cast<int>(p.rejected.size());
+    pairs.push_back({{"robots", {p.self, p.other}},
+                     {"chain_known", p.chain_known},
+                     {"candidates", p.candidates},
+                     {"duplicates", p.duplicates},
+                     {"kept", p.kept},
+                     {"rejected", VerdictsJson(p.rejected)},
+                     {"exact", p.exact},
+                     {"runs", p.runs}});
+  }
+  return {{"pcm", r.pcm_enabled},
+          {"separators_rejected", rejected},
+          {"waiting_for_chains", r.pcm_waiting},
+          {"chains_refused", r.chains_refused},
+          {"pairs", pairs},
+          {"loop_closures",
+           {{"tested", r.loop_closures.tested},
+            {"kept", r.loop_closures.kept},
+            {"rejected", VerdictsJson(r.loop_closures.rejected)}}}};
+}
+
 }  // namespace
 
 nlohmann::json FrontEndStatsJson(const mapping::FrontEndStats& f) {
@@ -116,6 +156,7 @@ Status WriteStatusJson(const std::string& path, const PeerStatusReport& r) {
       {"samples_rejected", r.samples_rejected},
       {"rejections_by_reason", r.rejections_by_reason},
       {"topics", TopicsJson(r.topics)}};
+  j["outliers"] = OutliersJson(r);
   if (r.map) j["map"] = MapJson(*r.map, r.topics);
   if (r.front_end) {
     json f = FrontEndStatsJson(*r.front_end);

@@ -22,6 +22,7 @@
 #include "mapping/robot_front_end.h"
 #include "peers/dds/dds_transport.h"
 #include "peers/peer/peer_map.h"
+#include "peers/peer/peer_outliers.h"
 
 namespace cmap::peers {
 
@@ -60,6 +61,12 @@ struct PeerStatusReport {
   std::string front_end_phase;  // empty without a front end
   std::optional<mapping::FrontEndStats> front_end;
   double keyframe_period_s = 0.0;  // the front end's longest time between vertices
+  // The outlier test (peer_outliers.h): per robot pair, and the loop closures.
+  bool pcm_enabled = false;
+  std::vector<outliers::PairState> pcm_pairs;
+  LoopClosureReport loop_closures;
+  int pcm_waiting = 0;
+  int chains_refused = 0;
 };
 
 Status WriteStatusJson(const std::string& path, const PeerStatusReport& report);

@@ -194,7 +194,11 @@ std::string DetectionLine(const SwarmResult& r) {
 }  // namespace
 
 Status EvaluateSwarm(const TeamData& data, const std::vector<PeerOutcome>& peers, SwarmResult* result) {
-  auto merged = data.recording ? MergePeerStates(peers) : MergeSubgraphs(data.team);
+  // The graph the team agreed on (its peers' separators, after their
+  // outlier test), so the reference optimises the same objective; the
+  // data's own graph when a peer left no state.
+  auto merged = MergePeerStates(peers);
+  if (!merged.ok() && !data.recording) merged = MergeSubgraphs(data.team);
   if (!merged.ok()) return merged.status();
   PoseGraph central = *merged;
   // The reference for relative_gap, so solved to the tight default: the

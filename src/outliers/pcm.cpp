@@ -197,4 +197,24 @@ StatusOr<PcmResult> LoopClosureConsistency(RobotId robot, const PoseGraph& inner
   return Run(robot, *chain, robot, *chain, closures, flip, pre, options);
 }
 
+PoseGraph WithoutRejected(const PoseGraph& inner, const PcmResult& result) {
+  const std::vector<const MeasurementVerdict*> rejected = result.Rejected();
+  auto is_rejected = [&](const PoseConstraint& c) {
+    return std::any_of(rejected.begin(), rejected.end(), [&](const MeasurementVerdict* v) {
+      const PoseConstraint& m = v->measurement;
+      return m.from == c.from && m.to == c.to && m.T_from_to.translation == c.T_from_to.translation &&
+             m.T_from_to.rotation.coeffs() == c.T_from_to.rotation.coeffs();
+    });
+  };
+  PoseGraph out;
+  for (const auto& [k, p] : inner.poses()) (void)out.AddPose(k, p);
+  for (const auto& [k, l] : inner.landmarks()) (void)out.AddLandmark(k, l);
+  for (const auto& c : inner.constraints())
+    if (!is_rejected(c)) (void)out.AddConstraint(c);
+  for (const auto& c : inner.landmark_constraints()) (void)out.AddLandmarkConstraint(c);
+  for (const auto& prior : inner.attitude_priors()) (void)out.AddAttitudePrior(prior);
+  for (Key k : inner.fixed()) (void)out.SetFixed(k);
+  return out;
+}
+
 }  // namespace cmap::outliers

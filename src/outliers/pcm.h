@@ -105,4 +105,9 @@ StatusOr<PcmResult> SeparatorConsistency(RobotId robot_a, const OdometryChain& a
 StatusOr<PcmResult> LoopClosureConsistency(RobotId robot, const PoseGraph& inner,
                                            const PcmOptions& options);
 
+// `inner` without those of its constraints that `result` rejected (matched
+// by vertices and pose, exactly); everything else (poses, landmarks, fixed
+// vertices, attitude priors) as it was.
+PoseGraph WithoutRejected(const PoseGraph& inner, const PcmResult& result);
+
 }  // namespace cmap::outliers

@@ -4,29 +4,32 @@
 
 #include <algorithm>
 #include <tuple>
+#include <vector>
 
 #include "graph/information.h"
 
 namespace cmap::outliers {
 namespace {
 
-// The same measurement twice (a sample received again, or both copies of a
-// g2o folder's separator): same direction and vertices, the same pose to
-// 1e-6 m and rad, as team_pcm.cpp and MergeSubgraphs decide it.
-constexpr double kSameMeasurement = 1e-6;
-
+// The same measurement twice (a sample received again): the same vertices
+// in the same direction and the same numbers, bit for bit. Measurements
+// that differ otherwise but run between the same vertices in the same
+// direction (both robots' copies of a g2o folder's separator, rounded
+// differently) are one measurement for PCM: Representative picks one.
 bool SameMeasurement(const PoseConstraint& a, const PoseConstraint& b) {
-  return a.from == b.from && a.to == b.to && TranslationDistance(a.T_from_to, b.T_from_to) <= kSameMeasurement &&
-         RotationAngle(a.T_from_to, b.T_from_to) <= kSameMeasurement;
+  return a.from == b.from && a.to == b.to && a.T_from_to.translation == b.T_from_to.translation &&
+         a.T_from_to.rotation.coeffs() == b.T_from_to.rotation.coeffs() && a.information == b.information;
 }
 
-// A measurement's pose oriented from the lower robot to the higher, as a
-// tuple to order by: the same on both robots of a pair.
-auto OrientedOrder(const PoseConstraint& c) {
+// A measurement's pose oriented from the lower robot to the higher, then
+// its information, as a sequence to order by: the same on both robots.
+std::vector<double> OrientedOrder(const PoseConstraint& c) {
   const bool forward = KeyRobot(c.from).value_or(0) < KeyRobot(c.to).value_or(0);
   const Pose3 T = forward ? c.T_from_to : c.T_from_to.Inverse();
-  return std::make_tuple(T.translation.x(), T.translation.y(), T.translation.z(), T.rotation.x(),
-                         T.rotation.y(), T.rotation.z(), T.rotation.w());
+  std::vector<double> order = {T.translation.x(), T.translation.y(), T.translation.z(), T.rotation.x(),
+                               T.rotation.y(),    T.rotation.z(),    T.rotation.w()};
+  order.insert(order.end(), c.information.data(), c.information.data() + 36);
+  return order;
 }
 
 const PoseConstraint& Representative(const std::vector<PoseConstraint>& measurements) {
@@ -111,13 +114,11 @@ StatusOr<bool> SeparatorFilter::AddCandidate(const PoseConstraint& separator) {
     return InvalidArgument(fmt::format("separator {}->{} does not join robot {} to another robot",
                                        KeyToString(separator.from), KeyToString(separator.to), self_));
   }
-  const bool own_first = *from == self_;
-  const RobotId other = own_first ? *to : *from;
+  const RobotId other = *from == self_ ? *to : *from;
   Pair& pair = pairs_[other];
   pair.state.self = self_;
   pair.state.other = other;
-  auto& list = pair.by_vertices[own_first ? std::make_pair(separator.from, separator.to)
-                                          : std::make_pair(separator.to, separator.from)];
+  auto& list = pair.by_vertices[{separator.from, separator.to}];
   for (const auto& held : list) {
     if (SameMeasurement(held, separator)) return false;
   }
@@ -149,7 +150,7 @@ void SeparatorFilter::Run(RobotId other, Pair* pair, Decision* decision) {
   if (!result.ok()) return;  // only invalid options, refused by Create
   std::map<std::pair<Key, Key>, PoseConstraint> kept;
   for (const PoseConstraint& c : result->Kept()) {
-    kept.emplace(KeyRobot(c.from) == self_ ? std::make_pair(c.from, c.to) : std::make_pair(c.to, c.from), c);
+    kept.emplace(std::make_pair(c.from, c.to), c);
   }
   for (const auto& [vertices, c] : pair->admitted) {
     const auto it = kept.find(vertices);

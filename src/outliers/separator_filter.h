@@ -10,10 +10,12 @@
 // with no third party: PCM's result is a pure function of the chains and
 // the separators, independent of their order and of which robot computes it.
 //
-// Of several measurements joining the same two vertices (a detection by
-// each robot, a match found from both sides) only one takes part: the
-// first in PCM's canonical order, whichever arrived first. The rest are
-// kept as duplicates, never admitted.
+// Of several measurements from the same vertex to the same vertex (both
+// robots' copies of a separator in a g2o folder, a match found twice) only
+// one takes part: the first in PCM's canonical order, whichever arrived
+// first; the rest are duplicates, never admitted. Measurements in opposite
+// directions (each robot detected the other) are two, as the agent holds
+// them (its separators are identified by their directed vertex pair).
 //
 // Rejected separators stay in the filter: a later run (a new separator, a
 // longer chain) can readmit them. Update() says what the consensus agent
@@ -59,7 +61,7 @@ struct PairState {
   RobotId self = 0;
   RobotId other = 0;
   bool chain_known = false;   // the other robot's chain has arrived
-  int candidates = 0;         // distinct vertex pairs
+  int candidates = 0;         // distinct directed vertex pairs
   int duplicates = 0;         // further measurements of a vertex pair, never used
   int kept = 0;
   std::vector<MeasurementVerdict> rejected;  // with their PCM scores
@@ -78,7 +80,7 @@ class SeparatorFilter {
   Status SetChain(const TrajectoryChain& chain);
 
   // A separator between this robot and another. Returns true when it is
-  // new (not the same measurement as one held). Fails on a separator that
+  // new (not the same measurement, bit for bit, as one held). Fails on a separator that
   // does not join one of this robot's vertices to another robot's.
   StatusOr<bool> AddCandidate(const PoseConstraint& separator);
 
@@ -97,7 +99,7 @@ class SeparatorFilter {
 
  private:
   struct Pair {
-    std::map<std::pair<Key, Key>, std::vector<PoseConstraint>> by_vertices;  // oriented self -> other
+    std::map<std::pair<Key, Key>, std::vector<PoseConstraint>> by_vertices;  // (from, to) as given
     std::map<std::pair<Key, Key>, PoseConstraint> admitted;
     PairState state;
     bool dirty = false;

@@ -9,14 +9,6 @@
 namespace cmap::outliers {
 namespace {
 
-using Identity = std::tuple<Key, Key, double, double, double, double, double, double, double>;
-
-Identity IdentityOf(const PoseConstraint& c) {
-  const auto& t = c.T_from_to.translation;
-  const auto& q = c.T_from_to.rotation;
-  return {c.from, c.to, t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()};
-}
-
 // Both robots' copies of a separator are the same measurement when they
 // join the same vertices and agree to 1e-6 m and rad (MergeSubgraphs' rule;
 // upstream files round the two copies differently in the last digit).
@@ -58,18 +50,6 @@ PairReport Report(const PcmResult& r, double cpu_seconds) {
           r.inconsistent + r.invalid, r.invalid, r.exact, cpu_seconds};
 }
 
-// The inner graph without the constraints in `drop`.
-PoseGraph Without(const PoseGraph& g, const std::set<Identity>& drop) {
-  PoseGraph out;
-  for (const auto& [k, p] : g.poses()) (void)out.AddPose(k, p);
-  for (const auto& [k, l] : g.landmarks()) (void)out.AddLandmark(k, l);
-  for (const auto& c : g.constraints())
-    if (!drop.count(IdentityOf(c))) (void)out.AddConstraint(c);
-  for (const auto& c : g.landmark_constraints()) (void)out.AddLandmarkConstraint(c);
-  for (Key k : g.fixed()) (void)out.SetFixed(k);
-  return out;
-}
-
 }  // namespace
 
 StatusOr<TeamPcmReport> FilterTeam(const TeamPcmOptions& options, std::vector<RobotSubgraph>* team) {
@@ -101,7 +81,7 @@ StatusOr<TeamPcmReport> FilterTeam(const TeamPcmOptions& options, std::vector<Ro
       }
     }
   }
-  std::map<RobotId, std::set<Identity>> drop_closures;
+  std::map<RobotId, PcmResult> closure_results;
   if (options.loop_closures) {
     for (const auto& sub : *team) {
       const double start = ThreadCpuSeconds();
@@ -110,17 +90,17 @@ StatusOr<TeamPcmReport> FilterTeam(const TeamPcmOptions& options, std::vector<Ro
       if (result->verdicts.empty()) continue;
       report.loop_closures_total += static_cast<int>(result->verdicts.size());
       report.loop_closures.push_back(Report(*result, ThreadCpuSeconds() - start));
-      for (const auto* v : result->Rejected()) {
-        drop_closures[sub.robot].insert(IdentityOf(v->measurement));
-        report.rejected_loop_closures.push_back(*v);
-      }
+      for (const auto* v : result->Rejected()) report.rejected_loop_closures.push_back(*v);
+      closure_results.emplace(sub.robot, std::move(*result));
     }
   }
   for (auto& sub : *team) {
     std::vector<PoseConstraint> kept;
     for (const auto& c : sub.separators) if (!Contains(drop_separators, c)) kept.push_back(c);
     sub.separators = std::move(kept);
-    if (drop_closures.count(sub.robot)) sub.inner = Without(sub.inner, drop_closures[sub.robot]);
+    if (const auto it = closure_results.find(sub.robot); it != closure_results.end()) {
+      sub.inner = WithoutRejected(sub.inner, it->second);
+    }
   }
   return report;
 }

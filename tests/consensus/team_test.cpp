@@ -686,9 +686,10 @@ TEST(Team, RemovingAFalseSeparatorFromBothEndsReachesTheCleanOptimum) {
     return (GraphChi2(*MergeTeam(final_team)) - central) / central;
   };
   EXPECT_GT(gap_of(), 1e-2) << "the false separator should have bent round 1";
+  EXPECT_EQ(agents[1]->RemoveSeparator(wrong.to, wrong.from).code(), StatusCode::kNotFound) << "directed";
   EXPECT_TRUE(agents[0]->RemoveSeparator(wrong.from, wrong.to).ok());
-  EXPECT_TRUE(agents[1]->RemoveSeparator(wrong.to, wrong.from).ok()) << "either direction";
-  EXPECT_EQ(agents[0]->RemoveSeparator(wrong.from, wrong.to).code(), StatusCode::kNotFound);
+  EXPECT_TRUE(agents[1]->RemoveSeparator(wrong.from, wrong.to).ok());
+  EXPECT_EQ(agents[0]->RemoveSeparator(wrong.from, wrong.to).code(), StatusCode::kNotFound) << "once";
   RunUntilDone(bus, agents, &t);
   for (const auto& a : agents) EXPECT_EQ(a->summary().termination, Termination::kConverged);
   const double gap = gap_of();

@@ -117,21 +117,28 @@ TEST(SeparatorFilter, ALaterRunWithdrawsWhatItNoLongerKeeps) {
   ExpectTheTrueOnes(second.admit, t);
 }
 
-// Two measurements of one vertex pair (each robot found it): one takes part,
-// the same one on both robots whichever arrived first.
-TEST(SeparatorFilter, OfTwoMeasurementsOfOneVertexPairBothRobotsUseTheSameOne) {
+// Two copies of one measurement that differ in the last digits (each robot
+// of a g2o folder holds one): one takes part, the same one on both robots
+// whichever arrived first. The other robot's own measurement of the same
+// vertex pair, in the other direction, is a candidate of its own.
+TEST(SeparatorFilter, OfTwoCopiesOfAMeasurementBothRobotsUseTheSameOne) {
   const TwoRobots t = MakePair(8);
-  PoseConstraint other_view = testing::Reversed(t.inliers[0]);
+  PoseConstraint copy = t.inliers[0];
+  copy.T_from_to.translation.x() += 1e-9;
+  PoseConstraint other_view = testing::Reversed(t.inliers[2]);
   other_view.T_from_to = other_view.T_from_to * ExpSE3((Vector6d() << 0.02, 0, 0, 0, 0, 0.001).finished());
   std::vector<PoseConstraint> one = t.inliers, two = t.inliers;
+  one.push_back(copy);
   one.push_back(other_view);
-  two.insert(two.begin(), other_view);
+  two.insert(two.begin(), copy);
+  two.push_back(other_view);
   SeparatorFilter on_a = FilterFor(0, t, one);
   SeparatorFilter on_b = FilterFor(1, t, two);
   const auto da = on_a.Update(), db = on_b.Update();
-  ExpectTheTrueOnes(da.admit, t);
+  EXPECT_EQ(on_a.Pairs()[0].candidates, 13);
   EXPECT_EQ(on_a.Pairs()[0].duplicates, 1);
   EXPECT_EQ(on_b.Pairs()[0].duplicates, 1);
+  EXPECT_GE(da.admit.size(), 11u);
   std::vector<PoseConstraint> a = da.admit, b = db.admit;
   auto order = [](const PoseConstraint& x, const PoseConstraint& y) { return std::tie(x.from, x.to) < std::tie(y.from, y.to); };
   std::sort(a.begin(), a.end(), order);
@@ -139,7 +146,8 @@ TEST(SeparatorFilter, OfTwoMeasurementsOfOneVertexPairBothRobotsUseTheSameOne) {
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(a[i].from, b[i].from);
-    EXPECT_EQ(a[i].T_from_to.translation, b[i].T_from_to.translation);
+    EXPECT_EQ(a[i].to, b[i].to);
+    EXPECT_EQ(a[i].T_from_to.translation, b[i].T_from_to.translation) << "bit for bit";
   }
 }
 

@@ -19,6 +19,9 @@ cmap_test(peers_peer_faults_test peer_faults_test.cpp DEPS cmap_swarm cmap_dds c
 cmap_test(peers_team_map_over_dds_test team_map_over_dds_test.cpp DEPS cmap_swarm cmap_peer cmap_simulation
           cmap_mapping cmap_map nlohmann_json::nlohmann_json)
 add_dependencies(peers_team_map_over_dds_test cmap-peer)
+# PCM over DDS on a spoiled multi-robot g2o folder.
+cmap_test(peers_peer_outliers_test peer_outliers_test.cpp DEPS cmap_swarm nlohmann_json::nlohmann_json)
+add_dependencies(peers_peer_outliers_test cmap-peer)
 add_dependencies(peers_swarm_test cmap-peer)
 add_dependencies(peers_peer_faults_test cmap-peer)
 # Runs build/bin/cmap map on a short simulated recording.

@@ -2,6 +2,7 @@
 // and rejection of each kind of malformed sample with a message naming the
 // defect. No DDS entities: conversions are pure functions.
 #include "peers/dds/conversions.h"
+#include "peers/dds/dds_transport.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -334,6 +335,67 @@ TEST(Conversions, RejectsMalformedLandmarks) {
   s = ToIdl(Summary());
   s.robot(9);
   EXPECT_THAT(FromIdl(s, Context()).status().message(), HasSubstr("robot 9"));
+}
+
+OdometryChainSample Chain(RobotId robot, int n, std::mt19937& rng) {
+  OdometryChainSample sample;
+  sample.chain.robot = robot;
+  sample.incarnation = 2;
+  sample.publication = 5;
+  for (int k = 0; k < n; ++k) sample.chain.keys.push_back(MakeKey(robot, 3 * k));
+  for (int k = 1; k < n; ++k) {
+    PoseConstraint step;
+    step.from = sample.chain.keys[k - 1];
+    step.to = sample.chain.keys[k];
+    step.T_from_to = RandomPose(rng);
+    step.information = Matrix6d::Identity() * (1.0 + k);
+    sample.chain.steps.push_back(step);
+  }
+  return sample;
+}
+
+TEST(Conversions, OdometryChainRoundTrips) {
+  std::mt19937 rng(3);
+  const OdometryChainSample chain = Chain(1, 6, rng);
+  auto back = FromIdl(ToIdl(chain), Context());
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->chain.keys, chain.chain.keys);
+  EXPECT_EQ(back->incarnation, 2u);
+  EXPECT_EQ(back->publication, 5u);
+  ASSERT_EQ(back->chain.steps.size(), 5u);
+  for (std::size_t i = 0; i < 5; ++i) {
+    EXPECT_EQ(back->chain.steps[i].to, chain.chain.steps[i].to);
+    ExpectPoseNear(back->chain.steps[i].T_from_to, chain.chain.steps[i].T_from_to);
+    EXPECT_EQ(back->chain.steps[i].information, chain.chain.steps[i].information);
+  }
+  EXPECT_EQ(DdsTransport::AsReceived(back->chain).steps[2].T_from_to.translation,
+            back->chain.steps[2].T_from_to.translation) << "the wire form is a fixed point";
+}
+
+TEST(Conversions, RejectsMalformedOdometryChains) {
+  std::mt19937 rng(4);
+  auto reason = [](const idl::OdometryChain& c) { return FromIdl(c, Context()).status().message(); };
+  idl::OdometryChain unknown = ToIdl(Chain(1, 4, rng));
+  unknown.robot(7);
+  EXPECT_THAT(reason(unknown), HasSubstr("unknown_robot"));
+  idl::OdometryChain foreign = ToIdl(Chain(1, 4, rng));
+  foreign.keys()[1] = MakeKey(2, 1);
+  EXPECT_THAT(reason(foreign), HasSubstr("invalid_chain"));
+  idl::OdometryChain skipping = ToIdl(Chain(1, 4, rng));
+  skipping.steps()[0].to_key(skipping.keys()[2]);
+  EXPECT_THAT(reason(skipping), HasSubstr("consecutive"));
+  idl::OdometryChain indefinite = ToIdl(Chain(1, 4, rng));
+  indefinite.steps()[1].information_upper()[0] = -1.0;
+  EXPECT_THAT(reason(indefinite), HasSubstr("invalid_chain"));
+  idl::OdometryChain nan = ToIdl(Chain(1, 4, rng));
+  nan.steps()[1].T_from_to().translation_m()[0] = kNaN;
+  EXPECT_THAT(reason(nan), HasSubstr("invalid_pose"));
+  idl::OdometryChain too_many = ToIdl(Chain(1, 4, rng));
+  for (int k = 0; k < 4; ++k) too_many.steps().push_back(too_many.steps()[0]);
+  EXPECT_THAT(reason(too_many), HasSubstr("too_many_keys"));
+  idl::OdometryChain zero = ToIdl(Chain(1, 4, rng));
+  zero.incarnation(0);
+  EXPECT_THAT(reason(zero), HasSubstr("incarnation 0"));
 }
 
 TEST(Conversions, EmptyTeamAcceptsAnyEncodableRobot) {

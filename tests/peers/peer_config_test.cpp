@@ -67,6 +67,28 @@ TEST(PeerConfig, RejectsUnknownKeysAndBadValues) {
               HasSubstr("robot"));
 }
 
+TEST(PeerConfig, ReadsTheOutliersSection) {
+  auto config = LoadPeerConfig(WriteTemp("outliers.yaml",
+      "robot: {id: 1}\nconsensus: {loss: huber:2}\n"
+      "outliers: {pcm: {enabled: true, probability: 0.99, data: true}, robust: {kernel: cauchy, scale: 0.5}}\n"));
+  ASSERT_TRUE(config.ok()) << config.status().ToString();
+  EXPECT_EQ(config->outliers.pcm_probability, 0.99);
+  EXPECT_TRUE(config->outliers.pcm_data);
+  const SolverOptions& local = config->consensus.local_solver;
+  EXPECT_EQ(local.separator_loss.type, RobustLoss::Type::kCauchy);
+  EXPECT_EQ(local.loop_closure_loss.scale, 0.5);
+  EXPECT_EQ(local.odometry_loss.type, RobustLoss::Type::kHuber) << "consensus.loss for the other kinds";
+  auto again = LoadPeerConfig(WriteTemp("outliers_again.yaml", PeerConfigToYaml(*config)));
+  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  EXPECT_EQ(PeerConfigToYaml(*again), PeerConfigToYaml(*config));
+  EXPECT_THAT(LoadPeerConfig(WriteTemp("p.yaml", "robot: {id: 1}\noutliers: {pcm: {probability: 1.5}}\n"))
+                  .status().message(), HasSubstr("outliers.pcm.probability"));
+  EXPECT_THAT(LoadPeerConfig(WriteTemp("k.yaml", "robot: {id: 1}\noutliers: {robust: {kernel: tukey}}\n"))
+                  .status().message(), HasSubstr("kernel"));
+  EXPECT_THAT(LoadPeerConfig(WriteTemp("u.yaml", "robot: {id: 1}\noutliers: {pcm: {enable: true}}\n"))
+                  .status().message(), HasSubstr("unknown key 'enable'"));
+}
+
 TEST(SwarmScenario, ShippedScenariosLoad) {
   for (const char* name : {"blocks4.yaml", "sphere2500_5.yaml"}) {
     auto s = LoadSwarmScenario((cmap::testing::SourceDir() / "configs/scenarios" / name).string());

@@ -1,0 +1,87 @@
+#include "peers/peer/peer_outliers.h"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "peers/dds/dds_transport.h"
+
+namespace cmap::peers {
+
+bool PeerOutlierOptions::IsValid(std::string* why) const {
+  if (!(pcm_probability > 0.0 && pcm_probability < 1.0)) {
+    if (why) *why = fmt::format("outliers.pcm.probability {} must be in (0, 1)", pcm_probability);
+    return false;
+  }
+  return true;
+}
+
+StatusOr<PeerOutliers> PeerOutliers::Create(RobotId self, const PeerOutlierOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) return InvalidArgument(why);
+  outliers::PcmOptions pcm;
+  pcm.probability = options.pcm_probability;
+  auto filter = outliers::SeparatorFilter::Create(self, pcm);
+  if (!filter.ok()) return filter.status();
+  return PeerOutliers(self, options, std::move(*filter));
+}
+
+PoseGraph PeerOutliers::FilterLoopClosures(const PoseGraph& inner) {
+  if (!options_.pcm_enabled || !options_.pcm_loop_closures) return inner;
+  outliers::PcmOptions pcm;
+  pcm.probability = options_.pcm_probability;
+  auto result = outliers::LoopClosureConsistency(self_, inner, pcm);
+  if (!result.ok()) {
+    spdlog::warn("loop closures not tested for consistency: {}", result.status().message());
+    return inner;
+  }
+  loop_closures_.tested = static_cast<int>(result->verdicts.size());
+  loop_closures_.kept = result->kept;
+  loop_closures_.rejected.clear();
+  for (const auto* v : result->Rejected()) loop_closures_.rejected.push_back(*v);
+  if (loop_closures_.tested > 0) {
+    spdlog::info("loop closures: {} of {} kept by PCM ({} inconsistent, {} invalid)", result->kept,
+                 loop_closures_.tested, result->inconsistent, result->invalid);
+  }
+  return outliers::WithoutRejected(inner, *result);
+}
+
+OdometryChainSample PeerOutliers::OwnChain(const PoseGraph& inner, std::uint32_t incarnation) {
+  OdometryChainSample sample;
+  sample.chain = DdsTransport::AsReceived(outliers::ExtractChain(self_, inner));
+  sample.incarnation = incarnation;
+  sample.publication = ++publication_;
+  if (Status st = filter_.SetChain(sample.chain); !st.ok()) {
+    spdlog::error("own odometry chain refused by the consistency test: {}", st.message());
+  }
+  return sample;
+}
+
+void PeerOutliers::TakeChain(const OdometryChainSample& sample) {
+  const RobotId robot = sample.chain.robot;
+  if (robot == self_) return;
+  if (const auto it = newest_.find(robot); it != newest_.end() && !sample.NewerThan(it->second)) return;
+  if (Status st = filter_.SetChain(sample.chain); !st.ok()) {
+    ++chains_refused_;
+    spdlog::warn("odometry chain of robot {} refused: {}", robot, st.message());
+    return;
+  }
+  newest_.insert_or_assign(robot, sample);
+}
+
+StatusOr<bool> PeerOutliers::AddCandidate(const PoseConstraint& separator) {
+  auto added = filter_.AddCandidate(separator);
+  if (added.ok() && *added && !options_.pcm_enabled) passed_.push_back(separator);
+  return added;
+}
+
+outliers::SeparatorFilter::Decision PeerOutliers::Update() {
+  if (!options_.pcm_enabled) {
+    outliers::SeparatorFilter::Decision decision;
+    decision.admit = std::move(passed_);
+    passed_.clear();
+    return decision;
+  }
+  return filter_.Update();
+}
+
+}  // namespace cmap::peers
