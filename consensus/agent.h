@@ -195,6 +195,7 @@ class Agent {
   void FinishSweep(std::uint32_t sweep, double change, double cost);
   std::map<Key, Pose3> NeighbourPoses() const;
   bool HoldsGauge() const;
+  bool ComponentAnchored() const;
   Status Solve(std::uint32_t sweep, double* change, double* cost);
   void EnterPhase(Phase phase, bool converged);
   void Publish(double change, double cost);

@@ -99,6 +99,7 @@ void Agent::HandleMessage(const Message& message) {
     // it to the schedule: an estimate that overtook it must not.
     peer.in_round = true;
     peer.warm = status->warm;
+    peer.anchored = status->anchored;
     peer.adjacency.clear();
     for (const auto& [r, n] : status->neighbours) peer.adjacency[r] = static_cast<int>(n);
     peer.reports[{h.phase, h.sweep}] = {status->change, status->cost};

@@ -12,13 +12,17 @@
 namespace cmap::consensus {
 namespace {
 
-// The gauge: the holder fixes its lowest vertex unless its graph already has
-// fixed vertices or absolute constraints.
+bool SelfAnchored(const RobotSubgraph& problem) {
+  return !problem.inner.fixed().empty() || problem.inner.HasAbsoluteConstraints();
+}
+
+// The gauge: the holder fixes its lowest vertex unless its connected part of
+// the team is anchored already (fixed vertices or absolute constraints on
+// any of its robots, ComponentAnchored).
 LocalAnchors Anchors(const RobotSubgraph& problem, bool gauge_holder) {
   LocalAnchors anchors;
   anchors.fixed = problem.inner.fixed();
-  if (gauge_holder && anchors.fixed.empty() && !problem.inner.HasAbsoluteConstraints() &&
-      problem.inner.num_poses() > 0) {
+  if (gauge_holder && anchors.fixed.empty() && problem.inner.num_poses() > 0) {
     anchors.fixed.insert(problem.inner.poses().begin()->first);
     anchors.gauge.insert(problem.inner.poses().begin()->first);
   }
@@ -47,7 +51,7 @@ void Relax(double gamma, const std::map<Key, Value>& target, std::map<Key, Value
 
 Status Agent::Solve(std::uint32_t sweep, double* change, double* cost) {
   State& s = *state_;
-  const LocalAnchors anchors = Anchors(s.problem, HoldsGauge());
+  const LocalAnchors anchors = Anchors(s.problem, HoldsGauge() && !ComponentAnchored());
   const bool flagged = s.options.flagged_initialisation;
   auto solved = [&](RobotId n, Phase p) {
     const auto it = s.views[n].sweep.find(p);
@@ -144,6 +148,40 @@ bool Agent::HoldsGauge() const {
     if (s.phase == Phase::kRefine && !view.poses.empty()) return false;
   }
   return true;
+}
+
+// Whether any robot connected to this one through separators (over the
+// robots of this round's schedule, by the adjacency their statuses carry)
+// is anchored: then nobody in the component fixes a gauge vertex. Every
+// member decides it the same way from the same statuses.
+bool Agent::ComponentAnchored() const {
+  const State& s = *state_;
+  const RobotId me = s.problem.robot;
+  std::set<RobotId> members(s.schedule.sequence.begin(), s.schedule.sequence.end());
+  for (RobotId r : s.lost) members.erase(r);
+  auto adjacency_of = [&](RobotId r) -> const std::map<RobotId, int>* {
+    if (r == me) return &s.adjacency;
+    const auto it = s.peers.find(r);
+    return it == s.peers.end() ? nullptr : &it->second.adjacency;
+  };
+  auto anchored = [&](RobotId r) {
+    if (r == me) return SelfAnchored(s.problem);
+    const auto it = s.peers.find(r);
+    return it != s.peers.end() && it->second.anchored;
+  };
+  std::set<RobotId> seen{me};
+  std::vector<RobotId> todo{me};
+  while (!todo.empty()) {
+    const RobotId r = todo.back();
+    todo.pop_back();
+    if (anchored(r)) return true;
+    const auto* row = adjacency_of(r);
+    if (!row) continue;
+    for (const auto& [n, count] : *row) {
+      if (count > 0 && members.count(n) && seen.insert(n).second) todo.push_back(n);
+    }
+  }
+  return false;
 }
 
 std::map<Key, Pose3> Agent::NeighbourPoses() const {
@@ -315,6 +353,7 @@ void Agent::Publish(double change, double cost) {
                                                  : s.options.pose_change_tolerance;
   status.converged = s.phase == Phase::kDone || (s.sweep > 0 && change <= tol);
   status.warm = Warm();
+  status.anchored = SelfAnchored(s.problem);
   status.num_poses = static_cast<std::uint32_t>(s.problem.inner.num_poses());
   status.num_separators = static_cast<std::uint32_t>(s.problem.separators.size());
   for (const auto& [n, count] : s.adjacency) status.neighbours.emplace_back(n, count);

@@ -66,6 +66,7 @@ struct Agent::State {
     std::map<std::pair<Phase, std::uint32_t>, SweepReport> reports;  // this round
     bool in_round = false;  // has said anything in the current round
     bool warm = false;      // its latest status said so
+    bool anchored = false;  // likewise: absolute constraints or fixed vertices
     std::map<std::uint32_t, CoarseContribution> coarse;  // by refine sweep, this round
   };
   std::map<RobotId, PeerView> peers;

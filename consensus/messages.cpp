@@ -50,9 +50,9 @@ std::size_t WireBytes(const Message& m) {
       return kHeaderBytes + kSequenceBytes + v.values.size() * (kKeyBytes + 7 * kDoubleBytes);
     }
     std::size_t operator()(const PeerStatus& v) const {
-      // change, cost (8 each), converged and warm (1 each), sizes (4 + 4),
-      // neighbours (4 + 8 each).
-      return kHeaderBytes + 2 * kDoubleBytes + 2 + 8 + kSequenceBytes + v.neighbours.size() * 8;
+      // change, cost (8 each), converged, warm and anchored (1 each), sizes
+      // (4 + 4), neighbours (4 + 8 each).
+      return kHeaderBytes + 2 * kDoubleBytes + 3 + 8 + kSequenceBytes + v.neighbours.size() * 8;
     }
     std::size_t operator()(const CoarseContribution& v) const {
       // Five sequences: pinned, block rows and cols (keys), 36 doubles a

@@ -63,6 +63,10 @@ struct PeerStatus {
   // has no neighbour robot it did not have then: a round in which every live
   // agent is warm starts at stage 3 (AgentOptions::warm_start_rounds).
   bool warm = false;
+  // The sender's graph has absolute constraints or fixed vertices: its
+  // connected part of the team needs no gauge vertex (one anchor per
+  // connected team, as SolvePoseGraph anchors a graph).
+  bool anchored = false;
   std::uint32_t num_poses = 0;
   std::uint32_t num_separators = 0;
   // Separator counts to each neighbour robot, so every agent can compute the

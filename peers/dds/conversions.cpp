@@ -178,6 +178,7 @@ idl::PeerStatus ToIdl(const consensus::PeerStatus& m, std::uint16_t destination)
   out.cost(m.cost);
   out.converged(m.converged);
   out.warm(m.warm);
+  out.anchored(m.anchored);
   out.num_poses(m.num_poses);
   out.num_separators(m.num_separators);
   for (const auto& [robot, count] : m.neighbours) {
@@ -234,6 +235,7 @@ StatusOr<consensus::PeerStatus> FromIdl(const idl::PeerStatus& m,
   out.cost = m.cost();
   out.converged = m.converged();
   out.warm = m.warm();
+  out.anchored = m.anchored();
   out.num_poses = m.num_poses();
   out.num_separators = m.num_separators();
   std::set<RobotId> seen;

@@ -648,6 +648,34 @@ TEST(Team, ASeparatorWithAnIndefiniteInformationIsRefusedAtCreation) {
   EXPECT_NE(agent.status().message().find("separator"), std::string::npos) << agent.status().message();
 }
 
+// Absolute constraints (a GNSS fix, the ENU base node) on a robot that does
+// not hold the gauge: the team is anchored by them alone, as SolvePoseGraph
+// anchors the merged graph, so the lowest robot must not fix a vertex too.
+// The two fixes sit 1.5 m and 0.2 rad off the file's frame, which a second
+// anchor would fight.
+TEST(Team, AbsoluteConstraintsOnANonHolderAnchorTheWholeTeamOnce) {
+  auto team = Blocks(4);
+  const Pose3 offset(Eigen::Quaterniond(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitZ())), Eigen::Vector3d(1.5, -1.0, 0.3));
+  RobotSubgraph& anchored = team[2];
+  const auto& poses = anchored.inner.poses();
+  for (auto it : {poses.begin(), std::prev(poses.end())}) {
+    PoseConstraint fix;
+    fix.from = kEnuBaseKey;
+    fix.to = it->first;
+    fix.kind = ConstraintKind::kAbsolute;
+    fix.T_from_to = offset * it->second;
+    fix.information = 10.0 * Matrix6d::Identity();
+    ASSERT_TRUE(anchored.inner.AddConstraint(fix).ok());
+  }
+  const double central = CentralChi2(team);
+  auto result = RunTeam(team, Full());
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_TRUE(result->converged);
+  const double gap = (GraphChi2(result->estimate) - central) / central;
+  EXPECT_LE(gap, 1e-4) << "final " << GraphChi2(result->estimate) << " centralised " << central;
+  EXPECT_GE(gap, -1e-9) << "below the centralised optimum: the costs disagree";
+}
+
 // A false separator between robots 0 and 1 bends round 1; once both agents
 // take it out (an outlier filter's verdict), round 2 ends on the clean
 // team's centralised optimum, as if it had never been there.
