@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <Eigen/Cholesky>
+#include <cmath>
 #include <chrono>
 #include <unordered_map>
 
@@ -235,6 +236,36 @@ SolverOptions SolverOptions::Centralised() {
   SolverOptions options;
   options.function_tolerance = 1e-6;
   return options;
+}
+
+double RobustCost(const RobustLoss& loss, double s) {
+  switch (loss.type) {
+    case RobustLoss::Type::kNone: return s;
+    case RobustLoss::Type::kHuber: {
+      const double b2 = loss.scale * loss.scale;
+      return s <= b2 ? s : 2.0 * loss.scale * std::sqrt(s) - b2;
+    }
+    case RobustLoss::Type::kCauchy: {
+      const double c2 = loss.scale * loss.scale;
+      return c2 * std::log1p(s / c2);
+    }
+  }
+  return s;
+}
+
+double GraphRobustCost(const PoseGraph& graph, const SolverOptions& options) {
+  PoseGraph rest;  // landmark constraints and attitude priors, least squares
+  for (const auto& [key, pose] : graph.poses()) (void)rest.AddPose(key, pose);
+  for (const auto& [key, landmark] : graph.landmarks()) (void)rest.AddLandmark(key, landmark);
+  for (const auto& lc : graph.landmark_constraints()) (void)rest.AddLandmarkConstraint(lc);
+  for (const auto& prior : graph.attitude_priors()) (void)rest.AddAttitudePrior(prior);
+  double cost = GraphChi2(rest);
+  const Pose3 identity;
+  for (const auto& c : graph.constraints()) {
+    const Pose3& from = c.from == kEnuBaseKey ? identity : graph.pose(c.from);
+    cost += RobustCost(options.LossFor(c.kind), ConstraintChi2(c, from, graph.pose(c.to)));
+  }
+  return cost;
 }
 
 void SolverOptions::SetLoss(const RobustLoss& loss) {

@@ -28,6 +28,11 @@ struct RobustLoss {
   std::string ToString() const;
 };
 
+// Ceres' rho(s) of `loss` at a constraint's chi2 s (its squared whitened
+// error): s for none; Huber s <= b^2 ? s : 2 b sqrt(s) - b^2; Cauchy
+// c^2 log(1 + s / c^2). The solver minimises half the sum of these.
+double RobustCost(const RobustLoss& loss, double s);
+
 enum class InitialGuess {
   kFile,      // the vertices as given
   kOdometry,  // chain odometry from the anchored poses
@@ -71,6 +76,13 @@ struct SolverOptions {
   const RobustLoss& LossFor(ConstraintKind kind) const;
   bool IsValid(std::string* why) const;
 };
+
+// The objective a solve with `options`' losses minimises, doubled (so that
+// with no loss it is GraphChi2): sum over pose constraints of
+// RobustCost(options.LossFor(kind), chi2), plus landmark constraints and
+// attitude priors as least squares. What "the same objective" means when a
+// distributed robust solve is compared with the centralised one.
+double GraphRobustCost(const PoseGraph& graph, const SolverOptions& options);
 
 enum class SolverTermination {
   kConverged,      // a Ceres tolerance was met

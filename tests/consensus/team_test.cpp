@@ -648,6 +648,44 @@ TEST(Team, ASeparatorWithAnIndefiniteInformationIsRefusedAtCreation) {
   EXPECT_NE(agent.status().message().find("separator"), std::string::npos) << agent.status().message();
 }
 
+// A robust kernel on separators and loop closures changes the objective,
+// not the agreement. Huber is convex: the distributed result reaches the
+// centralised optimum of the same robust objective. Cauchy is not, and the
+// two may settle in different minima (the distributed one was 0.3 % lower
+// here): its result must be a minimum of that objective (a centralised solve
+// started from it gains under 1e-4) and no worse than the centralised one.
+TEST(Team, FullModeWithARobustKernelReachesTheCentralisedRobustOptimum) {
+  const auto team = Blocks(4);
+  // Scales well below blocks_world's per-constraint chi2 at its optimum, so both kernels bite.
+  for (const char* kernel : {"huber:0.05", "cauchy:0.05"}) {
+    const RobustLoss loss = *RobustLoss::Parse(kernel);
+    SolverOptions losses;
+    losses.separator_loss = losses.loop_closure_loss = loss;
+    PoseGraph central = *MergeSubgraphs(team);
+    const SolverSummary solved = SolvePoseGraph(losses, &central);
+    ASSERT_TRUE(solved.ok()) << solved.message;
+    const double reference = GraphRobustCost(central, losses);
+    EXPECT_LT(reference, 0.8 * GraphChi2(central)) << kernel << ": the kernel should bite";
+    TeamOptions options = Full();
+    options.agent.local_solver.separator_loss = options.agent.local_solver.loop_closure_loss = loss;
+    auto result = RunTeam(team, options);
+    ASSERT_TRUE(result.ok()) << result.status().ToString();
+    EXPECT_TRUE(result->converged) << kernel;
+    const double cost = GraphRobustCost(result->estimate, losses);
+    const double gap = (cost - reference) / reference;
+    EXPECT_LE(gap, 1e-4) << kernel;
+    if (loss.type == RobustLoss::Type::kHuber) {
+      EXPECT_GE(gap, -1e-9) << kernel << ": below the convex optimum, so the costs disagree";
+      continue;
+    }
+    PoseGraph polished = result->estimate;
+    SolverOptions from_here = losses;
+    from_here.initial_guess = InitialGuess::kFile;
+    ASSERT_TRUE(SolvePoseGraph(from_here, &polished).ok());
+    EXPECT_LE((cost - GraphRobustCost(polished, losses)) / cost, 1e-4) << kernel << ": not a minimum";
+  }
+}
+
 // Absolute constraints (a GNSS fix, the ENU base node) on a robot that does
 // not hold the gauge: the team is anchored by them alone, as SolvePoseGraph
 // anchors the merged graph, so the lowest robot must not fix a vertex too.
