@@ -19,7 +19,8 @@ cmap_benchmark(coarse_solve_benchmark coarse_solve_benchmark.cpp DEPS cmap_conse
 cmap_benchmark(descriptors_benchmark descriptors_benchmark.cpp DEPS cmap_matching cmap_simulation)
 cmap_benchmark(icp_benchmark icp_benchmark.cpp DEPS cmap_matching cmap_simulation)
 cmap_benchmark(map_benchmark map_benchmark.cpp DEPS cmap_map)
+cmap_benchmark(pcm_benchmark pcm_benchmark.cpp DEPS cmap_outliers)
 
 # `cmake --build build --target benchmarks` builds them all.
 add_custom_target(benchmarks DEPENDS local_solve_benchmark coarse_solve_benchmark descriptors_benchmark
-                                     icp_benchmark map_benchmark)
+                                     icp_benchmark map_benchmark pcm_benchmark)
