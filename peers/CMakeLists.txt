@@ -1,4 +1,5 @@
 add_subdirectory(cmap)
 add_subdirectory(dds)
+add_subdirectory(ros2)
 add_subdirectory(peer)
 add_subdirectory(swarm)

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs exactly the Debian 12 packages CMAP needs, and only when one is missing,
 # so a second run costs a dpkg query and nothing else; and the npm packages of
-# the report's browser test (tests/report), when they are not there yet.
+# the report's browser test (tests/report) and of the ROS 2 wire test (tests/ros2),
+# when they are not there yet.
 set -euo pipefail
 
 PACKAGES=(
@@ -48,4 +49,13 @@ report_tests="$(dirname "$0")/../tests/report"
 if [[ ! -f "$report_tests/node_modules/playwright-core/package.json" ]]; then
   echo "deps.sh: npm ci in tests/report (playwright-core)"
   (cd "$report_tests" && npm ci --no-audit --no-fund --loglevel=error)
+fi
+
+# The ROS 2 wire test decodes CMAP's bytes with Foxglove's CDR serialiser and the official
+# ROS 2 message definitions, pinned by tests/ros2/package-lock.json.
+ros2_tests="$(dirname "$0")/../tests/ros2"
+if [[ ! -f "$ros2_tests/node_modules/@foxglove/rosmsg2-serialization/package.json" ||
+      ! -f "$ros2_tests/node_modules/@foxglove/rosmsg-msgs-common/package.json" ]]; then
+  echo "deps.sh: npm ci in tests/ros2 (@foxglove/rosmsg2-serialization, rosmsg-msgs-common)"
+  (cd "$ros2_tests" && npm ci --no-audit --no-fund --loglevel=error)
 fi

@@ -1,0 +1,5 @@
+# ROS 2 on the wire (peers/ros2, idl/ros2). The wire test runs node with the npm packages
+# that scripts/deps.sh installs into tests/ros2/node_modules (never committed).
+cmap_test(ros2_wire_test wire_test.cpp DEPS cmap_ros2_idl nlohmann_json::nlohmann_json)
+target_sources(ros2_wire_test PRIVATE wire_samples.cpp)
+target_include_directories(ros2_wire_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
