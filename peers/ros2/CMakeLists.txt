@@ -31,3 +31,10 @@ add_custom_command(
 add_library(cmap_ros2_idl STATIC ${ros2_idl_outputs})
 target_include_directories(cmap_ros2_idl SYSTEM PUBLIC ${CMAP_ROS2_GEN_DIR})
 target_link_libraries(cmap_ros2_idl PUBLIC fastrtps fastcdr)
+
+# The adapters: ROS 2 messages <-> CMAP's plain types (conversions.h, internal) and the
+# publishers of a robot's topics.
+cmap_library(cmap_ros2
+  SOURCES conversions.cpp
+  DEPS cmap_dataset cmap_io cmap_geometry cmap_common
+  PRIVATE_DEPS cmap_ros2_idl fmt::fmt)

@@ -3,3 +3,4 @@
 cmap_test(ros2_wire_test wire_test.cpp DEPS cmap_ros2_idl nlohmann_json::nlohmann_json)
 target_sources(ros2_wire_test PRIVATE wire_samples.cpp)
 target_include_directories(ros2_wire_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+cmap_test(ros2_conversions_test conversions_test.cpp DEPS cmap_ros2 cmap_ros2_idl)
