@@ -1,4 +1,4 @@
-// cmap: the command-line tool (solve, eval, sim, map, report, bench, swarm, ...).
+// cmap: the command-line tool (solve, eval, sim, map, report, replay, bench, swarm, ...).
 // Robots run cmap-peer; this tool drives, evaluates and benchmarks them.
 #include <CLI/CLI.hpp>
 
@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   cmap::cli::RegisterSwarmCommand(app, exit_code);
   cmap::cli::RegisterMapCommand(app, exit_code);
   cmap::cli::RegisterReportCommand(app, exit_code);
+  cmap::cli::RegisterReplayCommand(app, exit_code);
 
   CLI::App* bench = app.add_subcommand("bench", "Speed and accuracy benchmarks");
   bench->require_subcommand(1);

@@ -2,5 +2,8 @@
 # that scripts/deps.sh installs into tests/ros2/node_modules (never committed).
 cmap_test(ros2_wire_test wire_test.cpp DEPS cmap_ros2_idl nlohmann_json::nlohmann_json)
 target_sources(ros2_wire_test PRIVATE wire_samples.cpp)
-target_include_directories(ros2_wire_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 cmap_test(ros2_conversions_test conversions_test.cpp DEPS cmap_ros2 cmap_ros2_idl)
+cmap_test(ros2_stamp_order_test stamp_order_test.cpp DEPS cmap_ros2)
+# Multi-process: runs build/bin/cmap replay on DDS domain 171 (loopback only).
+cmap_test(ros2_replay_test replay_test.cpp DEPS cmap_ros2_idl cmap_dataset cmap_swarm)
+add_dependencies(ros2_replay_test cmap)

@@ -1,0 +1,64 @@
+// RobotPublisher: one robot's sensor topics written as ROS 2 would (docs/ROS2.md):
+// rt/<robot>/points (sensor_msgs/PointCloud2), rt/<robot>/odom (nav_msgs/Odometry), both
+// reliable, volatile, keep-last 5 (rviz2's defaults), and rt/tf_static
+// (tf2_msgs/TFMessage, transient local). What `cmap replay` publishes a recording with;
+// any ROS 2 node (rviz2, ros2 topic echo) on the same DDS domain receives it.
+//
+// Owns its DDS participant (named "cmap-replay/<robot>"). Writes are asynchronous (large
+// clouds are fragmented off the caller's thread); Flush() waits until readers have them.
+// Not thread-safe: one thread calls every method.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "peers/ros2/ros2_data.h"
+
+namespace cmap::peers::ros2 {
+
+struct RobotPublisherOptions {
+  int domain_id = 0;  // 0..232, as DdsOptions::domain_id
+  // true: UDPv4 on 127.0.0.1 only (tests, one host); false: Fast DDS's builtin transports.
+  bool loopback_only = false;
+};
+
+struct RobotPublisherStats {
+  std::int64_t clouds = 0;
+  std::int64_t odometry = 0;
+  std::int64_t transforms = 0;
+};
+
+class RobotPublisher {
+ public:
+  // Fails when `robot` is not a ROS namespace (topics.h), the domain is out of range, or
+  // Fast DDS cannot create the participant, a topic or a writer.
+  static StatusOr<std::unique_ptr<RobotPublisher>> Create(const std::string& robot,
+                                                          const RobotPublisherOptions& options);
+  ~RobotPublisher();
+  RobotPublisher(const RobotPublisher&) = delete;
+  RobotPublisher& operator=(const RobotPublisher&) = delete;
+
+  // Each fails (INTERNAL) only when Fast DDS refuses the write.
+  Status PublishCloud(const StampedCloud& cloud);
+  Status PublishOdometry(const OdometrySample& odometry);
+  Status PublishStaticTransforms(const std::vector<FrameTransform>& transforms);
+
+  // Waits up to `timeout_s` until the points and the odometry topic each have at least
+  // `readers` matched readers; false on timeout.
+  bool WaitForSubscribers(int readers, double timeout_s);
+  // Waits up to `timeout_s` until matched readers acknowledged every sample; false on timeout.
+  bool Flush(double timeout_s);
+
+  const RobotPublisherStats& stats() const { return stats_; }
+
+ private:
+  struct Impl;
+  explicit RobotPublisher(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+  RobotPublisherStats stats_;
+};
+
+}  // namespace cmap::peers::ros2

@@ -1,0 +1,215 @@
+// `cmap replay` end to end: a subscriber written only against ROS 2's names and types (DDS
+// topics rt/<robot>/points, rt/<robot>/odom, rt/tf_static; types pkg::msg::dds_::Type_;
+// rviz2's QoS: reliable, volatile; tf_static transient local), with none of CMAP's reader
+// code, receives every scan and odometry sample of a small recording with its recorded
+// stamp, frames, points and pose. DDS domain 171, loopback only; the replay process is
+// stopped by its pid whatever happens.
+#include <gtest/gtest.h>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <mutex>
+#include <thread>
+
+#include "io/dataset.h"
+#include "nav_msgsPubSubTypes.h"
+#include "sensor_msgsPubSubTypes.h"
+#include "peers/swarm/process.h"
+#include "test_paths.h"
+#include "tf2_msgsPubSubTypes.h"
+
+namespace cmap {
+namespace {
+
+namespace dds = eprosima::fastdds::dds;
+namespace fs = std::filesystem;
+constexpr int kDomain = 171;
+
+// A recording of robot "rov": 6 scans at 10 Hz (scan 2 with one NaN point) and 31 odometry
+// samples at 50 Hz on a UNIX clock, as cmap sim would write it.
+Dataset WriteRecording(const fs::path& dir) {
+  Dataset d;
+  d.name = "ros2_replay";
+  RobotDataset r;
+  r.name = "rov";
+  r.odom_frame = "rov/odom";
+  r.body_frame = "rov/base_link";
+  r.sensor.frame = "rov/lidar";
+  r.sensor.T_body_sensor = Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY())), {0.3, 0, 1.2});
+  const double t0 = 1700000000.0;
+  for (int i = 0; i <= 30; ++i) {
+    r.odometry.push_back({t0 + 0.02 * i, Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(0.01 * i, Eigen::Vector3d::UnitZ())),
+                                               Eigen::Vector3d(0.05 * i, 0.01 * i, 0.0))});
+  }
+  for (int i = 0; i < 6; ++i) {
+    r.scan_stamps.push_back(t0 + 0.013 + 0.1 * i);
+    r.scan_paths.push_back(ScanPath((dir / "rov").string(), i));
+  }
+  d.robots = {r};
+  EXPECT_TRUE(WriteDatasetMetadata(dir.string(), d).ok());
+  for (int i = 0; i < 6; ++i) {
+    ScanCloud scan;
+    scan.xyz = Eigen::Matrix3Xf::Random(3, 200 + 10 * i) * 20.0f;
+    if (i == 2) scan.xyz(1, 7) = std::nanf("");
+    EXPECT_TRUE(WriteScan(r.scan_paths[i], scan).ok());
+  }
+  return d;
+}
+
+// Takes every sample of one topic as it arrives.
+template <typename Msg>
+class Collector : public dds::DataReaderListener {
+ public:
+  void on_data_available(dds::DataReader* reader) override {
+    Msg msg;
+    dds::SampleInfo info;
+    while (reader->take_next_sample(&msg, &info) == ReturnCode::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      std::lock_guard<std::mutex> lock(mutex_);
+      samples_.push_back(msg);
+    }
+  }
+  std::vector<Msg> samples() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return samples_;
+  }
+
+ private:
+  using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
+  std::mutex mutex_;  // guards samples_
+  std::vector<Msg> samples_;
+};
+
+// A ROS 2 subscriber's side of the domain, spelt out with Fast DDS and the ROS names alone.
+class Ros2Subscriber {
+ public:
+  Ros2Subscriber() {
+    dds::DomainParticipantQos qos;
+    qos.transport().use_builtin_transports = false;
+    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    udp->interfaceWhiteList.emplace_back("127.0.0.1");
+    qos.transport().user_transports.push_back(udp);
+    participant_ = dds::DomainParticipantFactory::get_instance()->create_participant(kDomain, qos);
+    subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+    Read<sensor_msgs::msg::PointCloud2PubSubType>("rt/rov/points", "sensor_msgs::msg::dds_::PointCloud2_", false, &points);
+    Read<nav_msgs::msg::OdometryPubSubType>("rt/rov/odom", "nav_msgs::msg::dds_::Odometry_", false, &odom);
+    Read<tf2_msgs::msg::TFMessagePubSubType>("rt/tf_static", "tf2_msgs::msg::dds_::TFMessage_", true, &tf_static);
+  }
+  ~Ros2Subscriber() {
+    participant_->delete_contained_entities();
+    dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+
+  Collector<sensor_msgs::msg::PointCloud2> points;
+  Collector<nav_msgs::msg::Odometry> odom;
+  Collector<tf2_msgs::msg::TFMessage> tf_static;
+
+ private:
+  // Reliable; volatile or transient local. Keep-last deep enough that the test, not the
+  // history, decides what is counted (rviz2's depth 5 does not affect matching).
+  template <typename PubSubType, typename Listener>
+  void Read(const std::string& topic_name, const std::string& type_name, bool transient_local, Listener* listener) {
+    dds::TypeSupport type(new PubSubType());
+    ASSERT_EQ(type.get_type_name(), type_name);
+    type.register_type(participant_);
+    dds::Topic* topic = participant_->create_topic(topic_name, type_name, dds::TOPIC_QOS_DEFAULT);
+    dds::DataReaderQos qos = dds::DATAREADER_QOS_DEFAULT;
+    qos.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+    qos.durability().kind = transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
+    qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+    qos.history().depth = 100;
+    qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+    ASSERT_NE(subscriber_->create_datareader(topic, qos, listener), nullptr) << topic_name;
+  }
+
+  dds::DomainParticipant* participant_ = nullptr;
+  dds::Subscriber* subscriber_ = nullptr;
+};
+
+double Seconds(const builtin_interfaces::msg::Time& t) { return t.sec() + t.nanosec() * 1e-9; }
+
+// Runs `cmap replay` to its end (at most 30 s); its exit code.
+int RunReplay(const fs::path& data, const std::string& robot, const fs::path& log) {
+  auto replay = peers::ChildProcess::Spawn(
+      {cmap::testing::CmapBinary().string(), "replay", "--data", data.string(), "--robot", robot, "--rate", "4",
+       "--domain", std::to_string(kDomain), "--loopback", "--wait-for-subscribers", "10"},
+      log.string());
+  if (!replay.ok()) return -100;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (replay->Running() && std::chrono::steady_clock::now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  replay->Stop(2.0);
+  return replay->ExitStatus().value_or(-99);
+}
+
+std::string ReadLog(const fs::path& log) {
+  std::ifstream in(log);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(CmapReplay, ARos2SubscriberReceivesEveryScanAndOdometrySampleWithItsStamp) {
+  cmap::testing::ScratchDir dir("ros2_replay");
+  WriteRecording(dir.path() / "data");
+  // As the replay reads it (TUM and calib text round what was written).
+  const StatusOr<Dataset> recording = ReadDataset((dir.path() / "data").string());
+  ASSERT_TRUE(recording.ok()) << recording.status().ToString();
+  const RobotDataset& rov = recording->robots[0];
+  Ros2Subscriber ros;
+  ASSERT_EQ(RunReplay(dir.path() / "data", "rov", dir.path() / "replay.log"), 0) << ReadLog(dir.path() / "replay.log");
+
+  const auto clouds = ros.points.samples();
+  ASSERT_EQ(clouds.size(), rov.scan_stamps.size()) << ReadLog(dir.path() / "replay.log");
+  for (std::size_t i = 0; i < clouds.size(); ++i) {
+    SCOPED_TRACE("scan " + std::to_string(i));
+    EXPECT_NEAR(Seconds(clouds[i].header().stamp()), rov.scan_stamps[i], 1e-6);
+    EXPECT_EQ(clouds[i].header().frame_id(), "rov/lidar");
+    const auto scan = ReadScan(rov.scan_paths[i]);
+    ASSERT_TRUE(scan.ok());
+    const std::uint32_t finite = i == 2 ? scan->xyz.cols() - 1 : scan->xyz.cols();
+    EXPECT_EQ(clouds[i].width() * clouds[i].height(), finite);
+    ASSERT_EQ(clouds[i].data().size(), std::size_t(clouds[i].row_step()) * clouds[i].height());
+    float x0 = 0;
+    std::memcpy(&x0, clouds[i].data().data() + clouds[i].fields()[0].offset(), 4);
+    EXPECT_EQ(clouds[i].fields()[0].name(), "x");
+    EXPECT_EQ(x0, scan->xyz(0, 0));
+  }
+  const auto odom = ros.odom.samples();
+  ASSERT_EQ(odom.size(), rov.odometry.size());
+  for (std::size_t i = 0; i < odom.size(); ++i) {
+    EXPECT_NEAR(Seconds(odom[i].header().stamp()), rov.odometry[i].stamp_s, 1e-6);
+    EXPECT_EQ(odom[i].header().frame_id(), "rov/odom");
+    EXPECT_EQ(odom[i].child_frame_id(), "rov/base_link");
+    EXPECT_EQ(odom[i].pose().pose().position().x(), rov.odometry[i].T_world_body.translation.x());
+    EXPECT_EQ(odom[i].pose().pose().orientation().z(), rov.odometry[i].T_world_body.rotation.z());
+  }
+  const auto tf = ros.tf_static.samples();
+  ASSERT_EQ(tf.size(), 1u);
+  ASSERT_EQ(tf[0].transforms().size(), 1u);
+  EXPECT_EQ(tf[0].transforms()[0].header().frame_id(), "rov/base_link");
+  EXPECT_EQ(tf[0].transforms()[0].child_frame_id(), "rov/lidar");
+  EXPECT_EQ(tf[0].transforms()[0].transform().translation().z(), 1.2);
+  EXPECT_EQ(tf[0].transforms()[0].transform().rotation().y(), rov.sensor.T_body_sensor.rotation.y());
+}
+
+TEST(CmapReplay, AnUnknownRobotIsARuntimeFailure) {
+  cmap::testing::ScratchDir dir("ros2_replay_unknown");
+  WriteRecording(dir.path() / "data");
+  EXPECT_EQ(RunReplay(dir.path() / "data", "nobody", dir.path() / "replay.log"), 1);
+  EXPECT_NE(ReadLog(dir.path() / "replay.log").find("no robot 'nobody'"), std::string::npos)
+      << ReadLog(dir.path() / "replay.log");
+}
+
+}  // namespace
+}  // namespace cmap
