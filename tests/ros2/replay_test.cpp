@@ -16,6 +16,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -23,6 +24,8 @@
 #include <thread>
 
 #include "io/dataset.h"
+#include "simulation/scenario.h"
+#include "simulation/simulator.h"
 #include "nav_msgsPubSubTypes.h"
 #include "sensor_msgsPubSubTypes.h"
 #include "peers/swarm/process.h"
@@ -94,7 +97,7 @@ class Collector : public dds::DataReaderListener {
 // A ROS 2 subscriber's side of the domain, spelt out with Fast DDS and the ROS names alone.
 class Ros2Subscriber {
  public:
-  Ros2Subscriber() {
+  explicit Ros2Subscriber(const std::string& robot) {
     dds::DomainParticipantQos qos;
     qos.transport().use_builtin_transports = false;
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
@@ -102,8 +105,8 @@ class Ros2Subscriber {
     qos.transport().user_transports.push_back(udp);
     participant_ = dds::DomainParticipantFactory::get_instance()->create_participant(kDomain, qos);
     subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
-    Read<sensor_msgs::msg::PointCloud2PubSubType>("rt/rov/points", "sensor_msgs::msg::dds_::PointCloud2_", false, &points);
-    Read<nav_msgs::msg::OdometryPubSubType>("rt/rov/odom", "nav_msgs::msg::dds_::Odometry_", false, &odom);
+    Read<sensor_msgs::msg::PointCloud2PubSubType>("rt/" + robot + "/points", "sensor_msgs::msg::dds_::PointCloud2_", false, &points);
+    Read<nav_msgs::msg::OdometryPubSubType>("rt/" + robot + "/odom", "nav_msgs::msg::dds_::Odometry_", false, &odom);
     Read<tf2_msgs::msg::TFMessagePubSubType>("rt/tf_static", "tf2_msgs::msg::dds_::TFMessage_", true, &tf_static);
   }
   ~Ros2Subscriber() {
@@ -166,7 +169,7 @@ TEST(CmapReplay, ARos2SubscriberReceivesEveryScanAndOdometrySampleWithItsStamp) 
   const StatusOr<Dataset> recording = ReadDataset((dir.path() / "data").string());
   ASSERT_TRUE(recording.ok()) << recording.status().ToString();
   const RobotDataset& rov = recording->robots[0];
-  Ros2Subscriber ros;
+  Ros2Subscriber ros("rov");
   ASSERT_EQ(RunReplay(dir.path() / "data", "rov", dir.path() / "replay.log"), 0) << ReadLog(dir.path() / "replay.log");
 
   const auto clouds = ros.points.samples();
@@ -201,6 +204,37 @@ TEST(CmapReplay, ARos2SubscriberReceivesEveryScanAndOdometrySampleWithItsStamp) 
   EXPECT_EQ(tf[0].transforms()[0].child_frame_id(), "rov/lidar");
   EXPECT_EQ(tf[0].transforms()[0].transform().translation().z(), 1.2);
   EXPECT_EQ(tf[0].transforms()[0].transform().rotation().y(), rov.sensor.T_body_sensor.rotation.y());
+}
+
+// Real-sized clouds (a 16-beam lidar's ~10k points, a stereo camera's coloured ones: tens
+// to hundreds of kilobytes, so fragmented) from 2 s of lunar_team arrive whole.
+TEST(CmapReplay, SimulatedLidarAndColouredStereoCloudsArriveWhole) {
+  cmap::testing::ScratchDir dir("ros2_replay_sim");
+  auto scenario = sim::LoadScenario((cmap::testing::SourceDir() / "configs/scenarios/lunar_team.yaml").string());
+  ASSERT_TRUE(scenario.ok()) << scenario.status().ToString();
+  scenario->duration_s = 2.0;
+  sim::SimulationOptions options;
+  options.out_dir = (dir.path() / "data").string();
+  ASSERT_TRUE(sim::RunSimulation(*scenario, options).ok());
+  const StatusOr<Dataset> recording = ReadDataset(options.out_dir);
+  ASSERT_TRUE(recording.ok()) << recording.status().ToString();
+  for (const char* name : {"reu1", "reu3"}) {
+    SCOPED_TRACE(name);
+    const RobotDataset& robot = *std::find_if(recording->robots.begin(), recording->robots.end(),
+                                              [&](const RobotDataset& r) { return r.name == name; });
+    Ros2Subscriber ros(name);
+    ASSERT_EQ(RunReplay(dir.path() / "data", name, dir.path() / "replay.log"), 0) << ReadLog(dir.path() / "replay.log");
+    const auto clouds = ros.points.samples();
+    ASSERT_EQ(clouds.size(), robot.scan_paths.size()) << ReadLog(dir.path() / "replay.log");
+    for (std::size_t i = 0; i < clouds.size(); ++i) {
+      const auto scan = ReadScan(robot.scan_paths[i]);
+      ASSERT_TRUE(scan.ok());
+      EXPECT_EQ(clouds[i].width(), scan->xyz.cols()) << "scan " << i;
+      EXPECT_EQ(clouds[i].fields().size(), scan->has_rgb() ? 4u : 3u);
+      EXPECT_EQ(clouds[i].data().size(), std::size_t(clouds[i].point_step()) * scan->xyz.cols());
+    }
+    EXPECT_EQ(ros.odom.samples().size(), robot.odometry.size());
+  }
 }
 
 TEST(CmapReplay, AnUnknownRobotIsARuntimeFailure) {
