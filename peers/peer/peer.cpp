@@ -156,6 +156,11 @@ StatusOr<std::unique_ptr<Peer>> Peer::Create(const PeerConfig& config) {
   auto transport = DdsTransport::Create(config.robot_id, peer->state_.team, config.dds);
   if (!transport.ok()) return transport.status();
   peer->transport_ = std::move(*transport);
+  if (config.ros2.enabled) {
+    auto ros2 = PeerRos2Output::Create(config);
+    if (!ros2.ok()) return ros2.status();
+    peer->ros2_ = std::move(*ros2);
+  }
   return peer;
 }
 
@@ -543,6 +548,9 @@ Status Peer::Run(const std::atomic<bool>& stop) {
     } else if (now - last_status_s_ >= config_.loop.status_interval_s) {
       CMAP_RETURN_IF_ERROR(WriteOutputs(false));
       last_status_s_ = now;
+    }
+    if (ros2_) {
+      CMAP_RETURN_IF_ERROR(ros2_->MaybePublish(now, agent_->problem(), agent_->estimate(), vertex_stamps_));
     }
     if (!worked) std::this_thread::sleep_for(std::chrono::duration<double>(config_.loop.idle_sleep_s));
   }

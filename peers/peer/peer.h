@@ -30,7 +30,8 @@
 // published; separators from others to vertices not played yet wait. Team
 // matching follows the end of the recording, as offline; busy until then.
 // A peer restarted from its state does not play on (the state has no
-// front end). A robot that leaves needs no new round: the agent finishes the
+// front end). With ros2.enabled the loop also publishes the estimate as ROS 2 topics
+// (peer_ros2_output.h). A robot that leaves needs no new round: the agent finishes the
 // current one without it and keeps its last estimates.
 #pragma once
 
@@ -47,6 +48,7 @@
 #include "peers/peer/peer_config.h"
 #include "peers/peer/peer_map.h"
 #include "peers/peer/peer_outputs.h"
+#include "peers/peer/peer_ros2_output.h"
 #include "peers/peer/peer_state.h"
 
 namespace cmap::peers {
@@ -101,6 +103,7 @@ class Peer {
   int next_keyframe_ = 0;
   std::vector<PoseConstraint> matched_;
   std::unique_ptr<PeerMap> map_;  // null without a recording or with map.enabled false
+  std::unique_ptr<PeerRos2Output> ros2_;  // null unless ros2.enabled
   std::uint32_t trajectory_publication_ = 0;
   // Online mode (loop.playback_rate > 0).
   double playback_start_s_ = 0.0;  // Now() when the agent started: recording time 0

@@ -116,6 +116,10 @@ void ReadMap(YamlMapReader& r, PeerMapOptions* o) {
       .Optional("max_pending_chunks", &o->max_pending_chunks);
 }
 
+void ReadRos2(YamlMapReader& r, PeerRos2Options* o) {
+  r.Optional("enabled", &o->enabled).Optional("publish_period_s", &o->publish_period_s);
+}
+
 const char* ModeName(consensus::Mode m) { return m == consensus::Mode::kFull ? "full" : "dgs"; }
 const char* WeightsName(ChordalWeights w) {
   return w == ChordalWeights::kInformation ? "information" : "unit";
@@ -150,6 +154,7 @@ bool PeerConfig::IsValid(std::string* why) const {
   if (!g2o_folder.empty() && !dataset.empty()) return fail("data: give g2o_folder or dataset, not both");
   if (!front_end.IsValid(&inner)) return fail(inner);
   if (!map.IsValid(&inner)) return fail(inner);
+  if (!(ros2.publish_period_s > 0.0)) return fail("ros2.publish_period_s must be positive");
   return true;
 }
 
@@ -168,6 +173,7 @@ StatusOr<PeerConfig> LoadPeerConfig(const std::string& path) {
   }));
   CMAP_RETURN_IF_ERROR(ReadSection(top, "loop", [&](YamlMapReader& r) { ReadLoop(r, &config.loop); }));
   CMAP_RETURN_IF_ERROR(ReadSection(top, "map", [&](YamlMapReader& r) { ReadMap(r, &config.map); }));
+  CMAP_RETURN_IF_ERROR(ReadSection(top, "ros2", [&](YamlMapReader& r) { ReadRos2(r, &config.ros2); }));
   CMAP_RETURN_IF_ERROR(ReadSection(top, "output", [&](YamlMapReader& r) {
     r.Optional("dir", &config.output_dir);
   }));
@@ -242,6 +248,10 @@ std::string PeerConfigToYaml(const PeerConfig& c) {
       << YAML::Key << "scan_stride" << YAML::Value << c.map.scan_stride
       << YAML::Key << "elevation_cell_size_m" << YAML::Value << c.map.elevation_cell_size_m
       << YAML::Key << "max_pending_chunks" << YAML::Value << c.map.max_pending_chunks
+      << YAML::EndMap;
+  out << YAML::Key << "ros2" << YAML::Value << YAML::BeginMap
+      << YAML::Key << "enabled" << YAML::Value << c.ros2.enabled
+      << YAML::Key << "publish_period_s" << YAML::Value << c.ros2.publish_period_s
       << YAML::EndMap;
   out << YAML::Key << "output" << YAML::Value << YAML::BeginMap << YAML::Key << "dir"
       << YAML::Value << c.output_dir << YAML::EndMap;

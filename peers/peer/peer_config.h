@@ -15,6 +15,7 @@
 //               team_matching_quiet_s, team_matching_timeout_s, playback_rate, online_epoch_s}
 //   map:       PeerMapOptions fields (peer_map.h): {enabled, voxel_size_m,
 //              scan_stride, elevation_cell_size_m, max_pending_chunks}
+//   ros2:      PeerRos2Options fields: {enabled, publish_period_s}
 //   output:    {dir}
 // A key nothing reads is an error naming the key and the file.
 #pragma once
@@ -55,6 +56,14 @@ struct PeerLoopOptions {
   double online_epoch_s = 30.0;
 };
 
+// What the peer shows a ROS 2 system (peers/ros2/peer_publisher.h, docs/ROS2.md): its
+// optimised path and the map -> <robot>/odom transform, on the domain and transports of
+// `dds`. Off by default: tests and swarms that do not look at it pay nothing.
+struct PeerRos2Options {
+  bool enabled = false;
+  double publish_period_s = 1.0;  // at most this often, while the estimate changes
+};
+
 struct PeerConfig {
   RobotId robot_id = 0;
   std::string robot_name;           // for logs and outputs; default "robot<id>"
@@ -66,6 +75,7 @@ struct PeerConfig {
   consensus::AgentOptions consensus;
   PeerLoopOptions loop;
   PeerMapOptions map;               // the team map (recording runs)
+  PeerRos2Options ros2;
   std::string output_dir;           // estimate, status, state and logs
   mapping::FrontEndOptions front_end;  // loaded from front_end_config
 

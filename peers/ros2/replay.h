@@ -25,7 +25,7 @@ struct ReplayOptions {
   double wait_for_subscribers_s = 0.0;
   // After the last message, wait this long for readers to acknowledge everything.
   double flush_s = 2.0;
-  RobotPublisherOptions dds;
+  Ros2DdsOptions dds;
 };
 
 struct ReplaySummary {

@@ -16,14 +16,9 @@
 
 #include "common/status.h"
 #include "peers/ros2/ros2_data.h"
+#include "peers/ros2/topics.h"
 
 namespace cmap::peers::ros2 {
-
-struct RobotPublisherOptions {
-  int domain_id = 0;  // 0..232, as DdsOptions::domain_id
-  // true: UDPv4 on 127.0.0.1 only (tests, one host); false: Fast DDS's builtin transports.
-  bool loopback_only = false;
-};
 
 struct RobotPublisherStats {
   std::int64_t clouds = 0;
@@ -36,7 +31,7 @@ class RobotPublisher {
   // Fails when `robot` is not a ROS namespace (topics.h), the domain is out of range, or
   // Fast DDS cannot create the participant, a topic or a writer.
   static StatusOr<std::unique_ptr<RobotPublisher>> Create(const std::string& robot,
-                                                          const RobotPublisherOptions& options);
+                                                          const Ros2DdsOptions& options);
   ~RobotPublisher();
   RobotPublisher(const RobotPublisher&) = delete;
   RobotPublisher& operator=(const RobotPublisher&) = delete;

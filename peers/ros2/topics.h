@@ -9,6 +9,14 @@
 
 namespace cmap::peers::ros2 {
 
+// How a ROS 2 participant of CMAP joins the domain.
+struct Ros2DdsOptions {
+  int domain_id = 0;  // 0..232 (ROS_DOMAIN_ID), as DdsOptions::domain_id
+  // true: UDPv4 on 127.0.0.1 only (tests, one host); false: Fast DDS's builtin transports
+  // (shared memory and UDPv4), as ROS 2 nodes use by default.
+  bool loopback_only = false;
+};
+
 // rviz2's display default: reliable, volatile, keep-last 5. tf_static: reliable,
 // transient local, keep-last 1 (a late rviz2 still gets the sensor extrinsic).
 struct Ros2TopicQos {
@@ -17,6 +25,8 @@ struct Ros2TopicQos {
 };
 inline constexpr Ros2TopicQos kSensorQos{false, 5};
 inline constexpr Ros2TopicQos kTfStaticQos{true, 1};
+// rt/tf as tf2's broadcasters publish it: reliable, volatile, keep-last 100.
+inline constexpr Ros2TopicQos kTfQos{false, 100};
 
 inline constexpr const char* kTfTopic = "rt/tf";
 inline constexpr const char* kTfStaticTopic = "rt/tf_static";
@@ -26,5 +36,10 @@ Status CheckRobotNamespace(const std::string& robot);
 // rt/<robot>/points (sensor_msgs/PointCloud2) and rt/<robot>/odom (nav_msgs/Odometry).
 std::string PointsTopic(const std::string& robot);
 std::string OdomTopic(const std::string& robot);
+// rt/<robot>/path (nav_msgs/Path): a peer's optimised trajectory in the map frame.
+std::string PathTopic(const std::string& robot);
+
+// The frame peers' outputs are in (the team's world frame), as SLAM nodes name it.
+inline constexpr const char* kMapFrame = "map";
 
 }  // namespace cmap::peers::ros2

@@ -21,6 +21,9 @@ cmap_test(peers_team_map_over_dds_test team_map_over_dds_test.cpp DEPS cmap_swar
 add_dependencies(peers_team_map_over_dds_test cmap-peer)
 add_dependencies(peers_swarm_test cmap-peer)
 add_dependencies(peers_peer_faults_test cmap-peer)
+# ROS 2 outputs of a peer (domains 172, 173), read by a subscriber of tests/ros2.
+cmap_test(peers_peer_ros2_output_test peer_ros2_output_test.cpp DEPS cmap_peer cmap_swarm cmap_ros2_idl cmap_io)
+add_dependencies(peers_peer_ros2_output_test cmap-peer)
 # Runs build/bin/cmap map on a short simulated recording.
 cmap_test(peers_map_command_test map_command_test.cpp DEPS cmap_swarm cmap_simulation nlohmann_json::nlohmann_json)
 # `cmap map`'s team map end to end: placed three ways, scored and written.

@@ -42,6 +42,9 @@ TEST(PeerConfig, PrintedConfigReadsBackIdentically) {
   config->consensus.gamma = 1.3;
   config->consensus.refine_relative_decrease = 1e-9;
   config->loop.idle_sleep_s = 0.001;
+  EXPECT_FALSE(config->ros2.enabled);  // the shipped configs leave ROS 2 outputs off
+  config->ros2.enabled = true;
+  config->ros2.publish_period_s = 0.25;
   const std::string yaml = PeerConfigToYaml(*config);
   auto again = LoadPeerConfig(WriteTemp("roundtrip.yaml", yaml));
   ASSERT_TRUE(again.ok()) << again.status().ToString() << "\n" << yaml;
@@ -50,6 +53,8 @@ TEST(PeerConfig, PrintedConfigReadsBackIdentically) {
   EXPECT_EQ(again->dds.domain_id, 17);
   EXPECT_EQ(again->consensus.gamma, 1.3);
   EXPECT_EQ(again->consensus.refine_relative_decrease, 1e-9);
+  EXPECT_TRUE(again->ros2.enabled);
+  EXPECT_EQ(again->ros2.publish_period_s, 0.25);
 }
 
 TEST(PeerConfig, RejectsUnknownKeysAndBadValues) {
@@ -63,6 +68,8 @@ TEST(PeerConfig, RejectsUnknownKeysAndBadValues) {
                   .status().message(), HasSubstr("domain_id 240"));
   EXPECT_THAT(LoadPeerConfig(WriteTemp("mode.yaml", "robot: {id: 1}\nconsensus: {mode: fast}\n"))
                   .status().message(), HasSubstr("consensus.mode must be one of full, dgs"));
+  EXPECT_THAT(LoadPeerConfig(WriteTemp("ros2.yaml", "robot: {id: 1}\nros2: {enabled: true, publish_period_s: 0}\n"))
+                  .status().message(), HasSubstr("ros2.publish_period_s must be positive"));
   EXPECT_THAT(LoadPeerConfig(WriteTemp("norobot.yaml", "dds: {domain_id: 2}\n")).status().message(),
               HasSubstr("robot"));
 }

@@ -6,21 +6,11 @@
 // stopped by its pid whatever happens.
 #include <gtest/gtest.h>
 
-#include <fastdds/dds/domain/DomainParticipant.hpp>
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/subscriber/DataReader.hpp>
-#include <fastdds/dds/subscriber/DataReaderListener.hpp>
-#include <fastdds/dds/subscriber/SampleInfo.hpp>
-#include <fastdds/dds/subscriber/Subscriber.hpp>
-#include <fastdds/dds/topic/Topic.hpp>
-#include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
-#include <mutex>
 #include <thread>
 
 #include "io/dataset.h"
@@ -29,13 +19,13 @@
 #include "nav_msgsPubSubTypes.h"
 #include "sensor_msgsPubSubTypes.h"
 #include "peers/swarm/process.h"
+#include "ros2/ros2_subscriber.h"
 #include "test_paths.h"
 #include "tf2_msgsPubSubTypes.h"
 
 namespace cmap {
 namespace {
 
-namespace dds = eprosima::fastdds::dds;
 namespace fs = std::filesystem;
 constexpr int kDomain = 171;
 
@@ -70,74 +60,19 @@ Dataset WriteRecording(const fs::path& dir) {
   return d;
 }
 
-// Takes every sample of one topic as it arrives.
-template <typename Msg>
-class Collector : public dds::DataReaderListener {
- public:
-  void on_data_available(dds::DataReader* reader) override {
-    Msg msg;
-    dds::SampleInfo info;
-    while (reader->take_next_sample(&msg, &info) == ReturnCode::RETCODE_OK) {
-      if (!info.valid_data) continue;
-      std::lock_guard<std::mutex> lock(mutex_);
-      samples_.push_back(msg);
-    }
+// The topics of robot `robot` that `cmap replay` writes, read as ROS 2 would.
+struct ReplayTopics {
+  explicit ReplayTopics(const std::string& robot) : ros(kDomain) {
+    ros.Read<sensor_msgs::msg::PointCloud2PubSubType>("rt/" + robot + "/points", "sensor_msgs::msg::dds_::PointCloud2_",
+                                                     false, &points);
+    ros.Read<nav_msgs::msg::OdometryPubSubType>("rt/" + robot + "/odom", "nav_msgs::msg::dds_::Odometry_", false,
+                                               &odom);
+    ros.Read<tf2_msgs::msg::TFMessagePubSubType>("rt/tf_static", "tf2_msgs::msg::dds_::TFMessage_", true, &tf_static);
   }
-  std::vector<Msg> samples() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return samples_;
-  }
-
- private:
-  using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
-  std::mutex mutex_;  // guards samples_
-  std::vector<Msg> samples_;
-};
-
-// A ROS 2 subscriber's side of the domain, spelt out with Fast DDS and the ROS names alone.
-class Ros2Subscriber {
- public:
-  explicit Ros2Subscriber(const std::string& robot) {
-    dds::DomainParticipantQos qos;
-    qos.transport().use_builtin_transports = false;
-    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-    udp->interfaceWhiteList.emplace_back("127.0.0.1");
-    qos.transport().user_transports.push_back(udp);
-    participant_ = dds::DomainParticipantFactory::get_instance()->create_participant(kDomain, qos);
-    subscriber_ = participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
-    Read<sensor_msgs::msg::PointCloud2PubSubType>("rt/" + robot + "/points", "sensor_msgs::msg::dds_::PointCloud2_", false, &points);
-    Read<nav_msgs::msg::OdometryPubSubType>("rt/" + robot + "/odom", "nav_msgs::msg::dds_::Odometry_", false, &odom);
-    Read<tf2_msgs::msg::TFMessagePubSubType>("rt/tf_static", "tf2_msgs::msg::dds_::TFMessage_", true, &tf_static);
-  }
-  ~Ros2Subscriber() {
-    participant_->delete_contained_entities();
-    dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
-  }
-
-  Collector<sensor_msgs::msg::PointCloud2> points;
-  Collector<nav_msgs::msg::Odometry> odom;
-  Collector<tf2_msgs::msg::TFMessage> tf_static;
-
- private:
-  // Reliable; volatile or transient local. Keep-last deep enough that the test, not the
-  // history, decides what is counted (rviz2's depth 5 does not affect matching).
-  template <typename PubSubType, typename Listener>
-  void Read(const std::string& topic_name, const std::string& type_name, bool transient_local, Listener* listener) {
-    dds::TypeSupport type(new PubSubType());
-    ASSERT_EQ(type.get_type_name(), type_name);
-    type.register_type(participant_);
-    dds::Topic* topic = participant_->create_topic(topic_name, type_name, dds::TOPIC_QOS_DEFAULT);
-    dds::DataReaderQos qos = dds::DATAREADER_QOS_DEFAULT;
-    qos.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
-    qos.durability().kind = transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
-    qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-    qos.history().depth = 100;
-    qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
-    ASSERT_NE(subscriber_->create_datareader(topic, qos, listener), nullptr) << topic_name;
-  }
-
-  dds::DomainParticipant* participant_ = nullptr;
-  dds::Subscriber* subscriber_ = nullptr;
+  ros2_test::Collector<sensor_msgs::msg::PointCloud2> points;
+  ros2_test::Collector<nav_msgs::msg::Odometry> odom;
+  ros2_test::Collector<tf2_msgs::msg::TFMessage> tf_static;
+  ros2_test::Ros2Subscriber ros;  // last: its readers go before the collectors they call
 };
 
 double Seconds(const builtin_interfaces::msg::Time& t) { return t.sec() + t.nanosec() * 1e-9; }
@@ -169,7 +104,7 @@ TEST(CmapReplay, ARos2SubscriberReceivesEveryScanAndOdometrySampleWithItsStamp) 
   const StatusOr<Dataset> recording = ReadDataset((dir.path() / "data").string());
   ASSERT_TRUE(recording.ok()) << recording.status().ToString();
   const RobotDataset& rov = recording->robots[0];
-  Ros2Subscriber ros("rov");
+  ReplayTopics ros("rov");
   ASSERT_EQ(RunReplay(dir.path() / "data", "rov", dir.path() / "replay.log"), 0) << ReadLog(dir.path() / "replay.log");
 
   const auto clouds = ros.points.samples();
@@ -222,7 +157,7 @@ TEST(CmapReplay, SimulatedLidarAndColouredStereoCloudsArriveWhole) {
     SCOPED_TRACE(name);
     const RobotDataset& robot = *std::find_if(recording->robots.begin(), recording->robots.end(),
                                               [&](const RobotDataset& r) { return r.name == name; });
-    Ros2Subscriber ros(name);
+    ReplayTopics ros(name);
     ASSERT_EQ(RunReplay(dir.path() / "data", name, dir.path() / "replay.log"), 0) << ReadLog(dir.path() / "replay.log");
     const auto clouds = ros.points.samples();
     ASSERT_EQ(clouds.size(), robot.scan_paths.size()) << ReadLog(dir.path() / "replay.log");

@@ -1,0 +1,46 @@
+// PeerRos2Output: a peer's estimate shown to ROS 2 (config `ros2:`, peer_config.h): every
+// ros2.publish_period_s, the own optimised vertices as a nav_msgs/Path on rt/<name>/path
+// (map frame, at the vertices' recording stamps, or their key index for a g2o team) and,
+// with a recording, map -> <odom_frame> on rt/tf from the newest stamped vertex and the
+// recording's odometry there (peers/ros2/peer_publisher.h). Not thread-safe: the peer's
+// loop calls it.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+
+#include "common/status.h"
+#include "graph/robot_subgraph.h"
+#include "io/trajectory_io.h"
+#include "peers/peer/peer_config.h"
+#include "peers/ros2/peer_publisher.h"
+
+namespace cmap::peers {
+
+class PeerRos2Output {
+ public:
+  // Joins config.dds's domain (and transports) as a ROS 2 publisher; with a recording,
+  // reads its odometry. Fails for a robot name that is not a ROS namespace, an unreadable
+  // dataset or a robot it does not hold, or a DDS failure.
+  static StatusOr<std::unique_ptr<PeerRos2Output>> Create(const PeerConfig& config);
+
+  // Publishes when publish_period_s passed since the last time (`now_s`: the peer's clock).
+  // `estimate` may hold other robots' poses; only those of `problem.inner` are published.
+  Status MaybePublish(double now_s, const RobotSubgraph& problem, const std::map<Key, Pose3>& estimate,
+                      const std::map<Key, double>& vertex_stamps);
+
+  // The outputs for `estimate`, as MaybePublish writes them (for tests).
+  ros2::PeerRos2Outputs Outputs(const RobotSubgraph& problem, const std::map<Key, Pose3>& estimate,
+                                const std::map<Key, double>& vertex_stamps) const;
+
+ private:
+  PeerRos2Output() = default;
+  std::unique_ptr<ros2::PeerPublisher> publisher_;
+  double period_s_ = 1.0;
+  Trajectory odometry_;  // T_odom_body of the recording; empty for a g2o team
+  std::string odom_frame_;
+  double last_publish_s_ = -1e9;
+};
+
+}  // namespace cmap::peers

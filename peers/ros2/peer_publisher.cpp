@@ -1,0 +1,51 @@
+#include "peers/ros2/peer_publisher.h"
+
+#include "nav_msgsPubSubTypes.h"
+#include "peers/ros2/conversions.h"
+#include "peers/ros2/ros2_participant.h"
+#include "tf2_msgsPubSubTypes.h"
+
+namespace cmap::peers::ros2 {
+
+namespace dds = eprosima::fastdds::dds;
+
+FrameTransform MapToOdom(double stamp_s, const std::string& odom_frame, const Pose3& T_map_body,
+                         const Pose3& T_odom_body) {
+  return {stamp_s, kMapFrame, odom_frame, (T_map_body * T_odom_body.Inverse()).Normalized()};
+}
+
+struct PeerPublisher::Impl {
+  std::unique_ptr<Ros2Participant> participant;
+  dds::DataWriter* path = nullptr;
+  dds::DataWriter* tf = nullptr;
+};
+
+PeerPublisher::PeerPublisher(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+PeerPublisher::~PeerPublisher() = default;
+
+StatusOr<std::unique_ptr<PeerPublisher>> PeerPublisher::Create(const std::string& robot,
+                                                               const Ros2DdsOptions& options) {
+  CMAP_RETURN_IF_ERROR(CheckRobotNamespace(robot));
+  auto impl = std::make_unique<Impl>();
+  auto participant = Ros2Participant::Create("cmap-peer-ros2/" + robot, options);
+  if (!participant.ok()) return participant.status();
+  impl->participant = std::move(*participant);
+  auto path = impl->participant->CreateWriter<nav_msgs::msg::PathPubSubType>(PathTopic(robot), kSensorQos);
+  if (!path.ok()) return path.status();
+  auto tf = impl->participant->CreateWriter<tf2_msgs::msg::TFMessagePubSubType>(kTfTopic, kTfQos);
+  if (!tf.ok()) return tf.status();
+  impl->path = *path;
+  impl->tf = *tf;
+  return std::unique_ptr<PeerPublisher>(new PeerPublisher(std::move(impl)));
+}
+
+Status PeerPublisher::Publish(const PeerRos2Outputs& outputs) {
+  nav_msgs::msg::Path path = ToRos2(outputs.path);
+  if (!impl_->path->write(&path)) return Internal("the path writer refused a path");
+  if (!outputs.T_map_odom) return Status::Ok();
+  tf2_msgs::msg::TFMessage tf = ToRos2(std::vector<FrameTransform>{*outputs.T_map_odom});
+  if (!impl_->tf->write(&tf)) return Internal("the tf writer refused a transform");
+  return Status::Ok();
+}
+
+}  // namespace cmap::peers::ros2

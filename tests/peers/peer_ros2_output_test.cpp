@@ -1,0 +1,118 @@
+// peers/peer/peer_ros2_output: a peer's estimate as ROS 2 sees it. The map -> odom
+// transform is the optimised pose composed with the recording's odometry at the newest
+// vertex; and a running team of cmap-peers with `ros2: {enabled: true}` (domain 172) is
+// received by a subscriber written only against ROS 2's names: each robot's Path holds its
+// estimate.
+#include "peers/peer/peer_ros2_output.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "io/dataset.h"
+#include "io/trajectory_interpolation.h"
+#include "nav_msgsPubSubTypes.h"
+#include "peer_team.h"
+#include "ros2/ros2_subscriber.h"
+#include "test_paths.h"
+#include "tf2_msgsPubSubTypes.h"
+
+namespace cmap::peers {
+namespace {
+
+namespace fs = std::filesystem;
+
+Pose3 Yawed(double yaw, const Eigen::Vector3d& t) {
+  return Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())), t);
+}
+
+// A recording of robot "rov" with odometry only (11 samples, 0.1 s apart, from stamp 100).
+void WriteOdometryRecording(const fs::path& dir) {
+  Dataset d;
+  d.name = "ros2_outputs";
+  RobotDataset r;
+  r.name = "rov";
+  r.odom_frame = "rov/odom";
+  r.body_frame = "rov/base_link";
+  r.sensor.frame = "rov/lidar";
+  for (int i = 0; i <= 10; ++i) r.odometry.push_back({100.0 + 0.1 * i, Yawed(0.05 * i, {0.2 * i, 0.0, 0.0})});
+  d.robots = {r};
+  ASSERT_TRUE(WriteDatasetMetadata(dir.string(), d).ok());
+}
+
+TEST(PeerRos2Output, MapToOdomComposesTheNewestVertexWithTheOdometryThere) {
+  cmap::testing::ScratchDir dir("peer_ros2_output");
+  WriteOdometryRecording(dir.path());
+  PeerConfig config;
+  config.robot_name = "rov";
+  config.dataset = dir.path().string();
+  config.dds.domain_id = 173;
+  config.dds.loopback_only = true;
+  config.ros2.enabled = true;
+  auto output = PeerRos2Output::Create(config);
+  ASSERT_TRUE(output.ok()) << output.status().ToString();
+
+  RobotSubgraph problem;
+  std::map<Key, Pose3> estimate;
+  std::map<Key, double> stamps;
+  for (int i = 0; i < 3; ++i) {
+    const Key key = MakeKey(0, i);
+    ASSERT_TRUE(problem.inner.AddPose(key, Pose3()).ok());
+    estimate[key] = Yawed(0.3 + 0.1 * i, {5.0 + i, 2.0, 0.5});
+    stamps[key] = 100.0 + 0.25 * (2 - i) + 0.05;  // newest stamp first: the path is sorted
+  }
+  estimate[MakeKey(1, 0)] = Pose3();  // another robot's pose: not in this robot's path
+  const ros2::PeerRos2Outputs out = (*output)->Outputs(problem, estimate, stamps);
+  EXPECT_EQ(out.path.frame_id, "map");
+  ASSERT_EQ(out.path.poses.size(), 3u);
+  EXPECT_DOUBLE_EQ(out.path.poses.front().stamp_s, 100.05);
+  EXPECT_DOUBLE_EQ(out.path.poses.back().stamp_s, 100.55);
+  ASSERT_TRUE(out.T_map_odom.has_value());
+  EXPECT_EQ(out.T_map_odom->parent_frame, "map");
+  EXPECT_EQ(out.T_map_odom->child_frame, "rov/odom");
+  EXPECT_DOUBLE_EQ(out.T_map_odom->stamp_s, 100.55);
+  // The vertex at 100.55 is key 0; odometry there lies halfway between samples 5 and 6.
+  const Pose3 T_odom_body = *PoseAt(ReadDataset(dir.path().string())->robots[0].odometry, 100.55, 1.0);
+  const Pose3 T_map_body = out.T_map_odom->T_parent_child * T_odom_body;
+  EXPECT_LT(TranslationDistance(T_map_body, estimate[MakeKey(0, 0)]), 1e-9);
+  EXPECT_LT(RotationAngle(T_map_body, estimate[MakeKey(0, 0)]), 1e-9);
+}
+
+TEST(PeerRos2Output, ARunningTeamsPathsReachARos2Subscriber) {
+  SwarmScenario s;
+  s.g2o_file = cmap::testing::SharedData("multirobot_distributed_mapper/blocks_world/4robots/fullGraph.g2o").string();
+  s.split_robots = 2;
+  const auto data = PrepareTeamData(s, "", (testing::BinaryDir() / "test_peers" / "ros2_outputs_data").string());
+  ASSERT_TRUE(data.ok()) << data.status().ToString();
+  ros2_test::Collector<nav_msgs::msg::Path> paths[2];
+  ros2_test::Collector<tf2_msgs::msg::TFMessage> tf;
+  ros2_test::Ros2Subscriber ros(172);
+  for (int r = 0; r < 2; ++r) {
+    ros.Read<nav_msgs::msg::PathPubSubType>("rt/robot" + std::to_string(r) + "/path", "nav_msgs::msg::dds_::Path_",
+                                            false, &paths[r]);
+  }
+  ros.Read<tf2_msgs::msg::TFMessagePubSubType>("rt/tf", "tf2_msgs::msg::dds_::TFMessage_", false, &tf);
+  testing::PeerTeam team("ros2_outputs", 172, *data, "ros2: {enabled: true, publish_period_s: 0.1}\n");
+  team.StartAll();
+  ASSERT_TRUE(testing::WaitFor([&] { return team.Converged({0, 1}); }, 30.0));
+  for (int r = 0; r < 2; ++r) {
+    SCOPED_TRACE("robot " + std::to_string(r));
+    const auto estimate = ReadTum(team.OutDir(r) + "/estimate.tum");
+    ASSERT_TRUE(estimate.ok()) << estimate.status().ToString();
+    // A path published after the estimate file: the newest, once a period has passed.
+    ASSERT_TRUE(testing::WaitFor([&] { return paths[r].samples().size() >= 2; }, 5.0));
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    const nav_msgs::msg::Path path = paths[r].samples().back();
+    EXPECT_EQ(path.header().frame_id(), "map");
+    ASSERT_EQ(path.poses().size(), estimate->size());
+    for (std::size_t i = 0; i < estimate->size(); ++i) {
+      const auto& p = path.poses()[i].pose().position();
+      EXPECT_NEAR(path.poses()[i].header().stamp().sec(), (*estimate)[i].stamp_s, 1e-9);
+      EXPECT_NEAR(p.x(), (*estimate)[i].T_world_body.translation.x(), 1e-6);
+      EXPECT_NEAR(p.y(), (*estimate)[i].T_world_body.translation.y(), 1e-6);
+    }
+  }
+  EXPECT_TRUE(tf.samples().empty()) << "a g2o team has no odometry, so no map -> odom";
+}
+
+}  // namespace
+}  // namespace cmap::peers
