@@ -45,18 +45,20 @@ int RunReplay(const ReplayArgs& args) {
   InstallSignalHandlers();
   const peers::ros2::ReplayOptions& o = args.options;
   std::cerr << fmt::format("cmap replay: {} of {} on DDS domain {} at {}\n", o.robot, args.data,
-                           o.dds.domain_id, o.rate > 0 ? fmt::format("{}x real time", o.rate) : "full speed");
+                           o.dds.domain_id,
+                           o.rate > 0 ? fmt::format("{}x real time", o.rate) : "full speed");
   const auto summary = peers::ros2::Replay(*dataset, o, &g_stop);
   if (!summary.ok()) {
     std::cerr << "cmap replay: " << summary.status().message() << "\n";
     return 1;
   }
-  std::cout << fmt::format("{} {}: {} clouds ({} non-finite points left out), {} odometry samples in {:.2f} s{}\n",
-                           summary->stopped ? "stopped replaying" : "replayed", o.robot, summary->clouds,
-                           summary->non_finite_points, summary->odometry, summary->wall_s,
-                           o.wait_for_subscribers_s > 0 && !summary->subscribers_matched
-                               ? " (no subscriber had matched when it started)"
-                               : "");
+  std::cout << fmt::format(
+      "{} {}: {} clouds ({} non-finite points left out), {} odometry samples in {:.2f} s{}\n",
+      summary->stopped ? "stopped replaying" : "replayed", o.robot, summary->clouds,
+      summary->non_finite_points, summary->odometry, summary->wall_s,
+      o.wait_for_subscribers_s > 0 && !summary->subscribers_matched
+          ? " (no subscriber had matched when it started)"
+          : "");
   return 0;
 }
 
@@ -65,18 +67,23 @@ int RunReplay(const ReplayArgs& args) {
 void RegisterReplayCommand(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<ReplayArgs>();
   peers::ros2::ReplayOptions& o = args->options;
-  CLI::App* cmd = app.add_subcommand(
-      "replay", "Publish one robot of a recording as ROS 2 topics (rt/<robot>/points, rt/<robot>/odom, rt/tf_static)");
-  cmd->add_option("--data", args->data, "The dataset folder (docs/DATASET.md)")->required()->check(CLI::ExistingDirectory);
+  CLI::App* cmd = app.add_subcommand("replay",
+                                     "Publish one robot of a recording as ROS 2 topics "
+                                     "(rt/<robot>/points, rt/<robot>/odom, rt/tf_static)");
+  cmd->add_option("--data", args->data, "The dataset folder (docs/DATASET.md)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
   cmd->add_option("--robot", o.robot, "The robot to publish, by name")->required();
   cmd->add_option("--rate", o.rate, "Recording seconds per wall second; 0: as fast as possible")
       ->capture_default_str();
-  cmd->add_option("--domain", o.dds.domain_id, "DDS domain id (ROS_DOMAIN_ID)")->check(CLI::Range(0, 232))
+  cmd->add_option("--domain", o.dds.domain_id, "DDS domain id (ROS_DOMAIN_ID)")
+      ->check(CLI::Range(0, 232))
       ->capture_default_str();
   cmd->add_flag("--loopback", o.dds.loopback_only, "UDPv4 on 127.0.0.1 only (one host, tests)");
   cmd->add_option("--wait-for-subscribers", o.wait_for_subscribers_s,
                   "Seconds to wait for a reader of the points and odometry before starting")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->callback([args, &exit_code] { exit_code = RunReplay(*args); });
 }
 

@@ -18,28 +18,32 @@ StatusOr<std::unique_ptr<PeerRos2Output>> PeerRos2Output::Create(const PeerConfi
   if (!config.dataset.empty()) {
     const StatusOr<Dataset> dataset = ReadDataset(config.dataset);
     if (!dataset.ok()) return dataset.status();
-    const auto robot = std::find_if(dataset->robots.begin(), dataset->robots.end(),
-                                    [&](const RobotDataset& r) { return r.name == config.robot_name; });
+    const auto robot =
+        std::find_if(dataset->robots.begin(), dataset->robots.end(),
+                     [&](const RobotDataset& r) { return r.name == config.robot_name; });
     if (robot == dataset->robots.end()) {
       return NotFound(fmt::format("{} has no robot '{}'", config.dataset, config.robot_name));
     }
     out->odometry_ = robot->odometry;
     out->odom_frame_ = robot->odom_frame;
   }
-  auto publisher = ros2::PeerPublisher::Create(config.robot_name, {config.dds.domain_id, config.dds.loopback_only});
+  auto publisher = ros2::PeerPublisher::Create(config.robot_name,
+                                               {config.dds.domain_id, config.dds.loopback_only});
   if (!publisher.ok()) return publisher.status();
   out->publisher_ = std::move(*publisher);
   return out;
 }
 
-ros2::PeerRos2Outputs PeerRos2Output::Outputs(const RobotSubgraph& problem, const std::map<Key, Pose3>& estimate,
+ros2::PeerRos2Outputs PeerRos2Output::Outputs(const RobotSubgraph& problem,
+                                              const std::map<Key, Pose3>& estimate,
                                               const std::map<Key, double>& vertex_stamps) const {
   ros2::PeerRos2Outputs out;
   out.path.frame_id = ros2::kMapFrame;
   for (const auto& [key, pose] : estimate) {
     if (!problem.inner.HasPose(key)) continue;
     const auto stamp = vertex_stamps.find(key);
-    out.path.poses.push_back({stamp != vertex_stamps.end() ? stamp->second : double(KeyIndex(key)), pose});
+    out.path.poses.push_back(
+        {stamp != vertex_stamps.end() ? stamp->second : double(KeyIndex(key)), pose});
   }
   std::sort(out.path.poses.begin(), out.path.poses.end(),
             [](const StampedPose& a, const StampedPose& b) { return a.stamp_s < b.stamp_s; });
@@ -51,12 +55,14 @@ ros2::PeerRos2Outputs PeerRos2Output::Outputs(const RobotSubgraph& problem, cons
   const StatusOr<Pose3> T_odom_body =
       PoseAt(odometry_, newest_stamped->stamp_s, std::numeric_limits<double>::infinity());
   if (T_odom_body.ok()) {
-    out.T_map_odom = ros2::MapToOdom(newest_stamped->stamp_s, odom_frame_, newest_stamped->T_world_body, *T_odom_body);
+    out.T_map_odom = ros2::MapToOdom(newest_stamped->stamp_s, odom_frame_,
+                                     newest_stamped->T_world_body, *T_odom_body);
   }
   return out;
 }
 
-Status PeerRos2Output::MaybePublish(double now_s, const RobotSubgraph& problem, const std::map<Key, Pose3>& estimate,
+Status PeerRos2Output::MaybePublish(double now_s, const RobotSubgraph& problem,
+                                    const std::map<Key, Pose3>& estimate,
                                     const std::map<Key, double>& vertex_stamps) {
   if (now_s - last_publish_s_ < period_s_) return Status::Ok();
   last_publish_s_ = now_s;

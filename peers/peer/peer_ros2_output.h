@@ -27,7 +27,8 @@ class PeerRos2Output {
 
   // Publishes when publish_period_s passed since the last time (`now_s`: the peer's clock).
   // `estimate` may hold other robots' poses; only those of `problem.inner` are published.
-  Status MaybePublish(double now_s, const RobotSubgraph& problem, const std::map<Key, Pose3>& estimate,
+  Status MaybePublish(double now_s, const RobotSubgraph& problem,
+                      const std::map<Key, Pose3>& estimate,
                       const std::map<Key, double>& vertex_stamps);
 
   // The outputs for `estimate`, as MaybePublish writes them (for tests).

@@ -19,11 +19,20 @@ namespace pf = sensor_msgs::msg::PointField_Constants;
 // Bytes of one element of `datatype`, 0 for a value outside 1..8.
 int DatatypeSize(std::uint8_t datatype) {
   switch (datatype) {
-    case pf::INT8: case pf::UINT8: return 1;
-    case pf::INT16: case pf::UINT16: return 2;
-    case pf::INT32: case pf::UINT32: case pf::FLOAT32: return 4;
-    case pf::FLOAT64: return 8;
-    default: return 0;
+    case pf::INT8:
+    case pf::UINT8:
+      return 1;
+    case pf::INT16:
+    case pf::UINT16:
+      return 2;
+    case pf::INT32:
+    case pf::UINT32:
+    case pf::FLOAT32:
+      return 4;
+    case pf::FLOAT64:
+      return 8;
+    default:
+      return 0;
   }
 }
 
@@ -44,14 +53,22 @@ T Load(const std::uint8_t* p) {
 // One element of a field as a double (little-endian host and data).
 double ReadNumber(const std::uint8_t* p, std::uint8_t datatype) {
   switch (datatype) {
-    case pf::INT8: return Load<std::int8_t>(p);
-    case pf::UINT8: return Load<std::uint8_t>(p);
-    case pf::INT16: return Load<std::int16_t>(p);
-    case pf::UINT16: return Load<std::uint16_t>(p);
-    case pf::INT32: return Load<std::int32_t>(p);
-    case pf::UINT32: return Load<std::uint32_t>(p);
-    case pf::FLOAT32: return Load<float>(p);
-    default: return Load<double>(p);
+    case pf::INT8:
+      return Load<std::int8_t>(p);
+    case pf::UINT8:
+      return Load<std::uint8_t>(p);
+    case pf::INT16:
+      return Load<std::int16_t>(p);
+    case pf::UINT16:
+      return Load<std::uint16_t>(p);
+    case pf::INT32:
+      return Load<std::int32_t>(p);
+    case pf::UINT32:
+      return Load<std::uint32_t>(p);
+    case pf::FLOAT32:
+      return Load<float>(p);
+    default:
+      return Load<double>(p);
   }
 }
 
@@ -67,17 +84,21 @@ struct CloudLayout {
 Status CheckCloudHeader(const sm::PointCloud2& cloud, const Ros2InputOptions& options) {
   const std::string& frame = cloud.header().frame_id();
   if (frame.empty() || (!options.cloud_frame.empty() && frame != options.cloud_frame)) {
-    return InvalidArgument(fmt::format("unknown_frame: PointCloud2 in frame '{}', expected '{}'", frame,
-                                       options.cloud_frame.empty() ? "any non-empty" : options.cloud_frame));
+    return InvalidArgument(
+        fmt::format("unknown_frame: PointCloud2 in frame '{}', expected '{}'", frame,
+                    options.cloud_frame.empty() ? "any non-empty" : options.cloud_frame));
   }
   const std::uint64_t points = std::uint64_t{cloud.width()} * cloud.height();
   if (points == 0) {
-    return InvalidArgument(fmt::format("empty_cloud: {} x {} points", cloud.height(), cloud.width()));
+    return InvalidArgument(
+        fmt::format("empty_cloud: {} x {} points", cloud.height(), cloud.width()));
   }
   if (points > static_cast<std::uint64_t>(options.max_points)) {
-    return InvalidArgument(fmt::format("too_many_points: {} points, at most {}", points, options.max_points));
+    return InvalidArgument(
+        fmt::format("too_many_points: {} points, at most {}", points, options.max_points));
   }
-  if (cloud.is_bigendian()) return InvalidArgument("big_endian: big-endian point data is not decoded");
+  if (cloud.is_bigendian())
+    return InvalidArgument("big_endian: big-endian point data is not decoded");
   return Status::Ok();
 }
 
@@ -85,12 +106,15 @@ Status CheckFields(const sm::PointCloud2& cloud) {
   for (const sm::PointField& f : cloud.fields()) {
     const int size = DatatypeSize(f.datatype());
     if (size == 0) {
-      return InvalidArgument(fmt::format("unknown_datatype: field '{}' has datatype {}", f.name(), f.datatype()));
+      return InvalidArgument(
+          fmt::format("unknown_datatype: field '{}' has datatype {}", f.name(), f.datatype()));
     }
-    const std::uint64_t end = std::uint64_t{f.offset()} + std::uint64_t(size) * std::max<std::uint32_t>(f.count(), 1);
+    const std::uint64_t end =
+        std::uint64_t{f.offset()} + std::uint64_t(size) * std::max<std::uint32_t>(f.count(), 1);
     if (end > cloud.point_step()) {
-      return InvalidArgument(fmt::format("field_outside_point: field '{}' ends at byte {}, point_step is {}",
-                                         f.name(), end, cloud.point_step()));
+      return InvalidArgument(
+          fmt::format("field_outside_point: field '{}' ends at byte {}, point_step is {}", f.name(),
+                      end, cloud.point_step()));
     }
   }
   return Status::Ok();
@@ -103,8 +127,9 @@ Status CheckDataLength(const sm::PointCloud2& cloud) {
   }
   const std::uint64_t expected = std::uint64_t{cloud.row_step()} * cloud.height();
   if (cloud.data().size() != expected) {
-    return InvalidArgument(fmt::format("data_length_mismatch: {} data bytes, row_step {} x height {} = {}",
-                                       cloud.data().size(), cloud.row_step(), cloud.height(), expected));
+    return InvalidArgument(
+        fmt::format("data_length_mismatch: {} data bytes, row_step {} x height {} = {}",
+                    cloud.data().size(), cloud.row_step(), cloud.height(), expected));
   }
   return Status::Ok();
 }
@@ -117,7 +142,8 @@ StatusOr<CloudLayout> FindLayout(const sm::PointCloud2& cloud) {
     if (!layout.xyz[i]) return InvalidArgument(fmt::format("missing_xyz: no field '{}'", names[i]));
     const std::uint8_t type = layout.xyz[i]->datatype();
     if (type != pf::FLOAT32 && type != pf::FLOAT64) {
-      return InvalidArgument(fmt::format("xyz_not_float: field '{}' has datatype {}", names[i], type));
+      return InvalidArgument(
+          fmt::format("xyz_not_float: field '{}' has datatype {}", names[i], type));
     }
   }
   layout.rgb = FindField(cloud, "rgb");
@@ -132,7 +158,8 @@ StatusOr<CloudLayout> FindLayout(const sm::PointCloud2& cloud) {
 // ---- decoding ----
 
 // Appends the point at `p` when its coordinates are finite; false when it was left out.
-bool AppendPoint(const std::uint8_t* p, const CloudLayout& layout, StampedCloud* out, Eigen::Index n) {
+bool AppendPoint(const std::uint8_t* p, const CloudLayout& layout, StampedCloud* out,
+                 Eigen::Index n) {
   Eigen::Vector3f xyz;
   for (int i = 0; i < 3; ++i) {
     xyz[i] = static_cast<float>(ReadNumber(p + layout.xyz[i]->offset(), layout.xyz[i]->datatype()));
@@ -145,7 +172,8 @@ bool AppendPoint(const std::uint8_t* p, const CloudLayout& layout, StampedCloud*
         static_cast<std::uint8_t>((packed >> 8) & 0xff), static_cast<std::uint8_t>(packed & 0xff);
   }
   if (layout.intensity) {
-    out->intensity[n] = static_cast<float>(ReadNumber(p + layout.intensity->offset(), layout.intensity->datatype()));
+    out->intensity[n] = static_cast<float>(
+        ReadNumber(p + layout.intensity->offset(), layout.intensity->datatype()));
   }
   return true;
 }
@@ -200,7 +228,8 @@ StatusOr<Pose3> FromRos2Pose(const gm::Pose& pose, double tolerance) {
   }
   const double norm = rotation.norm();
   if (std::abs(norm - 1.0) > tolerance) {
-    return InvalidArgument(fmt::format("non_unit_quaternion: norm {:.6g}, allowed 1 +- {:g}", norm, tolerance));
+    return InvalidArgument(
+        fmt::format("non_unit_quaternion: norm {:.6g}, allowed 1 +- {:g}", norm, tolerance));
   }
   return Pose3(rotation.normalized(), t);
 }
@@ -244,7 +273,8 @@ builtin_interfaces::msg::Time ToRos2Time(double stamp_s) {
 
 StatusOr<double> FromRos2Time(const builtin_interfaces::msg::Time& stamp) {
   if (stamp.nanosec() >= 1'000'000'000u) {
-    return InvalidArgument(fmt::format("invalid_stamp: nanosec {} is not below 1e9", stamp.nanosec()));
+    return InvalidArgument(
+        fmt::format("invalid_stamp: nanosec {} is not below 1e9", stamp.nanosec()));
   }
   return double(stamp.sec()) + double(stamp.nanosec()) * 1e-9;
 }
@@ -259,8 +289,8 @@ StatusOr<StampedCloud> FromRos2(const sm::PointCloud2& cloud, const Ros2InputOpt
   if (!layout.ok()) return layout.status();
   StampedCloud out = DecodePoints(cloud, *layout);
   if (out.cloud_in_sensor.xyz.cols() == 0) {
-    return InvalidArgument(fmt::format("no_finite_points: all {} points have a non-finite coordinate",
-                                       out.non_finite_dropped));
+    return InvalidArgument(fmt::format(
+        "no_finite_points: all {} points have a non-finite coordinate", out.non_finite_dropped));
   }
   out.stamp_s = *stamp;
   return out;
@@ -291,7 +321,8 @@ sm::PointCloud2 ToRos2(const StampedCloud& cloud) {
     std::uint8_t* p = out.data().data() + std::size_t(i) * step;
     std::memcpy(p, scan.xyz.col(i).data(), 12);
     if (scan.has_rgb()) {
-      const std::uint32_t packed = (std::uint32_t{scan.rgb(0, i)} << 16) | (std::uint32_t{scan.rgb(1, i)} << 8) | scan.rgb(2, i);
+      const std::uint32_t packed = (std::uint32_t{scan.rgb(0, i)} << 16) |
+                                   (std::uint32_t{scan.rgb(1, i)} << 8) | scan.rgb(2, i);
       std::memcpy(p + rgb_offset, &packed, 4);
     }
     if (has_intensity) std::memcpy(p + intensity_offset, &cloud.intensity[i], 4);
@@ -299,12 +330,14 @@ sm::PointCloud2 ToRos2(const StampedCloud& cloud) {
   return out;
 }
 
-StatusOr<OdometrySample> FromRos2(const nav_msgs::msg::Odometry& odometry, const Ros2InputOptions& options) {
+StatusOr<OdometrySample> FromRos2(const nav_msgs::msg::Odometry& odometry,
+                                  const Ros2InputOptions& options) {
   const StatusOr<double> stamp = FromRos2Time(odometry.header().stamp());
   if (!stamp.ok()) return stamp.status();
   CMAP_RETURN_IF_ERROR(CheckFrame(odometry.header().frame_id(), options.odom_frame, "frame_id"));
   CMAP_RETURN_IF_ERROR(CheckFrame(odometry.child_frame_id(), options.body_frame, "child_frame_id"));
-  const StatusOr<Pose3> pose = FromRos2Pose(odometry.pose().pose(), options.quaternion_norm_tolerance);
+  const StatusOr<Pose3> pose =
+      FromRos2Pose(odometry.pose().pose(), options.quaternion_norm_tolerance);
   if (!pose.ok()) return pose.status();
   return OdometrySample{*stamp, odometry.header().frame_id(), odometry.child_frame_id(), *pose};
 }

@@ -30,7 +30,8 @@ StatusOr<std::unique_ptr<PeerPublisher>> PeerPublisher::Create(const std::string
   auto participant = Ros2Participant::Create("cmap-peer-ros2/" + robot, options);
   if (!participant.ok()) return participant.status();
   impl->participant = std::move(*participant);
-  auto path = impl->participant->CreateWriter<nav_msgs::msg::PathPubSubType>(PathTopic(robot), kSensorQos);
+  auto path =
+      impl->participant->CreateWriter<nav_msgs::msg::PathPubSubType>(PathTopic(robot), kSensorQos);
   if (!path.ok()) return path.status();
   auto tf = impl->participant->CreateWriter<tf2_msgs::msg::TFMessagePubSubType>(kTfTopic, kTfQos);
   if (!tf.ok()) return tf.status();

@@ -21,7 +21,7 @@ namespace cmap::peers::ros2 {
 
 // What a peer publishes at one moment.
 struct PeerRos2Outputs {
-  StampedPath path;                        // poses T_map_body at their vertex stamps
+  StampedPath path;                          // poses T_map_body at their vertex stamps
   std::optional<FrameTransform> T_map_odom;  // absent without odometry (a g2o team)
 };
 
@@ -34,7 +34,8 @@ class PeerPublisher {
  public:
   // Fails when `robot` is not a ROS namespace (topics.h) or Fast DDS refuses the
   // participant or a writer.
-  static StatusOr<std::unique_ptr<PeerPublisher>> Create(const std::string& robot, const Ros2DdsOptions& options);
+  static StatusOr<std::unique_ptr<PeerPublisher>> Create(const std::string& robot,
+                                                         const Ros2DdsOptions& options);
   ~PeerPublisher();
   PeerPublisher(const PeerPublisher&) = delete;
   PeerPublisher& operator=(const PeerPublisher&) = delete;

@@ -23,8 +23,10 @@ struct Event {
 std::vector<Event> EventsInStampOrder(const RobotDataset& robot) {
   std::vector<Event> events;
   events.reserve(robot.odometry.size() + robot.scan_stamps.size());
-  for (std::size_t i = 0; i < robot.odometry.size(); ++i) events.push_back({robot.odometry[i].stamp_s, false, i});
-  for (std::size_t i = 0; i < robot.scan_stamps.size(); ++i) events.push_back({robot.scan_stamps[i], true, i});
+  for (std::size_t i = 0; i < robot.odometry.size(); ++i)
+    events.push_back({robot.odometry[i].stamp_s, false, i});
+  for (std::size_t i = 0; i < robot.scan_stamps.size(); ++i)
+    events.push_back({robot.scan_stamps[i], true, i});
   std::stable_sort(events.begin(), events.end(), [](const Event& a, const Event& b) {
     return a.stamp_s < b.stamp_s || (a.stamp_s == b.stamp_s && !a.is_scan && b.is_scan);
   });
@@ -73,7 +75,8 @@ Status PublishEvent(const RobotDataset& robot, const Event& event, RobotPublishe
                     ReplaySummary* summary) {
   if (!event.is_scan) {
     const StampedPose& pose = robot.odometry[event.index];
-    return publisher.PublishOdometry({pose.stamp_s, robot.odom_frame, robot.body_frame, pose.T_world_body});
+    return publisher.PublishOdometry(
+        {pose.stamp_s, robot.odom_frame, robot.body_frame, pose.T_world_body});
   }
   StatusOr<ScanCloud> scan = ReadScan(robot.scan_paths[event.index]);
   if (!scan.ok()) return scan.status();
@@ -95,16 +98,20 @@ StatusOr<ReplaySummary> Replay(const Dataset& dataset, const ReplayOptions& opti
   ReplaySummary summary;
   const double start_wall_s = SteadySeconds();
   if (options.wait_for_subscribers_s > 0.0) {
-    summary.subscribers_matched = (*publisher)->WaitForSubscribers(1, options.wait_for_subscribers_s);
+    summary.subscribers_matched =
+        (*publisher)->WaitForSubscribers(1, options.wait_for_subscribers_s);
   }
-  CMAP_RETURN_IF_ERROR((*publisher)->PublishStaticTransforms(
-      {{robot->scan_stamps.empty() ? 0.0 : robot->scan_stamps.front(), robot->body_frame, robot->sensor.frame,
-        robot->sensor.T_body_sensor}}));
+  CMAP_RETURN_IF_ERROR(
+      (*publisher)
+          ->PublishStaticTransforms(
+              {{robot->scan_stamps.empty() ? 0.0 : robot->scan_stamps.front(), robot->body_frame,
+                robot->sensor.frame, robot->sensor.T_body_sensor}}));
   const std::vector<Event> events = EventsInStampOrder(*robot);
   const double first_stamp_s = events.empty() ? 0.0 : events.front().stamp_s;
   const double paced_start_s = SteadySeconds();
   for (const Event& event : events) {
-    const double due = options.rate > 0.0 ? paced_start_s + (event.stamp_s - first_stamp_s) / options.rate : 0.0;
+    const double due =
+        options.rate > 0.0 ? paced_start_s + (event.stamp_s - first_stamp_s) / options.rate : 0.0;
     if (!WaitFor(due, stop)) {
       summary.stopped = true;
       break;

@@ -20,9 +20,12 @@ struct RobotPublisher::Impl {
     auto created = Ros2Participant::Create("cmap-replay/" + robot, options);
     if (!created.ok()) return created.status();
     participant = std::move(*created);
-    auto p = participant->CreateWriter<sensor_msgs::msg::PointCloud2PubSubType>(PointsTopic(robot), kSensorQos);
-    auto o = participant->CreateWriter<nav_msgs::msg::OdometryPubSubType>(OdomTopic(robot), kSensorQos);
-    auto t = participant->CreateWriter<tf2_msgs::msg::TFMessagePubSubType>(kTfStaticTopic, kTfStaticQos);
+    auto p = participant->CreateWriter<sensor_msgs::msg::PointCloud2PubSubType>(PointsTopic(robot),
+                                                                                kSensorQos);
+    auto o =
+        participant->CreateWriter<nav_msgs::msg::OdometryPubSubType>(OdomTopic(robot), kSensorQos);
+    auto t =
+        participant->CreateWriter<tf2_msgs::msg::TFMessagePubSubType>(kTfStaticTopic, kTfStaticQos);
     for (const auto* w : {&p, &o, &t}) {
       if (!w->ok()) return w->status();
     }

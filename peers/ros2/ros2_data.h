@@ -20,9 +20,9 @@ namespace cmap::peers::ros2 {
 // One point cloud of a sensor (sensor_msgs/PointCloud2), its finite points only.
 struct StampedCloud {
   double stamp_s = 0.0;
-  std::string frame_id;           // the sensor frame the points are in
-  ScanCloud cloud_in_sensor;      // xyz, and rgb when the message had rgb/rgba
-  std::vector<float> intensity;   // empty, or one per point when it had "intensity"
+  std::string frame_id;                 // the sensor frame the points are in
+  ScanCloud cloud_in_sensor;            // xyz, and rgb when the message had rgb/rgba
+  std::vector<float> intensity;         // empty, or one per point when it had "intensity"
   std::int64_t non_finite_dropped = 0;  // points with a NaN or infinite coordinate, left out
 };
 

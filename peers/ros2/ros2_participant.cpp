@@ -1,10 +1,9 @@
 #include "peers/ros2/ros2_participant.h"
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/topic/Topic.hpp>
-
 #include <chrono>
 #include <cmath>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
 #include <thread>
 
 namespace cmap::peers::ros2 {
@@ -15,20 +14,23 @@ using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
 
 eprosima::fastrtps::Duration_t Seconds(double s) {
   const double whole = std::floor(s);
-  return {static_cast<std::int32_t>(whole), static_cast<std::uint32_t>(std::lround((s - whole) * 1e9))};
+  return {static_cast<std::int32_t>(whole),
+          static_cast<std::uint32_t>(std::lround((s - whole) * 1e9))};
 }
 
 }  // namespace
 
 StatusOr<std::unique_ptr<Ros2Participant>> Ros2Participant::Create(const std::string& name,
-                                                                     const Ros2DdsOptions& options) {
+                                                                   const Ros2DdsOptions& options) {
   if (options.domain_id < 0 || options.domain_id > 232) {
-    return InvalidArgument("DDS domain " + std::to_string(options.domain_id) + " is outside 0..232");
+    return InvalidArgument("DDS domain " + std::to_string(options.domain_id) +
+                           " is outside 0..232");
   }
   std::unique_ptr<Ros2Participant> p(new Ros2Participant());
   p->participant_ = dds::DomainParticipantFactory::get_instance()->create_participant(
       options.domain_id, MakeRos2ParticipantQos(name, options.loopback_only));
-  if (!p->participant_) return Internal("cannot join DDS domain " + std::to_string(options.domain_id));
+  if (!p->participant_)
+    return Internal("cannot join DDS domain " + std::to_string(options.domain_id));
   p->publisher_ = p->participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   if (!p->publisher_) return Internal("cannot create a DDS publisher");
   return p;
@@ -40,19 +42,22 @@ Ros2Participant::~Ros2Participant() {
   dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
 
-StatusOr<dds::DataWriter*> Ros2Participant::CreateWriter(dds::TypeSupport type, const std::string& topic_name,
+StatusOr<dds::DataWriter*> Ros2Participant::CreateWriter(dds::TypeSupport type,
+                                                         const std::string& topic_name,
                                                          const Ros2TopicQos& qos) {
   if (type.register_type(participant_) != ReturnCode::RETCODE_OK) {
     return Internal("cannot register the type of " + topic_name);
   }
-  dds::Topic* topic = participant_->create_topic(topic_name, type.get_type_name(), dds::TOPIC_QOS_DEFAULT);
+  dds::Topic* topic =
+      participant_->create_topic(topic_name, type.get_type_name(), dds::TOPIC_QOS_DEFAULT);
   if (!topic) return Internal("cannot create topic " + topic_name);
   dds::DataWriter* writer = publisher_->create_datawriter(topic, MakeRos2WriterQos(qos));
   if (!writer) return Internal("cannot create the writer of " + topic_name);
   return writer;
 }
 
-bool WaitForReaders(std::initializer_list<dds::DataWriter*> writers, int readers, double timeout_s) {
+bool WaitForReaders(std::initializer_list<dds::DataWriter*> writers, int readers,
+                    double timeout_s) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   while (true) {
     bool all = true;

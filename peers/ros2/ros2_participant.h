@@ -7,7 +7,6 @@
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-
 #include <memory>
 #include <string>
 
@@ -21,7 +20,8 @@ class Ros2Participant {
  public:
   // Joins options.domain_id (0..232, else INVALID_ARGUMENT) as participant `name`; INTERNAL
   // when Fast DDS refuses.
-  static StatusOr<std::unique_ptr<Ros2Participant>> Create(const std::string& name, const Ros2DdsOptions& options);
+  static StatusOr<std::unique_ptr<Ros2Participant>> Create(const std::string& name,
+                                                           const Ros2DdsOptions& options);
   ~Ros2Participant();
   Ros2Participant(const Ros2Participant&) = delete;
   Ros2Participant& operator=(const Ros2Participant&) = delete;
@@ -30,15 +30,15 @@ class Ros2Participant {
   // nav_msgs::msg::dds_::Path_); INTERNAL naming the topic when Fast DDS refuses.
   template <typename PubSubType>
   StatusOr<eprosima::fastdds::dds::DataWriter*> CreateWriter(const std::string& topic_name,
-                                                              const Ros2TopicQos& qos) {
+                                                             const Ros2TopicQos& qos) {
     return CreateWriter(eprosima::fastdds::dds::TypeSupport(new PubSubType()), topic_name, qos);
   }
 
  private:
   Ros2Participant() = default;
-  StatusOr<eprosima::fastdds::dds::DataWriter*> CreateWriter(eprosima::fastdds::dds::TypeSupport type,
-                                                              const std::string& topic_name,
-                                                              const Ros2TopicQos& qos);
+  StatusOr<eprosima::fastdds::dds::DataWriter*> CreateWriter(
+      eprosima::fastdds::dds::TypeSupport type, const std::string& topic_name,
+      const Ros2TopicQos& qos);
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
 };

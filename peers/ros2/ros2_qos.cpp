@@ -16,7 +16,8 @@ void ApplyTopic(const Ros2TopicQos& topic, Qos* qos) {
       topic.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
   qos->history().kind = dds::KEEP_LAST_HISTORY_QOS;
   qos->history().depth = topic.depth;
-  qos->endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  qos->endpoint().history_memory_policy =
+      eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
 }
 
 }  // namespace

@@ -34,7 +34,8 @@ void WriteOdometryRecording(const fs::path& dir) {
   r.odom_frame = "rov/odom";
   r.body_frame = "rov/base_link";
   r.sensor.frame = "rov/lidar";
-  for (int i = 0; i <= 10; ++i) r.odometry.push_back({100.0 + 0.1 * i, Yawed(0.05 * i, {0.2 * i, 0.0, 0.0})});
+  for (int i = 0; i <= 10; ++i)
+    r.odometry.push_back({100.0 + 0.1 * i, Yawed(0.05 * i, {0.2 * i, 0.0, 0.0})});
   d.robots = {r};
   ASSERT_TRUE(WriteDatasetMetadata(dir.string(), d).ok());
 }
@@ -71,7 +72,8 @@ TEST(PeerRos2Output, MapToOdomComposesTheNewestVertexWithTheOdometryThere) {
   EXPECT_EQ(out.T_map_odom->child_frame, "rov/odom");
   EXPECT_DOUBLE_EQ(out.T_map_odom->stamp_s, 100.55);
   // The vertex at 100.55 is key 0; odometry there lies halfway between samples 5 and 6.
-  const Pose3 T_odom_body = *PoseAt(ReadDataset(dir.path().string())->robots[0].odometry, 100.55, 1.0);
+  const Pose3 T_odom_body =
+      *PoseAt(ReadDataset(dir.path().string())->robots[0].odometry, 100.55, 1.0);
   const Pose3 T_map_body = out.T_map_odom->T_parent_child * T_odom_body;
   EXPECT_LT(TranslationDistance(T_map_body, estimate[MakeKey(0, 0)]), 1e-9);
   EXPECT_LT(RotationAngle(T_map_body, estimate[MakeKey(0, 0)]), 1e-9);
@@ -79,19 +81,24 @@ TEST(PeerRos2Output, MapToOdomComposesTheNewestVertexWithTheOdometryThere) {
 
 TEST(PeerRos2Output, ARunningTeamsPathsReachARos2Subscriber) {
   SwarmScenario s;
-  s.g2o_file = cmap::testing::SharedData("multirobot_distributed_mapper/blocks_world/4robots/fullGraph.g2o").string();
+  s.g2o_file =
+      cmap::testing::SharedData("multirobot_distributed_mapper/blocks_world/4robots/fullGraph.g2o")
+          .string();
   s.split_robots = 2;
-  const auto data = PrepareTeamData(s, "", (testing::BinaryDir() / "test_peers" / "ros2_outputs_data").string());
+  const auto data =
+      PrepareTeamData(s, "", (testing::BinaryDir() / "test_peers" / "ros2_outputs_data").string());
   ASSERT_TRUE(data.ok()) << data.status().ToString();
   ros2_test::Collector<nav_msgs::msg::Path> paths[2];
   ros2_test::Collector<tf2_msgs::msg::TFMessage> tf;
   ros2_test::Ros2Subscriber ros(172);
   for (int r = 0; r < 2; ++r) {
-    ros.Read<nav_msgs::msg::PathPubSubType>("rt/robot" + std::to_string(r) + "/path", "nav_msgs::msg::dds_::Path_",
-                                            false, &paths[r]);
+    ros.Read<nav_msgs::msg::PathPubSubType>("rt/robot" + std::to_string(r) + "/path",
+                                            "nav_msgs::msg::dds_::Path_", false, &paths[r]);
   }
-  ros.Read<tf2_msgs::msg::TFMessagePubSubType>("rt/tf", "tf2_msgs::msg::dds_::TFMessage_", false, &tf);
-  testing::PeerTeam team("ros2_outputs", 172, *data, "ros2: {enabled: true, publish_period_s: 0.1}\n");
+  ros.Read<tf2_msgs::msg::TFMessagePubSubType>("rt/tf", "tf2_msgs::msg::dds_::TFMessage_", false,
+                                               &tf);
+  testing::PeerTeam team("ros2_outputs", 172, *data,
+                         "ros2: {enabled: true, publish_period_s: 0.1}\n");
   team.StartAll();
   ASSERT_TRUE(testing::WaitFor([&] { return team.Converged({0, 1}); }, 30.0));
   for (int r = 0; r < 2; ++r) {

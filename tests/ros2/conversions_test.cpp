@@ -42,8 +42,9 @@ sensor_msgs::msg::PointCloud2 OddLayoutCloud(std::uint32_t height, std::uint32_t
   cloud.header().frame_id("reu1/lidar");
   cloud.height(height);
   cloud.width(width);
-  cloud.fields({Field("z", 0, pf::FLOAT64), Field("x", 8, pf::FLOAT64), Field("rgb", 16, pf::UINT32),
-                Field("y", 20, pf::FLOAT32), Field("intensity", 24, pf::UINT16)});
+  cloud.fields({Field("z", 0, pf::FLOAT64), Field("x", 8, pf::FLOAT64),
+                Field("rgb", 16, pf::UINT32), Field("y", 20, pf::FLOAT32),
+                Field("intensity", 24, pf::UINT16)});
   cloud.point_step(32);
   cloud.row_step(32 * width + 8);
   cloud.data().assign(std::size_t(cloud.row_step()) * height, 0xAB);
@@ -70,8 +71,10 @@ TEST(Ros2CloudIn, ReadsAnyFieldOrderTypesAndRowPadding) {
   ASSERT_EQ(cloud->intensity.size(), 6u);
   for (int r = 0, i = 0; r < 2; ++r) {
     for (int c = 0; c < 3; ++c, ++i) {
-      EXPECT_EQ(cloud->cloud_in_sensor.xyz.col(i), Eigen::Vector3f(c, r, 0.5f * c)) << "point " << i;
-      EXPECT_EQ(cloud->cloud_in_sensor.rgb.col(i).cast<int>(), Eigen::Vector3i(r, c, 7)) << "point " << i;
+      EXPECT_EQ(cloud->cloud_in_sensor.xyz.col(i), Eigen::Vector3f(c, r, 0.5f * c))
+          << "point " << i;
+      EXPECT_EQ(cloud->cloud_in_sensor.rgb.col(i).cast<int>(), Eigen::Vector3i(r, c, 7))
+          << "point " << i;
       EXPECT_EQ(cloud->intensity[i], 100.0f + c);
     }
   }
@@ -80,8 +83,8 @@ TEST(Ros2CloudIn, ReadsAnyFieldOrderTypesAndRowPadding) {
 
 TEST(Ros2CloudIn, LeavesOutAndCountsNonFinitePoints) {
   auto msg = OddLayoutCloud(1, 4);
-  Store(&msg, 32 * 1 + 8, std::numeric_limits<double>::quiet_NaN());       // x of point 1
-  Store(&msg, 32 * 3 + 20, std::numeric_limits<float>::infinity());        // y of point 3
+  Store(&msg, 32 * 1 + 8, std::numeric_limits<double>::quiet_NaN());  // x of point 1
+  Store(&msg, 32 * 3 + 20, std::numeric_limits<float>::infinity());   // y of point 3
   const auto cloud = FromRos2(msg, {});
   ASSERT_TRUE(cloud.ok()) << cloud.status().ToString();
   EXPECT_EQ(cloud->non_finite_dropped, 2);
@@ -106,7 +109,8 @@ TEST(Ros2CloudOut, RoundTripsColourIntensityAndStamp) {
   plain.stamp_s = 1712345678.123456;
   plain.frame_id = "reu2/camera";
   plain.cloud_in_sensor.xyz = Eigen::Matrix3Xf::Random(3, 50);
-  plain.cloud_in_sensor.rgb = (Eigen::Matrix3Xf::Random(3, 50).array().abs() * 255).cast<std::uint8_t>();
+  plain.cloud_in_sensor.rgb =
+      (Eigen::Matrix3Xf::Random(3, 50).array().abs() * 255).cast<std::uint8_t>();
   plain.intensity.assign(50, 0.0f);
   for (int i = 0; i < 50; ++i) plain.intensity[i] = 0.5f * i;
   const sensor_msgs::msg::PointCloud2 msg = ToRos2(plain);
@@ -147,21 +151,35 @@ INSTANTIATE_TEST_SUITE_P(
         BadCloud{"invalid_stamp", [](auto* m) { m->header().stamp().nanosec(1000000000u); }},
         BadCloud{"unknown_frame", [](auto* m) { m->header().frame_id("reu2/lidar"); }},
         BadCloud{"unknown_frame", [](auto* m) { m->header().frame_id(""); }},
-        BadCloud{"empty_cloud", [](auto* m) { m->width(0); m->row_step(8); m->data().resize(16); }},
+        BadCloud{"empty_cloud",
+                 [](auto* m) {
+                   m->width(0);
+                   m->row_step(8);
+                   m->data().resize(16);
+                 }},
         BadCloud{"too_many_points", [](auto* m) { m->height(1000); }},
         BadCloud{"big_endian", [](auto* m) { m->is_bigendian(true); }},
         BadCloud{"unknown_datatype", [](auto* m) { m->fields()[2].datatype(9); }},
-        BadCloud{"field_outside_point", [](auto* m) { m->point_step(24); m->row_step(24 * 3 + 8); }},
+        BadCloud{"field_outside_point",
+                 [](auto* m) {
+                   m->point_step(24);
+                   m->row_step(24 * 3 + 8);
+                 }},
         BadCloud{"field_outside_point", [](auto* m) { m->fields()[1].count(4); }},
         BadCloud{"missing_xyz", [](auto* m) { m->fields()[3].name("why"); }},
         BadCloud{"xyz_not_float", [](auto* m) { m->fields()[3].datatype(pf::INT32); }},
-        BadCloud{"row_step_too_small", [](auto* m) { m->row_step(95); m->data().resize(190); }},
+        BadCloud{"row_step_too_small",
+                 [](auto* m) {
+                   m->row_step(95);
+                   m->data().resize(190);
+                 }},
         BadCloud{"data_length_mismatch", [](auto* m) { m->data().pop_back(); }},
         BadCloud{"data_length_mismatch", [](auto* m) { m->height(3); }},
         BadCloud{"no_finite_points", [](auto* m) {
-          for (std::uint32_t r = 0; r < 2; ++r)
-            for (std::uint32_t c = 0; c < 3; ++c) Store(m, r * m->row_step() + c * 32, std::nan(""));
-        }}));
+                   for (std::uint32_t r = 0; r < 2; ++r)
+                     for (std::uint32_t c = 0; c < 3; ++c)
+                       Store(m, r * m->row_step() + c * 32, std::nan(""));
+                 }}));
 
 nav_msgs::msg::Odometry OdometryMsg(double qw) {
   OdometrySample plain{12.5, "reu1/odom", "reu1/base_link",
@@ -182,7 +200,8 @@ TEST(Ros2OdometryIn, ReadsThePoseAndNormalisesANearlyUnitQuaternion) {
   EXPECT_EQ(odom->body_frame, "reu1/base_link");
   EXPECT_EQ(odom->T_odom_body.translation, Eigen::Vector3d(1, -2, 3));
   EXPECT_NEAR(odom->T_odom_body.rotation.norm(), 1.0, 1e-12);
-  EXPECT_NEAR(odom->T_odom_body.rotation.angularDistance(Eigen::Quaterniond(0.5, 0.5, -0.5, 0.5)), 0.0, 1e-3);
+  EXPECT_NEAR(odom->T_odom_body.rotation.angularDistance(Eigen::Quaterniond(0.5, 0.5, -0.5, 0.5)),
+              0.0, 1e-3);
 }
 
 TEST(Ros2OdometryIn, RefusesNaNNonUnitQuaternionsUnknownFramesAndBadStamps) {
@@ -203,7 +222,8 @@ TEST(Ros2OdometryIn, RefusesNaNNonUnitQuaternionsUnknownFramesAndBadStamps) {
   EXPECT_THAT(reason(other_frame), StartsWith("unknown_frame: "));
   auto no_child = OdometryMsg(0.5);
   no_child.child_frame_id("");
-  EXPECT_THAT(reason(no_child), ::testing::AllOf(StartsWith("unknown_frame: "), HasSubstr("child_frame_id")));
+  EXPECT_THAT(reason(no_child),
+              ::testing::AllOf(StartsWith("unknown_frame: "), HasSubstr("child_frame_id")));
   auto bad_stamp = OdometryMsg(0.5);
   bad_stamp.header().stamp().nanosec(2000000000u);
   EXPECT_THAT(reason(bad_stamp), StartsWith("invalid_stamp: "));
@@ -220,7 +240,8 @@ TEST(Ros2Time, SplitsSecondsWithoutLosingACarry) {
 }
 
 TEST(Ros2PathAndTf, CarryEveryPoseWithItsStampAndFrames) {
-  const Pose3 T(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ())), Eigen::Vector3d(4, 5, 6));
+  const Pose3 T(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ())),
+                Eigen::Vector3d(4, 5, 6));
   const nav_msgs::msg::Path path = ToRos2(StampedPath{9.0, "map", {{7.0, Pose3()}, {8.0, T}}});
   EXPECT_EQ(path.header().frame_id(), "map");
   ASSERT_EQ(path.poses().size(), 2u);
@@ -230,7 +251,8 @@ TEST(Ros2PathAndTf, CarryEveryPoseWithItsStampAndFrames) {
   EXPECT_EQ(path.poses()[1].pose().orientation().z(), T.rotation.z());
   EXPECT_EQ(path.poses()[0].pose().orientation().w(), 1.0);
 
-  const tf2_msgs::msg::TFMessage tf = ToRos2({FrameTransform{3.0, "reu1/base_link", "reu1/lidar", T}});
+  const tf2_msgs::msg::TFMessage tf =
+      ToRos2({FrameTransform{3.0, "reu1/base_link", "reu1/lidar", T}});
   ASSERT_EQ(tf.transforms().size(), 1u);
   EXPECT_EQ(tf.transforms()[0].header().frame_id(), "reu1/base_link");
   EXPECT_EQ(tf.transforms()[0].child_frame_id(), "reu1/lidar");

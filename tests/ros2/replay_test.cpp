@@ -6,7 +6,6 @@
 // stopped by its pid whatever happens.
 #include <gtest/gtest.h>
 
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -14,12 +13,12 @@
 #include <thread>
 
 #include "io/dataset.h"
-#include "simulation/scenario.h"
-#include "simulation/simulator.h"
 #include "nav_msgsPubSubTypes.h"
-#include "sensor_msgsPubSubTypes.h"
 #include "peers/swarm/process.h"
 #include "ros2/ros2_subscriber.h"
+#include "sensor_msgsPubSubTypes.h"
+#include "simulation/scenario.h"
+#include "simulation/simulator.h"
 #include "test_paths.h"
 #include "tf2_msgsPubSubTypes.h"
 
@@ -39,10 +38,12 @@ Dataset WriteRecording(const fs::path& dir) {
   r.odom_frame = "rov/odom";
   r.body_frame = "rov/base_link";
   r.sensor.frame = "rov/lidar";
-  r.sensor.T_body_sensor = Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY())), {0.3, 0, 1.2});
+  r.sensor.T_body_sensor =
+      Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY())), {0.3, 0, 1.2});
   const double t0 = 1700000000.0;
   for (int i = 0; i <= 30; ++i) {
-    r.odometry.push_back({t0 + 0.02 * i, Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(0.01 * i, Eigen::Vector3d::UnitZ())),
+    r.odometry.push_back({t0 + 0.02 * i, Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(
+                                                   0.01 * i, Eigen::Vector3d::UnitZ())),
                                                Eigen::Vector3d(0.05 * i, 0.01 * i, 0.0))});
   }
   for (int i = 0; i < 6; ++i) {
@@ -63,11 +64,12 @@ Dataset WriteRecording(const fs::path& dir) {
 // The topics of robot `robot` that `cmap replay` writes, read as ROS 2 would.
 struct ReplayTopics {
   explicit ReplayTopics(const std::string& robot) : ros(kDomain) {
-    ros.Read<sensor_msgs::msg::PointCloud2PubSubType>("rt/" + robot + "/points", "sensor_msgs::msg::dds_::PointCloud2_",
-                                                     false, &points);
-    ros.Read<nav_msgs::msg::OdometryPubSubType>("rt/" + robot + "/odom", "nav_msgs::msg::dds_::Odometry_", false,
-                                               &odom);
-    ros.Read<tf2_msgs::msg::TFMessagePubSubType>("rt/tf_static", "tf2_msgs::msg::dds_::TFMessage_", true, &tf_static);
+    ros.Read<sensor_msgs::msg::PointCloud2PubSubType>(
+        "rt/" + robot + "/points", "sensor_msgs::msg::dds_::PointCloud2_", false, &points);
+    ros.Read<nav_msgs::msg::OdometryPubSubType>("rt/" + robot + "/odom",
+                                                "nav_msgs::msg::dds_::Odometry_", false, &odom);
+    ros.Read<tf2_msgs::msg::TFMessagePubSubType>("rt/tf_static", "tf2_msgs::msg::dds_::TFMessage_",
+                                                 true, &tf_static);
   }
   ros2_test::Collector<sensor_msgs::msg::PointCloud2> points;
   ros2_test::Collector<nav_msgs::msg::Odometry> odom;
@@ -80,8 +82,9 @@ double Seconds(const builtin_interfaces::msg::Time& t) { return t.sec() + t.nano
 // Runs `cmap replay` to its end (at most 30 s); its exit code.
 int RunReplay(const fs::path& data, const std::string& robot, const fs::path& log) {
   auto replay = peers::ChildProcess::Spawn(
-      {cmap::testing::CmapBinary().string(), "replay", "--data", data.string(), "--robot", robot, "--rate", "4",
-       "--domain", std::to_string(kDomain), "--loopback", "--wait-for-subscribers", "10"},
+      {cmap::testing::CmapBinary().string(), "replay", "--data", data.string(), "--robot", robot,
+       "--rate", "4", "--domain", std::to_string(kDomain), "--loopback", "--wait-for-subscribers",
+       "10"},
       log.string());
   if (!replay.ok()) return -100;
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
@@ -105,7 +108,8 @@ TEST(CmapReplay, ARos2SubscriberReceivesEveryScanAndOdometrySampleWithItsStamp) 
   ASSERT_TRUE(recording.ok()) << recording.status().ToString();
   const RobotDataset& rov = recording->robots[0];
   ReplayTopics ros("rov");
-  ASSERT_EQ(RunReplay(dir.path() / "data", "rov", dir.path() / "replay.log"), 0) << ReadLog(dir.path() / "replay.log");
+  ASSERT_EQ(RunReplay(dir.path() / "data", "rov", dir.path() / "replay.log"), 0)
+      << ReadLog(dir.path() / "replay.log");
 
   const auto clouds = ros.points.samples();
   ASSERT_EQ(clouds.size(), rov.scan_stamps.size()) << ReadLog(dir.path() / "replay.log");
@@ -138,14 +142,16 @@ TEST(CmapReplay, ARos2SubscriberReceivesEveryScanAndOdometrySampleWithItsStamp) 
   EXPECT_EQ(tf[0].transforms()[0].header().frame_id(), "rov/base_link");
   EXPECT_EQ(tf[0].transforms()[0].child_frame_id(), "rov/lidar");
   EXPECT_EQ(tf[0].transforms()[0].transform().translation().z(), 1.2);
-  EXPECT_EQ(tf[0].transforms()[0].transform().rotation().y(), rov.sensor.T_body_sensor.rotation.y());
+  EXPECT_EQ(tf[0].transforms()[0].transform().rotation().y(),
+            rov.sensor.T_body_sensor.rotation.y());
 }
 
 // Real-sized clouds (a 16-beam lidar's ~10k points, a stereo camera's coloured ones: tens
 // to hundreds of kilobytes, so fragmented) from 2 s of lunar_team arrive whole.
 TEST(CmapReplay, SimulatedLidarAndColouredStereoCloudsArriveWhole) {
   cmap::testing::ScratchDir dir("ros2_replay_sim");
-  auto scenario = sim::LoadScenario((cmap::testing::SourceDir() / "configs/scenarios/lunar_team.yaml").string());
+  auto scenario = sim::LoadScenario(
+      (cmap::testing::SourceDir() / "configs/scenarios/lunar_team.yaml").string());
   ASSERT_TRUE(scenario.ok()) << scenario.status().ToString();
   scenario->duration_s = 2.0;
   sim::SimulationOptions options;
@@ -155,10 +161,12 @@ TEST(CmapReplay, SimulatedLidarAndColouredStereoCloudsArriveWhole) {
   ASSERT_TRUE(recording.ok()) << recording.status().ToString();
   for (const char* name : {"reu1", "reu3"}) {
     SCOPED_TRACE(name);
-    const RobotDataset& robot = *std::find_if(recording->robots.begin(), recording->robots.end(),
-                                              [&](const RobotDataset& r) { return r.name == name; });
+    const RobotDataset& robot =
+        *std::find_if(recording->robots.begin(), recording->robots.end(),
+                      [&](const RobotDataset& r) { return r.name == name; });
     ReplayTopics ros(name);
-    ASSERT_EQ(RunReplay(dir.path() / "data", name, dir.path() / "replay.log"), 0) << ReadLog(dir.path() / "replay.log");
+    ASSERT_EQ(RunReplay(dir.path() / "data", name, dir.path() / "replay.log"), 0)
+        << ReadLog(dir.path() / "replay.log");
     const auto clouds = ros.points.samples();
     ASSERT_EQ(clouds.size(), robot.scan_paths.size()) << ReadLog(dir.path() / "replay.log");
     for (std::size_t i = 0; i < clouds.size(); ++i) {

@@ -3,6 +3,7 @@
 // reader code, so what it receives is what rviz2 or `ros2 topic echo` would. Loopback only.
 #pragma once
 
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <gtest/gtest.h>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -13,8 +14,6 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-
 #include <memory>
 #include <mutex>
 #include <string>
@@ -31,7 +30,8 @@ class Collector : public dds::DataReaderListener {
   void on_data_available(dds::DataReader* reader) override {
     Msg msg;
     dds::SampleInfo info;
-    while (reader->take_next_sample(&msg, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+    while (reader->take_next_sample(&msg, &info) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       std::lock_guard<std::mutex> lock(mutex_);
       samples_.push_back(msg);
@@ -76,10 +76,12 @@ class Ros2Subscriber {
     ASSERT_NE(topic, nullptr) << topic_name;
     dds::DataReaderQos qos = dds::DATAREADER_QOS_DEFAULT;
     qos.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
-    qos.durability().kind = transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
+    qos.durability().kind =
+        transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
     qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
     qos.history().depth = 100;
-    qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+    qos.endpoint().history_memory_policy =
+        eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
     ASSERT_NE(subscriber_->create_datareader(topic, qos, collector), nullptr) << topic_name;
   }
 

@@ -188,18 +188,24 @@ json ToJson(const std_msgs::msg::Header& h) {
 }
 json ToJson(const gm::Vector3& v) { return {{"x", v.x()}, {"y", v.y()}, {"z", v.z()}}; }
 json ToJson(const gm::Point& v) { return {{"x", v.x()}, {"y", v.y()}, {"z", v.z()}}; }
-json ToJson(const gm::Quaternion& q) { return {{"x", q.x()}, {"y", q.y()}, {"z", q.z()}, {"w", q.w()}}; }
+json ToJson(const gm::Quaternion& q) {
+  return {{"x", q.x()}, {"y", q.y()}, {"z", q.z()}, {"w", q.w()}};
+}
 json ToJson(const gm::Pose& p) {
   return {{"position", ToJson(p.position())}, {"orientation", ToJson(p.orientation())}};
 }
 json ToJson(const gm::PoseWithCovariance& p) {
   return {{"pose", ToJson(p.pose())}, {"covariance", p.covariance()}};
 }
-json ToJson(const gm::PoseStamped& p) { return {{"header", ToJson(p.header())}, {"pose", ToJson(p.pose())}}; }
+json ToJson(const gm::PoseStamped& p) {
+  return {{"header", ToJson(p.header())}, {"pose", ToJson(p.pose())}};
+}
 json ToJson(const gm::PoseWithCovarianceStamped& p) {
   return {{"header", ToJson(p.header())}, {"pose", ToJson(p.pose())}};
 }
-json ToJson(const gm::Twist& t) { return {{"linear", ToJson(t.linear())}, {"angular", ToJson(t.angular())}}; }
+json ToJson(const gm::Twist& t) {
+  return {{"linear", ToJson(t.linear())}, {"angular", ToJson(t.angular())}};
+}
 json ToJson(const gm::TwistWithCovariance& t) {
   return {{"twist", ToJson(t.twist())}, {"covariance", t.covariance()}};
 }
@@ -207,11 +213,13 @@ json ToJson(const gm::Transform& t) {
   return {{"translation", ToJson(t.translation())}, {"rotation", ToJson(t.rotation())}};
 }
 json ToJson(const gm::TransformStamped& t) {
-  return {{"header", ToJson(t.header())}, {"child_frame_id", t.child_frame_id()},
+  return {{"header", ToJson(t.header())},
+          {"child_frame_id", t.child_frame_id()},
           {"transform", ToJson(t.transform())}};
 }
 json ToJson(const sm::PointField& f) {
-  return {{"name", f.name()}, {"offset", f.offset()}, {"datatype", f.datatype()}, {"count", f.count()}};
+  return {
+      {"name", f.name()}, {"offset", f.offset()}, {"datatype", f.datatype()}, {"count", f.count()}};
 }
 template <typename T>
 json ArrayJson(const std::vector<T>& items) {
@@ -220,25 +228,38 @@ json ArrayJson(const std::vector<T>& items) {
   return out;
 }
 json ToJson(const sm::PointCloud2& c) {
-  return {{"header", ToJson(c.header())},   {"height", c.height()},
-          {"width", c.width()},             {"fields", ArrayJson(c.fields())},
-          {"is_bigendian", c.is_bigendian()}, {"point_step", c.point_step()},
-          {"row_step", c.row_step()},       {"data", c.data()},
+  return {{"header", ToJson(c.header())},
+          {"height", c.height()},
+          {"width", c.width()},
+          {"fields", ArrayJson(c.fields())},
+          {"is_bigendian", c.is_bigendian()},
+          {"point_step", c.point_step()},
+          {"row_step", c.row_step()},
+          {"data", c.data()},
           {"is_dense", c.is_dense()}};
 }
 json ToJson(const nm::Odometry& o) {
-  return {{"header", ToJson(o.header())}, {"child_frame_id", o.child_frame_id()},
-          {"pose", ToJson(o.pose())}, {"twist", ToJson(o.twist())}};
+  return {{"header", ToJson(o.header())},
+          {"child_frame_id", o.child_frame_id()},
+          {"pose", ToJson(o.pose())},
+          {"twist", ToJson(o.twist())}};
 }
-json ToJson(const nm::Path& p) { return {{"header", ToJson(p.header())}, {"poses", ArrayJson(p.poses())}}; }
+json ToJson(const nm::Path& p) {
+  return {{"header", ToJson(p.header())}, {"poses", ArrayJson(p.poses())}};
+}
 json ToJson(const nm::MapMetaData& m) {
-  return {{"map_load_time", ToJson(m.map_load_time())}, {"resolution", m.resolution()},
-          {"width", m.width()}, {"height", m.height()}, {"origin", ToJson(m.origin())}};
+  return {{"map_load_time", ToJson(m.map_load_time())},
+          {"resolution", m.resolution()},
+          {"width", m.width()},
+          {"height", m.height()},
+          {"origin", ToJson(m.origin())}};
 }
 json ToJson(const nm::OccupancyGrid& g) {
   return {{"header", ToJson(g.header())}, {"info", ToJson(g.info())}, {"data", g.data()}};
 }
-json ToJson(const tf2_msgs::msg::TFMessage& m) { return {{"transforms", ArrayJson(m.transforms())}}; }
+json ToJson(const tf2_msgs::msg::TFMessage& m) {
+  return {{"transforms", ArrayJson(m.transforms())}};
+}
 
 // ---- the generated serialiser, as a DataWriter and DataReader use it ----
 template <typename PubSub, typename Msg>
@@ -261,7 +282,8 @@ std::optional<json> Deserialize(const std::vector<char>& bytes) {
 
 template <typename PubSub, typename Msg>
 WireCase Case(std::string stem, const Msg& msg) {
-  return {std::move(stem), PubSub().getName(), ToJson(msg), Serialize<PubSub>(msg), &Deserialize<PubSub, Msg>};
+  return {std::move(stem), PubSub().getName(), ToJson(msg), Serialize<PubSub>(msg),
+          &Deserialize<PubSub, Msg>};
 }
 
 std::vector<WireCase> MakeAll() {
@@ -273,14 +295,17 @@ std::vector<WireCase> MakeAll() {
       Case<gm::PointPubSubType>("geometry_msgs.Point", MakeXyz<gm::Point>(d)),
       Case<gm::QuaternionPubSubType>("geometry_msgs.Quaternion", MakeQuaternion(d)),
       Case<gm::PosePubSubType>("geometry_msgs.Pose", MakePose(d)),
-      Case<gm::PoseWithCovariancePubSubType>("geometry_msgs.PoseWithCovariance", MakePoseWithCovariance(d)),
+      Case<gm::PoseWithCovariancePubSubType>("geometry_msgs.PoseWithCovariance",
+                                             MakePoseWithCovariance(d)),
       Case<gm::PoseStampedPubSubType>("geometry_msgs.PoseStamped", MakePoseStamped(d)),
       Case<gm::PoseWithCovarianceStampedPubSubType>("geometry_msgs.PoseWithCovarianceStamped",
                                                     MakePoseWithCovarianceStamped(d)),
       Case<gm::TwistPubSubType>("geometry_msgs.Twist", MakeTwist(d)),
-      Case<gm::TwistWithCovariancePubSubType>("geometry_msgs.TwistWithCovariance", MakeTwistWithCovariance(d)),
+      Case<gm::TwistWithCovariancePubSubType>("geometry_msgs.TwistWithCovariance",
+                                              MakeTwistWithCovariance(d)),
       Case<gm::TransformPubSubType>("geometry_msgs.Transform", MakeTransform(d)),
-      Case<gm::TransformStampedPubSubType>("geometry_msgs.TransformStamped", MakeTransformStamped(d)),
+      Case<gm::TransformStampedPubSubType>("geometry_msgs.TransformStamped",
+                                           MakeTransformStamped(d)),
       Case<sm::PointFieldPubSubType>("sensor_msgs.PointField", MakePointField(d)),
       Case<sm::PointCloud2PubSubType>("sensor_msgs.PointCloud2", MakePointCloud2(d)),
       Case<nm::OdometryPubSubType>("nav_msgs.Odometry", MakeOdometry(d)),

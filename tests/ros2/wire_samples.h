@@ -12,9 +12,9 @@
 namespace cmap::ros2_test {
 
 struct WireCase {
-  std::string stem;           // "<pkg>.<Type>", e.g. "nav_msgs.Odometry"
-  std::string dds_type_name;  // the PubSubType's name
-  nlohmann::json expected;    // every field, named as in the .msg
+  std::string stem;              // "<pkg>.<Type>", e.g. "nav_msgs.Odometry"
+  std::string dds_type_name;     // the PubSubType's name
+  nlohmann::json expected;       // every field, named as in the .msg
   std::vector<char> cmap_bytes;  // serialised with its encapsulation header
   // CMAP's generated code decoding `bytes` (with encapsulation), as JSON; nullopt when it
   // cannot deserialise them.

@@ -33,7 +33,8 @@ std::string ReadText(const fs::path& path) {
 }
 
 void WriteBytes(const fs::path& path, const std::vector<char>& bytes) {
-  std::ofstream(path, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  std::ofstream(path, std::ios::binary)
+      .write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
 }
 
 // Runs `command` with its output in `log`; the exit code, or -1 when it could not run.
@@ -55,8 +56,9 @@ class Ros2Wire : public ::testing::Test {
     for (const char* mode : {"decode", "encode"}) {
       const fs::path log = Dir() / (std::string(mode) + ".log");
       const int code = RunShell("node " + script.string() + " " + mode + " " + Dir().string(), log);
-      node_errors_[mode] = code == 0 ? "" : "node wire_codec.mjs " + std::string(mode) + " exited " +
-                                               std::to_string(code) + ": " + ReadText(log);
+      node_errors_[mode] = code == 0 ? ""
+                                     : "node wire_codec.mjs " + std::string(mode) + " exited " +
+                                           std::to_string(code) + ": " + ReadText(log);
     }
   }
   static void TearDownTestSuite() { delete dir_; }
@@ -80,8 +82,10 @@ TEST_F(Ros2Wire, FoxgloveDecodesEveryFieldCmapSerialised) {
   for (const WireCase& c : ros2_test::AllWireCases()) {
     SCOPED_TRACE(c.stem);
     const json decoded = json::parse(ReadText(Dir() / (c.stem + ".node.json")));
-    EXPECT_EQ(decoded["message"], c.expected) << "differences: " << json::diff(c.expected, decoded["message"]);
-    EXPECT_FALSE(decoded["trailing_bytes"].get<bool>()) << "CMAP's bytes are longer than ROS 2's layout";
+    EXPECT_EQ(decoded["message"], c.expected)
+        << "differences: " << json::diff(c.expected, decoded["message"]);
+    EXPECT_FALSE(decoded["trailing_bytes"].get<bool>())
+        << "CMAP's bytes are longer than ROS 2's layout";
     EXPECT_EQ(decoded["bytes_read"].get<std::size_t>(), c.cmap_bytes.size());
   }
 }
@@ -110,7 +114,8 @@ TEST(Ros2WireNames, EveryTypeHasItsRos2DdsName) {
 // Every struct of idl/ros2 has a case here, so a type added there cannot go untested.
 TEST(Ros2WireNames, EveryIdlStructIsCovered) {
   std::set<std::string> in_idl;
-  const std::regex module_re(R"(module\s+(\w+)\s*\{\s*module\s+msg)"), struct_re(R"(struct\s+(\w+)\s*\{)");
+  const std::regex module_re(R"(module\s+(\w+)\s*\{\s*module\s+msg)"),
+      struct_re(R"(struct\s+(\w+)\s*\{)");
   for (const auto& entry : fs::directory_iterator(cmap::testing::SourceDir() / "idl/ros2")) {
     const std::string text = ReadText(entry.path());
     std::smatch module;
