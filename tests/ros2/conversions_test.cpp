@@ -175,11 +175,15 @@ INSTANTIATE_TEST_SUITE_P(
                  }},
         BadCloud{"data_length_mismatch", [](auto* m) { m->data().pop_back(); }},
         BadCloud{"data_length_mismatch", [](auto* m) { m->height(3); }},
-        BadCloud{"no_finite_points", [](auto* m) {
+        BadCloud{"no_finite_points",
+                 [](auto* m) {
                    for (std::uint32_t r = 0; r < 2; ++r)
                      for (std::uint32_t c = 0; c < 3; ++c)
                        Store(m, r * m->row_step() + c * 32, std::nan(""));
-                 }}));
+                 }}),
+    [](const ::testing::TestParamInfo<BadCloud>& info) {
+      return std::string(info.param.reason) + "_" + std::to_string(info.index);
+    });
 
 nav_msgs::msg::Odometry OdometryMsg(double qw) {
   OdometrySample plain{12.5, "reu1/odom", "reu1/base_link",

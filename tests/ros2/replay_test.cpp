@@ -2,8 +2,8 @@
 // topics rt/<robot>/points, rt/<robot>/odom, rt/tf_static; types pkg::msg::dds_::Type_;
 // rviz2's QoS: reliable, volatile; tf_static transient local), with none of CMAP's reader
 // code, receives every scan and odometry sample of a small recording with its recorded
-// stamp, frames, points and pose. DDS domain 171, loopback only; the replay process is
-// stopped by its pid whatever happens.
+// stamp, frames, points and pose. DDS domains 171 and 174 (one per test), loopback only;
+// the replay process is stopped by its pid whatever happens.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -26,7 +26,9 @@ namespace cmap {
 namespace {
 
 namespace fs = std::filesystem;
+// One domain per test: ctest runs them in parallel, and every replay writes rt/tf_static.
 constexpr int kDomain = 171;
+constexpr int kSimulatedDomain = 174;
 
 // A recording of robot "rov": 6 scans at 10 Hz (scan 2 with one NaN point) and 31 odometry
 // samples at 50 Hz on a UNIX clock, as cmap sim would write it.
@@ -63,7 +65,7 @@ Dataset WriteRecording(const fs::path& dir) {
 
 // The topics of robot `robot` that `cmap replay` writes, read as ROS 2 would.
 struct ReplayTopics {
-  explicit ReplayTopics(const std::string& robot) : ros(kDomain) {
+  ReplayTopics(const std::string& robot, int domain) : ros(domain) {
     ros.Read<sensor_msgs::msg::PointCloud2PubSubType>(
         "rt/" + robot + "/points", "sensor_msgs::msg::dds_::PointCloud2_", false, &points);
     ros.Read<nav_msgs::msg::OdometryPubSubType>("rt/" + robot + "/odom",
@@ -79,11 +81,11 @@ struct ReplayTopics {
 
 double Seconds(const builtin_interfaces::msg::Time& t) { return t.sec() + t.nanosec() * 1e-9; }
 
-// Runs `cmap replay` to its end (at most 30 s); its exit code.
-int RunReplay(const fs::path& data, const std::string& robot, const fs::path& log) {
+// Runs `cmap replay` on `domain` to its end (at most 30 s); its exit code.
+int RunReplay(const fs::path& data, const std::string& robot, int domain, const fs::path& log) {
   auto replay = peers::ChildProcess::Spawn(
       {cmap::testing::CmapBinary().string(), "replay", "--data", data.string(), "--robot", robot,
-       "--rate", "4", "--domain", std::to_string(kDomain), "--loopback", "--wait-for-subscribers",
+       "--rate", "4", "--domain", std::to_string(domain), "--loopback", "--wait-for-subscribers",
        "10"},
       log.string());
   if (!replay.ok()) return -100;
@@ -107,8 +109,8 @@ TEST(CmapReplay, ARos2SubscriberReceivesEveryScanAndOdometrySampleWithItsStamp) 
   const StatusOr<Dataset> recording = ReadDataset((dir.path() / "data").string());
   ASSERT_TRUE(recording.ok()) << recording.status().ToString();
   const RobotDataset& rov = recording->robots[0];
-  ReplayTopics ros("rov");
-  ASSERT_EQ(RunReplay(dir.path() / "data", "rov", dir.path() / "replay.log"), 0)
+  ReplayTopics ros("rov", kDomain);
+  ASSERT_EQ(RunReplay(dir.path() / "data", "rov", kDomain, dir.path() / "replay.log"), 0)
       << ReadLog(dir.path() / "replay.log");
 
   const auto clouds = ros.points.samples();
@@ -164,8 +166,8 @@ TEST(CmapReplay, SimulatedLidarAndColouredStereoCloudsArriveWhole) {
     const RobotDataset& robot =
         *std::find_if(recording->robots.begin(), recording->robots.end(),
                       [&](const RobotDataset& r) { return r.name == name; });
-    ReplayTopics ros(name);
-    ASSERT_EQ(RunReplay(dir.path() / "data", name, dir.path() / "replay.log"), 0)
+    ReplayTopics ros(name, kSimulatedDomain);
+    ASSERT_EQ(RunReplay(dir.path() / "data", name, kSimulatedDomain, dir.path() / "replay.log"), 0)
         << ReadLog(dir.path() / "replay.log");
     const auto clouds = ros.points.samples();
     ASSERT_EQ(clouds.size(), robot.scan_paths.size()) << ReadLog(dir.path() / "replay.log");
@@ -183,7 +185,7 @@ TEST(CmapReplay, SimulatedLidarAndColouredStereoCloudsArriveWhole) {
 TEST(CmapReplay, AnUnknownRobotIsARuntimeFailure) {
   cmap::testing::ScratchDir dir("ros2_replay_unknown");
   WriteRecording(dir.path() / "data");
-  EXPECT_EQ(RunReplay(dir.path() / "data", "nobody", dir.path() / "replay.log"), 1);
+  EXPECT_EQ(RunReplay(dir.path() / "data", "nobody", kDomain, dir.path() / "replay.log"), 1);
   EXPECT_NE(ReadLog(dir.path() / "replay.log").find("no robot 'nobody'"), std::string::npos)
       << ReadLog(dir.path() / "replay.log");
 }
