@@ -148,6 +148,10 @@ void ReadOutliers(YamlMapReader& r, PeerOutlierOptions* o) {
   o->robust = *loss;
 }
 
+void ReadRos2(YamlMapReader& r, PeerRos2Options* o) {
+  r.Optional("enabled", &o->enabled).Optional("publish_period_s", &o->publish_period_s);
+}
+
 const char* ModeName(consensus::Mode m) { return m == consensus::Mode::kFull ? "full" : "dgs"; }
 const char* WeightsName(ChordalWeights w) {
   return w == ChordalWeights::kInformation ? "information" : "unit";
@@ -183,6 +187,7 @@ bool PeerConfig::IsValid(std::string* why) const {
   if (!front_end.IsValid(&inner)) return fail(inner);
   if (!map.IsValid(&inner)) return fail(inner);
   if (!outliers.IsValid(&inner)) return fail(inner);
+  if (!(ros2.publish_period_s > 0.0)) return fail("ros2.publish_period_s must be positive");
   return true;
 }
 
@@ -206,6 +211,7 @@ StatusOr<PeerConfig> LoadPeerConfig(const std::string& path) {
     config.consensus.local_solver.separator_loss = *config.outliers.robust;
     config.consensus.local_solver.loop_closure_loss = *config.outliers.robust;
   }
+  CMAP_RETURN_IF_ERROR(ReadSection(top, "ros2", [&](YamlMapReader& r) { ReadRos2(r, &config.ros2); }));
   CMAP_RETURN_IF_ERROR(ReadSection(top, "output", [&](YamlMapReader& r) {
     r.Optional("dir", &config.output_dir);
   }));
@@ -292,6 +298,10 @@ std::string PeerConfigToYaml(const PeerConfig& c) {
       << YAML::Key << "kernel" << YAML::Value
       << (robust.type == RobustLoss::Type::kHuber ? "huber" : robust.type == RobustLoss::Type::kCauchy ? "cauchy" : "none")
       << YAML::Key << "scale" << YAML::Value << robust.scale << YAML::EndMap << YAML::EndMap;
+  out << YAML::Key << "ros2" << YAML::Value << YAML::BeginMap
+      << YAML::Key << "enabled" << YAML::Value << c.ros2.enabled
+      << YAML::Key << "publish_period_s" << YAML::Value << c.ros2.publish_period_s
+      << YAML::EndMap;
   out << YAML::Key << "output" << YAML::Value << YAML::BeginMap << YAML::Key << "dir"
       << YAML::Value << c.output_dir << YAML::EndMap;
   out << YAML::EndMap;

@@ -19,6 +19,7 @@
 //               robust: {kernel: none|huber|cauchy, scale}} (peer_outliers.h);
 //               robust sets stage 3's loss on separators and loop closures,
 //               over consensus.loss (which sets every kind's)
+//   ros2:      PeerRos2Options fields: {enabled, publish_period_s}
 //   output:    {dir}
 // A key nothing reads is an error naming the key and the file.
 #pragma once
@@ -60,6 +61,14 @@ struct PeerLoopOptions {
   double online_epoch_s = 30.0;
 };
 
+// What the peer shows a ROS 2 system (peers/ros2/peer_publisher.h, docs/ROS2.md): its
+// optimised path and the map -> <robot>/odom transform, on the domain and transports of
+// `dds`. Off by default: tests and swarms that do not look at it pay nothing.
+struct PeerRos2Options {
+  bool enabled = false;
+  double publish_period_s = 1.0;  // at most this often, while the estimate changes
+};
+
 struct PeerConfig {
   RobotId robot_id = 0;
   std::string robot_name;           // for logs and outputs; default "robot<id>"
@@ -72,6 +81,7 @@ struct PeerConfig {
   PeerLoopOptions loop;
   PeerMapOptions map;               // the team map (recording runs)
   PeerOutlierOptions outliers;      // PCM on separators and loop closures, stage 3's kernel
+  PeerRos2Options ros2;
   std::string output_dir;           // estimate, status, state and logs
   mapping::FrontEndOptions front_end;  // loaded from front_end_config
 

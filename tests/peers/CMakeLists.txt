@@ -1,5 +1,6 @@
 # Peers over DDS. Every test that opens DDS entities uses its own domain id
-# (150..169; the map topics: 156, the team map over DDS: 157) and loopback only, so parallel ctest runs never cross-talk.
+# (150..169; the map topics: 156, the team map over DDS: 157; ROS 2: 171..174, tests/ros2 and
+# peer_ros2_output_test) and loopback only, so parallel ctest runs never cross-talk.
 cmap_test(peers_conversions_test conversions_test.cpp DEPS cmap_dds cmap_dds_idl)
 cmap_test(peers_dds_transport_test dds_transport_test.cpp DEPS cmap_dds cmap_dds_idl)
 cmap_test(peers_live_set_test live_set_test.cpp DEPS cmap_dds cmap_dds_idl)
@@ -24,6 +25,9 @@ cmap_test(peers_peer_outliers_test peer_outliers_test.cpp DEPS cmap_swarm nlohma
 add_dependencies(peers_peer_outliers_test cmap-peer)
 add_dependencies(peers_swarm_test cmap-peer)
 add_dependencies(peers_peer_faults_test cmap-peer)
+# ROS 2 outputs of a peer (domains 172, 173), read by a subscriber of tests/ros2.
+cmap_test(peers_peer_ros2_output_test peer_ros2_output_test.cpp DEPS cmap_peer cmap_swarm cmap_ros2_idl cmap_io)
+add_dependencies(peers_peer_ros2_output_test cmap-peer)
 # Runs build/bin/cmap map on a short simulated recording.
 cmap_test(peers_map_command_test map_command_test.cpp DEPS cmap_swarm cmap_simulation nlohmann_json::nlohmann_json)
 # `cmap map`'s team map end to end: placed three ways, scored and written.

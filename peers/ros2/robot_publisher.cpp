@@ -1,0 +1,79 @@
+#include "peers/ros2/robot_publisher.h"
+
+#include "nav_msgsPubSubTypes.h"
+#include "peers/ros2/conversions.h"
+#include "peers/ros2/ros2_participant.h"
+#include "sensor_msgsPubSubTypes.h"
+#include "tf2_msgsPubSubTypes.h"
+
+namespace cmap::peers::ros2 {
+
+namespace dds = eprosima::fastdds::dds;
+
+struct RobotPublisher::Impl {
+  std::unique_ptr<Ros2Participant> participant;
+  dds::DataWriter* points = nullptr;
+  dds::DataWriter* odom = nullptr;
+  dds::DataWriter* tf_static = nullptr;
+
+  Status Open(const std::string& robot, const Ros2DdsOptions& options) {
+    auto created = Ros2Participant::Create("cmap-replay/" + robot, options);
+    if (!created.ok()) return created.status();
+    participant = std::move(*created);
+    auto p = participant->CreateWriter<sensor_msgs::msg::PointCloud2PubSubType>(PointsTopic(robot),
+                                                                                kSensorQos);
+    auto o =
+        participant->CreateWriter<nav_msgs::msg::OdometryPubSubType>(OdomTopic(robot), kSensorQos);
+    auto t =
+        participant->CreateWriter<tf2_msgs::msg::TFMessagePubSubType>(kTfStaticTopic, kTfStaticQos);
+    for (const auto* w : {&p, &o, &t}) {
+      if (!w->ok()) return w->status();
+    }
+    points = *p;
+    odom = *o;
+    tf_static = *t;
+    return Status::Ok();
+  }
+};
+
+RobotPublisher::RobotPublisher(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+RobotPublisher::~RobotPublisher() = default;
+
+StatusOr<std::unique_ptr<RobotPublisher>> RobotPublisher::Create(const std::string& robot,
+                                                                 const Ros2DdsOptions& options) {
+  CMAP_RETURN_IF_ERROR(CheckRobotNamespace(robot));
+  auto impl = std::make_unique<Impl>();
+  CMAP_RETURN_IF_ERROR(impl->Open(robot, options));
+  return std::unique_ptr<RobotPublisher>(new RobotPublisher(std::move(impl)));
+}
+
+Status RobotPublisher::PublishCloud(const StampedCloud& cloud) {
+  sensor_msgs::msg::PointCloud2 msg = ToRos2(cloud);
+  if (!impl_->points->write(&msg)) return Internal("the points writer refused a cloud");
+  ++stats_.clouds;
+  return Status::Ok();
+}
+
+Status RobotPublisher::PublishOdometry(const OdometrySample& odometry) {
+  nav_msgs::msg::Odometry msg = ToRos2(odometry);
+  if (!impl_->odom->write(&msg)) return Internal("the odometry writer refused a sample");
+  ++stats_.odometry;
+  return Status::Ok();
+}
+
+Status RobotPublisher::PublishStaticTransforms(const std::vector<FrameTransform>& transforms) {
+  tf2_msgs::msg::TFMessage msg = ToRos2(transforms);
+  if (!impl_->tf_static->write(&msg)) return Internal("the tf_static writer refused a message");
+  stats_.transforms += static_cast<std::int64_t>(transforms.size());
+  return Status::Ok();
+}
+
+bool RobotPublisher::WaitForSubscribers(int readers, double timeout_s) {
+  return WaitForReaders({impl_->points, impl_->odom}, readers, timeout_s);
+}
+
+bool RobotPublisher::Flush(double timeout_s) {
+  return WaitForAcknowledgments({impl_->points, impl_->odom, impl_->tf_static}, timeout_s);
+}
+
+}  // namespace cmap::peers::ros2
