@@ -10,6 +10,7 @@
 // pcl::io::loadPCDFile reads these files into PointXYZ / PointXYZRGB.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -47,6 +48,21 @@ uint32_t PackRgb(uint8_t r, uint8_t g, uint8_t b) {
   return (uint32_t{r} << 16) | (uint32_t{g} << 8) | uint32_t{b};
 }
 
+// Field sizes and counts a record may have: PCD's scalar sizes, and a count bound far above any
+// real descriptor (PCL's largest, the 1980-bin ESF, has COUNT 640) that keeps sums in range.
+constexpr int kMaxFieldCount = 1 << 16;
+bool ValidFieldSize(int size) { return size == 1 || size == 2 || size == 4 || size == 8; }
+
+// Reads one value per field of a SIZE, TYPE or COUNT line; false when there are too few.
+bool ParsePerFieldLine(const std::string& key, std::istringstream& values, PcdHeader& h) {
+  for (auto& f : h.fields) {
+    if (key == "TYPE" && !(values >> f.type)) return false;
+    if (key == "SIZE" && !(values >> f.size)) return false;
+    if (key == "COUNT" && !(values >> f.count)) return false;
+  }
+  return true;
+}
+
 // Fills one header keyword's values into `h`; false on a malformed line.
 bool ParseHeaderLine(const std::string& key, std::istringstream& values, PcdHeader& h) {
   if (key == "FIELDS") {
@@ -54,17 +70,54 @@ bool ParseHeaderLine(const std::string& key, std::istringstream& values, PcdHead
     while (values >> name) h.fields.push_back({name});
     return !h.fields.empty();
   }
-  if (key == "SIZE" || key == "TYPE" || key == "COUNT") {
-    for (auto& f : h.fields) {
-      if (key == "TYPE" && !(values >> f.type)) return false;
-      if (key == "SIZE" && !(values >> f.size)) return false;
-      if (key == "COUNT" && !(values >> f.count)) return false;
-    }
-    return true;
-  }
+  if (key == "SIZE" || key == "TYPE" || key == "COUNT") return ParsePerFieldLine(key, values, h);
   if (key == "POINTS") return static_cast<bool>(values >> h.points);
   if (key == "DATA") return static_cast<bool>(values >> h.data);
   return true;  // VERSION, WIDTH, HEIGHT, VIEWPOINT: not needed to read the points
+}
+
+// Checks every field's SIZE and COUNT, lays the fields out in a record, and requires x, y, z
+// to be single float32 values and rgb/rgba a single 4-byte value (it is read as 4 bytes).
+Status LayOutFields(PcdHeader& h, const std::string& path) {
+  for (auto& f : h.fields) {
+    if (!ValidFieldSize(f.size)) {
+      return InvalidArgument(fmt::format("{}: SIZE {} of field '{}' is not 1, 2, 4 or 8", path, f.size, f.name));
+    }
+    if (f.count < 1 || f.count > kMaxFieldCount) {
+      return InvalidArgument(
+          fmt::format("{}: COUNT {} of field '{}' is not in [1, {}]", path, f.count, f.name, kMaxFieldCount));
+    }
+    f.offset = h.point_size;
+    h.point_size += f.size * f.count;  // at most 8 * 2^16 per field, 2^19 * fields in all
+    if (h.point_size > (1 << 24)) return InvalidArgument(fmt::format("{}: a record of over 16 MiB", path));
+  }
+  for (const char* name : {"x", "y", "z", "rgb", "rgba"}) {
+    const PcdField* f = FindField(h, name);
+    if (!f) continue;
+    const bool axis = name[0] != 'r';
+    if (f->size != 4 || f->count != 1 || (axis && f->type != 'F')) {
+      return InvalidArgument(fmt::format("{}: field '{}' must be one {} (SIZE 4, COUNT 1{})", path, name,
+                                         axis ? "float32" : "packed 4-byte colour", axis ? ", TYPE F" : ""));
+    }
+  }
+  return Status::Ok();
+}
+
+// Bounds POINTS by the bytes after the header: a binary record takes point_size bytes, an
+// ascii value at least one character and one separator (the last separator may be missing).
+Status CheckPointCount(const PcdHeader& h, size_t file_size, const std::string& path) {
+  const size_t data_bytes = file_size - h.data_offset;
+  size_t values = 0;
+  for (const auto& f : h.fields) values += static_cast<size_t>(f.count);
+  const bool binary = h.data == "binary";
+  const size_t record_bytes = binary ? static_cast<size_t>(h.point_size) : 2 * values;
+  const size_t limit = binary ? data_bytes / record_bytes : (data_bytes + 1) / record_bytes;
+  if (static_cast<uint64_t>(h.points) > limit) {
+    return InvalidArgument(fmt::format("{}: POINTS {} needs at least {} bytes of {} data per point, the file "
+                                       "has {} bytes after its header (room for {}): truncated or corrupt",
+                                       path, h.points, record_bytes, h.data, data_bytes, limit));
+  }
+  return Status::Ok();
 }
 
 StatusOr<PcdHeader> ParseHeader(const std::string& bytes, const std::string& path) {
@@ -74,30 +127,26 @@ StatusOr<PcdHeader> ParseHeader(const std::string& bytes, const std::string& pat
     size_t end = bytes.find('\n', pos);
     if (end == std::string::npos) end = bytes.size();
     const std::string line = bytes.substr(pos, end - pos);
-    pos = end + 1;
+    pos = std::min(end + 1, bytes.size());
     if (line.empty() || line[0] == '#') continue;
     std::istringstream in(line);
     std::string key;
     in >> key;
     if (!ParseHeaderLine(key, in, h)) {
-      return InvalidArgument(fmt::format("{}: malformed PCD header line '{}'", path, line));
+      return InvalidArgument(fmt::format("{}: malformed PCD header line '{}' (too few values?)", path, line));
     }
   }
   if (h.data.empty() || h.points < 0 || !FindField(h, "x") || !FindField(h, "y") ||
       !FindField(h, "z")) {
     return InvalidArgument(fmt::format("{}: PCD header lacks DATA, POINTS or x/y/z fields", path));
   }
-  for (auto& f : h.fields) {
-    f.offset = h.point_size;
-    h.point_size += f.size * f.count;
+  if (h.data != "binary" && h.data != "ascii") {
+    return InvalidArgument(
+        fmt::format("{}: PCD DATA '{}' is not supported (use binary or ascii)", path, h.data));
   }
-  for (const char* axis : {"x", "y", "z"}) {
-    const PcdField* f = FindField(h, axis);
-    if (f->size != 4 || f->type != 'F') {
-      return InvalidArgument(fmt::format("{}: field '{}' must be float32", path, axis));
-    }
-  }
+  CMAP_RETURN_IF_ERROR(LayOutFields(h, path));
   h.data_offset = pos;
+  CMAP_RETURN_IF_ERROR(CheckPointCount(h, bytes.size(), path));
   return h;
 }
 
@@ -108,9 +157,11 @@ void ResizeCloud(ScanCloud& cloud, int64_t n, bool rgb) {
 
 Status ReadBinaryRecords(const std::string& bytes, const PcdHeader& h, const std::string& path,
                          ScanCloud& cloud) {
+  // ParseHeader bounded POINTS by the data bytes, so this product neither overflows nor
+  // exceeds the file; checked again here because reading past it is the failure to avoid.
   const size_t need = h.data_offset + static_cast<size_t>(h.points) * h.point_size;
   if (bytes.size() < need) {
-    return InvalidArgument(fmt::format("{}: truncated: {} points need {} bytes, file has {}", path,
+    return InvalidArgument(fmt::format("{}: truncated: POINTS {} need {} bytes, file has {}", path,
                                        h.points, need, bytes.size()));
   }
   const PcdField* axes[3] = {FindField(h, "x"), FindField(h, "y"), FindField(h, "z")};
@@ -144,10 +195,14 @@ Status ReadAsciiRecords(const std::string& bytes, const PcdHeader& h, const std:
         if (f == ix || f == iy || f == iz) cloud.xyz(f == ix ? 0 : f == iy ? 1 : 2, i) = float(v);
         if (f == irgb) {
           // PCL writes float-typed rgb as the float whose bits are the packed colour.
-          uint32_t packed = static_cast<uint32_t>(v);
+          uint32_t packed = 0;
           if (rgb_field->type == 'F') {
             const float fv = static_cast<float>(v);
             std::memcpy(&packed, &fv, 4);
+          } else if (v >= 0.0 && v < 4294967296.0) {  // converting outside uint32's range is UB
+            packed = static_cast<uint32_t>(v);
+          } else {
+            return InvalidArgument(fmt::format("{}: point {}: rgb {} is not a 32-bit colour", path, i, v));
           }
           cloud.rgb.col(i) << uint8_t(packed >> 16), uint8_t(packed >> 8), uint8_t(packed);
         }
@@ -213,11 +268,8 @@ StatusOr<ScanCloud> ReadScan(const std::string& path) {
   ResizeCloud(cloud, header->points, FindField(*header, "rgb") || FindField(*header, "rgba"));
   if (header->data == "binary") {
     CMAP_RETURN_IF_ERROR(ReadBinaryRecords(*bytes, *header, path, cloud));
-  } else if (header->data == "ascii") {
+  } else {  // ParseHeader admits only binary and ascii
     CMAP_RETURN_IF_ERROR(ReadAsciiRecords(*bytes, *header, path, cloud));
-  } else {
-    return InvalidArgument(fmt::format("{}: PCD DATA '{}' is not supported (use binary or ascii)",
-                                       path, header->data));
   }
   return cloud;
 }
