@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "graph/key.h"
 #include "io/dataset_yaml.h"
 
 namespace fs = std::filesystem;
@@ -322,6 +323,10 @@ StatusOr<RobotDataset> ReadRobotEntry(const YAML::Node& node, const std::string&
         fmt::format("{}: name must be a non-empty directory name and "
                     "num_scans >= 0",
                     r.Where("name")));
+  }
+  if (robot.id < 0 || robot.id >= kMaxRobots) {  // MakeKey's precondition (graph/key.h)
+    return InvalidArgument(fmt::format("{}: robot id {} is not in [0, {}) (the graph keys' robot range)",
+                                       r.Where("id"), robot.id, kMaxRobots));
   }
   if (groundtruth_file->find('/') != std::string::npos) {
     return InvalidArgument(fmt::format("{}: groundtruth must name a file in the robot's folder", r.Where("groundtruth")));

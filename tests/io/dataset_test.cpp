@@ -258,5 +258,16 @@ TEST(Dataset, ABoxWithANegativeSideNamesTheKey) {
   ExpectErrorMentions(dir, {"reference_box.size_m", "positive"});
 }
 
+TEST(Dataset, ARobotIdOutsideTheKeyRangeNamesTheKey) {
+  const fs::path dir = FreshDir("bad_id");
+  WriteSample(dir);  // before issue 18 id 52 reached MakeKey's assert (compiled out in release)
+  Replace(dir / "dataset.yaml", "id: 1", "id: 52");
+  ExpectErrorMentions(dir, {(dir / "dataset.yaml").string(), "robots[0].id", "52"});
+  Replace(dir / "dataset.yaml", "id: 52", "id: -1");
+  ExpectErrorMentions(dir, {"robots[0].id", "-1"});
+  Replace(dir / "dataset.yaml", "id: -1", "id: 51");
+  EXPECT_TRUE(ReadDataset(dir.string()).ok());
+}
+
 }  // namespace
 }  // namespace cmap
