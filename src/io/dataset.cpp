@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "graph/covariance.h"
 #include "graph/key.h"
 #include "io/dataset_yaml.h"
 
@@ -257,6 +258,10 @@ Status ParseDetectionLine(const std::string& line, const std::string& where, Rob
   int k = 9;
   for (int r = 0; r < 6; ++r)
     for (int c = r; c < 6; ++c) d->covariance(r, c) = d->covariance(c, r) = v[k++];
+  // A singular covariance has no information matrix: refused here, where the line is known.
+  if (auto information = InformationFromCovariance(d->covariance); !information.ok()) {
+    return InvalidArgument(fmt::format("{}: {}", where, information.status().message()));
+  }
   return Status::Ok();
 }
 

@@ -10,6 +10,7 @@
 
 #include "common/clock.h"
 #include "io/trajectory_interpolation.h"
+#include "graph/covariance.h"
 #include "graph/key.h"
 
 namespace cmap::mapping {
@@ -47,14 +48,13 @@ void AppendTransformed(const matching::PointCloud& cloud, const Pose3& T_a_b, ma
   out->colors.insert(out->colors.end(), cloud.colors.begin(), cloud.colors.end());
 }
 
-// The information of a covariance, or nullopt when it is not positive
-// definite (an indefinite covariance would poison the solve).
+// The information of a covariance, or nullopt when it is not positive definite or is
+// singular to working precision (graph/covariance.h: an indefinite or near-singular
+// covariance would poison the solve).
 std::optional<Matrix6d> Information(const Matrix6d& covariance) {
-  if (!covariance.allFinite()) return std::nullopt;
-  Eigen::LDLT<Matrix6d> ldlt(covariance);
-  if (ldlt.info() != Eigen::Success || !ldlt.isPositive() || !(ldlt.vectorD().minCoeff() > 0)) return std::nullopt;
-  Matrix6d information = ldlt.solve(Matrix6d::Identity());
-  return Matrix6d(0.5 * (information + information.transpose()));
+  StatusOr<Matrix6d> information = InformationFromCovariance(covariance);
+  if (!information.ok()) return std::nullopt;
+  return *information;
 }
 
 // The covariance of A * B given each one's, for right perturbations:

@@ -1,5 +1,6 @@
 cmap_test(key_test key_test.cpp DEPS cmap_graph)
 cmap_test(information_test information_test.cpp DEPS cmap_graph)
+cmap_test(covariance_test covariance_test.cpp DEPS cmap_graph)
 cmap_test(pose_graph_test pose_graph_test.cpp DEPS cmap_graph)
 cmap_test(chi2_test chi2_test.cpp DEPS cmap_graph)
 cmap_test(initialization_test initialization_test.cpp DEPS cmap_graph)

@@ -269,5 +269,21 @@ TEST(Dataset, ARobotIdOutsideTheKeyRangeNamesTheKey) {
   EXPECT_TRUE(ReadDataset(dir.string()).ok());
 }
 
+TEST(Dataset, ASingularDetectionCovarianceNamesTheLine) {
+  const fs::path dir = FreshDir("singular_detection");
+  Dataset d = WriteSample(dir);
+  Matrix6d psd = Matrix6d::Zero();  // x and y perfectly correlated: positive semi-definite
+  psd.diagonal() << 0.01, 0.01, 0.02, 0.001, 0.001, 0.001;
+  psd(0, 1) = psd(1, 0) = 0.01;
+  d.robots[1].detections[0].covariance = psd;
+  ASSERT_TRUE(WriteDatasetMetadata(dir.string(), d).ok());
+  ExpectErrorMentions(dir, {(dir / "reu3" / "detections.csv").string() + ":2", "covariance"});
+  psd(0, 1) = psd(1, 0) = 0.0;
+  psd(5, 5) = 0.0;  // a zero variance
+  d.robots[1].detections[0].covariance = psd;
+  ASSERT_TRUE(WriteDatasetMetadata(dir.string(), d).ok());
+  ExpectErrorMentions(dir, {(dir / "reu3" / "detections.csv").string() + ":2", "covariance"});
+}
+
 }  // namespace
 }  // namespace cmap
