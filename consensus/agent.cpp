@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "consensus/agent_state.h"
+#include "graph/information.h"
 
 namespace cmap::consensus {
 bool AgentOptions::IsValid(std::string* why) const {
@@ -45,21 +46,12 @@ StatusOr<std::unique_ptr<Agent>> Agent::Create(RobotSubgraph problem, AgentOptio
   if (transport == nullptr) return InvalidArgument("agent needs a transport");
   auto state = std::make_unique<State>();
   for (const auto& c : problem.separators) {
-    const bool from_own = problem.inner.HasPose(c.from), to_own = problem.inner.HasPose(c.to);
-    const std::string name = KeyToString(c.from) + "->" + KeyToString(c.to);
-    if (from_own == to_own) {
-      return InvalidArgument(fmt::format("separator {} must join one vertex of robot {} to another "
-                                         "robot's vertex", name, problem.robot));
-    }
-    const Key far = from_own ? c.to : c.from;
-    const auto far_robot = KeyRobot(far);
-    if (!far_robot || *far_robot == problem.robot) {
-      return InvalidArgument(fmt::format("separator {} names unknown robot (vertex {})", name,
-                                         KeyToString(far)));
-    }
+    const StatusOr<RobotId> far_robot = CheckSeparator(problem, c);
+    if (!far_robot.ok()) return far_robot.status();
+    const bool from_own = problem.inner.HasPose(c.from);
     state->shared_with[*far_robot].insert(from_own ? c.from : c.to);
     state->adjacency[*far_robot] += 1;
-    state->neighbour_keys.insert(far);
+    state->neighbour_keys.insert(from_own ? c.to : c.from);
   }
   state->problem = std::move(problem);
   state->options = std::move(options);
@@ -71,6 +63,25 @@ StatusOr<std::unique_ptr<Agent>> Agent::Create(RobotSubgraph problem, AgentOptio
     state->relaxed[key] = pose.R();
   }
   return std::unique_ptr<Agent>(new Agent(std::move(state)));
+}
+
+StatusOr<RobotId> CheckSeparator(const RobotSubgraph& problem, const PoseConstraint& separator) {
+  const bool from_own = problem.inner.HasPose(separator.from), to_own = problem.inner.HasPose(separator.to);
+  const std::string name = "separator " + KeyToString(separator.from) + "->" + KeyToString(separator.to);
+  if (from_own == to_own) {
+    return InvalidArgument(
+        fmt::format("{} must join one vertex of robot {} to another robot's vertex", name, problem.robot));
+  }
+  const Key far = from_own ? separator.to : separator.from;
+  const auto far_robot = KeyRobot(far);
+  if (!far_robot || *far_robot == problem.robot) {
+    return InvalidArgument(fmt::format("{} names unknown robot (vertex {})", name, KeyToString(far)));
+  }
+  if (Status s = ValidatePose(separator.T_from_to); !s.ok()) return InvalidArgument(name + ": " + s.message());
+  if (Status s = CheckInformation(separator.information); !s.ok()) {
+    return InvalidArgument(name + ": " + s.message());
+  }
+  return *far_robot;
 }
 
 Agent::Agent(std::unique_ptr<State> state) : state_(std::move(state)) {}

@@ -132,7 +132,9 @@ class Agent {
  public:
   // Fails (via `status()` of the result) when the subgraph is inconsistent:
   // a separator that does not touch this robot, names an unknown robot, or
-  // joins two vertices of this robot. `transport` is not owned and must
+  // joins two vertices of this robot, or whose pose is not finite or whose
+  // information is not symmetric positive definite (the checks AddSeparator
+  // makes, by the same function). `transport` is not owned and must
   // outlive the agent.
   static StatusOr<std::unique_ptr<Agent>> Create(RobotSubgraph problem, AgentOptions options,
                                                  Transport* transport,
@@ -149,6 +151,7 @@ class Agent {
   void StartRound();
 
   // Adds a separator (from matching or detection) and starts a new round.
+  // Fails, with the agent unchanged, on a separator Create would refuse.
   Status AddSeparator(const PoseConstraint& separator);
 
   // Grows the robot's own graph (online mode: the part of the recording

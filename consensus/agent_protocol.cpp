@@ -308,19 +308,10 @@ void Agent::StartRound() { StartRoundNumber(state_->round + 1); }
 
 Status Agent::AddSeparator(const PoseConstraint& separator) {
   State& s = *state_;
+  const StatusOr<RobotId> far_robot = CheckSeparator(s.problem, separator);
+  if (!far_robot.ok()) return far_robot.status();
   const bool from_own = s.problem.inner.HasPose(separator.from);
-  const bool to_own = s.problem.inner.HasPose(separator.to);
-  if (from_own == to_own) return InvalidArgument("separator must join one own vertex to another robot's");
   const Key far = from_own ? separator.to : separator.from;
-  const auto far_robot = KeyRobot(far);
-  if (!far_robot || *far_robot == s.problem.robot) {
-    return InvalidArgument("separator names unknown robot (vertex " + KeyToString(far) + ")");
-  }
-  CMAP_RETURN_IF_ERROR(ValidatePose(separator.T_from_to));
-  PoseGraph check;  // reuse the graph's information check without touching ours
-  CMAP_RETURN_IF_ERROR(check.AddPose(separator.from, Pose3()));
-  CMAP_RETURN_IF_ERROR(check.AddPose(separator.to, Pose3()));
-  CMAP_RETURN_IF_ERROR(check.AddConstraint(separator));
   PoseConstraint stored = separator;
   stored.kind = ConstraintKind::kSeparator;
   s.problem.separators.push_back(stored);

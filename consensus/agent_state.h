@@ -91,4 +91,11 @@ struct Agent::State {
 };
 
 
+// The one check of a separator, for Agent::Create and AddSeparator alike: it joins exactly
+// one vertex of `problem`'s robot to a vertex of another robot (a robot key, graph/key.h),
+// its pose is finite with a unit quaternion, and its information is symmetric positive
+// definite (graph/information.h). Returns the other robot, or INVALID_ARGUMENT naming the
+// separator and the defect.
+StatusOr<RobotId> CheckSeparator(const RobotSubgraph& problem, const PoseConstraint& separator);
+
 }  // namespace cmap::consensus
