@@ -124,16 +124,24 @@ StatusOr<Pose3> ReadTr(const std::string& path) {
   return InvalidArgument(fmt::format("{}: no 'Tr:' line (the velodyne-to-camera-0 transform)", path));
 }
 
-StatusOr<std::vector<Pose3>> ReadPoses(const std::string& path) {
-  auto text = ReadFileToString(path);
-  if (!text.ok()) return text.status();
+}  // namespace
+
+StatusOr<std::vector<Pose3>> ParseKittiPoses(const std::string& text, const std::string& source) {
   std::vector<Pose3> poses;
-  for (const auto& [number, line] : Lines(*text)) {
-    auto pose = ParseTransform(line, fmt::format("{}:{}", path, number));
+  for (const auto& [number, line] : Lines(text)) {
+    auto pose = ParseTransform(line, fmt::format("{}:{}", source, number));
     if (!pose.ok()) return pose.status();
     poses.push_back(*pose);
   }
   return poses;
+}
+
+namespace {
+
+StatusOr<std::vector<Pose3>> ReadPoses(const std::string& path) {
+  auto text = ReadFileToString(path);
+  if (!text.ok()) return text.status();
+  return ParseKittiPoses(*text, path);
 }
 
 }  // namespace

@@ -40,6 +40,11 @@ struct KittiSequence {
 // comment for every refusal).
 StatusOr<KittiSequence> ReadKittiSequence(const std::string& dir);
 
+// The poses of a poses.txt held in `text` (`source` names it in messages): one 3x4 row-major
+// transform of 12 finite numbers per non-blank line, the rotation projected onto SO(3) and
+// refused when it is not one to 1e-3 (Frobenius). Fails naming source and line.
+StatusOr<std::vector<Pose3>> ParseKittiPoses(const std::string& text, const std::string& source);
+
 // The velodyne's ground truth in CMAP's z-up convention: T_velofirst_velo(i) =
 // Tr^-1 * P_i * Tr with P_i = T_cam0first_cam0(i), Tr = T_cam0_velo. Its world frame is the
 // velodyne frame at the pose that poses.txt calls identity (scan 0 in KITTI's files), so x
