@@ -304,13 +304,14 @@ Status ReadSensorEntry(YamlMapReader& parent, SensorCalib* sensor) {
 
 // A robot's entry in dataset.yaml. Format 1 requires T_world_odom and ground truth; format 2
 // names its ground-truth file when it has one.
+// `num_scans` is returned, not allocated: it is checked against scan_stamps.txt first.
 StatusOr<RobotDataset> ReadRobotEntry(const YAML::Node& node, const std::string& context,
-                                      const std::string& file, int version, std::string* groundtruth_file) {
+                                      const std::string& file, int version, std::string* groundtruth_file,
+                                      int* num_scans) {
   RobotDataset robot;
   YamlMapReader r(node, context, file);
-  int num_scans = 0;
   r.Required("name", &robot.name).Required("id", &robot.id).Required("platform", &robot.platform);
-  r.Required("num_scans", &num_scans).Required("odom_frame", &robot.odom_frame);
+  r.Required("num_scans", num_scans).Required("odom_frame", &robot.odom_frame);
   r.Required("body_frame", &robot.body_frame);
   CMAP_RETURN_IF_ERROR(ReadSensorEntry(r, &robot.sensor));
   const bool v1 = version == kDatasetFormatVersion1;
@@ -323,7 +324,8 @@ StatusOr<RobotDataset> ReadRobotEntry(const YAML::Node& node, const std::string&
     CMAP_RETURN_IF_ERROR(ReadPose(pose, context + ".T_world_odom", file, &T_world_odom));
     robot.T_world_odom = T_world_odom;
   }
-  if (robot.name.empty() || robot.name.find('/') != std::string::npos || num_scans < 0) {
+  if (robot.name.empty() || robot.name == "." || robot.name == ".." ||
+      robot.name.find('/') != std::string::npos || *num_scans < 0) {
     return InvalidArgument(
         fmt::format("{}: name must be a non-empty directory name and "
                     "num_scans >= 0",
@@ -336,13 +338,13 @@ StatusOr<RobotDataset> ReadRobotEntry(const YAML::Node& node, const std::string&
   if (groundtruth_file->find('/') != std::string::npos) {
     return InvalidArgument(fmt::format("{}: groundtruth must name a file in the robot's folder", r.Where("groundtruth")));
   }
-  robot.scan_paths.resize(num_scans);
   return robot;
 }
 
-// The scan stamps: scan_stamps.txt (format 2), or the odometry's, one per scan (format 1).
-Status ReadScanStamps(const std::string& dataset_yaml, int version, RobotDataset* robot) {
-  const size_t n = robot->scan_paths.size();
+// The scan stamps: scan_stamps.txt (format 2), or the odometry's, one per scan (format 1);
+// only when there are `num_scans` of them are the scan paths made.
+Status ReadScanStamps(const std::string& dataset_yaml, int version, int num_scans, RobotDataset* robot) {
+  const size_t n = static_cast<size_t>(num_scans);
   if (version == kDatasetFormatVersion1) {
     if (robot->groundtruth.size() != n || robot->odometry.size() != n) {
       return InvalidArgument(fmt::format(
@@ -350,6 +352,7 @@ Status ReadScanStamps(const std::string& dataset_yaml, int version, RobotDataset
           dataset_yaml, n, robot->name, robot->groundtruth.size(), robot->odometry.size()));
     }
     robot->scan_stamps = Stamps(robot->odometry);
+    robot->scan_paths.resize(n);
     return CheckIncreasing(robot->scan_stamps, robot->directory + "/odometry.tum");
   }
   auto stamps = ReadStampLines(robot->directory + "/scan_stamps.txt");
@@ -359,13 +362,14 @@ Status ReadScanStamps(const std::string& dataset_yaml, int version, RobotDataset
                                        dataset_yaml, n, robot->name, stamps->size()));
   }
   robot->scan_stamps = std::move(*stamps);
+  robot->scan_paths.resize(n);
   if (robot->odometry.empty()) return InvalidArgument(robot->directory + "/odometry.tum: no poses");
   return CheckIncreasing(Stamps(robot->odometry), robot->directory + "/odometry.tum");
 }
 
 // Loads what dataset.yaml refers to for one robot and checks the counts agree.
 Status ReadRobotFiles(const std::string& dir, int version, const std::string& groundtruth_file,
-                      RobotDataset* robot) {
+                      int num_scans, RobotDataset* robot) {
   robot->directory = (fs::path(dir) / robot->name).string();
   CMAP_RETURN_IF_ERROR(ReadCalib(robot->directory + "/calib.yaml", robot));
   if (!groundtruth_file.empty()) {
@@ -376,7 +380,7 @@ Status ReadRobotFiles(const std::string& dir, int version, const std::string& gr
   auto odom = ReadTum(robot->directory + "/odometry.tum");
   if (!odom.ok()) return odom.status();
   robot->odometry = std::move(*odom);
-  CMAP_RETURN_IF_ERROR(ReadScanStamps(dir + "/dataset.yaml", version, robot));
+  CMAP_RETURN_IF_ERROR(ReadScanStamps(dir + "/dataset.yaml", version, num_scans, robot));
   for (size_t i = 0; i < robot->scan_paths.size(); ++i) {
     robot->scan_paths[i] = ScanPath(robot->directory, static_cast<int>(i));
     if (!fs::exists(robot->scan_paths[i])) {
@@ -487,8 +491,9 @@ StatusOr<Dataset> ReadDataset(const std::string& dir) {
   }
   for (size_t i = 0; i < robots.size(); ++i) {
     std::string groundtruth_file;
+    int num_scans = 0;
     auto robot = ReadRobotEntry(robots[i], fmt::format("robots[{}]", i), path, dataset.format_version,
-                                &groundtruth_file);
+                                &groundtruth_file, &num_scans);
     if (!robot.ok()) return robot.status();
     for (const auto& other : dataset.robots) {
       if (other.name == robot->name || other.id == robot->id) {
@@ -496,7 +501,7 @@ StatusOr<Dataset> ReadDataset(const std::string& dir) {
             fmt::format("{}: robots[{}] repeats the name or id of '{}'", path, i, other.name));
       }
     }
-    CMAP_RETURN_IF_ERROR(ReadRobotFiles(dir, dataset.format_version, groundtruth_file, &*robot));
+    CMAP_RETURN_IF_ERROR(ReadRobotFiles(dir, dataset.format_version, groundtruth_file, num_scans, &*robot));
     dataset.robots.push_back(std::move(*robot));
   }
   return dataset;

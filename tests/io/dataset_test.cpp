@@ -285,5 +285,20 @@ TEST(Dataset, ASingularDetectionCovarianceNamesTheLine) {
   ExpectErrorMentions(dir, {(dir / "reu3" / "detections.csv").string() + ":2", "covariance"});
 }
 
+
+TEST(Dataset, AHugeScanCountIsAnErrorNotAnAllocation) {
+  const fs::path dir = FreshDir("huge_num_scans");
+  WriteSample(dir);  // before, num_scans sized a vector of paths first: 2e9 of them threw bad_alloc
+  Replace(dir / "dataset.yaml", "num_scans: 3", "num_scans: 2000000000");
+  ExpectErrorMentions(dir, {"num_scans 2000000000", "scan_stamps.txt (3)"});
+}
+
+TEST(Dataset, ARobotNamedDotDotIsRefused) {
+  const fs::path dir = FreshDir("dot_dot");
+  WriteSample(dir);
+  Replace(dir / "dataset.yaml", "name: reu1", "name: ..");
+  ExpectErrorMentions(dir, {"robots[0].name", "directory name"});
+}
+
 }  // namespace
 }  // namespace cmap
