@@ -4,6 +4,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
+#include <optional>
+#include <type_traits>
 #include <nlohmann/json.hpp>
 
 #include "graph/information.h"
@@ -15,6 +18,34 @@ namespace {
 using nlohmann::json;
 
 constexpr int kFormatVersion = 1;
+
+// An integer of type T held in `j`, or invalid_argument naming `what`: nlohmann's get<T>()
+// converts a float with a static_cast (undefined beyond T's range) and wraps negative
+// numbers into unsigned types, so both are refused here.
+template <typename T>
+T Integer(const json& j, const char* what) {
+  static_assert(std::is_integral_v<T>);
+  using Limits = std::numeric_limits<T>;
+  bool fits = false;
+  if (j.is_number_unsigned()) {
+    fits = j.get<std::uint64_t>() <= std::uint64_t(Limits::max());
+  } else if (j.is_number_integer()) {
+    const std::int64_t v = j.get<std::int64_t>();
+    fits = v >= 0 ? std::uint64_t(v) <= std::uint64_t(Limits::max()) : std::is_signed_v<T> && v >= std::int64_t(Limits::min());
+  }
+  if (!fits) {
+    throw std::invalid_argument(
+        fmt::format("{} must be an integer in [{}, {}], not {}", what, Limits::min(), Limits::max(), j.dump()));
+  }
+  return j.get<T>();
+}
+
+// A robot id in the range of graph keys (graph/key.h).
+RobotId RobotIdFrom(const json& j, const char* what) {
+  const auto id = Integer<RobotId>(j, what);
+  if (id < 0 || id >= kMaxRobots) throw std::invalid_argument(fmt::format("{} {} is not in [0, {})", what, id, kMaxRobots));
+  return id;
+}
 
 json PoseToJson(const Pose3& p) {
   const auto& q = p.rotation;
@@ -38,9 +69,9 @@ json ConstraintToJson(const PoseConstraint& c) {
 
 PoseConstraint ConstraintFromJson(const json& j) {
   PoseConstraint c;
-  c.from = j.at("from").get<Key>();
-  c.to = j.at("to").get<Key>();
-  const int kind = j.at("kind").get<int>();
+  c.from = Integer<Key>(j.at("from"), "from");
+  c.to = Integer<Key>(j.at("to"), "to");
+  const int kind = Integer<int>(j.at("kind"), "kind");
   if (kind < 0 || kind > static_cast<int>(ConstraintKind::kAbsolute)) {
     throw std::invalid_argument(fmt::format("constraint kind {}", kind));
   }
@@ -56,15 +87,19 @@ PoseConstraint ConstraintFromJson(const json& j) {
 // corrupted file cannot produce an invalid graph.
 StatusOr<RobotSubgraph> SubgraphFromJson(const json& j) {
   RobotSubgraph sub;
-  sub.robot = j.at("robot").get<RobotId>();
+  sub.robot = RobotIdFrom(j.at("robot"), "robot");
   for (const auto& p : j.at("poses")) {
-    CMAP_RETURN_IF_ERROR(sub.inner.AddPose(p.at(0).get<Key>(), PoseFromJson(p.at(1))));
+    const Key key = Integer<Key>(p.at(0), "pose key");
+    if (KeyRobot(key) != sub.robot) {
+      return InvalidArgument(fmt::format("pose {} is not robot {}'s", KeyToString(key), sub.robot));
+    }
+    CMAP_RETURN_IF_ERROR(sub.inner.AddPose(key, PoseFromJson(p.at(1))));
   }
   for (const auto& c : j.at("inner")) CMAP_RETURN_IF_ERROR(sub.inner.AddConstraint(ConstraintFromJson(c)));
-  for (const auto& k : j.at("fixed")) CMAP_RETURN_IF_ERROR(sub.inner.SetFixed(k.get<Key>()));
+  for (const auto& k : j.at("fixed")) CMAP_RETURN_IF_ERROR(sub.inner.SetFixed(Integer<Key>(k, "fixed key")));
   for (const auto& a : j.value("attitude_priors", json::array())) {
     AttitudePrior prior;
-    prior.pose = a.at(0).get<Key>();
+    prior.pose = Integer<Key>(a.at(0), "attitude prior key");
     const auto up = a.at(1).get<std::vector<double>>();
     if (up.size() != 3) throw std::invalid_argument("attitude prior up vector needs 3 numbers");
     prior.up_in_pose = Eigen::Vector3d(up[0], up[1], up[2]);
@@ -75,7 +110,9 @@ StatusOr<RobotSubgraph> SubgraphFromJson(const json& j) {
     PoseConstraint s = ConstraintFromJson(c);
     CMAP_RETURN_IF_ERROR(ValidatePose(s.T_from_to));
     CMAP_RETURN_IF_ERROR(CheckInformation(s.information));
-    if (sub.inner.HasPose(s.from) == sub.inner.HasPose(s.to)) {
+    const Key far = sub.inner.HasPose(s.from) ? s.to : s.from;
+    const std::optional<RobotId> far_robot = KeyRobot(far);
+    if (sub.inner.HasPose(s.from) == sub.inner.HasPose(s.to) || !far_robot || *far_robot == sub.robot) {
       return InvalidArgument(fmt::format("separator {}->{} does not join one own vertex to "
                                          "another robot's", KeyToString(s.from), KeyToString(s.to)));
     }
@@ -116,19 +153,23 @@ StatusOr<PeerState> LoadPeerState(const std::string& path) {
   if (!text.ok()) return text.status();
   try {
     const json j = json::parse(*text);
-    if (j.at("version").get<int>() != kFormatVersion) {
-      return InvalidArgument(fmt::format("{}: state format version {} (expected {})", path,
-                                         j.at("version").get<int>(), kFormatVersion));
+    const int version = Integer<int>(j.at("version"), "version");
+    if (version != kFormatVersion) {
+      return InvalidArgument(fmt::format("{}: state format version {} (expected {})", path, version, kFormatVersion));
     }
     PeerState state;
-    state.incarnation = j.at("incarnation").get<std::uint32_t>();
-    state.received_separators = j.at("received_separators").get<int>();
+    state.incarnation = Integer<std::uint32_t>(j.at("incarnation"), "incarnation");
+    state.received_separators = Integer<int>(j.at("received_separators"), "received_separators");
     state.played_until_s = j.value("played_until_s", -1.0);
     if (!std::isfinite(state.played_until_s)) return InvalidArgument(path + ": played_until_s is not finite");
-    for (const auto& r : j.at("team")) state.team.insert(r.get<RobotId>());
+    for (const auto& r : j.at("team")) state.team.insert(RobotIdFrom(r, "team robot"));
     auto sub = SubgraphFromJson(j);
     if (!sub.ok()) return InvalidArgument(path + ": " + sub.status().message());
     state.problem = std::move(*sub);
+    if (state.received_separators < 0 || std::size_t(state.received_separators) > state.problem.separators.size()) {
+      return InvalidArgument(fmt::format("{}: received_separators {} is not in [0, {}] (the separators it holds)",
+                                         path, state.received_separators, state.problem.separators.size()));
+    }
     return state;
   } catch (const std::exception& e) {
     return InvalidArgument(fmt::format("{}: malformed state: {}", path, e.what()));

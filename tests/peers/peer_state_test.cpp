@@ -58,5 +58,31 @@ TEST(PeerState, RefusesDamagedFiles) {
   EXPECT_FALSE(LoadPeerState(bad_pose).ok());
 }
 
+
+// A state whose top-level fields are `fields` (JSON members, comma-terminated) around robot 0's
+// two poses and one separator to robot 1, written to a file of its own; the status of loading it.
+Status LoadWith(const std::string& name, const std::string& fields, const std::string& separator_to = "7061644215716937728") {
+  const std::string path = (std::filesystem::temp_directory_path() / ("cmap_state_" + name + ".json")).string();
+  const std::string I = "[1,0,0,0,0,0,1,0,0,0,0,1,0,0,0,1,0,0,1,0,1]";
+  EXPECT_TRUE(WriteFileAtomically(path, "{" + fields +
+      R"("poses":[[6989586621679009792,[0,0,0,0,0,0,1]],[6989586621679009793,[1,0,0,0,0,0,1]]],)"
+      R"("inner":[],"fixed":[],"separators":[{"from":6989586621679009793,"to":)" + separator_to +
+      R"(,"kind":2,"T_from_to":[2,0,0,0,0,0,1],"information_upper":)" + I + "}]}").ok());
+  return LoadPeerState(path).status();
+}
+
+TEST(PeerState, RefusesIdsOutsideTheKeyRangeAndNumbersThatAreNotIntegers) {
+  const std::string ok = R"("version":1,"incarnation":1,"received_separators":1,)";
+  EXPECT_TRUE(LoadWith("valid", ok + R"("robot":0,"team":[0,1],)").ok());
+  EXPECT_THAT(LoadWith("robot", ok + R"("robot":99,"team":[0,1],)").message(), HasSubstr("robot 99 is not in [0, 52)"));
+  EXPECT_THAT(LoadWith("team", ok + R"("robot":0,"team":[0,-5],)").message(), HasSubstr("team robot -5"));
+  EXPECT_THAT(LoadWith("float", R"("version":1,"incarnation":1e30,"received_separators":1,"robot":0,"team":[0],)").message(),
+              HasSubstr("incarnation must be an integer"));
+  EXPECT_THAT(LoadWith("received", R"("version":1,"incarnation":1,"received_separators":5,"robot":0,"team":[0],)").message(),
+              HasSubstr("received_separators 5"));
+  EXPECT_THAT(LoadWith("base", ok + R"("robot":0,"team":[0],)", "18446744073709551615").message(),
+              HasSubstr("does not join one own vertex to another robot's"));
+}
+
 }  // namespace
 }  // namespace cmap::peers
