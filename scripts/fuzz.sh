@@ -21,7 +21,7 @@ BUILD=${FUZZ_BUILD_DIR:-build-fuzz}
 JOBS=${FUZZ_JOBS:-1}
 CMAP_BIN=${CMAP_BIN:-build/bin/cmap}
 SHARED=${CMAP_SHARED_DATA:-$ROOT/../shared/data}
-ALL_TARGETS=(g2o tum kitti_poses pcd dataset_yaml detections state swarm_scenario sim_scenario peer_config)
+ALL_TARGETS=(g2o tum kitti_poses pcd dataset_yaml detections state swarm_scenario sim_scenario peer_config dds_samples)
 TARGETS=("$@")
 ((${#TARGETS[@]} > 0)) || TARGETS=("${ALL_TARGETS[@]}")
 
@@ -58,6 +58,7 @@ seed() {
     [[ -d $d ]] && cp -n "$d"/* "$dir"/ 2>/dev/null || true
   done
   local -a extra=()
+  set +o pipefail  # find | head: head may close the pipe first
   case $target in
     g2o) extra=($(find "$SHARED" -name '*.g2o' -size -20k 2>/dev/null | head -20)) ;;
     pcd) extra=($(find "$SHARED" -name '*.pcd' -size -40k 2>/dev/null | head -20)) ;;
@@ -67,6 +68,7 @@ seed() {
     swarm_scenario | sim_scenario) extra=(configs/scenarios/*.yaml) ;;
     peer_config) extra=(configs/peers/*.yaml) ;;
   esac
+  set -o pipefail
   local i=0
   for f in "${extra[@]}"; do cp "$f" "$dir/seed_$((i++))_$(basename "$f")"; done
 }

@@ -35,3 +35,4 @@ cmap_fuzz(swarm_scenario DEPS cmap_dataset yaml-cpp SOURCES ${PROJECT_SOURCE_DIR
           CORPUS configs/scenarios)
 cmap_fuzz(sim_scenario DEPS cmap_simulation CORPUS configs/scenarios)
 cmap_fuzz(peer_config DEPS cmap_peer CORPUS configs/peers)
+cmap_fuzz(dds_samples DEPS cmap_dds cmap_dds_idl)
