@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "common/status.h"
+#include "peers/dds/checked_type.h"
 #include "peers/dds/conversions.h"
 #include "peers/dds/dds_transport.h"
 #include "peers/dds/qos.h"
@@ -41,7 +42,7 @@ class Channel {
               eprosima::fastdds::dds::StatusMask mask = eprosima::fastdds::dds::StatusMask::none()) {
     namespace dds = eprosima::fastdds::dds;
     name_ = qos.name;
-    dds::TypeSupport type(new PubSubType());
+    dds::TypeSupport type(new CheckedType<PubSubType>());  // a malformed sample is dropped, not thrown
     if (type.register_type(participant) != ReturnCode::RETCODE_OK) {
       return Internal("cannot register the type of " + name_);
     }

@@ -1,9 +1,9 @@
 // The DDS sample handlers' path for bytes from the wire: the first input byte picks a topic
 // type, the rest is its serialised payload (CDR with the 4-byte encapsulation), deserialised by
-// the generated PubSubType as a DataReader does, then converted and validated by
-// peers/dds/conversions.h's FromIdl. Deserialisation may refuse (false); FromIdl must return an
-// error or a value, never throw, assert or read out of bounds; an accepted value converts back
-// with ToIdl.
+// the generated PubSubType inside peers::CheckedType (as a Channel's DataReader does), then
+// converted and validated by peers/dds/conversions.h's FromIdl. Deserialisation may refuse
+// (false); FromIdl must return an error or a value, never throw, assert or read out of bounds;
+// an accepted value converts back with ToIdl.
 //
 // With CMAP_FUZZ_WRITE_SEEDS=DIR, the first call writes one seed per type into DIR (a
 // default-constructed sample, serialised): how corpus/dds_samples was made.
@@ -16,6 +16,7 @@
 #include "ConsensusPubSubTypes.h"
 #include "MappingPubSubTypes.h"
 #include "fuzz_support.h"
+#include "peers/dds/checked_type.h"
 #include "peers/dds/conversions.h"
 
 namespace {
@@ -41,7 +42,7 @@ template <typename PubSubType, typename Sample>
 Handler MakeHandler() {
   Handler h;
   h.handle = [](SerializedPayload_t* payload) {
-    PubSubType type;
+    peers::CheckedType<PubSubType> type;  // what Channel registers
     Sample sample;
     if (!type.deserialize(payload, &sample)) return;
     const auto plain = peers::FromIdl(sample, Context());

@@ -1,6 +1,7 @@
 # Peers over DDS. Every test that opens DDS entities uses its own domain id
 # (150..169; the map topics: 156, the team map over DDS: 157) and loopback only, so parallel ctest runs never cross-talk.
 cmap_test(peers_conversions_test conversions_test.cpp DEPS cmap_dds cmap_dds_idl)
+cmap_test(peers_checked_type_test checked_type_test.cpp DEPS cmap_dds cmap_dds_idl)
 cmap_test(peers_dds_transport_test dds_transport_test.cpp DEPS cmap_dds cmap_dds_idl)
 cmap_test(peers_live_set_test live_set_test.cpp DEPS cmap_dds cmap_dds_idl)
 cmap_test(peers_peer_config_test peer_config_test.cpp DEPS cmap_peer cmap_swarm cmap_io)
