@@ -53,7 +53,11 @@ Status YamlMapReader::Finish() const {
   // misspelling is the message that helps.
   if (!node_.IsMap()) return status_;
   for (const auto& entry : node_) {
-    const std::string key = entry.first.as<std::string>();
+    if (!entry.first.IsScalar()) {  // as<std::string>() would throw on a list or map as key
+      return InvalidArgument(fmt::format("{}:{}: a key in {} is a list or map, not a name", file_,
+                                         entry.first.Mark().line + 1, context_.empty() ? "the top level" : context_));
+    }
+    const std::string key = entry.first.Scalar();
     if (std::find(read_keys_.begin(), read_keys_.end(), key) == read_keys_.end()) {
       return InvalidArgument(fmt::format("{}:{}: unknown key '{}' in {}", file_,
                                          entry.first.Mark().line + 1, key,

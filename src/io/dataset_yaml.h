@@ -50,7 +50,8 @@ class YamlMapReader {
 
   // The first error recorded so far (unknown keys are only checked by Finish()).
   const Status& status() const { return status_; }
-  // An error naming the first unknown key, else the first error, else OK.
+  // An error naming the first unknown key (or a key that is a list or map, not a name), else
+  // the first error, else OK.
   Status Finish() const;
 
  private:

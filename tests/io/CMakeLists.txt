@@ -1,6 +1,7 @@
 cmap_test(trajectory_io_test trajectory_io_test.cpp DEPS cmap_io)
 cmap_test(dataset_test dataset_test.cpp DEPS cmap_dataset)
 cmap_test(dataset_pcd_test dataset_pcd_test.cpp DEPS cmap_dataset)
+cmap_test(dataset_yaml_test dataset_yaml_test.cpp DEPS cmap_dataset yaml-cpp)
 cmap_test(g2o_io_test g2o_io_test.cpp DEPS cmap_io)
 # Its bags are written with Debian's rosbag writer by a helper of its own (C++17 for the
 # ROS message headers); only where the importer is real.
