@@ -258,5 +258,47 @@ TEST(Dataset, ABoxWithANegativeSideNamesTheKey) {
   ExpectErrorMentions(dir, {"reference_box.size_m", "positive"});
 }
 
+TEST(Dataset, ARobotIdOutsideTheKeyRangeNamesTheKey) {
+  const fs::path dir = FreshDir("bad_id");
+  WriteSample(dir);  // before issue 18 id 52 reached MakeKey's assert (compiled out in release)
+  Replace(dir / "dataset.yaml", "id: 1", "id: 52");
+  ExpectErrorMentions(dir, {(dir / "dataset.yaml").string(), "robots[0].id", "52"});
+  Replace(dir / "dataset.yaml", "id: 52", "id: -1");
+  ExpectErrorMentions(dir, {"robots[0].id", "-1"});
+  Replace(dir / "dataset.yaml", "id: -1", "id: 51");
+  EXPECT_TRUE(ReadDataset(dir.string()).ok());
+}
+
+TEST(Dataset, ASingularDetectionCovarianceNamesTheLine) {
+  const fs::path dir = FreshDir("singular_detection");
+  Dataset d = WriteSample(dir);
+  Matrix6d psd = Matrix6d::Zero();  // x and y perfectly correlated: positive semi-definite
+  psd.diagonal() << 0.01, 0.01, 0.02, 0.001, 0.001, 0.001;
+  psd(0, 1) = psd(1, 0) = 0.01;
+  d.robots[1].detections[0].covariance = psd;
+  ASSERT_TRUE(WriteDatasetMetadata(dir.string(), d).ok());
+  ExpectErrorMentions(dir, {(dir / "reu3" / "detections.csv").string() + ":2", "covariance"});
+  psd(0, 1) = psd(1, 0) = 0.0;
+  psd(5, 5) = 0.0;  // a zero variance
+  d.robots[1].detections[0].covariance = psd;
+  ASSERT_TRUE(WriteDatasetMetadata(dir.string(), d).ok());
+  ExpectErrorMentions(dir, {(dir / "reu3" / "detections.csv").string() + ":2", "covariance"});
+}
+
+
+TEST(Dataset, AHugeScanCountIsAnErrorNotAnAllocation) {
+  const fs::path dir = FreshDir("huge_num_scans");
+  WriteSample(dir);  // before, num_scans sized a vector of paths first: 2e9 of them threw bad_alloc
+  Replace(dir / "dataset.yaml", "num_scans: 3", "num_scans: 2000000000");
+  ExpectErrorMentions(dir, {"num_scans 2000000000", "scan_stamps.txt (3)"});
+}
+
+TEST(Dataset, ARobotNamedDotDotIsRefused) {
+  const fs::path dir = FreshDir("dot_dot");
+  WriteSample(dir);
+  Replace(dir / "dataset.yaml", "name: reu1", "name: ..");
+  ExpectErrorMentions(dir, {"robots[0].name", "directory name"});
+}
+
 }  // namespace
 }  // namespace cmap

@@ -2,6 +2,7 @@
 # (150..169; the map topics: 156, the team map over DDS: 157; ROS 2: 171..174, tests/ros2 and
 # peer_ros2_output_test) and loopback only, so parallel ctest runs never cross-talk.
 cmap_test(peers_conversions_test conversions_test.cpp DEPS cmap_dds cmap_dds_idl)
+cmap_test(peers_checked_type_test checked_type_test.cpp DEPS cmap_dds cmap_dds_idl)
 cmap_test(peers_dds_transport_test dds_transport_test.cpp DEPS cmap_dds cmap_dds_idl)
 cmap_test(peers_live_set_test live_set_test.cpp DEPS cmap_dds cmap_dds_idl)
 cmap_test(peers_peer_config_test peer_config_test.cpp DEPS cmap_peer cmap_swarm cmap_io)
