@@ -98,8 +98,9 @@ consensus::AgentOptions AgentOptionsFrom(const BenchConsensusArgs& args) {
 
 nlohmann::json CaseJson(const BenchConsensusArgs& args, const std::vector<RobotSubgraph>& team,
                         const PoseGraph& merged, const consensus::TeamResult& result,
-                        const PoseGraph& central, const SolverSummary& cs) {
+                        const PoseGraph& central, const SolverSummary& cs, const SolverOptions& losses) {
   const double chi2 = GraphChi2(result.estimate);
+  const double cost = GraphRobustCost(result.estimate, losses), central_cost = GraphRobustCost(central, losses);
   return {{"input", args.input},
           {"robots", team.size()},
           {"mode", args.mode},
@@ -113,7 +114,10 @@ nlohmann::json CaseJson(const BenchConsensusArgs& args, const std::vector<RobotS
           {"final_chordal_cost", consensus::ChordalCost(result.estimate)},
           {"final_chi2", chi2},
           {"centralised_chi2", cs.final_chi2},
-          {"relative_gap", (chi2 - cs.final_chi2) / cs.final_chi2},
+          {"robust", losses.separator_loss.ToString()},
+          {"final_cost", cost},
+          {"centralised_cost", central_cost},
+          {"relative_gap", (cost - central_cost) / central_cost},
           {"max_pose_error_vs_centralised_m", MaxPoseError(result.estimate, central)},
           {"bytes_total", result.bytes_total},
           {"bytes_max_robot", result.bytes_max_robot},
@@ -223,8 +227,11 @@ StatusOr<nlohmann::json> RunConsensusCase(const BenchConsensusArgs& args) {
     extra.update(OutlierJson(args, *report, *outliers::Chi2Quantile(args.pcm_probability, 6)));
   }
   if (Weights(args) == "unit") SetUnitInformation(&*team);
+  auto loss = RobustLoss::Parse(args.robust);
+  if (!loss.ok()) return loss.status();
   consensus::TeamOptions options;
   options.agent = AgentOptionsFrom(args);
+  options.agent.local_solver.separator_loss = options.agent.local_solver.loop_closure_loss = *loss;
   // The agents of a tick step side by side on `threads` threads; the result
   // is the same for any count (consensus/team.h), only the seconds change.
   consensus::TaskPool pool(args.threads);
@@ -237,10 +244,11 @@ StatusOr<nlohmann::json> RunConsensusCase(const BenchConsensusArgs& args) {
   UseTheTeamsGauge(*team, &central);
   SolverOptions central_options;
   central_options.chordal_weights = options.agent.weights;
+  central_options.separator_loss = central_options.loop_closure_loss = *loss;
   const SolverSummary cs = SolvePoseGraph(central_options, &central);
   if (!cs.ok()) return Internal("centralised reference: " + cs.message);
   if (!args.out.empty()) CMAP_RETURN_IF_ERROR(WriteG2o(args.out, result->estimate));
-  nlohmann::json j = CaseJson(args, *team, *merged, *result, central, cs);
+  nlohmann::json j = CaseJson(args, *team, *merged, *result, central, cs, central_options);
   j.update(extra);
   return j;
 }
@@ -276,6 +284,7 @@ void RegisterBenchConsensusCommand(CLI::App& bench, int& exit_code) {
   cmd->add_option("--pcm-probability", args->pcm_probability,
                   "PCM: chi2_6 quantile probability of the consistency test")
       ->check(CLI::Range(1e-9, 1.0 - 1e-9));
+  cmd->add_option("--robust", args->robust, "none | huber:B | cauchy:C on separators and loop closures, both solves");
   cmd->add_option("--out", args->out, "write the team's final estimate (every robot's vertices) as g2o");
   cmd->add_flag("--json", command->json, "print one JSON object");
   cmd->add_flag("--write-docs", command->write_docs,

@@ -37,6 +37,10 @@ struct BenchConsensusArgs {
   // each robot's odometry from the input).
   std::string outliers = "none";
   double pcm_probability = ::cmap::outliers::PcmOptions{}.probability;
+  // Stage 3's kernel on separators and loop closures (RobustLoss::Parse:
+  // "none", "huber:B", "cauchy:C"), the centralised reference's too; the
+  // gap is then in that objective (GraphRobustCost).
+  std::string robust = "none";
   std::string out;  // non-empty: write the team's final estimate there (g2o)
 };
 
