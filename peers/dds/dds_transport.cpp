@@ -177,8 +177,14 @@ std::optional<Plain> DdsTransport::Impl::TakeValid(Channel<Idl, PubSub>& channel
         writer_robot >= 0 ? fmt::format("robot {}", writer_robot) : "an unnamed participant";
     auto plain = FromIdl(sample, context);
     Status why = plain.status();
-    if (why.ok() && writer_robot >= 0 && writer_robot != ClaimedRobot(sample)) {
-      why = InvalidArgument(fmt::format("claims robot {}", ClaimedRobot(sample)));
+    // Without DDS Security a participant's name is all that ties a writer
+    // to a robot: a writer of no cmap-peer participant, or one claiming
+    // another robot's samples, is refused.
+    if (why.ok() && writer_robot < 0) {
+      why = InvalidArgument("unknown_writer: its participant is not named cmap-peer/<robot>");
+    } else if (why.ok() && writer_robot != ClaimedRobot(sample)) {
+      why = InvalidArgument(fmt::format("forged_sender: robot {}'s writer claims robot {}", writer_robot,
+                                        ClaimedRobot(sample)));
     }
     if (!why.ok()) {
       ++channel.stats.samples_rejected;

@@ -11,7 +11,11 @@
 //
 // Every received sample is validated (conversions.h) before it is returned;
 // a bad one is counted per topic in stats(), logged once per topic, and
-// dropped. Samples from this peer's own participant are skipped silently.
+// dropped. So is a sample whose writer belongs to no participant named
+// "cmap-peer/<robot>" (unknown_writer) or to another robot than the one the
+// sample claims (forged_sender): without DDS Security the participant name
+// is the only identity, so anyone on the domain can still claim a robot's
+// name, but not write under another's. Samples from this peer's own participant are skipped silently.
 //
 // The public interface carries no DDS type. Not thread-safe: one thread
 // calls every method (Fast DDS's own threads only update the live set).

@@ -85,7 +85,9 @@ class PeerOutliers {
   outliers::SeparatorFilter::Decision Update();
 
   bool pcm_enabled() const { return options_.pcm_enabled; }
-  int num_waiting() const { return filter_.num_waiting(); }
+  // Candidates waiting for a neighbour's chain; none with PCM off, which
+  // needs no chain.
+  int num_waiting() const { return options_.pcm_enabled ? filter_.num_waiting() : 0; }
   std::vector<outliers::PairState> pairs() const { return filter_.Pairs(); }
   const LoopClosureReport& loop_closures() const { return loop_closures_; }
   int chains_refused() const { return chains_refused_; }

@@ -178,5 +178,24 @@ TEST(DdsTransport, CountsAndDropsMalformedSamples) {
   EXPECT_EQ(b->samples_rejected(), 3u);
 }
 
+// A valid sample is accepted only from the participant of the robot it
+// claims: an unnamed participant's is refused as unknown_writer.
+TEST(DdsTransport, RefusesValidSamplesFromAParticipantNoPeerNames) {
+  const DdsOptions options = Loopback(182);
+  auto b = Open(1, 182);
+  ASSERT_TRUE(b);
+  testing::RawParticipant stranger(-1, options);
+  const TopicQos qos = PoseEstimatesQos(options);
+  ASSERT_TRUE(stranger.WaitForReaders<idl::PoseEstimatesPubSubType>(qos, 1, 5.0));
+  ASSERT_TRUE(stranger.Write<idl::PoseEstimatesPubSubType>(qos, ToIdl(Estimates(2, 3), 1)));
+  int received = 0;
+  EXPECT_TRUE(WaitFor([&] {
+    while (b->Receive()) ++received;
+    return b->samples_rejected() >= 1;
+  }));
+  EXPECT_EQ(received, 0);
+  EXPECT_EQ(b->rejections_by_reason().count("cmap/pose_estimates/unknown_writer"), 1u);
+}
+
 }  // namespace
 }  // namespace cmap::peers
