@@ -170,15 +170,15 @@ bool Agent::ComponentAnchored() const {
     return it != s.peers.end() && it->second.anchored;
   };
   std::set<RobotId> seen{me};
-  std::vector<RobotId> todo{me};
-  while (!todo.empty()) {
-    const RobotId r = todo.back();
-    todo.pop_back();
+  std::vector<RobotId> frontier{me};  // depth-first over the component
+  while (!frontier.empty()) {
+    const RobotId r = frontier.back();
+    frontier.pop_back();
     if (anchored(r)) return true;
     const auto* row = adjacency_of(r);
     if (!row) continue;
     for (const auto& [n, count] : *row) {
-      if (count > 0 && members.count(n) && seen.insert(n).second) todo.push_back(n);
+      if (count > 0 && members.count(n) && seen.insert(n).second) frontier.push_back(n);
     }
   }
   return false;

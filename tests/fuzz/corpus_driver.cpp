@@ -44,6 +44,10 @@ int main(int argc, char** argv) {
   for (const auto& path : inputs) {
     std::fprintf(stderr, "corpus_driver: %s\n", path.c_str());
     std::ifstream in(path, std::ios::binary);
+    if (!in) {
+      std::fprintf(stderr, "corpus_driver: cannot read %s\n", path.c_str());
+      return 1;
+    }
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     LLVMFuzzerTestOneInput(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
   }

@@ -8,6 +8,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const fuzz::DatasetFixture& f = fuzz::Fixture();
   fuzz::WriteFile(f.dir / "dataset.yaml", fuzz::AsString(data, size));
   const StatusOr<Dataset> read = ReadDataset(f.dir.string());
-  if (read.ok()) fuzz::CheckAccepted(*read);
+  if (read.ok()) {
+    fuzz::CheckAccepted(*read);
+  } else {
+    CMAP_FUZZ_CHECK(!read.status().message().empty());
+  }
   return 0;
 }

@@ -3,8 +3,6 @@
 // a scratch folder of the process's own for parsers that read files.
 #pragma once
 
-#include <unistd.h>
-
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -12,6 +10,8 @@
 #include <fstream>
 #include <string>
 #include <system_error>
+
+#include "tests/test_paths.h"
 
 // A property every accepted or refused input must keep; a violation is a finding.
 #define CMAP_FUZZ_CHECK(cond)                                                          \
@@ -28,26 +28,13 @@ inline std::string AsString(const std::uint8_t* data, std::size_t size) {
   return std::string(reinterpret_cast<const char*>(data), size);
 }
 
-// A folder made once per process under the system's temp folder and removed at exit.
-// Not thread-safe (libFuzzer and the corpus driver call a target from one thread).
-class Scratch {
- public:
+// A folder made once per process (testing::ScratchDir: fresh from mkdtemp, removed at
+// exit). Not thread-safe (libFuzzer and the corpus driver call a target from one thread).
+struct Scratch {
   static const std::filesystem::path& Dir() {
-    static Scratch scratch;
-    return scratch.dir_;
+    static const testing::ScratchDir dir("cmap_fuzz");
+    return dir.path();
   }
-  ~Scratch() {
-    std::error_code ec;
-    std::filesystem::remove_all(dir_, ec);
-  }
-
- private:
-  Scratch() {
-    std::string pattern = (std::filesystem::temp_directory_path() / "cmap_fuzz_XXXXXX").string();
-    if (::mkdtemp(pattern.data()) == nullptr) std::abort();
-    dir_ = pattern;
-  }
-  std::filesystem::path dir_;
 };
 
 // Writes `contents` to `path` (creating its folder); aborts when it cannot: that is the

@@ -8,6 +8,7 @@
 
 #include "io/g2o_io.h"
 #include "outliers/synthetic_team.h"
+#include "outliers/generator_labels.h"
 #include "test_paths.h"
 
 namespace cmap::outliers {
@@ -15,21 +16,7 @@ namespace {
 
 using Keys = std::pair<Key, Key>;
 
-// The generator's labels (data README): in robot a's file, the separators to
-// each robot b > a list the pair's inliers first and as many outliers after.
-std::set<Keys> GeneratorOutliers(const std::vector<RobotSubgraph>& team) {
-  std::set<Keys> outliers;
-  for (const auto& sub : team) {
-    std::map<RobotId, std::vector<Keys>> by_other;
-    for (const auto& c : sub.separators) {
-      const RobotId other = *KeyRobot(c.from) == sub.robot ? *KeyRobot(c.to) : *KeyRobot(c.from);
-      if (other > sub.robot) by_other[other].push_back({c.from, c.to});
-    }
-    for (const auto& [other, list] : by_other)
-      for (size_t n = list.size() / 2; n < list.size(); ++n) outliers.insert(list[n]);
-  }
-  return outliers;
-}
+using testing::GeneratorOutliers;
 
 TEST(FilterTeam, SpoiledTwoRobotSetMeetsTheTargets) {
   const auto dir = cmap::testing::SharedData(

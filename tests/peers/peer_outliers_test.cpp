@@ -9,6 +9,7 @@
 #include <set>
 
 #include "peer_team.h"
+#include "outliers/generator_labels.h"
 #include "test_paths.h"
 
 namespace cmap::peers {
@@ -18,23 +19,7 @@ using testing::PeerTeam;
 using testing::WaitFor;
 using Keys = std::pair<Key, Key>;
 
-// The generator's labels (data README): in robot a's file, the separators to
-// each robot b > a list the pair's inliers first and as many outliers after.
-std::set<Keys> GeneratorOutliers(const std::vector<RobotSubgraph>& team, int* separators) {
-  std::set<Keys> outliers;
-  for (const auto& sub : team) {
-    std::map<RobotId, std::vector<Keys>> by_other;
-    for (const auto& c : sub.separators) {
-      const RobotId other = *KeyRobot(c.from) == sub.robot ? *KeyRobot(c.to) : *KeyRobot(c.from);
-      if (other > sub.robot) by_other[other].push_back({c.from, c.to});
-    }
-    for (const auto& [other, list] : by_other) {
-      *separators += static_cast<int>(list.size());
-      for (size_t n = list.size() / 2; n < list.size(); ++n) outliers.insert(list[n]);
-    }
-  }
-  return outliers;
-}
+using outliers::testing::GeneratorOutliers;
 
 // Each robot's rejected separators, by the pair (lower robot, higher robot).
 std::map<std::pair<RobotId, RobotId>, std::set<Keys>> Rejections(PeerTeam& team, const std::vector<RobotSubgraph>& robots,
