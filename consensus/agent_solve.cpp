@@ -191,6 +191,17 @@ std::map<Key, Pose3> Agent::NeighbourPoses() const {
   return neighbours;
 }
 
+std::map<Key, Pose3> Agent::HeldPoses() const {
+  const State& s = *state_;
+  std::map<Key, Pose3> held;
+  if (s.phase != Phase::kRefine && s.phase != Phase::kDone) return held;
+  for (RobotId n : s.lost) {
+    const auto it = s.views.find(n);
+    if (s.adjacency.count(n) && it != s.views.end()) held.insert(it->second.poses.begin(), it->second.poses.end());
+  }
+  return held;
+}
+
 bool Agent::IsCoarseSweep(std::uint32_t sweep) const {
   const int k = state_->options.coarse_interval;
   return state_->phase == Phase::kRefine && k > 0 && sweep % static_cast<std::uint32_t>(k) == 0;

@@ -552,6 +552,7 @@ Status Peer::WriteOutputs(bool estimate) {
   r.separators = static_cast<int>(agent_->problem().separators.size());
   r.received_separators = state_.received_separators;
   r.summary = agent_->summary();
+  r.held_poses = agent_->HeldPoses();
   r.topics = transport_->stats();
   r.samples_rejected = transport_->samples_rejected();
   r.rejections_by_reason = transport_->rejections_by_reason();

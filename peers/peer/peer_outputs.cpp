@@ -51,6 +51,20 @@ json MapJson(const PeerMapStats& m, const std::map<std::string, TopicStats>& top
           {"trajectory_bytes_sent", sent("cmap/map_trajectories")}};
 }
 
+// A lost neighbour's vertices as this peer's refinement holds them: enough
+// for anyone to rebuild the graph the survivors optimised.
+json HeldPosesJson(const std::map<Key, Pose3>& held) {
+  json rows = json::array();
+  for (const auto& [key, pose] : held) {
+    const Eigen::Quaterniond& q = pose.rotation;
+    rows.push_back(json{{"robot", KeyRobot(key).value_or(-1)},
+                        {"index", KeyIndex(key)},
+                        {"t", {pose.translation.x(), pose.translation.y(), pose.translation.z()}},
+                        {"q", {q.w(), q.x(), q.y(), q.z()}}});
+  }
+  return rows;
+}
+
 json VerdictsJson(const std::vector<outliers::MeasurementVerdict>& verdicts) {
   json out = json::array();
   for (const auto& v : verdicts) {
@@ -156,6 +170,7 @@ Status WriteStatusJson(const std::string& path, const PeerStatusReport& r) {
       {"samples_rejected", r.samples_rejected},
       {"rejections_by_reason", r.rejections_by_reason},
       {"topics", TopicsJson(r.topics)}};
+  j["held_poses"] = HeldPosesJson(r.held_poses);
   j["outliers"] = OutliersJson(r);
   if (r.map) j["map"] = MapJson(*r.map, r.topics);
   if (r.front_end) {

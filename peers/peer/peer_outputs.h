@@ -51,6 +51,7 @@ struct PeerStatusReport {
   int separators = 0;
   int received_separators = 0;
   consensus::AgentSummary summary;
+  std::map<Key, Pose3> held_poses;  // of lost neighbours (Agent::HeldPoses)
   std::map<std::string, TopicStats> topics;
   std::uint64_t samples_rejected = 0;
   std::map<std::string, std::uint64_t> rejections_by_reason;  // "<topic>/<reason>"

@@ -514,10 +514,8 @@ TEST(Team, AgentsCarryOnWhenARobotDiesMidSolve) {
 // The middle robot of a chain of three dies in stage 1, before it sends a
 // pose: its neighbours keep its rotations for the rest of stage 1, but from
 // stage 2 on nothing links them, and the far one, which held no gauge, takes
-// one of its own (Agent::HoldsGauge). In process the free gauge did no harm
-// here; over DDS (PeerFaults.KilledMidRound...) it left the survivors at
-// about twice their optimum in half the runs. This pins the in-process
-// outcome of the same scenario.
+// one of its own (Agent::HoldsGauge). The survivors reach the optimum of
+// their graph without robot 1's separators.
 TEST(Team, SurvivorsCutApartByADeathEachHoldAGauge) {
   auto full = ReadG2o(testing::SharedData("multirobot_distributed_mapper/blocks_world/4robots/fullGraph.g2o").string());
   ASSERT_TRUE(full.ok()) << full.status().ToString();

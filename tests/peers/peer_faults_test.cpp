@@ -44,21 +44,53 @@ bool WaitMidRound(PeerTeam& team, RobotId r) {
   }, 20.0);
 }
 
-// The survivors' estimates (their estimate.g2o) on the graph they can still
-// use, consensus::SurvivorsGraph without held poses (the dead robot's
-// separators left out, gauge-free), against its centralised optimum, as a
-// relative chi2 gap.
-double SurvivorsGap(PeerTeam& team, const TeamData& data, RobotId dead) {
-  auto graph = consensus::SurvivorsGraph(data.team.robots, {dead});
-  EXPECT_TRUE(graph.ok()) << graph.status().ToString();
-  if (!graph.ok()) return 1.0;
+// What the survivors' refinement held fixed of the dead robot, from their
+// status.json (held_poses): its last published poses, or those its stage-2
+// corrections gave. Empty when it died in stage 1.
+std::map<Key, Pose3> HeldPoses(PeerTeam& team, const TeamData& data, RobotId dead) {
+  std::map<Key, Pose3> held;
   for (const auto& sub : data.team.robots) {
     if (sub.robot == dead) continue;
+    // Read from the file: the peers have stopped, so team.Status no longer
+    // vouches for it.
+    const auto text = ReadFileToString(team.OutDir(sub.robot) + "/status.json");
+    EXPECT_TRUE(text.ok()) << text.status().ToString();
+    if (!text.ok()) continue;
+    const nlohmann::json status = nlohmann::json::parse(*text);
+    for (const auto& row : status["held_poses"]) {
+      const auto& t = row["t"];
+      const auto& q = row["q"];
+      const Pose3 pose(Eigen::Quaterniond(q[0], q[1], q[2], q[3]), Eigen::Vector3d(t[0], t[1], t[2]));
+      held[MakeKey(row["robot"].get<RobotId>(), row["index"].get<std::uint64_t>())] = pose;
+    }
+  }
+  return held;
+}
+
+// The survivors' estimates (their estimate.g2o) on the graph they can still
+// use, consensus::SurvivorsGraph with what they held of the dead robot,
+// against its centralised optimum, as a relative chi2 gap. Held poses pin
+// the frame together with the gauge holder's anchor (the lowest survivor's
+// lowest vertex), so the reference fixes that anchor too; without held
+// poses the graph is gauge-free.
+double SurvivorsGap(PeerTeam& team, const TeamData& data, RobotId dead) {
+  const std::map<Key, Pose3> held = HeldPoses(team, data, dead);
+  auto graph = consensus::SurvivorsGraph(data.team.robots, {dead}, held);
+  EXPECT_TRUE(graph.ok()) << graph.status().ToString();
+  if (!graph.ok()) return 1.0;
+  const RobotSubgraph* holder = nullptr;
+  for (const auto& sub : data.team.robots) {
+    if (sub.robot == dead) continue;
+    if (!holder || sub.robot < holder->robot) holder = &sub;
     auto estimate = ReadG2o(team.OutDir(sub.robot) + "/estimate.g2o");
     EXPECT_TRUE(estimate.ok()) << estimate.status().ToString();
     if (!estimate.ok()) return 1.0;
-    for (const auto& [key, pose] : estimate->graph.poses())
+    for (const auto& [key, pose] : estimate->graph.poses()) {
       EXPECT_TRUE(graph->SetPose(key, pose).ok());
+    }
+  }
+  if (!held.empty()) {
+    EXPECT_TRUE(graph->SetFixed(holder->inner.poses().begin()->first).ok());
   }
   const double at_estimates = GraphChi2(*graph);
   PoseGraph central = *graph;
@@ -79,15 +111,11 @@ TEST(PeerFaults, KilledMidRoundTheOthersConvergeAndExitZero) {
   EXPECT_EQ(team.Process(1).ExitStatus(), -SIGKILL);
   EXPECT_EQ(team.Stop(0), 0);
   EXPECT_EQ(team.Stop(2), 0);
-  // Robot 1 died in stage 1 (1-3 rotation sweeps in five runs), before it
-  // sent a pose, so the survivors never use its separators: they must reach
-  // the optimum of the rest (measured: gaps 2e-9 to 3e-9). Had it got to
-  // stage 2, they would go on with its poses and this reference would not
-  // apply: its last status tells.
-  const auto last = ReadFileToString(team.OutDir(1) + "/status.json");
-  ASSERT_TRUE(last.ok()) << last.status().ToString();
-  const nlohmann::json dead = nlohmann::json::parse(*last, nullptr, false);
-  EXPECT_EQ(dead["sweeps"].value("pose", -1), 0) << "robot 1 got past stage 1 before the kill";
+  // Robot 1 died in stage 1 or 2 (its status.json lags: one written as it
+  // died showed stage-2 corrections sent while the last complete one said
+  // stage 1). Either way the survivors reach the optimum of what they can
+  // still use: without its separators when it died in stage 1, with its
+  // vertices held where they were when it died in stage 2.
   const double gap = SurvivorsGap(team, data, 1);
   EXPECT_LE(gap, 1e-4);
   EXPECT_GE(gap, -1e-9) << "below the survivors' optimum: the reference is wrong";
