@@ -177,11 +177,12 @@ class Agent {
   // The current estimate of this robot's poses, T_world_pose.
   const std::map<Key, Pose3>& estimate() const;
   const RobotSubgraph& problem() const;
-  // What this round's refinement holds fixed of neighbours it has lost: the
-  // poses they last published, or those their stage-2 corrections give.
-  // Empty while nobody it shares separators with is lost, and before stage 3
-  // (the earlier stages hold rotations and corrections, not poses). The
-  // survivors' result is the optimum of their graph with these fixed.
+  // What this round's refinement holds fixed of neighbours that are gone
+  // (lost mid-round, or silent since the round ended: a partition, a
+  // crash): the poses they last published, or those their stage-2
+  // corrections give. Empty while every neighbour is live, and before stage
+  // 3 (the earlier stages hold rotations and corrections, not poses). The
+  // survivors' estimate is the optimum of their graph with these fixed.
   std::map<Key, Pose3> HeldPoses() const;
 
   ~Agent();

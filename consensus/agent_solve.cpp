@@ -195,9 +195,9 @@ std::map<Key, Pose3> Agent::HeldPoses() const {
   const State& s = *state_;
   std::map<Key, Pose3> held;
   if (s.phase != Phase::kRefine && s.phase != Phase::kDone) return held;
-  for (RobotId n : s.lost) {
-    const auto it = s.views.find(n);
-    if (s.adjacency.count(n) && it != s.views.end()) held.insert(it->second.poses.begin(), it->second.poses.end());
+  const std::set<RobotId> live = LiveSet();
+  for (const auto& [n, view] : s.views) {
+    if (s.adjacency.count(n) && (s.lost.count(n) || !live.count(n))) held.insert(view.poses.begin(), view.poses.end());
   }
   return held;
 }

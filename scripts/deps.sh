@@ -17,7 +17,7 @@ PACKAGES=(
   librosbag-storage-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev
   libtf2-msgs-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  iproute2 procps
+  iproute2 nftables procps
   # cmap report: gnuplot draws the plots (SVG), three.js the 3-D view; its
   # browser test drives Debian's Chromium through playwright-core from npm.
   gnuplot-nox libjs-three

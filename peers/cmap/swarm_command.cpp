@@ -24,7 +24,9 @@ struct SwarmArgs {
   std::string data;
   std::string out;
   std::string peer_binary;
-  std::vector<std::string> kills, pauses, restarts;
+  std::vector<std::string> kills, pauses, restarts, losses, partitions;
+  bool netns = false;
+  bool no_multicast = false;
   double timeout_s = 0.0;
   int domain = -1;
   bool json = false;
@@ -110,11 +112,15 @@ int RunSwarmCommand(const SwarmArgs& args) {
   options.playback_rate = args.rate;
   options.online_epoch_s = args.epoch_s;
   options.verbose = !args.json;
+  options.netns = args.netns;
+  options.no_multicast = args.no_multicast;
   options.interrupted = &g_interrupted;
   InstallSignalHandlers();
   for (const Status& s : {AddFaults(peers::Fault::Kind::kKill, args.kills, &options.faults),
                           AddFaults(peers::Fault::Kind::kPause, args.pauses, &options.faults),
-                          AddFaults(peers::Fault::Kind::kRestart, args.restarts, &options.faults)}) {
+                          AddFaults(peers::Fault::Kind::kRestart, args.restarts, &options.faults),
+                          AddFaults(peers::Fault::Kind::kLoss, args.losses, &options.faults),
+                          AddFaults(peers::Fault::Kind::kPartition, args.partitions, &options.faults)}) {
     if (!s.ok()) {
       std::cerr << "cmap swarm: " << s.message() << "\n";
       return 2;
@@ -160,6 +166,15 @@ void RegisterSwarmCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--kill", args->kills, "SIGKILL a peer: ROBOT@SECONDS");
   cmd->add_option("--pause", args->pauses, "SIGSTOP/SIGCONT a peer: ROBOT@SECONDS:DURATION");
   cmd->add_option("--restart", args->restarts, "(re)start a peer with its state: ROBOT@SECONDS");
+  cmd->add_option("--loss", args->losses,
+                  "drop this share of the packets on every link (needs --netns): PERCENT%[@SECONDS:DURATION]");
+  cmd->add_option("--partition", args->partitions,
+                  "cut the team apart, then heal (needs --netns): ROBOT,ROBOT|ROBOT,ROBOT@SECONDS:DURATION");
+  cmd->add_flag("--netns", args->netns,
+                "each peer in a network namespace of its own, on a bridge, speaking only through its "
+                "interface, as on separate hosts (root; iproute2, nftables)");
+  cmd->add_flag("--no-multicast", args->no_multicast,
+                "with --netns: multicast dropped, peers discover each other by unicast initial peers");
   cmd->add_option("--timeout", args->timeout_s, "seconds before giving up (default: the scenario's)");
   cmd->add_option("--domain", args->domain, "DDS domain 0..232 (default: the scenario's or per-pid)");
   cmd->add_option("--peer-binary", args->peer_binary, "cmap-peer to run (default: beside cmap)");

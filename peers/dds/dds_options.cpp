@@ -1,8 +1,14 @@
 #include "peers/dds/dds_options.h"
 
+#include <arpa/inet.h>
 #include <fmt/format.h>
 
 namespace cmap::peers {
+
+bool IsIpv4Address(const std::string& text) {
+  in_addr address{};
+  return ::inet_pton(AF_INET, text.c_str(), &address) == 1;
+}
 
 bool DdsOptions::IsValid(std::string* why) const {
   auto fail = [why](std::string message) {
@@ -19,6 +25,15 @@ bool DdsOptions::IsValid(std::string* why) const {
   }
   if (consensus_history_depth < 1) return fail("consensus_history_depth must be >= 1");
   if (!(heartbeat_period_s > 0.0)) return fail("heartbeat_period_s must be > 0");
+  if (loopback_only && !interface_address.empty()) {
+    return fail("loopback_only and interface name two different interfaces: set one");
+  }
+  if (!interface_address.empty() && !IsIpv4Address(interface_address)) {
+    return fail(fmt::format("interface '{}' is not an IPv4 address", interface_address));
+  }
+  for (const std::string& peer : initial_peers) {
+    if (!IsIpv4Address(peer)) return fail(fmt::format("initial peer '{}' is not an IPv4 address", peer));
+  }
   return true;
 }
 

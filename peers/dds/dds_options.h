@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace cmap::peers {
 
@@ -14,6 +15,15 @@ struct DdsOptions {
   // transports). true: builtin transports off, UDPv4 on 127.0.0.1 only, for
   // tests and single-host swarms.
   bool loopback_only = false;
+  // Non-empty: builtin transports off, UDPv4 on this one IPv4 address of the
+  // host (one interface: a radio link, or a network namespace's veth). As
+  // loopback_only, no shared memory: every sample crosses that interface.
+  std::string interface_address;
+  // IPv4 addresses to announce this participant to by unicast, besides
+  // multicast: discovery on links that drop multicast (many radio meshes
+  // do). Each address is tried on the discovery ports of the first few
+  // participants of its host.
+  std::vector<std::string> initial_peers;
   // A writer that has not asserted itself (AUTOMATIC liveliness: its
   // participant's threads run) for this long is reported dead.
   double liveliness_lease_s = 1.0;
@@ -32,5 +42,8 @@ struct DdsOptions {
   // Empty when valid; otherwise names the first bad field.
   bool IsValid(std::string* why) const;
 };
+
+// Dotted-quad IPv4, as inet_pton reads it.
+bool IsIpv4Address(const std::string& text);
 
 }  // namespace cmap::peers

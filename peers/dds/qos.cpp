@@ -1,6 +1,7 @@
 #include "peers/dds/qos.h"
 
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 
 #include <charconv>
 #include <cmath>
@@ -88,11 +89,19 @@ dds::DomainParticipantQos MakeParticipantQos(RobotId robot, const DdsOptions& op
   auto& discovery = qos.wire_protocol().builtin.discovery_config;
   discovery.leaseDuration = Seconds(options.participant_lease_s);
   discovery.leaseDuration_announcementperiod = Seconds(options.participant_announcement_s);
-  if (options.loopback_only) {
+  if (options.loopback_only || !options.interface_address.empty()) {
     qos.transport().use_builtin_transports = false;
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-    udp->interfaceWhiteList.emplace_back("127.0.0.1");
+    udp->interfaceWhiteList.emplace_back(options.loopback_only ? "127.0.0.1" : options.interface_address);
     qos.transport().user_transports.push_back(udp);
+  }
+  // Port 0: Fast DDS tries the discovery ports of the host's first
+  // participants (its initial-peers range) on that address.
+  for (const std::string& peer : options.initial_peers) {
+    eprosima::fastrtps::rtps::Locator_t locator;
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(locator, peer);
+    locator.port = 0;
+    qos.wire_protocol().builtin.initialPeersList.push_back(locator);
   }
   return qos;
 }

@@ -50,6 +50,11 @@ int main(int argc, char** argv) {
   app.add_option("--epoch", epoch, "online mode: seconds of recording between rounds (overrides loop.online_epoch_s)")
       ->check(CLI::PositiveNumber);
   app.add_flag("--loopback", loopback, "DDS over 127.0.0.1 only (sets dds.loopback_only)");
+  std::string interface_address;
+  std::vector<std::string> initial_peers;
+  app.add_option("--interface", interface_address, "DDS over this IPv4 address only (sets dds.interface)");
+  app.add_option("--initial-peers", initial_peers,
+                 "IPv4 addresses to announce to by unicast, for links without multicast (adds to dds.initial_peers)");
   app.add_flag("--print-config", print_config, "print the effective configuration and exit");
   CLI11_PARSE(app, argc, argv);
 
@@ -66,6 +71,8 @@ int main(int argc, char** argv) {
   if (!out.empty()) config->output_dir = out;
   if (domain >= 0) config->dds.domain_id = domain;
   if (loopback) config->dds.loopback_only = true;
+  if (!interface_address.empty()) config->dds.interface_address = interface_address;
+  config->dds.initial_peers.insert(config->dds.initial_peers.end(), initial_peers.begin(), initial_peers.end());
   if (rate >= 0.0) config->loop.playback_rate = rate;
   if (epoch > 0.0) config->loop.online_epoch_s = epoch;
   if (std::string why; !config->IsValid(&why)) {

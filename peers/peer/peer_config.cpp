@@ -37,6 +37,8 @@ void ReadEnum(YamlMapReader& r, const std::string& key, T* out,
 void ReadDds(YamlMapReader& r, DdsOptions* o) {
   r.Optional("domain_id", &o->domain_id)
       .Optional("loopback_only", &o->loopback_only)
+      .Optional("interface", &o->interface_address)
+      .Optional("initial_peers", &o->initial_peers)
       .Optional("liveliness_lease_s", &o->liveliness_lease_s)
       .Optional("participant_lease_s", &o->participant_lease_s)
       .Optional("participant_announcement_s", &o->participant_announcement_s)
@@ -239,6 +241,8 @@ std::string PeerConfigToYaml(const PeerConfig& c) {
   out << YAML::Key << "dds" << YAML::Value << YAML::BeginMap
       << YAML::Key << "domain_id" << YAML::Value << d.domain_id
       << YAML::Key << "loopback_only" << YAML::Value << d.loopback_only
+      << YAML::Key << "interface" << YAML::Value << d.interface_address
+      << YAML::Key << "initial_peers" << YAML::Value << YAML::Flow << d.initial_peers
       << YAML::Key << "liveliness_lease_s" << YAML::Value << d.liveliness_lease_s
       << YAML::Key << "participant_lease_s" << YAML::Value << d.participant_lease_s
       << YAML::Key << "participant_announcement_s" << YAML::Value << d.participant_announcement_s

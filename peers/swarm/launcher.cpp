@@ -1,6 +1,7 @@
 #include "peers/swarm/launcher.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <signal.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -14,6 +15,7 @@
 
 #include "io/trajectory_io.h"
 #include "peers/peer/peer_config.h"
+#include "peers/swarm/network_lab.h"
 #include "peers/swarm/process.h"
 #include "peers/swarm/swarm_report.h"
 #include "peers/swarm/team_data.h"
@@ -32,12 +34,15 @@ struct PeerSlot {
   std::optional<ChildProcess> process;
   bool paused = false;
   bool killed = false;  // by a fault: its exit is expected
+  int lab_index = -1;   // its namespace with --netns
 };
 
 struct Event {
-  enum class What { kKill, kStop, kContinue, kRestart } what;
+  enum class What { kKill, kStop, kContinue, kRestart, kLoss, kPartition } what;
   double at_s;
   std::string peer;
+  int percent = 0;                               // kLoss; 0 ends it
+  std::vector<std::vector<std::string>> groups;  // kPartition; empty heals
 };
 
 // Progress goes to stderr, so stdout carries only the result.
@@ -50,14 +55,26 @@ std::shared_ptr<spdlog::logger> SwarmLogger(bool verbose) {
 
 std::vector<Event> Schedule(const std::vector<Fault>& faults) {
   std::vector<Event> events;
+  auto add = [&](Event::What what, double at_s, const Fault& f, bool ends) {
+    Event e{what, at_s, f.peer, ends ? 0 : f.percent, {}};
+    if (!ends) e.groups = f.groups;
+    events.push_back(std::move(e));
+  };
   for (const Fault& f : faults) {
     switch (f.kind) {
-      case Fault::Kind::kKill: events.push_back({Event::What::kKill, f.at_s, f.peer}); break;
-      case Fault::Kind::kRestart: events.push_back({Event::What::kRestart, f.at_s, f.peer}); break;
+      case Fault::Kind::kKill: add(Event::What::kKill, f.at_s, f, false); break;
+      case Fault::Kind::kRestart: add(Event::What::kRestart, f.at_s, f, false); break;
       case Fault::Kind::kPause:
-        events.push_back({Event::What::kStop, f.at_s, f.peer});
-        events.push_back({Event::What::kContinue, f.at_s + f.duration_s, f.peer});
+        add(Event::What::kStop, f.at_s, f, false);
+        add(Event::What::kContinue, f.at_s + f.duration_s, f, false);
         break;
+      case Fault::Kind::kLoss:
+      case Fault::Kind::kPartition: {
+        const auto what = f.kind == Fault::Kind::kLoss ? Event::What::kLoss : Event::What::kPartition;
+        add(what, f.at_s, f, false);
+        if (f.duration_s > 0) add(what, f.at_s + f.duration_s, f, true);
+        break;
+      }
     }
   }
   std::stable_sort(events.begin(), events.end(),
@@ -75,6 +92,7 @@ class Launcher {
         domain_(domain),
         log_(SwarmLogger(options.verbose)) {}
 
+  // With options.netns, the team's namespaces first.
   Status AddPeers();
   Status Start(PeerSlot& slot);
   // Runs the schedule and waits; true when the team converged.
@@ -84,6 +102,8 @@ class Launcher {
 
  private:
   void Fire(const Event& e);
+  void FireNetwork(const Event& e);
+  std::vector<std::string> PeerArgv(const PeerSlot& slot) const;
   bool Settled(std::string* why, bool* converged);
   bool PeerFailed(std::string* why);
   PeerSlot* Find(const std::string& name);
@@ -97,6 +117,8 @@ class Launcher {
   int domain_;
   std::shared_ptr<spdlog::logger> log_;
   std::vector<PeerSlot> slots_;
+  std::unique_ptr<NetworkLab> lab_;  // --netns: peer i (in team order) in lab namespace i
+  std::string fault_error_;          // a fault that could not be applied ends the run
   std::chrono::steady_clock::time_point t0_;
 };
 
@@ -118,21 +140,48 @@ Status Launcher::AddPeers() {
     }
     slots_.push_back(std::move(slot));
   }
+  if (options_.netns) {
+    auto lab = NetworkLab::Create(domain_, static_cast<int>(slots_.size()));
+    if (!lab.ok()) return lab.status();
+    lab_ = std::move(*lab);
+    if (options_.no_multicast) CMAP_RETURN_IF_ERROR(lab_->SetMulticastBlocked(true));
+    for (std::size_t i = 0; i < slots_.size(); ++i) {
+      slots_[i].lab_index = static_cast<int>(i);
+      log_->info("{} in namespace {} at {}", slots_[i].name, lab_->Namespace(static_cast<int>(i)),
+                 lab_->Address(static_cast<int>(i)));
+    }
+  }
   t0_ = std::chrono::steady_clock::now();
   for (PeerSlot& slot : slots_) CMAP_RETURN_IF_ERROR(Start(slot));
   return Status::Ok();
 }
 
-Status Launcher::Start(PeerSlot& slot) {
-  std::vector<std::string> argv = {options_.peer_binary, "--config", slot.config_path,
-                                   "--data", data_folder_, "--out", slot.out_dir,
-                                   "--domain", std::to_string(domain_), "--loopback"};
+// In a namespace the peer speaks only through its interface; without
+// multicast it announces itself to every other peer's address.
+std::vector<std::string> Launcher::PeerArgv(const PeerSlot& slot) const {
+  std::vector<std::string> argv;
+  if (lab_) argv = lab_->ExecPrefix(slot.lab_index);
+  argv.insert(argv.end(), {options_.peer_binary, "--config", slot.config_path, "--data", data_folder_,
+                           "--out", slot.out_dir, "--domain", std::to_string(domain_)});
+  if (!lab_) {
+    argv.push_back("--loopback");
+  } else {
+    argv.insert(argv.end(), {"--interface", lab_->Address(slot.lab_index)});
+    for (int i = 0; options_.no_multicast && i < lab_->size(); ++i) {
+      if (i != slot.lab_index) argv.insert(argv.end(), {"--initial-peers", lab_->Address(i)});
+    }
+  }
   if (options_.playback_rate >= 0.0) {
     argv.insert(argv.end(), {"--rate", fmt::format("{}", options_.playback_rate)});
   }
   if (options_.online_epoch_s > 0.0) {
     argv.insert(argv.end(), {"--epoch", fmt::format("{}", options_.online_epoch_s)});
   }
+  return argv;
+}
+
+Status Launcher::Start(PeerSlot& slot) {
+  const std::vector<std::string> argv = PeerArgv(slot);
   auto child = ChildProcess::Spawn(argv, (fs::path(slot.out_dir) / "peer.log").string());
   if (!child.ok()) return child.status();
   log_->info("{:7.2f} s  started {} (robot {}) as pid {}", Elapsed(), slot.name, slot.robot,
@@ -150,7 +199,28 @@ PeerSlot* Launcher::Find(const std::string& name) {
   return nullptr;
 }
 
+// Network faults act on the lab (RunSwarm refuses them without one).
+void Launcher::FireNetwork(const Event& e) {
+  Status done;
+  if (e.what == Event::What::kLoss) {
+    done = lab_->SetLoss(e.percent);
+    log_->info("{:7.2f} s  loss {} % on every link", Elapsed(), e.percent);
+  } else {
+    std::vector<std::vector<int>> groups;
+    std::string text;
+    for (const auto& g : e.groups) {
+      groups.emplace_back();
+      for (const std::string& name : g) groups.back().push_back(Find(name)->lab_index);
+      text += (text.empty() ? "" : " | ") + fmt::format("{}", fmt::join(g, ","));
+    }
+    done = lab_->SetPartition(groups);
+    log_->info("{:7.2f} s  {}", Elapsed(), groups.empty() ? "partition healed" : "partition " + text);
+  }
+  if (!done.ok()) fault_error_ = "network fault: " + done.message();
+}
+
 void Launcher::Fire(const Event& e) {
+  if (e.what == Event::What::kLoss || e.what == Event::What::kPartition) return FireNetwork(e);
   PeerSlot* slot = Find(e.peer);
   if (!slot || !slot->process) return;
   ChildProcess& p = *slot->process;
@@ -162,6 +232,8 @@ void Launcher::Fire(const Event& e) {
       if (p.Running()) p.Stop(3.0);
       if (Status s = Start(*slot); !s.ok()) log_->error("restart {}: {}", slot->name, s.message());
       return;
+    case Event::What::kLoss:
+    case Event::What::kPartition: return;  // FireNetwork
   }
   log_->info("{:7.2f} s  {} {} (pid {})", Elapsed(),
                e.what == Event::What::kKill ? "SIGKILL" : e.what == Event::What::kStop ? "SIGSTOP" : "SIGCONT",
@@ -232,6 +304,11 @@ bool Launcher::Wait(double timeout_s, double* seconds, std::string* message) {
       return false;
     }
     while (next < events.size() && events[next].at_s <= Elapsed()) Fire(events[next++]);
+    if (!fault_error_.empty()) {
+      *seconds = Elapsed();
+      *message = fault_error_;
+      return false;
+    }
     if (PeerFailed(message)) {
       *seconds = Elapsed();
       return false;
@@ -272,10 +349,13 @@ StatusOr<SwarmResult> RunSwarm(const SwarmScenario& scenario, const SwarmOptions
   SwarmOptions options = given;
   options.faults.insert(options.faults.begin(), scenario.faults.begin(), scenario.faults.end());
   for (const Fault& f : options.faults) {
-    if (std::find(scenario.peers.begin(), scenario.peers.end(), f.peer) == scenario.peers.end()) {
-      return InvalidArgument(fmt::format("fault on '{}', which is not in team.peers", f.peer));
+    if (std::string why; !FaultIsValid(f, scenario.peers, &why)) return InvalidArgument(why);
+    if (f.network() && !options.netns) {
+      return InvalidArgument(fmt::format("a {} fault acts on links between namespaces: it needs --netns",
+                                         FaultKindName(f.kind)));
     }
   }
+  if (options.no_multicast && !options.netns) return InvalidArgument("--no-multicast needs --netns");
   auto data = PrepareTeamData(scenario, options.data_override, options.out_dir);
   if (!data.ok()) return data.status();
   int domain = options.domain_id >= 0 ? options.domain_id : scenario.domain_id;

@@ -1,5 +1,6 @@
 // RunSwarm: one cmap-peer process per robot on this host, over DDS on one
-// domain and loopback only, with a fault schedule; waits until the team has
+// domain, on loopback only or each peer in a network namespace of its own
+// (SwarmOptions::netns), with a fault schedule; waits until the team has
 // converged or a timeout, stops every process it started (by pid: SIGTERM,
 // then SIGKILL), and evaluates the result against the centralised optimum.
 //
@@ -33,6 +34,11 @@ struct SwarmOptions {
   bool compare_in_process = false;  // also run the same team on consensus::RunTeam
   double playback_rate = -1.0;      // >= 0: every peer's --rate (online mode when > 0)
   double online_epoch_s = -1.0;     // > 0: every peer's --epoch
+  // Each peer in a network namespace of its own (NetworkLab, tagged with the
+  // domain id), speaking only through its interface; needs root. Network
+  // faults (loss, partition) need it.
+  bool netns = false;
+  bool no_multicast = false;  // with netns: multicast dropped, discovery by initial peers
   bool verbose = true;              // progress on stderr; false: warnings only
   // When set and it becomes true (a signal), the run stops early: every peer
   // is still stopped and the result says it was interrupted. Not owned.

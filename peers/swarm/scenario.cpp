@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <charconv>
+#include <set>
 
 #include "io/dataset_yaml.h"
 
@@ -19,7 +21,9 @@ StatusOr<Fault::Kind> ParseKind(const std::string& text) {
   if (text == "kill") return Fault::Kind::kKill;
   if (text == "pause") return Fault::Kind::kPause;
   if (text == "restart") return Fault::Kind::kRestart;
-  return InvalidArgument(fmt::format("fault kind '{}' (expected kill, pause or restart)", text));
+  if (text == "loss") return Fault::Kind::kLoss;
+  if (text == "partition") return Fault::Kind::kPartition;
+  return InvalidArgument(fmt::format("fault kind '{}' (expected kill, pause, restart, loss or partition)", text));
 }
 
 Status ReadFaults(YamlMapReader& swarm, std::vector<Fault>* faults) {
@@ -30,12 +34,15 @@ Status ReadFaults(YamlMapReader& swarm, std::vector<Fault>* faults) {
     YamlMapReader r(list[i], fmt::format("swarm.faults[{}]", i), swarm.file());
     std::string kind;
     Fault f;
-    r.Required("kind", &kind).Required("peer", &f.peer).Required("at_s", &f.at_s)
-        .Optional("duration_s", &f.duration_s);
-    CMAP_RETURN_IF_ERROR(r.Finish());
+    r.Required("kind", &kind);
     auto k = ParseKind(kind);
     if (!k.ok()) return InvalidArgument(r.Where("kind") + ": " + k.status().message());
     f.kind = *k;
+    if (f.kind == Fault::Kind::kLoss) r.Required("percent", &f.percent);
+    else if (f.kind == Fault::Kind::kPartition) r.Required("groups", &f.groups);
+    else r.Required("peer", &f.peer);
+    r.Required("at_s", &f.at_s).Optional("duration_s", &f.duration_s);
+    CMAP_RETURN_IF_ERROR(r.Finish());
     faults->push_back(f);
   }
   return Status::Ok();
@@ -48,13 +55,60 @@ const char* FaultKindName(Fault::Kind kind) {
     case Fault::Kind::kKill: return "kill";
     case Fault::Kind::kPause: return "pause";
     case Fault::Kind::kRestart: return "restart";
+    case Fault::Kind::kLoss: return "loss";
+    case Fault::Kind::kPartition: return "partition";
   }
   return "unknown";
 }
 
+namespace {
+
+// "@SECONDS:DURATION" after a network fault; both optional for loss (from
+// the start, to the end), required for a partition.
+Status ParseWindow(const std::string& text, const std::string& window, Fault* f) {
+  const auto colon = window.find(':');
+  if (colon == std::string::npos || !ParseDouble(window.substr(0, colon), &f->at_s) ||
+      !ParseDouble(window.substr(colon + 1), &f->duration_s)) {
+    return InvalidArgument(fmt::format("'{}': expected ...@SECONDS:DURATION", text));
+  }
+  return Status::Ok();
+}
+
+StatusOr<Fault> ParseNetworkFault(Fault f, const std::string& text) {
+  const auto at = text.find('@');
+  const std::string what = text.substr(0, at);
+  if (at != std::string::npos) CMAP_RETURN_IF_ERROR(ParseWindow(text, text.substr(at + 1), &f));
+  if (f.kind == Fault::Kind::kLoss) {
+    const std::string number = !what.empty() && what.back() == '%' ? what.substr(0, what.size() - 1) : what;
+    const auto [ptr, ec] = std::from_chars(number.data(), number.data() + number.size(), f.percent);
+    if (ec != std::errc() || ptr != number.data() + number.size()) {
+      return InvalidArgument(fmt::format("'{}': expected PERCENT%[@SECONDS:DURATION]", text));
+    }
+    return f;
+  }
+  if (at == std::string::npos) return InvalidArgument(fmt::format("'{}': expected A,B|C,D@SECONDS:DURATION", text));
+  std::size_t begin = 0;
+  while (begin <= what.size()) {
+    const std::size_t bar = std::min(what.find('|', begin), what.size());
+    std::vector<std::string> group;
+    std::size_t b = begin;
+    while (b < bar) {
+      const std::size_t comma = std::min(what.find(',', b), bar);
+      if (comma > b) group.push_back(what.substr(b, comma - b));
+      b = comma + 1;
+    }
+    f.groups.push_back(std::move(group));
+    begin = bar + 1;
+  }
+  return f;
+}
+
+}  // namespace
+
 StatusOr<Fault> ParseFault(Fault::Kind kind, const std::string& text) {
   Fault f;
   f.kind = kind;
+  if (f.network()) return ParseNetworkFault(f, text);
   const auto at = text.find('@');
   if (at == std::string::npos || at == 0) {
     return InvalidArgument(fmt::format("'{}': expected PEER@SECONDS{}", text,
@@ -73,6 +127,32 @@ StatusOr<Fault> ParseFault(Fault::Kind kind, const std::string& text) {
   return f;
 }
 
+bool FaultIsValid(const Fault& f, const std::vector<std::string>& peers, std::string* why) {
+  auto fail = [&](std::string m) {
+    *why = fmt::format("{} fault: {}", FaultKindName(f.kind), m);
+    return false;
+  };
+  auto known = [&](const std::string& p) { return std::find(peers.begin(), peers.end(), p) != peers.end(); };
+  if (!(f.at_s >= 0 && f.duration_s >= 0)) return fail("at_s and duration_s must be >= 0");
+  if (f.kind == Fault::Kind::kPause && !(f.duration_s > 0)) return fail("a pause needs duration_s > 0");
+  if (f.kind == Fault::Kind::kLoss) {
+    return f.percent >= 0 && f.percent <= 100 ? true : fail(fmt::format("percent {} is outside 0..100", f.percent));
+  }
+  if (f.kind == Fault::Kind::kPartition) {
+    if (f.groups.size() < 2) return fail("a partition needs two groups or more (A,B|C,D)");
+    std::set<std::string> seen;
+    for (const auto& g : f.groups) {
+      if (g.empty()) return fail("a partition group is empty");
+      for (const auto& p : g) {
+        if (!known(p)) return fail(fmt::format("'{}' is not in team.peers", p));
+        if (!seen.insert(p).second) return fail(fmt::format("'{}' is in two groups", p));
+      }
+    }
+    return true;
+  }
+  return known(f.peer) ? true : fail(fmt::format("'{}' is not in team.peers", f.peer));
+}
+
 bool SwarmScenario::IsValid(std::string* why) const {
   auto fail = [why](std::string m) {
     if (why) *why = std::move(m);
@@ -86,13 +166,7 @@ bool SwarmScenario::IsValid(std::string* why) const {
   if (domain_id < -1 || domain_id > 232) return fail("swarm.domain_id must be -1 or 0..232");
   if (!(timeout_s > 0 && settle_s >= 0)) return fail("swarm.timeout_s must be > 0, settle_s >= 0");
   for (const Fault& f : faults) {
-    if (std::find(peers.begin(), peers.end(), f.peer) == peers.end()) {
-      return fail(fmt::format("fault on '{}', which is not in team.peers", f.peer));
-    }
-    if (!(f.at_s >= 0) || (f.kind == Fault::Kind::kPause && !(f.duration_s > 0))) {
-      return fail(fmt::format("{} fault on '{}': at_s >= 0 (and duration_s > 0 for pause)",
-                              FaultKindName(f.kind), f.peer));
-    }
+    if (std::string bad; !FaultIsValid(f, peers, &bad)) return fail(bad);
   }
   return true;
 }

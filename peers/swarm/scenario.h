@@ -17,7 +17,9 @@
 //     domain_id: -1             # -1: one derived from the launcher's pid
 //     timeout_s: 60
 //     settle_s: 1.0             # convergence must hold this long
-//     faults: [{kind: kill|pause|restart, peer: robot1, at_s: 3, duration_s: 2}]
+//     faults: [{kind: kill|pause|restart, peer: robot1, at_s: 3, duration_s: 2},
+//              {kind: loss, percent: 30, at_s: 0, duration_s: 0},
+//              {kind: partition, groups: [[robot0, robot1], [robot2, robot3]], at_s: 5, duration_s: 20}]
 //
 // A simulation scenario (configs/scenarios/lunar_*.yaml, with `robots`) is
 // read too: its simulation sections are skipped, and the recording comes
@@ -35,15 +37,26 @@
 namespace cmap::peers {
 
 struct Fault {
-  enum class Kind { kKill, kPause, kRestart };
+  // Process faults name one peer; network faults (loss, partition) act on
+  // the links and need the team in network namespaces (cmap swarm --netns).
+  enum class Kind { kKill, kPause, kRestart, kLoss, kPartition };
   Kind kind = Kind::kKill;
-  std::string peer;
+  std::string peer;         // process faults
   double at_s = 0.0;        // after the launch of the first peer
-  double duration_s = 0.0;  // pause only: SIGSTOP at at_s, SIGCONT at at_s + duration_s
+  // pause: SIGSTOP at at_s, SIGCONT at at_s + duration_s; loss and
+  // partition end (heal) then, or never with 0.
+  double duration_s = 0.0;
+  int percent = 0;                               // loss: of the packets every peer receives
+  std::vector<std::vector<std::string>> groups;  // partition: peers in different groups are cut apart
+
+  bool network() const { return kind == Kind::kLoss || kind == Kind::kPartition; }
 };
 const char* FaultKindName(Fault::Kind kind);
-// "robot1@3" (kill, restart) or "robot1@3:2" (pause).
+// "robot1@3" (kill, restart), "robot1@3:2" (pause), "30%" or "30%@5:10"
+// (loss: from 5 s for 10 s), "robot0,robot1|robot2,robot3@5:20" (partition).
 StatusOr<Fault> ParseFault(Fault::Kind kind, const std::string& text);
+// Whether `f` is well formed for a team of `peers`; `why` names the defect.
+bool FaultIsValid(const Fault& f, const std::vector<std::string>& peers, std::string* why);
 
 struct SwarmScenario {
   std::string name;

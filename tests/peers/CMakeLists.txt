@@ -26,6 +26,11 @@ cmap_test(peers_peer_outliers_test peer_outliers_test.cpp DEPS cmap_swarm nlohma
 add_dependencies(peers_peer_outliers_test cmap-peer)
 add_dependencies(peers_swarm_test cmap-peer)
 add_dependencies(peers_peer_faults_test cmap-peer)
+# Each peer in a network namespace, faults as nftables rules (domains 176..181;
+# needs root, iproute2, nftables: scripts/deps.sh installs them).
+cmap_test(peers_netns_faults_test netns_faults_test.cpp DEPS cmap_swarm cmap_consensus cmap_io
+          nlohmann_json::nlohmann_json LABELS faults SERIAL)
+add_dependencies(peers_netns_faults_test cmap-peer)
 # ROS 2 outputs of a peer (domains 172, 173), read by a subscriber of tests/ros2.
 cmap_test(peers_peer_ros2_output_test peer_ros2_output_test.cpp DEPS cmap_peer cmap_swarm cmap_ros2_idl cmap_io)
 add_dependencies(peers_peer_ros2_output_test cmap-peer)

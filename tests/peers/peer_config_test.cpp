@@ -130,5 +130,58 @@ TEST(SwarmScenario, ParsesFaultsAndRejectsBadOnes) {
   EXPECT_THAT(LoadSwarmScenario(typo).status().message(), HasSubstr("unknown key 'timeout'"));
 }
 
+TEST(SwarmScenario, ParsesNetworkFaults) {
+  auto loss = ParseFault(Fault::Kind::kLoss, "30%@5:10");
+  ASSERT_TRUE(loss.ok()) << loss.status().ToString();
+  EXPECT_EQ(loss->percent, 30);
+  EXPECT_EQ(loss->at_s, 5.0);
+  EXPECT_EQ(loss->duration_s, 10.0);
+  auto always = ParseFault(Fault::Kind::kLoss, "10");
+  ASSERT_TRUE(always.ok());
+  EXPECT_EQ(always->at_s, 0.0);
+  EXPECT_EQ(always->duration_s, 0.0);
+  EXPECT_FALSE(ParseFault(Fault::Kind::kLoss, "ten%").ok());
+  EXPECT_FALSE(ParseFault(Fault::Kind::kLoss, "10%@5").ok());
+  auto cut = ParseFault(Fault::Kind::kPartition, "a,b|c@2:20");
+  ASSERT_TRUE(cut.ok()) << cut.status().ToString();
+  EXPECT_EQ(cut->groups, (std::vector<std::vector<std::string>>{{"a", "b"}, {"c"}}));
+  EXPECT_FALSE(ParseFault(Fault::Kind::kPartition, "a,b|c").ok()) << "a partition needs its window";
+  const std::vector<std::string> team = {"a", "b", "c"};
+  std::string why;
+  EXPECT_TRUE(FaultIsValid(*cut, team, &why)) << why;
+  EXPECT_FALSE(FaultIsValid(*ParseFault(Fault::Kind::kPartition, "a,b|b@1:1"), team, &why));
+  EXPECT_THAT(why, HasSubstr("two groups"));
+  EXPECT_FALSE(FaultIsValid(*ParseFault(Fault::Kind::kPartition, "a,b@1:1"), team, &why));
+  EXPECT_FALSE(FaultIsValid(*ParseFault(Fault::Kind::kPartition, "a|d@1:1"), team, &why));
+  EXPECT_THAT(why, HasSubstr("'d' is not in team.peers"));
+  EXPECT_FALSE(FaultIsValid(*ParseFault(Fault::Kind::kLoss, "101%"), team, &why));
+  const std::string yaml = WriteTemp("net.yaml",
+      "name: x\ndata: {g2o_folder: d}\nteam: {peers: [a, b]}\n"
+      "swarm: {faults: [{kind: loss, percent: 20, at_s: 1, duration_s: 2},\n"
+      "                 {kind: partition, groups: [[a], [b]], at_s: 3, duration_s: 4}]}\n");
+  auto scenario = LoadSwarmScenario(yaml);
+  ASSERT_TRUE(scenario.ok()) << scenario.status().ToString();
+  ASSERT_EQ(scenario->faults.size(), 2u);
+  EXPECT_EQ(scenario->faults[0].percent, 20);
+  EXPECT_EQ(scenario->faults[1].groups.size(), 2u);
+}
+
+TEST(PeerConfig, ChecksTheInterfaceAndInitialPeers) {
+  DdsOptions dds;
+  std::string why;
+  dds.interface_address = "10.200.1.2";
+  dds.initial_peers = {"10.200.1.3"};
+  EXPECT_TRUE(dds.IsValid(&why)) << why;
+  dds.loopback_only = true;
+  EXPECT_FALSE(dds.IsValid(&why));
+  dds.loopback_only = false;
+  dds.interface_address = "eth0";
+  EXPECT_FALSE(dds.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("'eth0' is not an IPv4 address"));
+  dds.interface_address = "";
+  dds.initial_peers = {"10.200.1.300"};
+  EXPECT_FALSE(dds.IsValid(&why));
+}
+
 }  // namespace
 }  // namespace cmap::peers

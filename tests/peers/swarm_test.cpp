@@ -138,7 +138,7 @@ TEST(Swarm, RecordingPeersPlayedOnlineGrowTheirGraphsAndConverge) {
 // where it had got to (26 vertices in the end, not the 0-12 s it had).
 TEST(Swarm, AnOnlinePeerKilledMidRecordingPlaysOnAfterItsRestart) {
   RunRecordingTeam("swarm_online_restart", 168, 2.0, 5.0,
-                   {{Fault::Kind::kKill, "reu1", 6.0, 0.0}, {Fault::Kind::kRestart, "reu1", 8.0, 0.0}});
+                   {{Fault::Kind::kKill, "reu1", 6.0, 0.0, 0, {}}, {Fault::Kind::kRestart, "reu1", 8.0, 0.0, 0, {}}});
 }
 
 }  // namespace
