@@ -35,9 +35,12 @@ struct DdsOptions {
   // Keep-last depth of the consensus topics, per (sender, destination):
   // messages are full snapshots, so only the newest few matter.
   int consensus_history_depth = 4;
-  // How often reliable writers ask for acknowledgements; bounds how long a
-  // lost fragment waits for repair.
-  double heartbeat_period_s = 0.1;
+  // How often reliable writers ask for acknowledgements (only while a
+  // sample is unacknowledged); bounds how long a lost sample waits for
+  // repair, and every consensus sweep waits for its slowest message, so on
+  // a lossy link the time to converge scales with it (docs/BENCHMARKS.md,
+  // "Faults on a real network").
+  double heartbeat_period_s = 0.01;
 
   // Empty when valid; otherwise names the first bad field.
   bool IsValid(std::string* why) const;
