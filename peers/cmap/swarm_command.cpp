@@ -24,7 +24,7 @@ struct SwarmArgs {
   std::string data;
   std::string out;
   std::string peer_binary;
-  std::vector<std::string> kills, pauses, restarts, losses, partitions;
+  std::vector<std::string> kills, pauses, restarts, fresh_restarts, losses, partitions;
   bool netns = false;
   bool no_multicast = false;
   double timeout_s = 0.0;
@@ -119,6 +119,7 @@ int RunSwarmCommand(const SwarmArgs& args) {
   for (const Status& s : {AddFaults(peers::Fault::Kind::kKill, args.kills, &options.faults),
                           AddFaults(peers::Fault::Kind::kPause, args.pauses, &options.faults),
                           AddFaults(peers::Fault::Kind::kRestart, args.restarts, &options.faults),
+                          AddFaults(peers::Fault::Kind::kRestartFresh, args.fresh_restarts, &options.faults),
                           AddFaults(peers::Fault::Kind::kLoss, args.losses, &options.faults),
                           AddFaults(peers::Fault::Kind::kPartition, args.partitions, &options.faults)}) {
     if (!s.ok()) {
@@ -166,6 +167,8 @@ void RegisterSwarmCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--kill", args->kills, "SIGKILL a peer: ROBOT@SECONDS");
   cmd->add_option("--pause", args->pauses, "SIGSTOP/SIGCONT a peer: ROBOT@SECONDS:DURATION");
   cmd->add_option("--restart", args->restarts, "(re)start a peer with its state: ROBOT@SECONDS");
+  cmd->add_option("--restart-fresh", args->fresh_restarts,
+                  "(re)start a peer without its state, as on a replaced computer: ROBOT@SECONDS");
   cmd->add_option("--loss", args->losses,
                   "drop this share of the packets on every link (needs --netns): PERCENT%[@SECONDS:DURATION]");
   cmd->add_option("--partition", args->partitions,

@@ -3,7 +3,10 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <climits>
+#include <cstdint>
 #include <filesystem>
 #include <thread>
 
@@ -113,6 +116,20 @@ StatusOr<std::map<Key, double>> VertexStamps(const PeerConfig& config, mapping::
   return (*planner)->VertexStamps();
 }
 
+// Incarnations order a robot's lives: peers drop whatever is older than the
+// newest they have seen of it. A restart from the state counts on from the
+// persisted one; a restart without it (a new --out, a wiped disk, replaced
+// hardware) must still come out newer, so every life starts at least at the
+// wall clock's seconds since 2026-01-01, which a later start cannot undercut
+// unless the clock goes back.
+std::uint32_t NextIncarnation(std::uint32_t persisted) {
+  constexpr long long k2026 = 1767225600;  // 2026-01-01T00:00:00Z, Unix seconds
+  const long long now = std::chrono::duration_cast<std::chrono::seconds>(
+                            std::chrono::system_clock::now().time_since_epoch()).count();
+  const long long clock = std::clamp(now - k2026, 0LL, static_cast<long long>(UINT32_MAX - 1));
+  return std::max(persisted + 1, static_cast<std::uint32_t>(clock));
+}
+
 }  // namespace
 
 StatusOr<std::unique_ptr<Peer>> Peer::Create(const PeerConfig& config) {
@@ -121,6 +138,12 @@ StatusOr<std::unique_ptr<Peer>> Peer::Create(const PeerConfig& config) {
   std::filesystem::create_directories(config.output_dir, ec);
   if (ec) return IoError(fmt::format("cannot create {}: {}", config.output_dir, ec.message()));
   const PeerPaths paths = MakePeerPaths(config.output_dir);
+  int stale = 0;
+  for (const std::string& file : {paths.state_json, paths.status_json, paths.estimate_tum, paths.estimate_g2o,
+                                  paths.vertex_stamps_csv}) {
+    stale += RemoveStaleTemporaries(file);
+  }
+  if (stale > 0) spdlog::warn("removed {} temporary file(s) a crashed earlier run left in {}", stale, config.output_dir);
   auto persisted = LoadPeerState(paths.state_json);
   const bool recovered = persisted.ok();
   if (!recovered && persisted.status().code() != StatusCode::kNotFound) return persisted.status();
@@ -136,7 +159,7 @@ StatusOr<std::unique_ptr<Peer>> Peer::Create(const PeerConfig& config) {
   if (recovered && !config.dataset.empty() && config.loop.playback_rate > 0.0 && state->played_until_s >= 0.0) {
     CMAP_RETURN_IF_ERROR(ResumePlayback(config, *state, &front_end));
   }
-  state->incarnation += 1;
+  state->incarnation = NextIncarnation(state->incarnation);
   PeerOutlierOptions outlier_options = config.outliers;
   if (config.dataset.empty() && !outlier_options.pcm_data) outlier_options.pcm_enabled = false;  // a g2o team's own
   auto outliers = PeerOutliers::Create(config.robot_id, outlier_options);

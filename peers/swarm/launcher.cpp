@@ -38,12 +38,21 @@ struct PeerSlot {
 };
 
 struct Event {
-  enum class What { kKill, kStop, kContinue, kRestart, kLoss, kPartition } what;
+  enum class What { kKill, kStop, kContinue, kRestart, kRestartFresh, kLoss, kPartition } what;
   double at_s;
   std::string peer;
   int percent = 0;                               // kLoss; 0 ends it
   std::vector<std::vector<std::string>> groups;  // kPartition; empty heals
 };
+
+// What a peer writes of its own into its folder (its log aside): without
+// them it starts from its data, as on a new computer.
+void RemovePeerFiles(const std::string& out_dir) {
+  std::error_code ec;
+  for (const char* f : {"state.json", "status.json", "estimate.tum", "estimate.g2o", "vertex_stamps.csv"}) {
+    fs::remove(fs::path(out_dir) / f, ec);
+  }
+}
 
 // Progress goes to stderr, so stdout carries only the result.
 std::shared_ptr<spdlog::logger> SwarmLogger(bool verbose) {
@@ -64,6 +73,7 @@ std::vector<Event> Schedule(const std::vector<Fault>& faults) {
     switch (f.kind) {
       case Fault::Kind::kKill: add(Event::What::kKill, f.at_s, f, false); break;
       case Fault::Kind::kRestart: add(Event::What::kRestart, f.at_s, f, false); break;
+      case Fault::Kind::kRestartFresh: add(Event::What::kRestartFresh, f.at_s, f, false); break;
       case Fault::Kind::kPause:
         add(Event::What::kStop, f.at_s, f, false);
         add(Event::What::kContinue, f.at_s + f.duration_s, f, false);
@@ -135,9 +145,8 @@ Status Launcher::AddPeers() {
     fs::create_directories(slot.out_dir, ec);
     if (ec) return IoError(fmt::format("cannot create {}: {}", slot.out_dir, ec.message()));
     // A fresh run: a state left by an earlier run would make the peer resume it.
-    for (const char* f : {"state.json", "status.json", "estimate.tum", "estimate.g2o", "peer.log"}) {
-      fs::remove(fs::path(slot.out_dir) / f, ec);
-    }
+    RemovePeerFiles(slot.out_dir);
+    fs::remove(fs::path(slot.out_dir) / "peer.log", ec);
     slots_.push_back(std::move(slot));
   }
   if (options_.netns) {
@@ -229,7 +238,12 @@ void Launcher::Fire(const Event& e) {
     case Event::What::kStop: p.Signal(SIGSTOP); slot->paused = true; break;
     case Event::What::kContinue: p.Signal(SIGCONT); slot->paused = false; break;
     case Event::What::kRestart:
+    case Event::What::kRestartFresh:
       if (p.Running()) p.Stop(3.0);
+      if (e.what == Event::What::kRestartFresh) {
+        RemovePeerFiles(slot->out_dir);
+        log_->info("{:7.2f} s  {}'s state removed", Elapsed(), slot->name);
+      }
       if (Status s = Start(*slot); !s.ok()) log_->error("restart {}: {}", slot->name, s.message());
       return;
     case Event::What::kLoss:

@@ -21,9 +21,10 @@ StatusOr<Fault::Kind> ParseKind(const std::string& text) {
   if (text == "kill") return Fault::Kind::kKill;
   if (text == "pause") return Fault::Kind::kPause;
   if (text == "restart") return Fault::Kind::kRestart;
+  if (text == "restart-fresh") return Fault::Kind::kRestartFresh;
   if (text == "loss") return Fault::Kind::kLoss;
   if (text == "partition") return Fault::Kind::kPartition;
-  return InvalidArgument(fmt::format("fault kind '{}' (expected kill, pause, restart, loss or partition)", text));
+  return InvalidArgument(fmt::format("fault kind '{}' (expected kill, pause, restart, restart-fresh, loss or partition)", text));
 }
 
 Status ReadFaults(YamlMapReader& swarm, std::vector<Fault>* faults) {
@@ -55,6 +56,7 @@ const char* FaultKindName(Fault::Kind kind) {
     case Fault::Kind::kKill: return "kill";
     case Fault::Kind::kPause: return "pause";
     case Fault::Kind::kRestart: return "restart";
+    case Fault::Kind::kRestartFresh: return "restart-fresh";
     case Fault::Kind::kLoss: return "loss";
     case Fault::Kind::kPartition: return "partition";
   }

@@ -17,7 +17,7 @@
 //     domain_id: -1             # -1: one derived from the launcher's pid
 //     timeout_s: 60
 //     settle_s: 1.0             # convergence must hold this long
-//     faults: [{kind: kill|pause|restart, peer: robot1, at_s: 3, duration_s: 2},
+//     faults: [{kind: kill|pause|restart|restart-fresh, peer: robot1, at_s: 3, duration_s: 2},
 //              {kind: loss, percent: 30, at_s: 0, duration_s: 0},
 //              {kind: partition, groups: [[robot0, robot1], [robot2, robot3]], at_s: 5, duration_s: 20}]
 //
@@ -39,7 +39,7 @@ namespace cmap::peers {
 struct Fault {
   // Process faults name one peer; network faults (loss, partition) act on
   // the links and need the team in network namespaces (cmap swarm --netns).
-  enum class Kind { kKill, kPause, kRestart, kLoss, kPartition };
+  enum class Kind { kKill, kPause, kRestart, kRestartFresh, kLoss, kPartition };
   Kind kind = Kind::kKill;
   std::string peer;         // process faults
   double at_s = 0.0;        // after the launch of the first peer
@@ -52,7 +52,8 @@ struct Fault {
   bool network() const { return kind == Kind::kLoss || kind == Kind::kPartition; }
 };
 const char* FaultKindName(Fault::Kind kind);
-// "robot1@3" (kill, restart), "robot1@3:2" (pause), "30%" or "30%@5:10"
+// "robot1@3" (kill, restart, restart-fresh: its state files removed first,
+// as on a replaced computer), "robot1@3:2" (pause), "30%" or "30%@5:10"
 // (loss: from 5 s for 10 s), "robot0,robot1|robot2,robot3@5:20" (partition).
 StatusOr<Fault> ParseFault(Fault::Kind kind, const std::string& text);
 // Whether `f` is well formed for a team of `peers`; `why` names the defect.

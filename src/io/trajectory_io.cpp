@@ -1,5 +1,7 @@
 #include "io/trajectory_io.h"
 
+#include <fcntl.h>
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -38,7 +40,32 @@ Status WriteFileAtomically(const std::string& path, const std::string& contents)
     std::remove(tmp.c_str());
     return IoError(fmt::format("cannot rename '{}' to '{}': {}", tmp, path, ec.message()));
   }
+  // The rename is durable only once the directory entry is on disk too.
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  const int dir = ::open(parent.empty() ? "." : parent.c_str(), O_RDONLY | O_DIRECTORY);
+  if (dir < 0) return IoError(fmt::format("cannot open the folder of '{}' to sync it", path));
+  const bool synced = ::fsync(dir) == 0;
+  ::close(dir);
+  if (!synced) return IoError(fmt::format("cannot sync the folder of '{}'", path));
   return Status::Ok();
+}
+
+int RemoveStaleTemporaries(const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  const fs::path dir = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+  const std::string prefix = target.filename().string() + ".tmp.";
+  int removed = 0;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(prefix, 0) != 0 || name.size() == prefix.size()) continue;
+    const std::string pid = name.substr(prefix.size());
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    if (std::stol(pid) == ::getpid()) continue;
+    if (fs::remove(entry.path(), ec)) ++removed;
+  }
+  return removed;
 }
 
 StatusOr<Trajectory> ParseTum(const std::string& text, const std::string& source) {

@@ -30,8 +30,13 @@ Status WriteTum(const std::string& path, const Trajectory& trajectory);
 Status WriteKitti(const std::string& path, const Trajectory& trajectory);
 
 // Writes `contents` to `path` atomically: a temporary file in the same
-// directory, flushed, then renamed over `path`.
+// directory (`path`.tmp.<pid>), flushed and synced, renamed over `path`, and
+// the directory synced, so after a crash `path` is the old or the new
+// contents, never a torn one.
 Status WriteFileAtomically(const std::string& path, const std::string& contents);
+// Removes what a crashed WriteFileAtomically of `path` left: `path`.tmp.<pid>
+// of any pid but this process's. Returns how many it removed.
+int RemoveStaleTemporaries(const std::string& path);
 StatusOr<std::string> ReadFileToString(const std::string& path);
 
 }  // namespace cmap

@@ -2,10 +2,36 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
+#include <fstream>
+
+#include "test_paths.h"
 
 namespace cmap {
 namespace {
+
+// What a crash between the temporary write and the rename leaves behind:
+// only another process's temporaries of that very file are removed.
+TEST(TrajectoryIo, RemovesOnlyStaleTemporariesOfTheFile) {
+  testing::ScratchDir dir("cmap_stale_tmp");
+  const std::string path = (dir.path() / "state.json").string();
+  ASSERT_TRUE(WriteFileAtomically(path, "{}\n").ok());
+  const std::string mine = path + ".tmp." + std::to_string(::getpid());
+  for (const std::string& name : {path + ".tmp.123", path + ".tmp.456", mine, path + ".tmp.abc",
+                                  (dir.path() / "status.json.tmp.123").string()}) {
+    std::ofstream(name) << "torn";
+  }
+  EXPECT_EQ(RemoveStaleTemporaries(path), 2);
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp.123"));
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp.456"));
+  EXPECT_TRUE(std::filesystem::exists(mine)) << "this process's own write in progress";
+  EXPECT_TRUE(std::filesystem::exists(path + ".tmp.abc")) << "not a name WriteFileAtomically makes";
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "status.json.tmp.123")) << "another file's";
+  EXPECT_TRUE(std::filesystem::exists(path));
+  EXPECT_EQ(RemoveStaleTemporaries(path), 0);
+}
 
 TEST(TrajectoryIo, TumRoundTrips) {
   Trajectory t;

@@ -26,7 +26,7 @@ cmap_test(peers_peer_outliers_test peer_outliers_test.cpp DEPS cmap_swarm nlohma
 add_dependencies(peers_peer_outliers_test cmap-peer)
 add_dependencies(peers_swarm_test cmap-peer)
 add_dependencies(peers_peer_faults_test cmap-peer)
-# Each peer in a network namespace, faults as nftables rules (domains 176..181;
+# Each peer in a network namespace, faults as nftables rules (domains 176..180, lab 183;
 # needs root, iproute2, nftables: scripts/deps.sh installs them).
 cmap_test(peers_netns_faults_test netns_faults_test.cpp DEPS cmap_swarm cmap_consensus cmap_io
           nlohmann_json::nlohmann_json LABELS faults SERIAL)

@@ -3,7 +3,7 @@
 // network_lab.h), so every sample crosses a veth interface and a bridge,
 // and faults are nftables rules on those links. Label `faults`; needs root,
 // iproute2 and nftables, and fails (never passes) when they are missing.
-// Domains 176..180, one per test, which also tags each test's namespaces.
+// Domains 176..180, one per test, which also tags its namespaces (the lab test: 183).
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -202,19 +202,19 @@ TEST_F(NetnsFaults, TenPercentLossGivesTheCleanResult) {
 TEST(NetworkLab, RefusesNamesItDidNotMake) {
   const Status supported = CheckNetworkLabSupport();
   ASSERT_TRUE(supported.ok()) << supported.ToString();
-  auto first = NetworkLab::Create(181, 2);
+  auto first = NetworkLab::Create(183, 2);
   ASSERT_TRUE(first.ok()) << first.status().ToString();
-  auto second = NetworkLab::Create(181, 2);
+  auto second = NetworkLab::Create(183, 2);
   ASSERT_FALSE(second.ok());
-  EXPECT_NE(second.status().message().find("ip netns del cmap181p0"), std::string::npos)
+  EXPECT_NE(second.status().message().find("ip netns del cmap183p0"), std::string::npos)
       << second.status().message();
-  EXPECT_FALSE(NetworkLab::Create(181, 0).ok());
+  EXPECT_FALSE(NetworkLab::Create(183, 0).ok());
   EXPECT_FALSE((*first)->SetLoss(101).ok());
   EXPECT_FALSE((*first)->SetPartition({{0}, {0, 1}}).ok()) << "peer 0 in two groups";
   EXPECT_FALSE((*first)->SetPartition({{0}, {2}}).ok()) << "no peer 2";
   first->reset();
-  EXPECT_FALSE(std::filesystem::exists("/run/netns/cmap181p0")) << "the lab left its namespace";
-  EXPECT_FALSE(std::filesystem::exists("/sys/class/net/cmbr181")) << "the lab left its bridge";
+  EXPECT_FALSE(std::filesystem::exists("/run/netns/cmap183p0")) << "the lab left its namespace";
+  EXPECT_FALSE(std::filesystem::exists("/sys/class/net/cmbr183")) << "the lab left its bridge";
 }
 
 }  // namespace

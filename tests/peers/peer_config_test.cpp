@@ -122,6 +122,9 @@ TEST(SwarmScenario, ParsesFaultsAndRejectsBadOnes) {
   EXPECT_EQ(pause->duration_s, 1.25);
   EXPECT_FALSE(ParseFault(Fault::Kind::kKill, "robot2").ok());
   EXPECT_FALSE(ParseFault(Fault::Kind::kPause, "robot2@3").ok());
+  auto fresh = ParseFault(Fault::Kind::kRestartFresh, "robot1@4");
+  ASSERT_TRUE(fresh.ok());
+  EXPECT_STREQ(FaultKindName(fresh->kind), "restart-fresh");
   const std::string bad = WriteTemp("scenario.yaml",
       "name: x\ndata: {g2o_folder: d}\nteam: {peers: [a]}\n"
       "swarm: {faults: [{kind: kill, peer: b, at_s: 1}]}\n");

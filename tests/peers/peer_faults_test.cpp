@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <filesystem>
 #include <limits>
+#include <random>
 #include <sstream>
 #include <thread>
 
@@ -18,6 +20,7 @@
 #include "io/g2o_io.h"
 #include "peer_team.h"
 #include "peers/dds/conversions.h"
+#include "peers/peer/peer_state.h"
 #include "raw_participant.h"
 #include "test_paths.h"
 
@@ -126,6 +129,7 @@ TEST(PeerFaults, RestartedPeerRecoversItsStateAndTheTeamReachesTheOptimum) {
   PeerTeam team("restart", 162, data);
   team.StartAll();
   ASSERT_TRUE(WaitMidRound(team, 1));
+  const auto first_life = team.Status(1).value("incarnation", 0u);
   team.Process(1).Signal(SIGKILL);
   ASSERT_TRUE(WaitFor([&] { return team.Converged({0, 2}); }, 30.0));
 
@@ -134,12 +138,86 @@ TEST(PeerFaults, RestartedPeerRecoversItsStateAndTheTeamReachesTheOptimum) {
       << team.Status(0).dump() << "\n" << team.Status(1).dump();
   const auto restarted = team.Status(1);
   EXPECT_TRUE(restarted.value("recovered", false));
-  EXPECT_EQ(restarted.value("incarnation", 0), 2);
+  EXPECT_GT(restarted.value("incarnation", 0u), first_life) << "a recovered life counts on from the persisted one";
   for (RobotId r : {0, 1, 2}) EXPECT_EQ(team.Stop(r), 0) << "robot " << r;
   const SwarmResult result = team.Evaluate();
   ASSERT_TRUE(result.message.empty()) << result.message;
   EXPECT_LE(result.relative_gap, 1e-4) << "final " << result.final_chi2 << " centralised "
                                        << result.centralised_chi2;
+}
+
+// A robot restarted without its state (a new --out, a wiped disk, replaced
+// hardware) starts its graph from its data again; its new life must still
+// be newer than the one the others remember, or they take its messages for
+// a previous life's and the team splits for good. Here robot 1 has lived
+// twice (a restart from its state) before it is wiped.
+TEST(PeerFaults, PeerRestartedWithoutItsStateRejoinsAsANewLife) {
+  const TeamData data = SplitBlocks("fresh_data", 3);
+  PeerTeam team("fresh", 169, data);
+  team.StartAll();
+  ASSERT_TRUE(WaitFor([&] { return team.Converged({0, 1, 2}); }, 30.0));
+  auto kill_one = [&] {
+    team.Process(1).Signal(SIGKILL);
+    return WaitFor([&] { return team.Status(0).value("live_robots", std::vector<int>{}) == std::vector<int>{0, 2}; },
+                   10.0);
+  };
+  ASSERT_TRUE(kill_one());
+  ASSERT_TRUE(team.Start(1));  // from its state: the second life
+  ASSERT_TRUE(WaitFor([&] { return team.Converged({0, 1, 2}); }, 30.0));
+  const auto second = team.Status(1).value("incarnation", 0u);
+  ASSERT_TRUE(kill_one());
+  for (const char* file : {"state.json", "status.json", "estimate.g2o", "estimate.tum"}) {
+    std::filesystem::remove(team.OutDir(1) + "/" + file);
+  }
+  ASSERT_TRUE(team.Start(1));
+  EXPECT_TRUE(WaitFor([&] { return team.Converged({0, 1, 2}); }, 20.0))
+      << team.Status(0).dump() << "\n" << team.Status(1).dump();
+  const auto fresh = team.Status(1);
+  EXPECT_FALSE(fresh.value("recovered", true));
+  EXPECT_GT(fresh.value("incarnation", 0u), second);
+  for (RobotId r : {0, 1, 2}) EXPECT_EQ(team.Stop(r), 0) << "robot " << r;
+  const SwarmResult result = team.Evaluate();
+  ASSERT_TRUE(result.message.empty()) << result.message;
+  EXPECT_LE(result.relative_gap, 1e-4) << "final " << result.final_chi2 << " centralised "
+                                       << result.centralised_chi2;
+}
+
+// SIGKILL at arbitrary moments while robot 1 writes its state (persisted
+// every 0.05 s here) never leaves a state.json it cannot read, and the
+// next start clears the temporary files the killed writes left.
+TEST(PeerFaults, KillsDuringStateWritesLeaveAReadableState) {
+  const TeamData data = SplitBlocks("torn_data", 3);
+  PeerTeam team("torn", 170, data);
+  team.StartAll();
+  std::mt19937 random(7);
+  std::uniform_int_distribution<int> delay_ms(20, 400);
+  int states = 0;
+  for (int life = 0; life < 8; ++life) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(random)));
+    team.Process(1).Signal(SIGKILL);
+    ASSERT_TRUE(WaitFor([&] { return !team.Process(1).Running(); }, 5.0));
+    const std::string state = team.OutDir(1) + "/state.json";
+    if (std::filesystem::exists(state)) {
+      const auto loaded = LoadPeerState(state);
+      EXPECT_TRUE(loaded.ok()) << "life " << life << ": " << loaded.status().ToString();
+      ++states;
+    }
+    ASSERT_TRUE(team.Start(1));
+  }
+  EXPECT_GT(states, 0) << "no kill came after a state was written: the test checked nothing";
+  ASSERT_TRUE(WaitFor([&] { return team.Converged({0, 1, 2}); }, 30.0))
+      << team.Status(0).dump() << "\n" << team.Status(1).dump();
+  const std::string pid = std::to_string(team.Process(1).pid());
+  for (const auto& entry : std::filesystem::directory_iterator(team.OutDir(1))) {
+    const std::string name = entry.path().filename().string();
+    const auto tmp = name.find(".tmp.");
+    if (tmp == std::string::npos) continue;
+    EXPECT_EQ(name.substr(tmp + 5), pid) << name << " is a dead life's";
+  }
+  for (RobotId r : {0, 1, 2}) EXPECT_EQ(team.Stop(r), 0) << "robot " << r;
+  const SwarmResult result = team.Evaluate();
+  ASSERT_TRUE(result.message.empty()) << result.message;
+  EXPECT_LE(result.relative_gap, 1e-4);
 }
 
 // Two robots that measure each other at one stamp hold two constraints
@@ -203,6 +281,7 @@ TEST(PeerFaults, PausedPeerIsDroppedThenRejoinsTheNextRound) {
   PeerTeam team("pause", 164, data);
   team.StartAll();
   ASSERT_TRUE(WaitMidRound(team, 1));
+  const auto paused_life = team.Status(1).value("incarnation", 0u);
   team.Process(1).Signal(SIGSTOP);
   // Its liveliness lapses; the others finish the round without it.
   ASSERT_TRUE(WaitFor([&] {
@@ -213,7 +292,7 @@ TEST(PeerFaults, PausedPeerIsDroppedThenRejoinsTheNextRound) {
   team.Process(1).Signal(SIGCONT);
   ASSERT_TRUE(WaitFor([&] { return team.Converged({0, 1, 2}); }, 30.0))
       << team.Status(0).dump() << "\n" << team.Status(1).dump();
-  EXPECT_EQ(team.Status(1).value("incarnation", 0), 1) << "a paused peer keeps its incarnation";
+  EXPECT_EQ(team.Status(1).value("incarnation", 0u), paused_life) << "a paused peer keeps its incarnation";
   for (RobotId r : {0, 1, 2}) EXPECT_EQ(team.Stop(r), 0) << "robot " << r;
   const SwarmResult result = team.Evaluate();
   ASSERT_TRUE(result.message.empty()) << result.message;
