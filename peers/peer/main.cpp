@@ -56,6 +56,8 @@ int main(int argc, char** argv) {
   app.add_option("--initial-peers", initial_peers,
                  "IPv4 addresses to announce to by unicast, for links without multicast (adds to dds.initial_peers)");
   app.add_flag("--print-config", print_config, "print the effective configuration and exit");
+  bool fresh = false;
+  app.add_flag("--fresh", fresh, "start from the data even when --out holds a state (which is then overwritten)");
   CLI11_PARSE(app, argc, argv);
 
   auto config = cmap::peers::LoadPeerConfig(config_path);
@@ -71,6 +73,7 @@ int main(int argc, char** argv) {
   if (!out.empty()) config->output_dir = out;
   if (domain >= 0) config->dds.domain_id = domain;
   if (loopback) config->dds.loopback_only = true;
+  config->fresh = fresh;
   if (!interface_address.empty()) config->dds.interface_address = interface_address;
   config->dds.initial_peers.insert(config->dds.initial_peers.end(), initial_peers.begin(), initial_peers.end());
   if (rate >= 0.0) config->loop.playback_rate = rate;

@@ -13,6 +13,7 @@
 #include "common/clock.h"
 #include "io/dataset.h"
 #include "io/g2o_io.h"
+#include "peers/peer/peer_fingerprint.h"
 
 namespace cmap::peers {
 namespace {
@@ -144,9 +145,16 @@ StatusOr<std::unique_ptr<Peer>> Peer::Create(const PeerConfig& config) {
     stale += RemoveStaleTemporaries(file);
   }
   if (stale > 0) spdlog::warn("removed {} temporary file(s) a crashed earlier run left in {}", stale, config.output_dir);
-  auto persisted = LoadPeerState(paths.state_json);
+  auto source = DataFingerprint(config);
+  if (!source.ok()) return source.status();
+  auto persisted = config.fresh ? StatusOr<PeerState>(NotFound("--fresh")) : LoadPeerState(paths.state_json);
   const bool recovered = persisted.ok();
   if (!recovered && persisted.status().code() != StatusCode::kNotFound) return persisted.status();
+  if (recovered && persisted->source != *source) {
+    return FailedPrecondition(fmt::format(
+        "{} was built from other data ({}; this run's is {}): start with --fresh to discard it", paths.state_json,
+        persisted->source.empty() ? "not recorded" : persisted->source, *source));
+  }
   if (recovered && persisted->problem.robot != config.robot_id) {
     return InvalidArgument(fmt::format("{} belongs to robot {}, not {}", paths.state_json,
                                        persisted->problem.robot, config.robot_id));
@@ -160,6 +168,7 @@ StatusOr<std::unique_ptr<Peer>> Peer::Create(const PeerConfig& config) {
     CMAP_RETURN_IF_ERROR(ResumePlayback(config, *state, &front_end));
   }
   state->incarnation = NextIncarnation(state->incarnation);
+  state->source = *source;
   PeerOutlierOptions outlier_options = config.outliers;
   if (config.dataset.empty() && !outlier_options.pcm_data) outlier_options.pcm_enabled = false;  // a g2o team's own
   auto outliers = PeerOutliers::Create(config.robot_id, outlier_options);

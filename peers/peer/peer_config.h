@@ -83,6 +83,7 @@ struct PeerConfig {
   PeerOutlierOptions outliers;      // PCM on separators and loop closures, stage 3's kernel
   PeerRos2Options ros2;
   std::string output_dir;           // estimate, status, state and logs
+  bool fresh = false;               // cmap-peer --fresh: ignore a state.json in output_dir
   mapping::FrontEndOptions front_end;  // loaded from front_end_config
 
   // Empty when valid; otherwise names the first bad field.

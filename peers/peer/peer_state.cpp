@@ -135,6 +135,7 @@ Status SavePeerState(const std::string& path, const PeerState& state) {
   }
   const json j = {{"version", kFormatVersion},
                   {"incarnation", state.incarnation},
+                  {"source", state.source},
                   {"received_separators", state.received_separators},
                   {"played_until_s", state.played_until_s},
                   {"robot", sub.robot},
@@ -159,6 +160,8 @@ StatusOr<PeerState> LoadPeerState(const std::string& path) {
     }
     PeerState state;
     state.incarnation = Integer<std::uint32_t>(j.at("incarnation"), "incarnation");
+    if (j.contains("source") && !j.at("source").is_string()) return InvalidArgument(path + ": source is not a string");
+    state.source = j.value("source", std::string());
     state.received_separators = Integer<int>(j.at("received_separators"), "received_separators");
     state.played_until_s = j.value("played_until_s", -1.0);
     if (!std::isfinite(state.played_until_s)) return InvalidArgument(path + ": played_until_s is not finite");

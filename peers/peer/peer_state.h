@@ -20,6 +20,7 @@ namespace cmap::peers {
 
 struct PeerState {
   std::uint32_t incarnation = 0;  // the incarnation that wrote this state
+  std::string source;             // what the graph was built from (DataFingerprint); "" if unrecorded
   RobotSubgraph problem;          // inner poses hold the last estimate
   int received_separators = 0;    // how many of problem.separators came over DDS
   std::set<RobotId> team;         // the robots whose samples this peer accepts

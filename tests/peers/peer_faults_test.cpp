@@ -220,6 +220,31 @@ TEST(PeerFaults, KillsDuringStateWritesLeaveAReadableState) {
   EXPECT_LE(result.relative_gap, 1e-4);
 }
 
+// A state.json built from other data (another folder, here the same world
+// split among three robots instead of two) is refused with the way out named,
+// and --fresh takes it: resuming it would have mixed two graphs.
+TEST(PeerFaults, AStateBuiltFromOtherDataIsRefusedUnlessFresh) {
+  const TeamData data = SplitBlocks("stale_data", 2);
+  const TeamData other = SplitBlocks("stale_other", 3);
+  PeerTeam team("stale", 184, data);
+  team.StartAll();
+  ASSERT_TRUE(WaitFor([&] { return team.Converged({0, 1}); }, 30.0));
+  for (RobotId r : {0, 1}) EXPECT_EQ(team.Stop(r), 0);
+  ASSERT_TRUE(team.Start(0, {"--data", other.folder}));
+  ASSERT_TRUE(WaitFor([&] { return !team.Process(0).Running(); }, 10.0)) << "it resumed the state";
+  EXPECT_EQ(team.Process(0).ExitStatus(), 1);
+  const auto log = ReadFileToString(team.OutDir(0) + "/peer.log");
+  ASSERT_TRUE(log.ok());
+  EXPECT_NE(log->find("was built from other data"), std::string::npos) << *log;
+  EXPECT_NE(log->find("--fresh"), std::string::npos) << *log;
+  ASSERT_TRUE(team.Start(0, {"--data", other.folder, "--fresh"}));
+  ASSERT_TRUE(WaitFor([&] { return !team.Status(0).is_null(); }, 10.0)) << "it did not start with --fresh";
+  const auto status = team.Status(0);
+  EXPECT_FALSE(status.value("recovered", true));
+  EXPECT_EQ(status.value("poses", 0), static_cast<int>(other.team.robots[0].inner.num_poses()));
+  EXPECT_EQ(team.Stop(0), 0);
+}
+
 // Two robots that measure each other at one stamp hold two constraints
 // between the same poses, A->B and B->A, each known at first only to the
 // robot that made it. Both must end up holding both: a peer that took the

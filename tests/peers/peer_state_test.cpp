@@ -21,6 +21,7 @@ TEST(PeerState, RoundTripsARobotSubgraphExactly) {
   ASSERT_TRUE(team.ok()) << team.status().ToString();
   PeerState state;
   state.incarnation = 4;
+  state.source = "g2o 0123456789abcdef";
   state.problem = team->robots[2];
   state.received_separators = 3;
   state.team = {0, 1, 2, 3};
@@ -30,6 +31,7 @@ TEST(PeerState, RoundTripsARobotSubgraphExactly) {
   auto loaded = LoadPeerState(path);
   ASSERT_TRUE(loaded.ok()) << loaded.status().ToString();
   EXPECT_EQ(loaded->incarnation, 4u);
+  EXPECT_EQ(loaded->source, state.source);
   EXPECT_EQ(loaded->received_separators, 3);
   EXPECT_EQ(loaded->team, state.team);
   EXPECT_EQ(loaded->problem.robot, 2);

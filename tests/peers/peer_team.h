@@ -52,10 +52,12 @@ class PeerTeam {
 
   std::string OutDir(RobotId robot) const { return (dir_ / fmt::format("robot{}", robot)).string(); }
 
-  bool Start(RobotId robot) {
-    const std::vector<std::string> argv = {
+  // `extra`: more cmap-peer arguments (--data, --fresh, ...).
+  bool Start(RobotId robot, const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> argv = {
         (BinaryDir() / "bin" / "cmap-peer").string(), "--config",
         (dir_ / fmt::format("robot{}.yaml", robot)).string()};
+    argv.insert(argv.end(), extra.begin(), extra.end());
     std::filesystem::create_directories(OutDir(robot));
     auto child = ChildProcess::Spawn(argv, OutDir(robot) + "/peer.log");
     if (!child.ok()) return false;
