@@ -125,6 +125,9 @@ struct AgentSummary {
   std::uint64_t bytes_sent = 0;
   std::array<std::uint64_t, kNumMessageTypes> bytes_sent_by_type{};
   std::uint64_t messages_rejected = 0;  // malformed or from unknown robots
+  // Estimates of a neighbour's vertices that no separator of this robot
+  // touches: the neighbour holds a separator this robot lacks.
+  std::uint64_t values_ignored = 0;
   std::uint32_t round = 1;
 };
 

@@ -115,9 +115,14 @@ void Agent::HandleMessage(const Message& message) {
   }
   if (!s.adjacency.count(h.sender)) return;  // not a neighbour: nothing to use
   State::NeighbourView& view = s.views[h.sender];
+  // A vertex of another robot than the sender, or a non-finite value, spoils
+  // the whole message. A vertex of the sender's that no separator of ours
+  // touches is skipped and counted: the sender holds a separator we lack
+  // (one robot's file lists it and the other's not), and refusing the
+  // message would stall the sweep for good.
   auto accept = [&](const auto& m, auto& store) {
     for (const auto& [key, value] : m.values) {
-      if (!s.neighbour_keys.count(key) || KeyRobot(key) != h.sender) {
+      if (KeyRobot(key) != h.sender) {
         ++summary_.messages_rejected;
         return;
       }
@@ -129,7 +134,13 @@ void Agent::HandleMessage(const Message& message) {
     auto& newest = view.sweep[h.phase];
     if (h.sweep < newest) return;
     newest = h.sweep;
-    for (const auto& [key, value] : m.values) store[key] = value;
+    for (const auto& [key, value] : m.values) {
+      if (s.neighbour_keys.count(key)) {
+        store[key] = value;
+      } else {
+        ++summary_.values_ignored;
+      }
+    }
   };
   if (const auto* m = std::get_if<RotationEstimates>(&message)) accept(*m, view.rotations);
   if (const auto* m = std::get_if<PoseUpdates>(&message)) accept(*m, view.updates);
@@ -160,10 +171,12 @@ void Agent::StartRoundNumber(std::uint32_t round) {
   const auto bytes = summary_.bytes_sent;
   const auto by_type = summary_.bytes_sent_by_type;
   const auto rejected = summary_.messages_rejected;
+  const auto ignored = summary_.values_ignored;
   summary_ = AgentSummary{};
   summary_.bytes_sent = bytes;
   summary_.bytes_sent_by_type = by_type;
   summary_.messages_rejected = rejected;
+  summary_.values_ignored = ignored;
   summary_.round = round;
 }
 

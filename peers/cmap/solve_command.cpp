@@ -41,6 +41,7 @@ int RunSolve(const SolveArgs& args) {
     std::cerr << "cmap solve: " << read.status().message() << "\n";
     return 1;
   }
+  for (const std::string& w : read->warnings) std::cerr << "cmap solve: warning: " << w << "\n";
   SolverOptions options = SolverOptions::Centralised();
   options.SetLoss(*loss);
   options.initial_guess = *init;
@@ -70,6 +71,7 @@ int RunSolve(const SolveArgs& args) {
                         {"initialization_seconds", summary.initialization_seconds},
                         {"termination", SolverTerminationName(summary.termination)},
                         {"repaired_information", read->repaired_information},
+                        {"separator_copies_differing", read->warnings.size()},
                         {"init", args.init},
                         {"robust", loss->ToString()}};
     std::cout << j.dump() << "\n";
@@ -81,6 +83,7 @@ int RunSolve(const SolveArgs& args) {
   if (read->repaired_information > 0) {
     fmt::print("{:<24} {}\n", "repaired information", read->repaired_information);
   }
+  if (!read->warnings.empty()) fmt::print("{:<24} {}\n", "differing copies", read->warnings.size());
   fmt::print("{:<24} {}\n", "initialisation", args.init);
   fmt::print("{:<24} {}\n", "robust loss", loss->ToString());
   fmt::print("{:<24} {:.6f}\n", "chi2 of file guess", summary.input_chi2);

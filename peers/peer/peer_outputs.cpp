@@ -167,6 +167,7 @@ Status WriteStatusJson(const std::string& path, const PeerStatusReport& r) {
       {"agent_bytes_sent", s.bytes_sent},
       {"agent_bytes_sent_by_type", agent_bytes},
       {"agent_messages_rejected", s.messages_rejected},
+      {"agent_values_ignored", s.values_ignored},
       {"samples_rejected", r.samples_rejected},
       {"rejections_by_reason", r.rejections_by_reason},
       {"topics", TopicsJson(r.topics)}};

@@ -360,6 +360,7 @@ StatusOr<MultiRobotGraph> ReadMultiRobotFolder(const std::string& dir,
     team.robots.push_back(std::move(*sub));
   }
   if (team.robots.empty()) return NotFound(fmt::format("{}: no 0.g2o", dir));
+  ReconcileSeparators(&team.robots, &team.warnings);
   return team;
 }
 
@@ -371,9 +372,10 @@ StatusOr<G2oReadResult> ReadGraph(const std::string& file_or_dir, const G2oReadO
   if (!std::filesystem::is_directory(file_or_dir)) return ReadG2o(file_or_dir, options);
   auto team = ReadMultiRobotFolder(file_or_dir, options);
   if (!team.ok()) return team.status();
-  auto merged = MergeSubgraphs(*team);
-  if (!merged.ok()) return merged.status();
   G2oReadResult result;
+  result.warnings = team->warnings;
+  auto merged = MergeSubgraphs(team->robots, &result.warnings);
+  if (!merged.ok()) return merged.status();
   result.graph = std::move(*merged);
   result.repaired_information = team->repaired_information;
   result.skipped_lines = team->skipped_lines;

@@ -50,6 +50,9 @@ struct G2oReadResult {
   int repaired_information = 0;   // edges whose information matrix was repaired
   int initialised_vertices = 0;   // vertices placed by chaining odometry
   int skipped_lines = 0;          // unknown-tag lines (G2oReadOptions::skip_unknown_lines)
+  // A folder's separators whose two copies differ (MergeSubgraphs says
+  // which copy it used).
+  std::vector<std::string> warnings;
 };
 
 StatusOr<G2oReadResult> ReadG2o(const std::string& path, const G2oReadOptions& options = {});
@@ -65,12 +68,15 @@ struct MultiRobotGraph {
   std::vector<RobotSubgraph> robots;  // ordered by robot id
   int repaired_information = 0;
   int skipped_lines = 0;  // over every file (G2oReadOptions::skip_unknown_lines)
+  // ReconcileSeparators' lines: separators one file lacked or whose copies differed.
+  std::vector<std::string> warnings;
 };
 
 // Reads `dir/0.g2o` .. `dir/N-1.g2o` (N = how many consecutive files exist).
 // Vertex keys must carry robot characters (graph/key.h) and file k must hold
-// only robot k's vertices. Each separator appears in both robots' files;
-// the two copies must agree.
+// only robot k's vertices. Each separator should appear in both robots'
+// files; where it does not, or the two copies differ, ReconcileSeparators
+// settles it and says so in `warnings`.
 StatusOr<MultiRobotGraph> ReadMultiRobotFolder(const std::string& dir,
                                                const G2oReadOptions& options = {});
 

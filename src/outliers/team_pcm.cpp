@@ -5,14 +5,15 @@
 #include <tuple>
 
 #include "common/clock.h"
+#include "graph/robot_subgraph.h"
 
 namespace cmap::outliers {
 namespace {
 
 // Both robots' copies of a separator are the same measurement when they
-// join the same vertices and agree to 1e-6 m and rad (MergeSubgraphs' rule;
-// upstream files round the two copies differently in the last digit).
-constexpr double kSameCopy = 1e-6;
+// join the same vertices and agree to MergeSubgraphs' tolerance (upstream
+// files round the two copies differently in the last digit).
+constexpr double kSameCopy = kSeparatorCopyTolerance;
 
 bool SameSeparator(const PoseConstraint& a, const PoseConstraint& b) {
   return a.from == b.from && a.to == b.to && TranslationDistance(a.T_from_to, b.T_from_to) <= kSameCopy &&

@@ -11,6 +11,7 @@
 #include "consensus/local_problem.h"
 #include "consensus/partition.h"
 #include "graph/chi2.h"
+#include "graph/pose_graph_solver.h"
 #include "io/g2o_io.h"
 #include "test_paths.h"
 
@@ -759,6 +760,43 @@ TEST(Team, RemovingAFalseSeparatorFromBothEndsReachesTheCleanOptimum) {
   const double gap = gap_of();
   EXPECT_LE(gap, 1e-4);
   EXPECT_GE(gap, -1e-9);
+}
+
+// ARGoS's clean four-robot folder lists five separators in robot 1's file
+// only, and its two copies of others differ in the sixth decimal. Read as a
+// folder, both robots hold every separator (ReconcileSeparators), and the
+// team reaches the centralised optimum; before, an agent refused every
+// message naming a vertex it shared no separator with, robot 3 never
+// finished a sweep, and the run went on for simulated hours with no word.
+TEST(Team, AFolderWhoseFilesDisagreeOnSeparatorsStillConverges) {
+  auto team = ReadMultiRobotFolder(
+      testing::SharedData("multirobot_outliers_pcm/argos_simulation/clean/example_4robots").string());
+  ASSERT_TRUE(team.ok()) << team.status().ToString();
+  EXPECT_GE(team->warnings.size(), 5u);
+  auto result = RunTeam(team->robots, Full());
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_TRUE(result->converged);
+  PoseGraph central = *MergeSubgraphs(team->robots);
+  const SolverSummary solved = SolvePoseGraph(SolverOptions::Centralised(), &central);
+  ASSERT_TRUE(solved.ok()) << solved.message;
+  EXPECT_LE((GraphChi2(result->estimate) - solved.final_chi2) / solved.final_chi2, 1e-4);
+}
+
+// Without the reconciliation (one robot holds a separator the other lacks)
+// the agents still finish: estimates of vertices no own separator touches
+// are skipped and counted, not a reason to drop the message.
+TEST(Team, AnAgentSkipsEstimatesOfVerticesNoSeparatorOfItsTouches) {
+  auto team = Blocks(4);
+  const auto it = std::find_if(team[0].separators.begin(), team[0].separators.end(),
+                               [](const PoseConstraint& c) { return KeyRobot(c.from) == 1 || KeyRobot(c.to) == 1; });
+  ASSERT_NE(it, team[0].separators.end());
+  team[0].separators.erase(it);  // robot 1 still holds it
+  TeamOptions options = Full();
+  options.max_time_s = 600;
+  auto result = RunTeam(team, options);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_LT(result->simulated_s, options.max_time_s) << "the team stalled";
+  EXPECT_GT(result->agents[0].values_ignored, 0u);
 }
 
 }  // namespace

@@ -277,11 +277,14 @@ TEST(PeerFaults, OppositeSeparatorsBetweenOnePairOfPosesReachBothRobots) {
     }
   }
   ASSERT_FALSE(extra.empty()) << file1 << " holds no separator";
+  const std::size_t seps0 = data.team.robots[0].separators.size();
   ASSERT_TRUE(WriteFileAtomically(file1, *text + extra + "\n").ok());
+  // Reading the folder gives robot 0 the copy its file lacks
+  // (ReconcileSeparators); over DDS each peer also takes the other's.
   auto reread = ReadMultiRobotFolder(data.folder);
   ASSERT_TRUE(reread.ok()) << reread.status().ToString();
   data.team = std::move(*reread);
-  const std::size_t seps0 = data.team.robots[0].separators.size();
+  ASSERT_EQ(data.team.robots[0].separators.size(), seps0 + 1);
   ASSERT_EQ(data.team.robots[1].separators.size(), seps0 + 1);
 
   PeerTeam team("mutual", 165, data);
