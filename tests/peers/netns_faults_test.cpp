@@ -114,45 +114,6 @@ bool SideSettled(const std::string& out, const std::vector<RobotId>& side) {
   return true;
 }
 
-// The side's estimates on the graph it can still use (the other side's
-// separators dropped, or their far vertices held where the side's status
-// says it holds them) against that graph's centralised optimum.
-double SideGap(const std::string& out, const TeamData& data, const std::set<RobotId>& other) {
-  std::map<Key, Pose3> held;
-  std::map<Key, Pose3> estimates;
-  for (const auto& sub : data.team.robots) {
-    if (other.count(sub.robot)) continue;
-    const auto text = ReadFileToString(fmt::format("{}/robot{}/status.json", out, sub.robot));
-    if (!text.ok()) return 1.0;
-    const auto status = nlohmann::json::parse(*text);
-    for (const auto& row : status["held_poses"]) {
-      const auto& t = row["t"];
-      const auto& q = row["q"];
-      held[MakeKey(row["robot"].get<RobotId>(), row["index"].get<std::uint64_t>())] =
-          Pose3(Eigen::Quaterniond(q[0], q[1], q[2], q[3]), Eigen::Vector3d(t[0], t[1], t[2]));
-    }
-    auto estimate = ReadG2o(fmt::format("{}/robot{}/estimate.g2o", out, sub.robot));
-    if (!estimate.ok()) return 1.0;
-    for (const auto& [key, pose] : estimate->graph.poses()) estimates[key] = pose;
-  }
-  auto graph = consensus::SurvivorsGraph(data.team.robots, other, held);
-  EXPECT_TRUE(graph.ok()) << graph.status().ToString();
-  if (!graph.ok()) return 1.0;
-  for (const auto& [key, pose] : estimates) EXPECT_TRUE(graph->SetPose(key, pose).ok());
-  if (!held.empty()) {
-    const RobotSubgraph* holder = nullptr;
-    for (const auto& sub : data.team.robots) {
-      if (!other.count(sub.robot) && (!holder || sub.robot < holder->robot)) holder = &sub;
-    }
-    EXPECT_TRUE(graph->SetFixed(holder->inner.poses().begin()->first).ok());
-  }
-  const double at_estimates = GraphChi2(*graph);
-  PoseGraph central = *graph;
-  const SolverSummary solved = SolvePoseGraph(SolverOptions{}, &central);
-  EXPECT_TRUE(solved.ok()) << solved.message;
-  return (at_estimates - solved.final_chi2) / solved.final_chi2;
-}
-
 // {0,1}|{2,3} for 12 s from 0.5 s, inside the first round (discovery takes
 // about 0.1 s, the round 0.6 s): each side settles on its own graph while
 // cut apart (with what it holds of the other side, however far that side
@@ -175,7 +136,10 @@ TEST_F(NetnsFaults, EachSideOfAPartitionConvergesAndTheTeamAfterTheHeal) {
       if (settled[s] || !SideSettled(options.out_dir, sides[s])) continue;
       settled[s] = true;
       const auto& o = sides[1 - s];
-      gaps[s] = SideGap(options.out_dir, *data, std::set<RobotId>(o.begin(), o.end()));
+      // The side's estimates on the graph it can still use: the other
+      // side's separators dropped, or their far vertices where it holds them.
+      gaps[s] = testing::SurvivorsGap(*data, std::set<RobotId>(o.begin(), o.end()),
+                                      [&](RobotId r) { return fmt::format("{}/robot{}", options.out_dir, r); });
     }
   }
   for (int s = 0; s < 2; ++s) {

@@ -47,61 +47,6 @@ bool WaitMidRound(PeerTeam& team, RobotId r) {
   }, 20.0);
 }
 
-// What the survivors' refinement held fixed of the dead robot, from their
-// status.json (held_poses): its last published poses, or those its stage-2
-// corrections gave. Empty when it died in stage 1.
-std::map<Key, Pose3> HeldPoses(PeerTeam& team, const TeamData& data, RobotId dead) {
-  std::map<Key, Pose3> held;
-  for (const auto& sub : data.team.robots) {
-    if (sub.robot == dead) continue;
-    // Read from the file: the peers have stopped, so team.Status no longer
-    // vouches for it.
-    const auto text = ReadFileToString(team.OutDir(sub.robot) + "/status.json");
-    EXPECT_TRUE(text.ok()) << text.status().ToString();
-    if (!text.ok()) continue;
-    const nlohmann::json status = nlohmann::json::parse(*text);
-    for (const auto& row : status["held_poses"]) {
-      const auto& t = row["t"];
-      const auto& q = row["q"];
-      const Pose3 pose(Eigen::Quaterniond(q[0], q[1], q[2], q[3]), Eigen::Vector3d(t[0], t[1], t[2]));
-      held[MakeKey(row["robot"].get<RobotId>(), row["index"].get<std::uint64_t>())] = pose;
-    }
-  }
-  return held;
-}
-
-// The survivors' estimates (their estimate.g2o) on the graph they can still
-// use, consensus::SurvivorsGraph with what they held of the dead robot,
-// against its centralised optimum, as a relative chi2 gap. Held poses pin
-// the frame together with the gauge holder's anchor (the lowest survivor's
-// lowest vertex), so the reference fixes that anchor too; without held
-// poses the graph is gauge-free.
-double SurvivorsGap(PeerTeam& team, const TeamData& data, RobotId dead) {
-  const std::map<Key, Pose3> held = HeldPoses(team, data, dead);
-  auto graph = consensus::SurvivorsGraph(data.team.robots, {dead}, held);
-  EXPECT_TRUE(graph.ok()) << graph.status().ToString();
-  if (!graph.ok()) return 1.0;
-  const RobotSubgraph* holder = nullptr;
-  for (const auto& sub : data.team.robots) {
-    if (sub.robot == dead) continue;
-    if (!holder || sub.robot < holder->robot) holder = &sub;
-    auto estimate = ReadG2o(team.OutDir(sub.robot) + "/estimate.g2o");
-    EXPECT_TRUE(estimate.ok()) << estimate.status().ToString();
-    if (!estimate.ok()) return 1.0;
-    for (const auto& [key, pose] : estimate->graph.poses()) {
-      EXPECT_TRUE(graph->SetPose(key, pose).ok());
-    }
-  }
-  if (!held.empty()) {
-    EXPECT_TRUE(graph->SetFixed(holder->inner.poses().begin()->first).ok());
-  }
-  const double at_estimates = GraphChi2(*graph);
-  PoseGraph central = *graph;
-  const SolverSummary solved = SolvePoseGraph(SolverOptions{}, &central);
-  EXPECT_TRUE(solved.ok()) << solved.message;
-  return (at_estimates - solved.final_chi2) / solved.final_chi2;
-}
-
 TEST(PeerFaults, KilledMidRoundTheOthersConvergeAndExitZero) {
   const TeamData data = SplitBlocks("kill_data", 3);
   PeerTeam team("kill", 161, data);
@@ -119,7 +64,7 @@ TEST(PeerFaults, KilledMidRoundTheOthersConvergeAndExitZero) {
   // stage 1). Either way the survivors reach the optimum of what they can
   // still use: without its separators when it died in stage 1, with its
   // vertices held where they were when it died in stage 2.
-  const double gap = SurvivorsGap(team, data, 1);
+  const double gap = testing::SurvivorsGap(data, {1}, [&](RobotId r) { return team.OutDir(r); });
   EXPECT_LE(gap, 1e-4);
   EXPECT_GE(gap, -1e-9) << "below the survivors' optimum: the reference is wrong";
 }

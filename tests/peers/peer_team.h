@@ -1,7 +1,9 @@
 // A team of cmap-peer processes for multi-process tests: writes each
 // robot's config into a fresh directory under the build tree, starts,
 // kills and stops peers by pid (ChildProcess), and reads their status.json.
-// Every process it started is stopped when it goes out of scope.
+// Every process it started is stopped when it goes out of scope. And
+// SurvivorsGap, the reference for a team that lost robots (killed, or cut
+// off by a partition).
 #pragma once
 
 #include <fmt/format.h>
@@ -10,10 +12,15 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
 
+#include "consensus/team.h"
+#include "graph/chi2.h"
+#include "graph/pose_graph_solver.h"
+#include "io/g2o_io.h"
 #include "io/trajectory_io.h"
 #include "peers/swarm/process.h"
 #include "peers/swarm/swarm_report.h"
@@ -25,6 +32,48 @@ namespace cmap::peers::testing {
 // is found from the running executable whatever the working directory.
 inline std::filesystem::path BinaryDir() {
   return std::filesystem::read_symlink("/proc/self/exe").parent_path().parent_path();
+}
+
+// The relative chi2 gap of the estimates (estimate.g2o in out_dir(r)) of
+// every robot of `data` not in `gone`, on the graph they can still use:
+// consensus::SurvivorsGraph with what their status.json says they hold of
+// the robots gone (held_poses: last published poses, or those stage-2
+// corrections gave). Held poses pin the frame together with the gauge
+// holder's anchor (the lowest remaining robot's lowest vertex), so the
+// reference fixes that anchor too; without held poses the graph is
+// gauge-free. 1.0 when a file cannot be read.
+inline double SurvivorsGap(const TeamData& data, const std::set<RobotId>& gone,
+                           const std::function<std::string(RobotId)>& out_dir) {
+  std::map<Key, Pose3> held, estimates;
+  const RobotSubgraph* holder = nullptr;
+  for (const auto& sub : data.team.robots) {
+    if (gone.count(sub.robot)) continue;
+    if (!holder || sub.robot < holder->robot) holder = &sub;
+    const auto text = ReadFileToString(out_dir(sub.robot) + "/status.json");
+    auto estimate = ReadG2o(out_dir(sub.robot) + "/estimate.g2o");
+    EXPECT_TRUE(text.ok() && estimate.ok()) << "robot " << sub.robot << "'s status or estimate";
+    if (!text.ok() || !estimate.ok()) return 1.0;
+    const nlohmann::json status = nlohmann::json::parse(*text);
+    for (const auto& row : status["held_poses"]) {
+      const auto& t = row["t"];
+      const auto& q = row["q"];
+      held[MakeKey(row["robot"].get<RobotId>(), row["index"].get<std::uint64_t>())] =
+          Pose3(Eigen::Quaterniond(q[0], q[1], q[2], q[3]), Eigen::Vector3d(t[0], t[1], t[2]));
+    }
+    for (const auto& [key, pose] : estimate->graph.poses()) estimates[key] = pose;
+  }
+  auto graph = consensus::SurvivorsGraph(data.team.robots, gone, held);
+  EXPECT_TRUE(graph.ok()) << graph.status().ToString();
+  if (!graph.ok() || !holder) return 1.0;
+  for (const auto& [key, pose] : estimates) EXPECT_TRUE(graph->SetPose(key, pose).ok());
+  if (!held.empty()) {
+    EXPECT_TRUE(graph->SetFixed(holder->inner.poses().begin()->first).ok());
+  }
+  const double at_estimates = GraphChi2(*graph);
+  PoseGraph central = *graph;
+  const SolverSummary solved = SolvePoseGraph(SolverOptions{}, &central);
+  EXPECT_TRUE(solved.ok()) << solved.message;
+  return (at_estimates - solved.final_chi2) / solved.final_chi2;
 }
 
 class PeerTeam {
