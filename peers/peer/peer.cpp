@@ -279,17 +279,30 @@ void Peer::TakeSeparators() {
       pending_separators_.push_back(s);
       continue;
     }
-    if (inner.HasPose(c.from) == inner.HasPose(c.to)) continue;
+    if (inner.HasPose(c.from) == inner.HasPose(c.to)) {
+      // Between two other robots: not this robot's to take. Naming a vertex
+      // of this robot it does not have: the sender keeps it, so say so.
+      if (KeyRobot(c.from) == config_.robot_id || KeyRobot(c.to) == config_.robot_id) {
+        RefuseSeparator(s, "unknown_own_vertex", "it names a vertex of this robot that its graph does not have");
+      }
+      continue;
+    }
     auto added = outliers_->AddCandidate(c);  // as received: the wire form already
     if (!added.ok()) {
-      spdlog::warn("separator {}->{} from robot {} refused: {}", KeyToString(c.from), KeyToString(c.to),
-                   s.publisher, added.status().message());
+      RefuseSeparator(s, "refused", added.status().message());
       continue;
     }
     if (!*added) continue;
     spdlog::info("separator {}->{} ({}) from robot {}", KeyToString(c.from), KeyToString(c.to),
                  SeparatorOriginName(s.origin), s.publisher);
     ++state_.received_separators;
+  }
+}
+
+void Peer::RefuseSeparator(const SeparatorSample& s, const std::string& reason, const std::string& why) {
+  if (separators_refused_[reason]++ == 0 || spdlog::should_log(spdlog::level::debug)) {
+    spdlog::warn("separator {}->{} from robot {} refused ({}; further ones are only counted): {}",
+                 KeyToString(s.constraint.from), KeyToString(s.constraint.to), s.publisher, reason, why);
   }
 }
 
@@ -588,6 +601,7 @@ Status Peer::WriteOutputs(bool estimate) {
   r.topics = transport_->stats();
   r.samples_rejected = transport_->samples_rejected();
   r.rejections_by_reason = transport_->rejections_by_reason();
+  for (const auto& [reason, count] : separators_refused_) r.rejections_by_reason["cmap/separators/" + reason] += count;
   r.pcm_enabled = outliers_->pcm_enabled();
   r.pcm_pairs = outliers_->pairs();
   r.loop_closures = outliers_->loop_closures();

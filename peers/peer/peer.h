@@ -81,6 +81,7 @@ class Peer {
   Peer(PeerConfig config, PeerState state, bool recovered);
   Status Start(const std::atomic<bool>& stop);
   void TakeSeparators();
+  void RefuseSeparator(const SeparatorSample& s, const std::string& reason, const std::string& why);
   void TakeChains();
   void PublishChain();
   void Offer(const PoseConstraint& separator);
@@ -125,6 +126,9 @@ class Peer {
   double playback_start_s_ = 0.0;  // Now() when the agent started: recording time 0
   double next_epoch_s_ = 0.0;      // recording time the front end plays to next
   std::vector<SeparatorSample> pending_separators_;  // to own vertices not played yet
+  // Well-formed separators this peer could not take, by reason, as
+  // status.json's rejections_by_reason ("cmap/separators/<reason>") has them.
+  std::map<std::string, std::uint64_t> separators_refused_;
   std::vector<mapping::Sighting> pending_sightings_;  // of own vertices not played yet
   std::size_t published_sightings_ = 0;               // front_end_->sightings() sent so far
   double start_time_ = 0.0;  // steady clock at construction, seconds

@@ -330,5 +330,39 @@ TEST(PeerFaults, MalformedSamplesAreCountedAndIgnored) {
   EXPECT_LE(result.relative_gap, 1e-4) << "final " << result.final_chi2;
 }
 
+// A well-formed separator naming a vertex this robot does not have (robot 2
+// claims one to robot 0's vertex 999) cannot be used; the peer says so and
+// counts it by reason, where before it vanished without a word while its
+// sender went on using it.
+TEST(PeerFaults, ASeparatorToAVertexThePeerLacksIsCountedByReason) {
+  const TeamData data = SplitBlocks("unknown_vertex_data", 3);
+  PeerTeam team("unknown_vertex", 185, data);
+  ASSERT_TRUE(team.Start(0));
+  DdsOptions options;
+  options.domain_id = 185;
+  options.loopback_only = true;
+  testing::RawParticipant robot2(2, options);
+  SeparatorSample sample;
+  sample.publisher = 2;
+  sample.constraint.from = data.team.robots[2].inner.poses().begin()->first;
+  sample.constraint.to = MakeKey(0, 999);
+  sample.constraint.T_from_to = Pose3();
+  sample.constraint.information = Matrix6d::Identity();
+  auto reason = [&] {
+    const auto status = team.Status(0);
+    if (status.is_null()) return 0;
+    return status["rejections_by_reason"].value("cmap/separators/unknown_own_vertex", 0);
+  };
+  ASSERT_TRUE(WaitFor([&] {
+    robot2.Write<idl::SeparatorConstraintPubSubType>(SeparatorsQos(), ToIdl(sample));
+    return reason() >= 1;
+  }, 15.0)) << team.Status(0).dump();
+  EXPECT_TRUE(team.Process(0).Running());
+  EXPECT_EQ(team.Stop(0), 0);
+  const auto log = ReadFileToString(team.OutDir(0) + "/peer.log");
+  ASSERT_TRUE(log.ok());
+  EXPECT_NE(log->find("unknown_own_vertex"), std::string::npos) << *log;
+}
+
 }  // namespace
 }  // namespace cmap::peers
