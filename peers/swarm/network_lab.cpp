@@ -203,8 +203,7 @@ void NetworkLab::TearDown() {
   if (!bridge_.empty()) (void)RunTool({"ip", "link", "del", bridge_});
   bridge_.clear();
   std::error_code ec;
-  for (int i = 0; i < 256; ++i) fs::remove(fs::path(scratch_) / fmt::format("rules{}.nft", i), ec);
-  fs::remove(scratch_, ec);
+  fs::remove_all(scratch_, ec);  // the lab's own mkdtemp folder
 }
 
 NetworkLab::~NetworkLab() { TearDown(); }

@@ -4,6 +4,14 @@
 #include <string>
 
 namespace cmap {
+namespace {
+
+std::string CopiesDiffer(Key from, Key to, double dt, double dr, RobotId used) {
+  return "separator " + KeyToString(from) + "->" + KeyToString(to) + ": the two robots' copies differ by " +
+         std::to_string(dt) + " m and " + std::to_string(dr) + " rad; robot " + std::to_string(used) + "'s is used";
+}
+
+}  // namespace
 
 StatusOr<PoseGraph> MergeSubgraphs(const std::vector<RobotSubgraph>& robots, std::vector<std::string>* warnings) {
   PoseGraph merged;
@@ -34,11 +42,7 @@ StatusOr<PoseGraph> MergeSubgraphs(const std::vector<RobotSubgraph>& robots, std
         kept = &c;
         holder = sub.robot;
       }
-      if (warnings) {
-        warnings->push_back("separator " + KeyToString(c.from) + "->" + KeyToString(c.to) + ": the two robots' copies differ by " +
-                            std::to_string(dt) + " m and " + std::to_string(dr) + " rad; robot " +
-                            std::to_string(holder) + "'s (the owner of " + KeyToString(c.from) + ") is used");
-      }
+      if (warnings) warnings->push_back(CopiesDiffer(c.from, c.to, dt, dr, holder));
     }
   }
   for (const auto& [keys, copy] : separators) {
@@ -77,12 +81,7 @@ void ReconcileSeparators(std::vector<RobotSubgraph>* robots, std::vector<std::st
       const double dt = TranslationDistance(copy.T_from_to, kept.T_from_to);
       const double dr = RotationAngle(copy.T_from_to, kept.T_from_to);
       if (r == source || (dt <= kSeparatorCopyTolerance && dr <= kSeparatorCopyTolerance)) continue;
-      if (warnings) {
-        warnings->push_back("separator " + KeyToString(pair.first) + "->" + KeyToString(pair.second) +
-                            ": the two robots' copies differ by " + std::to_string(dt) + " m and " +
-                            std::to_string(dr) + " rad; robot " + std::to_string(source) +
-                            "'s (the owner of " + KeyToString(pair.first) + ") is used");
-      }
+      if (warnings) warnings->push_back(CopiesDiffer(pair.first, pair.second, dt, dr, source));
       copy = kept;
     }
   }

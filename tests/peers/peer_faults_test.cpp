@@ -47,6 +47,16 @@ bool WaitMidRound(PeerTeam& team, RobotId r) {
   }, 20.0);
 }
 
+// Stops `robots` (each must exit 0) and checks the team's estimates against
+// the centralised optimum of the whole team's graph.
+void StopAndExpectOptimal(PeerTeam& team, const std::vector<RobotId>& robots) {
+  for (RobotId r : robots) EXPECT_EQ(team.Stop(r), 0) << "robot " << r;
+  const SwarmResult result = team.Evaluate();
+  ASSERT_TRUE(result.message.empty()) << result.message;
+  EXPECT_LE(result.relative_gap, 1e-4) << "final " << result.final_chi2 << " centralised "
+                                       << result.centralised_chi2;
+}
+
 TEST(PeerFaults, KilledMidRoundTheOthersConvergeAndExitZero) {
   const TeamData data = SplitBlocks("kill_data", 3);
   PeerTeam team("kill", 161, data);
@@ -84,11 +94,7 @@ TEST(PeerFaults, RestartedPeerRecoversItsStateAndTheTeamReachesTheOptimum) {
   const auto restarted = team.Status(1);
   EXPECT_TRUE(restarted.value("recovered", false));
   EXPECT_GT(restarted.value("incarnation", 0u), first_life) << "a recovered life counts on from the persisted one";
-  for (RobotId r : {0, 1, 2}) EXPECT_EQ(team.Stop(r), 0) << "robot " << r;
-  const SwarmResult result = team.Evaluate();
-  ASSERT_TRUE(result.message.empty()) << result.message;
-  EXPECT_LE(result.relative_gap, 1e-4) << "final " << result.final_chi2 << " centralised "
-                                       << result.centralised_chi2;
+  StopAndExpectOptimal(team, {0, 1, 2});
 }
 
 // A robot restarted without its state (a new --out, a wiped disk, replaced
@@ -120,11 +126,7 @@ TEST(PeerFaults, PeerRestartedWithoutItsStateRejoinsAsANewLife) {
   const auto fresh = team.Status(1);
   EXPECT_FALSE(fresh.value("recovered", true));
   EXPECT_GT(fresh.value("incarnation", 0u), second);
-  for (RobotId r : {0, 1, 2}) EXPECT_EQ(team.Stop(r), 0) << "robot " << r;
-  const SwarmResult result = team.Evaluate();
-  ASSERT_TRUE(result.message.empty()) << result.message;
-  EXPECT_LE(result.relative_gap, 1e-4) << "final " << result.final_chi2 << " centralised "
-                                       << result.centralised_chi2;
+  StopAndExpectOptimal(team, {0, 1, 2});
 }
 
 // SIGKILL at arbitrary moments while robot 1 writes its state (persisted
@@ -159,10 +161,7 @@ TEST(PeerFaults, KillsDuringStateWritesLeaveAReadableState) {
     if (tmp == std::string::npos) continue;
     EXPECT_EQ(name.substr(tmp + 5), pid) << name << " is a dead life's";
   }
-  for (RobotId r : {0, 1, 2}) EXPECT_EQ(team.Stop(r), 0) << "robot " << r;
-  const SwarmResult result = team.Evaluate();
-  ASSERT_TRUE(result.message.empty()) << result.message;
-  EXPECT_LE(result.relative_gap, 1e-4);
+  StopAndExpectOptimal(team, {0, 1, 2});
 }
 
 // A state.json built from other data (another folder, here the same world
@@ -266,10 +265,7 @@ TEST(PeerFaults, PausedPeerIsDroppedThenRejoinsTheNextRound) {
   ASSERT_TRUE(WaitFor([&] { return team.Converged({0, 1, 2}); }, 30.0))
       << team.Status(0).dump() << "\n" << team.Status(1).dump();
   EXPECT_EQ(team.Status(1).value("incarnation", 0u), paused_life) << "a paused peer keeps its incarnation";
-  for (RobotId r : {0, 1, 2}) EXPECT_EQ(team.Stop(r), 0) << "robot " << r;
-  const SwarmResult result = team.Evaluate();
-  ASSERT_TRUE(result.message.empty()) << result.message;
-  EXPECT_LE(result.relative_gap, 1e-4);
+  StopAndExpectOptimal(team, {0, 1, 2});
 }
 
 // Publishes malformed samples in the name of robot 1 until stopped.
