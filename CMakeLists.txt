@@ -36,6 +36,7 @@ find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenSSL 3 REQUIRED)
 # ROS 1 bags for `cmap import rosbag`: optional for CMake (without it the command says what
 # is missing), always present where scripts/deps.sh ran.
 include(cmake/CmapRos1.cmake)

@@ -18,6 +18,9 @@ PACKAGES=(
   libtf2-msgs-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   iproute2 nftables procps
+  # DDS Security keystores (cmap keys): libcrypto, and the openssl tool the
+  # keystore test checks them with.
+  libssl-dev openssl
   # cmap report: gnuplot draws the plots (SVG), three.js the 3-D view; its
   # browser test drives Debian's Chromium through playwright-core from npm.
   gnuplot-nox libjs-three

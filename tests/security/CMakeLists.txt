@@ -1,0 +1,1 @@
+cmap_test(keystore_test keystore_test.cpp DEPS cmap_security OpenSSL::Crypto)
