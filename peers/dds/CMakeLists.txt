@@ -39,5 +39,6 @@ cmap_library(cmap_dds
     qos.cpp
     rejection_log.cpp
     samples.cpp
-  DEPS cmap_graph cmap_matching cmap_map cmap_consensus cmap_outliers
+    security.cpp
+  DEPS cmap_graph cmap_matching cmap_map cmap_consensus cmap_outliers cmap_security
   PRIVATE_DEPS cmap_dds_idl spdlog::spdlog fmt::fmt)

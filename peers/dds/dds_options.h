@@ -41,6 +41,12 @@ struct DdsOptions {
   // a lossy link the time to converge scales with it (docs/BENCHMARKS.md,
   // "Faults on a real network").
   double heartbeat_period_s = 0.01;
+  // Non-empty: DDS Security with this keystore (src/security/keystore.h,
+  // made by `cmap keys`): the peer authenticates with its robot's enclave,
+  // matches only participants certified by the same CAs and permitted by
+  // the signed permissions, and encrypts what it sends. Empty: an open
+  // domain (README, "What an unsecured domain trusts").
+  std::string keystore;
 
   // Empty when valid; otherwise names the first bad field.
   bool IsValid(std::string* why) const;

@@ -4,6 +4,10 @@
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/rtps/common/InstanceHandle.h>
 #include <fmt/format.h>
+#include <fmt/ostream.h>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
 
 #include <array>
 
@@ -12,6 +16,7 @@
 #include "peers/dds/channel.h"
 #include "peers/dds/live_set.h"
 #include "peers/dds/rejection_log.h"
+#include "peers/dds/security.h"
 
 namespace cmap::peers {
 namespace {
@@ -21,10 +26,21 @@ using eprosima::fastrtps::rtps::GuidPrefix_t;
 using eprosima::fastrtps::rtps::iHandle2GUID;
 using eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
 
-// Feeds participant discovery into the live set.
+// Feeds participant discovery into the live set; counts participants DDS
+// Security refused.
 class ParticipantListener : public dds::DomainParticipantListener {
  public:
   explicit ParticipantListener(LiveSet* live) : live_(live) {}
+  void onParticipantAuthentication(dds::DomainParticipant*,
+                                   eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
+    if (info.status != eprosima::fastrtps::rtps::ParticipantAuthenticationInfo::UNAUTHORIZED_PARTICIPANT) return;
+    if (unauthenticated_.fetch_add(1) == 0) {
+      spdlog::warn("DDS Security refused participant {}: no certificate of this keystore's identity CA, "
+                   "revoked, expired, or no valid permissions (later refusals are only counted)",
+                   fmt::streamed(info.guid.guidPrefix));
+    }
+  }
+  std::uint64_t unauthenticated() const { return unauthenticated_.load(); }
   void on_participant_discovery(dds::DomainParticipant*, ParticipantDiscoveryInfo&& info) override {
     const auto& prefix = info.info.m_guid.guidPrefix;
     switch (info.status) {
@@ -42,6 +58,7 @@ class ParticipantListener : public dds::DomainParticipantListener {
 
  private:
   LiveSet* live_;
+  std::atomic<std::uint64_t> unauthenticated_{0};
 };
 
 // Feeds the peer-status writers' matching and liveliness into the live set.
@@ -93,11 +110,23 @@ int ClaimedRobot(const idl::MapChunk& c) { return c.robot(); }
 int ClaimedRobot(const idl::MapTrajectory& t) { return t.robot(); }
 int ClaimedRobot(const idl::OdometryChain& c) { return c.robot(); }
 
+LiveSet::CertifiedCheck CertifiedCheckOf(const std::optional<CertifiedPrefixes>& certified) {
+  if (!certified) return {};
+  return [&certified](const GuidPrefix_t& participant, RobotId robot) {
+    return certified->Matches(participant, robot);
+  };
+}
+
 }  // namespace
 
 struct DdsTransport::Impl {
-  Impl(RobotId self, std::set<RobotId> team, const DdsOptions& options)
-      : options(options), live(self), participant_listener(&live), status_listener(&live) {
+  Impl(RobotId self, std::set<RobotId> team, const DdsOptions& options,
+       std::optional<CertifiedPrefixes> certified)
+      : options(options),
+        certified(std::move(certified)),
+        live(self, CertifiedCheckOf(this->certified)),
+        participant_listener(&live),
+        status_listener(&live) {
     context.self = self;
     context.known_robots = std::move(team);
   }
@@ -117,6 +146,7 @@ struct DdsTransport::Impl {
 
   DdsOptions options;
   ValidationContext context;
+  const std::optional<CertifiedPrefixes> certified;  // with DDS Security only
   LiveSet live;
   ParticipantListener participant_listener;
   StatusReaderListener status_listener;
@@ -141,9 +171,12 @@ Status DdsTransport::Impl::Open() {
   participant = dds::DomainParticipantFactory::get_instance()->create_participant(
       options.domain_id, MakeParticipantQos(context.self, options), &participant_listener,
       dds::StatusMask::none());
-  if (!participant) {
-    return Internal(fmt::format("cannot join DDS domain {}", options.domain_id));
+  if (!participant && !options.keystore.empty()) {
+    return Internal(fmt::format("cannot join DDS domain {} with DDS Security (keystore {}): the "
+                                "security plugins refused this robot's enclave; Fast DDS's log says why",
+                                options.domain_id, options.keystore));
   }
+  if (!participant) return Internal(fmt::format("cannot join DDS domain {}", options.domain_id));
   own_prefix = participant->guid().guidPrefix;
   dds::Publisher* pub = participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   dds::Subscriber* sub = participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
@@ -180,7 +213,9 @@ std::optional<Plain> DdsTransport::Impl::TakeValid(Channel<Idl, PubSub>& channel
     // Without DDS Security a participant's name is all that ties a writer
     // to a robot: a writer of no cmap-peer participant, or one claiming
     // another robot's samples, is refused.
-    if (why.ok() && writer_robot < 0) {
+    if (why.ok() && writer_robot < 0 && live.IsImpostor(writer)) {
+      why = InvalidArgument("impostor: its participant is named after a robot whose certificate it lacks");
+    } else if (why.ok() && writer_robot < 0) {
       why = InvalidArgument("unknown_writer: its participant is not named cmap-peer/<robot>");
     } else if (why.ok() && writer_robot != ClaimedRobot(sample)) {
       why = InvalidArgument(fmt::format("forged_sender: robot {}'s writer claims robot {}", writer_robot,
@@ -240,7 +275,13 @@ StatusOr<std::unique_ptr<DdsTransport>> DdsTransport::Create(RobotId self, std::
   std::string why;
   if (!options.IsValid(&why)) return InvalidArgument("DDS options: " + why);
   if (self < 0 || self >= kMaxRobots) return InvalidArgument(fmt::format("robot id {}", self));
-  auto impl = std::make_unique<Impl>(self, std::move(team), options);
+  std::optional<CertifiedPrefixes> certified;
+  if (!options.keystore.empty()) {
+    auto loaded = CertifiedPrefixes::Load(options.keystore, self);
+    if (!loaded.ok()) return InvalidArgument("DDS Security: " + loaded.status().message());
+    certified = std::move(loaded).value();
+  }
+  auto impl = std::make_unique<Impl>(self, std::move(team), options, std::move(certified));
   impl->separators.RememberWrites();
   impl->landmarks.RememberWrites();
   impl->chunks.RememberWrites();
@@ -366,7 +407,9 @@ std::map<std::string, TopicStats> DdsTransport::stats() const {
 std::uint64_t DdsTransport::samples_rejected() const { return impl_->rejections.total(); }
 
 std::map<std::string, std::uint64_t> DdsTransport::rejections_by_reason() const {
-  return impl_->rejections.by_reason();
+  auto reasons = impl_->rejections.by_reason();
+  if (const auto n = impl_->participant_listener.unauthenticated()) reasons["dds/unauthenticated_participant"] = n;
+  return reasons;
 }
 
 }  // namespace cmap::peers

@@ -13,9 +13,14 @@
 // a bad one is counted per topic in stats(), logged once per topic, and
 // dropped. So is a sample whose writer belongs to no participant named
 // "cmap-peer/<robot>" (unknown_writer) or to another robot than the one the
-// sample claims (forged_sender): without DDS Security the participant name
+// sample claims (forged_sender). Without DDS Security the participant name
 // is the only identity, so anyone on the domain can still claim a robot's
-// name, but not write under another's. Samples from this peer's own participant are skipped silently.
+// name, but not write under another's. With DdsOptions::keystore, Fast DDS
+// matches only participants certified and permitted by the keystore's CAs
+// (refusals counted as dds/unauthenticated_participant), and a name counts
+// only when the participant's certificate is that robot's (security.h);
+// samples of a participant failing that are dropped as `impostor`.
+// Samples from this peer's own participant are skipped silently.
 //
 // The public interface carries no DDS type. Not thread-safe: one thread
 // calls every method (Fast DDS's own threads only update the live set).

@@ -7,13 +7,19 @@ namespace cmap::peers {
 void LiveSet::ParticipantDiscovered(const GuidPrefix& participant, const std::string& name) {
   const RobotId robot = RobotFromParticipantName(name);
   if (robot < 0) return;  // another application on the domain
+  const bool impostor = certified_ && !certified_(participant, robot);
   std::lock_guard lock(mutex_);
-  participants_[participant] = robot;
+  if (impostor) {
+    impostors_.insert(participant);
+  } else {
+    participants_[participant] = robot;
+  }
 }
 
 void LiveSet::ParticipantRemoved(const GuidPrefix& participant) {
   std::lock_guard lock(mutex_);
   participants_.erase(participant);
+  impostors_.erase(participant);
   for (auto it = writers_alive_.begin(); it != writers_alive_.end();) {
     it = it->first.guidPrefix == participant ? writers_alive_.erase(it) : std::next(it);
   }
@@ -37,6 +43,7 @@ void LiveSet::WriterLiveliness(const Guid& writer, bool alive) {
 void LiveSet::Clear() {
   std::lock_guard lock(mutex_);
   participants_.clear();
+  impostors_.clear();
   writers_alive_.clear();
 }
 
@@ -44,6 +51,11 @@ RobotId LiveSet::RobotOf(const GuidPrefix& participant) const {
   std::lock_guard lock(mutex_);
   const auto it = participants_.find(participant);
   return it == participants_.end() ? -1 : it->second;
+}
+
+bool LiveSet::IsImpostor(const GuidPrefix& participant) const {
+  std::lock_guard lock(mutex_);
+  return impostors_.count(participant) > 0;
 }
 
 std::set<RobotId> LiveSet::Robots() const {

@@ -1,5 +1,7 @@
 #include "peers/dds/qos.h"
 
+#include "peers/dds/security.h"
+
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
@@ -70,6 +72,17 @@ TopicQos MapTrajectoriesQos() { return {"cmap/map_trajectories", true, 1, false}
 // Keep-last 1 per robot: a chain only grows, the newest holds the older.
 TopicQos OdometryChainsQos() { return {"cmap/odometry_chains", true, 1, false}; }
 
+std::vector<std::string> AllTopicNames() {
+  const DdsOptions any;
+  std::vector<std::string> names;
+  for (const TopicQos& t : {RotationEstimatesQos(any), PoseUpdatesQos(any), PoseEstimatesQos(any),
+                            PeerStatusQos(any), CoarseContributionsQos(any), LandmarksQos(), SeparatorsQos(),
+                            SightingsQos(), MapChunksQos(), MapTrajectoriesQos(), OdometryChainsQos()}) {
+    names.emplace_back(t.name);
+  }
+  return names;
+}
+
 std::string ParticipantName(RobotId robot) { return kParticipantPrefix + std::to_string(robot); }
 
 RobotId RobotFromParticipantName(const std::string& name) {
@@ -103,6 +116,7 @@ dds::DomainParticipantQos MakeParticipantQos(RobotId robot, const DdsOptions& op
     locator.port = 0;
     qos.wire_protocol().builtin.initialPeersList.push_back(locator);
   }
+  if (!options.keystore.empty()) AddSecurityProperties(options.keystore, robot, &qos);
   return qos;
 }
 

@@ -7,6 +7,7 @@
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <string>
+#include <vector>
 
 #include "graph/key.h"
 #include "peers/dds/dds_options.h"
@@ -35,6 +36,8 @@ TopicQos SightingsQos();
 TopicQos MapChunksQos();
 TopicQos MapTrajectoriesQos();
 TopicQos OdometryChainsQos();
+// The name of every topic above: what a robot's permissions must grant.
+std::vector<std::string> AllTopicNames();
 
 // The participant of robot `robot`: named ParticipantName(robot), leases
 // and transports from `options`.

@@ -4,6 +4,7 @@
 cmap_test(peers_conversions_test conversions_test.cpp DEPS cmap_dds cmap_dds_idl)
 cmap_test(peers_checked_type_test checked_type_test.cpp DEPS cmap_dds cmap_dds_idl)
 cmap_test(peers_dds_transport_test dds_transport_test.cpp DEPS cmap_dds cmap_dds_idl)
+cmap_test(peers_dds_security_test dds_security_test.cpp DEPS cmap_dds cmap_dds_idl cmap_security LABELS security)
 cmap_test(peers_live_set_test live_set_test.cpp DEPS cmap_dds cmap_dds_idl)
 cmap_test(peers_peer_config_test peer_config_test.cpp DEPS cmap_peer cmap_swarm cmap_io)
 cmap_test(peers_peer_state_test peer_state_test.cpp DEPS cmap_peer cmap_io)

@@ -49,6 +49,24 @@ TEST(LiveSet, ARobotIsLiveWhileAMatchedWriterOfItsParticipantHoldsItsLease) {
       << "liveliness of an unmatched writer must not bring it back";
 }
 
+// With DDS Security, a name the participant's certificate does not back
+// makes it an impostor: of no robot, never live.
+TEST(LiveSet, AParticipantWhoseCertificateIsAnotherRobotsIsAnImpostor) {
+  // Participant n holds robot n's certificate.
+  LiveSet live(0, [](const LiveSet::GuidPrefix& p, RobotId robot) { return p.value[0] == robot; });
+  live.ParticipantDiscovered(Participant(3), ParticipantName(1));
+  live.WriterMatched(Writer(3, 0x103), true);
+  EXPECT_EQ(live.RobotOf(Participant(3)), -1);
+  EXPECT_TRUE(live.IsImpostor(Participant(3)));
+  EXPECT_THAT(live.Robots(), ElementsAre(0));
+  live.ParticipantDiscovered(Participant(1), ParticipantName(1));
+  live.WriterMatched(Writer(1, 0x103), true);
+  EXPECT_FALSE(live.IsImpostor(Participant(1)));
+  EXPECT_THAT(live.Robots(), ElementsAre(0, 1));
+  live.ParticipantRemoved(Participant(3));
+  EXPECT_FALSE(live.IsImpostor(Participant(3)));
+}
+
 TEST(LiveSet, AWriterCountsOnceItsParticipantIsKnownWhateverTheOrder) {
   LiveSet live(0);
   live.WriterMatched(Writer(2, 0x103), true);

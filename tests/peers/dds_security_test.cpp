@@ -1,0 +1,223 @@
+// DdsTransport under DDS Security, attacked: participants without a
+// certificate, with one from another CA, revoked or expired, without
+// permission for a topic, skipping access control, or holding one robot's
+// certificate while naming itself after another. Each must neither read a
+// peer's samples nor get one accepted. Loopback UDP, a domain per test.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <functional>
+#include <thread>
+
+#include "ConsensusPubSubTypes.h"
+#include "peers/dds/conversions.h"
+#include "peers/dds/dds_transport.h"
+#include "raw_participant.h"
+#include "security/keystore.h"
+#include "test_paths.h"
+
+namespace cmap::peers {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::RawParticipant;
+
+// Long enough for discovery and a handshake on loopback (well under 1 s).
+constexpr double kSettle_s = 3.0;
+
+bool WaitFor(const std::function<bool()>& done, double timeout_s = 10.0) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < end) {
+    if (done()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return done();
+}
+
+std::vector<std::string> PeerTopics() { return AllTopicNames(); }
+
+consensus::PoseEstimates Estimates(RobotId sender) {
+  consensus::Header h;
+  h.sender = sender;
+  h.incarnation = 1;
+  h.round = 1;
+  h.phase = consensus::Phase::kRefine;
+  h.sweep = 2;
+  consensus::PoseEstimates m{h, {}};
+  m.values.emplace_back(MakeKey(sender, 0), Pose3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(1, 2, 3)));
+  return m;
+}
+
+class DdsSecurity : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    security::KeystoreOptions o;
+    o.robots = {0, 1, 2};
+    o.topics = PeerTopics();
+    ASSERT_TRUE(security::CreateKeystore(keys, o).ok());
+  }
+
+  DdsOptions Options(int domain, const fs::path& keystore) const {
+    DdsOptions o;
+    o.domain_id = domain;
+    o.loopback_only = true;
+    o.keystore = keystore.string();
+    return o;
+  }
+
+  std::unique_ptr<DdsTransport> Open(RobotId robot, int domain) {
+    auto t = DdsTransport::Create(robot, {0, 1, 2}, Options(domain, keys));
+    EXPECT_TRUE(t.ok()) << t.status().ToString();
+    return t.ok() ? std::move(t).value() : nullptr;
+  }
+
+  // `intruder` writes robot 0's estimates to robot 1 and reads what robot 0
+  // writes; true when it neither got one accepted nor read one.
+  static bool LearnsAndSpoilsNothing(RawParticipant& intruder, DdsTransport& a, DdsTransport& b,
+                                     RobotId claimed = 0) {
+    const TopicQos qos = PoseEstimatesQos(DdsOptions{});
+    intruder.Reader<idl::PoseEstimatesPubSubType>(qos);
+    intruder.WaitForReaders<idl::PoseEstimatesPubSubType>(qos, 1, kSettle_s);
+    intruder.Write<idl::PoseEstimatesPubSubType>(qos, ToIdl(Estimates(claimed), 1));
+    a.Send(1, Estimates(0));
+    const int read = intruder.CountSamples<idl::PoseEstimatesPubSubType, idl::PoseEstimates>(qos, 1.0);
+    int accepted = 0;
+    while (auto m = b.Receive()) {
+      if (std::get<consensus::PoseEstimates>(*m).values[0].second.translation.x() == 1) ++accepted;
+    }
+    EXPECT_EQ(read, 0) << "the intruder read robot 0's samples";
+    EXPECT_LE(accepted, 1) << "only robot 0's own sample may be accepted";
+    return read == 0 && accepted <= 1;
+  }
+
+  cmap::testing::ScratchDir scratch{"cmap_dds_security"};
+  fs::path keys = scratch.path() / "keys";
+};
+
+TEST_F(DdsSecurity, SecuredPeersExchangeSamplesAndSeeEachOther) {
+  auto a = Open(0, 186);
+  auto b = Open(1, 186);
+  ASSERT_TRUE(a && b);
+  ASSERT_TRUE(WaitFor([&] { return b->LiveRobots().size() == 2 && a->LiveRobots().size() == 2; }));
+  int received = 0;
+  ASSERT_TRUE(WaitFor([&] {
+    a->Send(1, Estimates(0));
+    while (b->Receive()) ++received;
+    return received > 0;
+  }));
+  EXPECT_EQ(b->samples_rejected(), 0u);
+}
+
+TEST_F(DdsSecurity, AParticipantWithoutACertificateIsInvisible) {
+  auto a = Open(0, 187);
+  auto b = Open(1, 187);
+  ASSERT_TRUE(a && b);
+  ASSERT_TRUE(WaitFor([&] { return b->LiveRobots().size() == 2; }));
+  RawParticipant open(2, Options(187, ""));
+  EXPECT_FALSE(open.WaitForReaders<idl::PoseEstimatesPubSubType>(PoseEstimatesQos(DdsOptions{}), 1, kSettle_s));
+  EXPECT_TRUE(LearnsAndSpoilsNothing(open, *a, *b));
+  EXPECT_EQ(b->LiveRobots().size(), 2u);
+}
+
+TEST_F(DdsSecurity, ACertificateOfAnotherCaIsRefusedAndCounted) {
+  const fs::path other = scratch.path() / "other";
+  security::KeystoreOptions o;
+  o.robots = {2};
+  o.topics = PeerTopics();
+  ASSERT_TRUE(security::CreateKeystore(other, o).ok());
+  auto a = Open(0, 188);
+  auto b = Open(1, 188);
+  ASSERT_TRUE(a && b);
+  RawParticipant stranger(2, Options(188, other));
+  EXPECT_TRUE(LearnsAndSpoilsNothing(stranger, *a, *b, 2));
+  // The handshake fails at whichever peer it reached first.
+  EXPECT_TRUE(WaitFor([&] { return (a->rejections_by_reason().count("dds/unauthenticated_participant") +
+                                    b->rejections_by_reason().count("dds/unauthenticated_participant")) > 0; }));
+  EXPECT_EQ(b->LiveRobots().size(), 2u);
+}
+
+TEST_F(DdsSecurity, ARevokedCertificateIsRefused) {
+  const fs::path before = scratch.path() / "before_revocation";
+  fs::copy(keys, before, fs::copy_options::recursive);
+  ASSERT_TRUE(security::RevokeEnclave(keys, 2).ok());
+  auto a = Open(0, 189);
+  auto b = Open(1, 189);
+  ASSERT_TRUE(a && b);
+  // Robot 2 still holds the keystore from before, whose CRL lacks it.
+  RawParticipant revoked(2, Options(189, before));
+  EXPECT_TRUE(LearnsAndSpoilsNothing(revoked, *a, *b, 2));
+  EXPECT_TRUE(WaitFor([&] { return (a->rejections_by_reason().count("dds/unauthenticated_participant") +
+                                    b->rejections_by_reason().count("dds/unauthenticated_participant")) > 0; }));
+  EXPECT_EQ(b->LiveRobots().size(), 2u);
+  // And the revoked robot's own peer refuses to start, saying why.
+  auto refused = DdsTransport::Create(2, {0, 1, 2}, Options(189, keys));
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("revoked"), std::string::npos) << refused.status().message();
+}
+
+TEST_F(DdsSecurity, AnExpiredCertificateCannotJoin) {
+  const auto now = std::chrono::system_clock::now();
+  ASSERT_TRUE(security::AddEnclave(keys, {2, PeerTopics(), PeerTopics(), now - std::chrono::hours(72),
+                                          now - std::chrono::hours(24)}).ok());
+  auto refused = DdsTransport::Create(2, {0, 1, 2}, Options(190, keys));
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("expired"), std::string::npos) << refused.status().message();
+  // Not even a participant that skips the check joins: the plugins refuse it.
+  EXPECT_THROW(RawParticipant(2, Options(190, keys)), std::runtime_error);
+}
+
+TEST_F(DdsSecurity, WithoutPermissionForATopicNeitherWriterNorReaderExists) {
+  const auto now = std::chrono::system_clock::now();
+  ASSERT_TRUE(security::AddEnclave(keys, {2, {"cmap/peer_status"}, {"cmap/peer_status"},
+                                          now - std::chrono::hours(24), now + std::chrono::hours(24)}).ok());
+  auto a = Open(0, 191);
+  auto b = Open(1, 191);
+  ASSERT_TRUE(a && b);
+  RawParticipant limited(2, Options(191, keys));
+  const TopicQos estimates = PoseEstimatesQos(DdsOptions{});
+  EXPECT_EQ(limited.Writer<idl::PoseEstimatesPubSubType>(estimates), nullptr);
+  EXPECT_EQ(limited.Reader<idl::PoseEstimatesPubSubType>(estimates), nullptr);
+  EXPECT_NE(limited.Writer<idl::PeerStatusPubSubType>(PeerStatusQos(DdsOptions{})), nullptr);
+  EXPECT_TRUE(LearnsAndSpoilsNothing(limited, *a, *b, 2));
+}
+
+TEST_F(DdsSecurity, AParticipantSkippingAccessControlIsRefused) {
+  auto a = Open(0, 192);
+  auto b = Open(1, 192);
+  ASSERT_TRUE(a && b);
+  // A valid certificate of robot 2, but no permissions document: it would
+  // grant itself every topic.
+  auto qos = MakeParticipantQos(2, Options(192, keys));
+  auto& properties = qos.properties().properties();
+  std::erase_if(properties, [](const auto& p) { return p.name().rfind("dds.sec.access", 0) == 0; });
+  RawParticipant unchecked(qos, Options(192, ""));
+  EXPECT_TRUE(LearnsAndSpoilsNothing(unchecked, *a, *b, 2));
+  EXPECT_EQ(b->LiveRobots().size(), 2u);
+}
+
+TEST_F(DdsSecurity, ARobotNamingItselfAfterAnotherIsAnImpostor) {
+  auto a = Open(0, 193);
+  auto b = Open(1, 193);
+  ASSERT_TRUE(a && b);
+  ASSERT_TRUE(WaitFor([&] { return b->LiveRobots().size() == 2; }));
+  // Robot 2's certificate and permissions, robot 0's participant name.
+  auto qos = MakeParticipantQos(2, Options(193, keys));
+  qos.name(ParticipantName(0));
+  RawParticipant impostor(qos, Options(193, keys));
+  const TopicQos estimates = PoseEstimatesQos(DdsOptions{});
+  // Matched by both peers: it authenticated, its certificate being valid.
+  ASSERT_TRUE(impostor.WaitForReaders<idl::PoseEstimatesPubSubType>(estimates, 2, kSettle_s));
+  consensus::PoseEstimates forged = Estimates(0);
+  forged.values[0].second = Pose3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(9, 9, 9));
+  EXPECT_TRUE(WaitFor([&] {
+    impostor.Write<idl::PoseEstimatesPubSubType>(estimates, ToIdl(forged, 1));
+    while (auto m = b->Receive()) {
+      EXPECT_NE(std::get<consensus::PoseEstimates>(*m).values[0].second.translation.x(), 9);
+    }
+    return b->rejections_by_reason().count("cmap/pose_estimates/impostor") > 0;
+  }));
+  EXPECT_EQ(b->LiveRobots().size(), 2u);
+}
+
+}  // namespace
+}  // namespace cmap::peers
