@@ -24,13 +24,14 @@ add_executable(cmap
   import_kitti.cpp
   import_rosbag.cpp
   replay_command.cpp
+  keys_command.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/build_info.cpp
 )
 target_include_directories(cmap PRIVATE ${PROJECT_SOURCE_DIR}/peers)
 target_link_libraries(cmap PRIVATE CLI11::CLI11 cmap_warnings cmap_io cmap_graph cmap_consensus nlohmann_json::nlohmann_json cmap_evaluation
   cmap_simulation cmap_swarm)
 target_link_libraries(cmap PRIVATE cmap_matching cmap_mapping cmap_map cmap_cli_paths cmap_outliers cmap_report
-  cmap_importers cmap_rosbag_import cmap_ros2)
+  cmap_importers cmap_rosbag_import cmap_ros2 cmap_security)
 
 # The commit benchmark tables cite (cmap/build_info.h), refreshed at every
 # build but rewritten only when it changes.

@@ -17,6 +17,7 @@ void RegisterSwarmCommand(CLI::App& app, int& exit_code);
 void RegisterMapCommand(CLI::App& app, int& exit_code);
 void RegisterReportCommand(CLI::App& app, int& exit_code);
 void RegisterReplayCommand(CLI::App& app, int& exit_code);
+void RegisterKeysCommand(CLI::App& app, int& exit_code);
 
 // `cmap bench <name>` subcommands, one source file each: bench_<name>.cpp.
 void RegisterBenchSolveCommand(CLI::App& bench, int& exit_code);

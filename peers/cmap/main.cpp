@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   cmap::cli::RegisterMapCommand(app, exit_code);
   cmap::cli::RegisterReportCommand(app, exit_code);
   cmap::cli::RegisterReplayCommand(app, exit_code);
+  cmap::cli::RegisterKeysCommand(app, exit_code);
 
   CLI::App* bench = app.add_subcommand("bench", "Speed and accuracy benchmarks");
   bench->require_subcommand(1);

@@ -26,6 +26,7 @@ struct SwarmArgs {
   std::string peer_binary;
   std::vector<std::string> kills, pauses, restarts, fresh_restarts, losses, partitions;
   bool netns = false;
+  bool secure = false;
   bool no_multicast = false;
   double timeout_s = 0.0;
   int domain = -1;
@@ -113,6 +114,7 @@ int RunSwarmCommand(const SwarmArgs& args) {
   options.online_epoch_s = args.epoch_s;
   options.verbose = !args.json;
   options.netns = args.netns;
+  options.secure = args.secure;
   options.no_multicast = args.no_multicast;
   options.interrupted = &g_interrupted;
   InstallSignalHandlers();
@@ -173,6 +175,9 @@ void RegisterSwarmCommand(CLI::App& app, int& exit_code) {
                   "drop this share of the packets on every link (needs --netns): PERCENT%[@SECONDS:DURATION]");
   cmd->add_option("--partition", args->partitions,
                   "cut the team apart, then heal (needs --netns): ROBOT,ROBOT|ROBOT,ROBOT@SECONDS:DURATION");
+  cmd->add_flag("--secure", args->secure,
+                "DDS Security: make a keystore for the team in OUT/keystore (as cmap keys) and run every "
+                "peer with it");
   cmd->add_flag("--netns", args->netns,
                 "each peer in a network namespace of its own, on a bridge, speaking only through its "
                 "interface, as on separate hosts (root; iproute2, nftables)");

@@ -393,6 +393,8 @@ Status DdsTransport::Rejoin() {
 
 RobotId DdsTransport::self() const { return impl_->context.self; }
 
+std::vector<std::string> DdsTransport::TopicNames() { return AllTopicNames(); }
+
 std::map<std::string, TopicStats> DdsTransport::stats() const {
   const Impl& i = *impl_;
   return {{i.rotations.name(), i.rotations.stats},   {i.updates.name(), i.updates.stats},

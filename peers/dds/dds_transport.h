@@ -114,6 +114,9 @@ class DdsTransport : public consensus::Transport {
   Status Rejoin();
 
   RobotId self() const;
+  // The name of every topic a peer reads and writes: what a robot's DDS
+  // Security permissions must grant.
+  static std::vector<std::string> TopicNames();
   // Per topic name ("cmap/peer_status", ...).
   std::map<std::string, TopicStats> stats() const;
   std::uint64_t samples_rejected() const;

@@ -55,6 +55,9 @@ int main(int argc, char** argv) {
   app.add_option("--interface", interface_address, "DDS over this IPv4 address only (sets dds.interface)");
   app.add_option("--initial-peers", initial_peers,
                  "IPv4 addresses to announce to by unicast, for links without multicast (adds to dds.initial_peers)");
+  std::string keystore;
+  app.add_option("--keystore", keystore,
+                 "DDS Security with this keystore (made by cmap keys; sets security.keystore)");
   app.add_flag("--print-config", print_config, "print the effective configuration and exit");
   bool fresh = false;
   app.add_flag("--fresh", fresh, "start from the data even when --out holds a state (which is then overwritten)");
@@ -75,6 +78,7 @@ int main(int argc, char** argv) {
   if (loopback) config->dds.loopback_only = true;
   config->fresh = fresh;
   if (!interface_address.empty()) config->dds.interface_address = interface_address;
+  if (!keystore.empty()) config->dds.keystore = keystore;
   config->dds.initial_peers.insert(config->dds.initial_peers.end(), initial_peers.begin(), initial_peers.end());
   if (rate >= 0.0) config->loop.playback_rate = rate;
   if (epoch > 0.0) config->loop.online_epoch_s = epoch;

@@ -193,6 +193,9 @@ StatusOr<std::unique_ptr<Peer>> Peer::Create(const PeerConfig& config) {
   auto transport = DdsTransport::Create(config.robot_id, peer->state_.team, config.dds);
   if (!transport.ok()) return transport.status();
   peer->transport_ = std::move(*transport);
+  if (!config.dds.keystore.empty()) {
+    spdlog::info("DDS Security on: robot {}'s enclave of keystore {}", config.robot_id, config.dds.keystore);
+  }
   if (config.ros2.enabled) {
     auto ros2 = PeerRos2Output::Create(config);
     if (!ros2.ok()) return ros2.status();

@@ -202,6 +202,9 @@ StatusOr<PeerConfig> LoadPeerConfig(const std::string& path) {
     r.Required("id", &config.robot_id).Optional("name", &config.robot_name);
   }));
   CMAP_RETURN_IF_ERROR(ReadSection(top, "dds", [&](YamlMapReader& r) { ReadDds(r, &config.dds); }));
+  CMAP_RETURN_IF_ERROR(ReadSection(top, "security", [&](YamlMapReader& r) {
+    r.Optional("keystore", &config.dds.keystore);
+  }));
   CMAP_RETURN_IF_ERROR(ReadSection(top, "data", [&](YamlMapReader& r) { ReadData(r, &config); }));
   CMAP_RETURN_IF_ERROR(ReadSection(top, "consensus", [&](YamlMapReader& r) {
     ReadConsensus(r, &config.consensus);
@@ -248,6 +251,8 @@ std::string PeerConfigToYaml(const PeerConfig& c) {
       << YAML::Key << "participant_announcement_s" << YAML::Value << d.participant_announcement_s
       << YAML::Key << "consensus_history_depth" << YAML::Value << d.consensus_history_depth
       << YAML::Key << "heartbeat_period_s" << YAML::Value << d.heartbeat_period_s << YAML::EndMap;
+  out << YAML::Key << "security" << YAML::Value << YAML::BeginMap << YAML::Key << "keystore"
+      << YAML::Value << d.keystore << YAML::EndMap;
   out << YAML::Key << "data" << YAML::Value << YAML::BeginMap
       << YAML::Key << "g2o_folder" << YAML::Value << c.g2o_folder
       << YAML::Key << "dataset" << YAML::Value << c.dataset

@@ -14,11 +14,13 @@
 #include <thread>
 
 #include "io/trajectory_io.h"
+#include "peers/dds/dds_transport.h"
 #include "peers/peer/peer_config.h"
 #include "peers/swarm/network_lab.h"
 #include "peers/swarm/process.h"
 #include "peers/swarm/swarm_report.h"
 #include "peers/swarm/team_data.h"
+#include "security/keystore.h"
 
 namespace cmap::peers {
 namespace {
@@ -105,6 +107,8 @@ class Launcher {
   // With options.netns, the team's namespaces first.
   Status AddPeers();
   Status Start(PeerSlot& slot);
+  // With options.secure: the team's keystore, made or reused.
+  Status PrepareKeystore();
   // Runs the schedule and waits; true when the team converged.
   bool Wait(double timeout_s, double* seconds, std::string* message);
   void StopAll();
@@ -128,6 +132,7 @@ class Launcher {
   std::shared_ptr<spdlog::logger> log_;
   std::vector<PeerSlot> slots_;
   std::unique_ptr<NetworkLab> lab_;  // --netns: peer i (in team order) in lab namespace i
+  std::string keystore_;             // --secure: absolute path of the team's keystore
   std::string fault_error_;          // a fault that could not be applied ends the run
   std::chrono::steady_clock::time_point t0_;
 };
@@ -160,8 +165,34 @@ Status Launcher::AddPeers() {
                  lab_->Address(static_cast<int>(i)));
     }
   }
+  if (options_.secure) CMAP_RETURN_IF_ERROR(PrepareKeystore());
   t0_ = std::chrono::steady_clock::now();
   for (PeerSlot& slot : slots_) CMAP_RETURN_IF_ERROR(Start(slot));
+  return Status::Ok();
+}
+
+// An earlier run's keystore is reused when it still serves every robot:
+// peers on other hosts may hold copies of it.
+Status Launcher::PrepareKeystore() {
+  const fs::path dir = fs::absolute(fs::path(options_.out_dir) / "keystore");
+  keystore_ = dir.string();
+  if (!fs::exists(dir)) {
+    security::KeystoreOptions keys;
+    for (const PeerSlot& slot : slots_) keys.robots.push_back(slot.robot);
+    keys.topics = DdsTransport::TopicNames();
+    CMAP_RETURN_IF_ERROR(security::CreateKeystore(dir, keys));
+    log_->info("made the team's keystore {} (cmap keys)", keystore_);
+    return Status::Ok();
+  }
+  for (const PeerSlot& slot : slots_) {
+    const Status usable = security::CheckEnclave(dir, slot.robot);
+    if (!usable.ok()) {
+      return FailedPrecondition(fmt::format("--secure: the keystore {} left by an earlier run does not serve "
+                                            "{}: {} (remove it to have a new one made)",
+                                            keystore_, slot.name, usable.message()));
+    }
+  }
+  log_->info("reusing the team's keystore {}", keystore_);
   return Status::Ok();
 }
 
@@ -180,6 +211,7 @@ std::vector<std::string> Launcher::PeerArgv(const PeerSlot& slot) const {
       if (i != slot.lab_index) argv.insert(argv.end(), {"--initial-peers", lab_->Address(i)});
     }
   }
+  if (!keystore_.empty()) argv.insert(argv.end(), {"--keystore", keystore_});
   if (options_.playback_rate >= 0.0) {
     argv.insert(argv.end(), {"--rate", fmt::format("{}", options_.playback_rate)});
   }

@@ -39,6 +39,10 @@ struct SwarmOptions {
   // faults (loss, partition) need it.
   bool netns = false;
   bool no_multicast = false;  // with netns: multicast dropped, discovery by initial peers
+  // DDS Security: a keystore for the team's robots (src/security/keystore.h)
+  // in <out_dir>/keystore, made unless one is there already, and every
+  // peer run with it (--keystore).
+  bool secure = false;
   bool verbose = true;              // progress on stderr; false: warnings only
   // When set and it becomes true (a signal), the run stops early: every peer
   // is still stopped and the result says it was interrupted. Not owned.

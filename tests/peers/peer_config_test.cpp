@@ -45,6 +45,7 @@ TEST(PeerConfig, PrintedConfigReadsBackIdentically) {
   EXPECT_FALSE(config->ros2.enabled);  // the shipped configs leave ROS 2 outputs off
   config->ros2.enabled = true;
   config->ros2.publish_period_s = 0.25;
+  config->dds.keystore = "/srv/cmap/keys";
   const std::string yaml = PeerConfigToYaml(*config);
   auto again = LoadPeerConfig(WriteTemp("roundtrip.yaml", yaml));
   ASSERT_TRUE(again.ok()) << again.status().ToString() << "\n" << yaml;
@@ -55,6 +56,8 @@ TEST(PeerConfig, PrintedConfigReadsBackIdentically) {
   EXPECT_EQ(again->consensus.refine_relative_decrease, 1e-9);
   EXPECT_TRUE(again->ros2.enabled);
   EXPECT_EQ(again->ros2.publish_period_s, 0.25);
+  EXPECT_EQ(again->dds.keystore, "/srv/cmap/keys");
+  EXPECT_THAT(yaml, HasSubstr("security:\n  keystore: /srv/cmap/keys"));
 }
 
 TEST(PeerConfig, RejectsUnknownKeysAndBadValues) {

@@ -7,15 +7,18 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include "peer_team.h"
+#include "security/keystore.h"
 #include "simulation/simulator.h"
 #include "test_paths.h"
 
 namespace cmap::peers {
 namespace {
 
-TEST(Swarm, ThreePeersConvergeToTheCentralisedOptimum) {
+// Blocks world split into three robots.
+SwarmScenario BlocksSplit3() {
   SwarmScenario scenario;
   scenario.name = "blocks_split3";
   scenario.g2o_file =
@@ -24,11 +27,20 @@ TEST(Swarm, ThreePeersConvergeToTheCentralisedOptimum) {
   scenario.peers = {"robot0", "robot1", "robot2"};
   scenario.peer_config_dir = (cmap::testing::SourceDir() / "configs/peers").string();
   scenario.timeout_s = 45;
+  return scenario;
+}
+
+SwarmOptions SwarmIn(const std::string& name, int domain) {
   SwarmOptions options;
   options.peer_binary = (testing::BinaryDir() / "bin" / "cmap-peer").string();
-  options.out_dir = (testing::BinaryDir() / "test_peers" / "swarm_three").string();
-  options.domain_id = 160;
-  auto result = RunSwarm(scenario, options);
+  options.out_dir = (testing::BinaryDir() / "test_peers" / name).string();
+  options.domain_id = domain;
+  return options;
+}
+
+TEST(Swarm, ThreePeersConvergeToTheCentralisedOptimum) {
+  const SwarmScenario scenario = BlocksSplit3();
+  auto result = RunSwarm(scenario, SwarmIn("swarm_three", 160));
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   SCOPED_TRACE(SwarmResultToTable(*result));
   EXPECT_TRUE(result->converged) << result->message;
@@ -49,6 +61,31 @@ TEST(Swarm, ThreePeersConvergeToTheCentralisedOptimum) {
                           "\"centralised_chi2\"", "\"relative_gap\"", "\"ate_m\"", "\"bytes_sent\""}) {
     EXPECT_NE(json.find(key), std::string::npos) << key;
   }
+}
+
+// DDS Security changes who may talk, not what is said: the secured team's
+// estimates are the open team's, and every peer ran with the keystore.
+TEST(Swarm, ASecuredTeamConvergesToTheOpenTeamsResult) {
+  const SwarmScenario scenario = BlocksSplit3();
+  const SwarmOptions open_options = SwarmIn("swarm_open", 195);
+  SwarmOptions secure_options = SwarmIn("swarm_secure", 194);
+  secure_options.secure = true;
+  std::filesystem::remove_all(secure_options.out_dir + "/keystore");  // this test's own, from a last run
+  auto open = RunSwarm(scenario, open_options);
+  auto secure = RunSwarm(scenario, secure_options);
+  ASSERT_TRUE(open.ok() && secure.ok()) << open.status().ToString() << secure.status().ToString();
+  SCOPED_TRACE(SwarmResultToTable(*secure));
+  ASSERT_TRUE(open->converged && secure->converged) << secure->message;
+  EXPECT_NEAR(secure->final_chi2, open->final_chi2, 1e-6 * open->final_chi2);
+  EXPECT_LE(secure->relative_gap, 1e-4);
+  for (const RobotReport& r : secure->robots) {
+    EXPECT_EQ(r.termination, "CONVERGED") << r.name;
+    EXPECT_EQ(r.samples_rejected, 0u) << r.name;
+    std::ifstream log(std::filesystem::path(secure_options.out_dir) / r.name / "peer.log");
+    const std::string text((std::istreambuf_iterator<char>(log)), {});
+    EXPECT_NE(text.find("DDS Security"), std::string::npos) << r.name << " did not say it ran secured";
+  }
+  EXPECT_TRUE(security::CheckEnclave(secure_options.out_dir + "/keystore", 2).ok());
 }
 
 // cmap sim's 25 s of lunar_team (built once per test process).

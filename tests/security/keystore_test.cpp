@@ -167,5 +167,19 @@ TEST_F(Keystore, SubjectDigestOfAnotherRobotMatchesItsCertificate) {
   EXPECT_NE(*other, actual);
 }
 
+// `cmap keys` end to end: a team from a shipped scenario, then a revocation.
+TEST_F(Keystore, TheKeysCommandMakesATeamsKeystoreAndRevokes) {
+  const std::string cmap = fs::absolute(testing::CmapBinary()).string();
+  const auto made = Shell("cd " + Q(testing::SourceDir()) + " && " + cmap + " keys --out " + Q(dir) +
+                          " --team configs/scenarios/lunar_team.yaml");
+  ASSERT_EQ(made.first, 0) << made.second;
+  for (RobotId robot : {1, 2, 3}) EXPECT_TRUE(CheckEnclave(dir, robot).ok()) << robot;
+  EXPECT_NE(Shell(cmap + " keys --out " + Q(dir) + " --robots 1").first, 0) << "overwrote a keystore";
+  ASSERT_EQ(Shell(cmap + " keys --out " + Q(dir) + " --revoke 2").first, 0);
+  EXPECT_FALSE(CheckEnclave(dir, 2).ok());
+  EXPECT_TRUE(CheckEnclave(dir, 3).ok());
+  EXPECT_EQ(Shell(cmap + " keys --out " + Q(scratch.path() / "x")).first, 2) << "no team given";
+}
+
 }  // namespace
 }  // namespace cmap::security
