@@ -20,6 +20,7 @@ add_executable(cmap
   team_map.cpp
   bench_record.cpp
   bench_swarm.cpp
+  bench_security.cpp
   bench_import.cpp
   import_kitti.cpp
   import_rosbag.cpp

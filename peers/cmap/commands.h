@@ -25,6 +25,7 @@ void RegisterBenchConsensusCommand(CLI::App& bench, int& exit_code);
 void RegisterBenchSimCommand(CLI::App& bench, int& exit_code);
 void RegisterBenchMatchCommand(CLI::App& bench, int& exit_code);
 void RegisterBenchSwarmCommand(CLI::App& bench, int& exit_code);
+void RegisterBenchSecurityCommand(CLI::App& bench, int& exit_code);
 void RegisterBenchImportCommand(CLI::App& bench, int& exit_code);
 
 // `cmap import <format>` subcommands, one source file each: import_<format>.cpp.

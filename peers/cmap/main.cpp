@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   cmap::cli::RegisterBenchSimCommand(*bench, exit_code);
   cmap::cli::RegisterBenchMatchCommand(*bench, exit_code);
   cmap::cli::RegisterBenchSwarmCommand(*bench, exit_code);
+  cmap::cli::RegisterBenchSecurityCommand(*bench, exit_code);
   cmap::cli::RegisterBenchImportCommand(*bench, exit_code);
 
   CLI::App* import = app.add_subcommand("import", "Import real recordings into a CMAP dataset");
