@@ -36,6 +36,7 @@ cmap_library(cmap_dds
     dds_options.cpp
     dds_transport.cpp
     live_set.cpp
+    neighbour_caps.cpp
     qos.cpp
     rejection_log.cpp
     samples.cpp

@@ -21,6 +21,7 @@
 #include "peers/dds/checked_type.h"
 #include "peers/dds/conversions.h"
 #include "peers/dds/dds_transport.h"
+#include "peers/dds/neighbour_caps.h"
 #include "peers/dds/qos.h"
 
 namespace cmap::peers {
@@ -76,12 +77,14 @@ class Channel {
   }
 
   // The next sample with data not written by participant `own`; its
-  // writer's participant goes to `writer`. False when none is waiting.
-  bool TakeNext(const GuidPrefix& own, Idl* sample, GuidPrefix* writer) {
+  // writer's participant goes to `writer`, its instance (key hash) to
+  // `instance`. False when none is waiting.
+  bool TakeNext(const GuidPrefix& own, Idl* sample, GuidPrefix* writer, NeighbourCaps::InstanceId* instance) {
     eprosima::fastdds::dds::SampleInfo info;
     while (reader_->take_next_sample(sample, &info) == ReturnCode::RETCODE_OK) {
       if (!info.valid_data) continue;  // an instance disposed or unregistered
       *writer = info.sample_identity.writer_guid().guidPrefix;
+      for (std::size_t i = 0; i < instance->size(); ++i) (*instance)[i] = info.instance_handle.value[i];
       if (*writer == own) continue;
       return true;
     }

@@ -25,6 +25,8 @@ bool DdsOptions::IsValid(std::string* why) const {
   }
   if (consensus_history_depth < 1) return fail("consensus_history_depth must be >= 1");
   if (!(heartbeat_period_s > 0.0)) return fail("heartbeat_period_s must be > 0");
+  if (max_instances_per_neighbour < 1) return fail("max_instances_per_neighbour must be >= 1");
+  if (!(max_bytes_per_s_per_neighbour > 0.0)) return fail("max_bytes_per_s_per_neighbour must be > 0");
   if (loopback_only && !interface_address.empty()) {
     return fail("loopback_only and interface name two different interfaces: set one");
   }

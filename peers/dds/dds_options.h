@@ -47,6 +47,12 @@ struct DdsOptions {
   // the signed permissions, and encrypts what it sends. Empty: an open
   // domain (README, "What an unsecured domain trusts").
   std::string keystore;
+  // What one neighbour robot may make this peer hold and process
+  // (neighbour_caps.h): distinct instances per topic (keyframes,
+  // separators), and serialised bytes per second over all topics. Over a
+  // cap, its samples are dropped, logged once and counted (caps_hit).
+  int max_instances_per_neighbour = 20000;
+  double max_bytes_per_s_per_neighbour = 64e6;
 
   // Empty when valid; otherwise names the first bad field.
   bool IsValid(std::string* why) const;

@@ -8,6 +8,7 @@
 #include <spdlog/spdlog.h>
 
 #include <atomic>
+#include <chrono>
 
 #include <array>
 
@@ -15,6 +16,7 @@
 #include "MappingPubSubTypes.h"
 #include "peers/dds/channel.h"
 #include "peers/dds/live_set.h"
+#include "peers/dds/neighbour_caps.h"
 #include "peers/dds/rejection_log.h"
 #include "peers/dds/security.h"
 
@@ -110,6 +112,19 @@ int ClaimedRobot(const idl::MapChunk& c) { return c.robot(); }
 int ClaimedRobot(const idl::MapTrajectory& t) { return t.robot(); }
 int ClaimedRobot(const idl::OdometryChain& c) { return c.robot(); }
 
+double NowSeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// The most instances a reader holds: every known robot (and one more, a
+// stranger, whose samples are then refused) times the per-neighbour cap on
+// mapping topics; every (sender, destination) pair on consensus topics.
+TopicQos Limited(TopicQos topic, const ValidationContext& context, const DdsOptions& options) {
+  const int robots = (context.known_robots.empty() ? kMaxRobots : static_cast<int>(context.known_robots.size())) + 1;
+  topic.max_instances = topic.durable ? robots * options.max_instances_per_neighbour : robots * (robots + 1);
+  return topic;
+}
+
 LiveSet::CertifiedCheck CertifiedCheckOf(const std::optional<CertifiedPrefixes>& certified) {
   if (!certified) return {};
   return [&certified](const GuidPrefix_t& participant, RobotId robot) {
@@ -126,7 +141,8 @@ struct DdsTransport::Impl {
         certified(std::move(certified)),
         live(self, CertifiedCheckOf(this->certified)),
         participant_listener(&live),
-        status_listener(&live) {
+        status_listener(&live),
+        caps({options.max_instances_per_neighbour, options.max_bytes_per_s_per_neighbour}) {
     context.self = self;
     context.known_robots = std::move(team);
   }
@@ -151,6 +167,7 @@ struct DdsTransport::Impl {
   ParticipantListener participant_listener;
   StatusReaderListener status_listener;
   RejectionLog rejections;
+  NeighbourCaps caps;
   dds::DomainParticipant* participant = nullptr;
   GuidPrefix_t own_prefix;
   Channel<idl::RotationEstimates, idl::RotationEstimatesPubSubType> rotations;
@@ -183,18 +200,19 @@ Status DdsTransport::Impl::Open() {
   if (!pub || !sub) return Internal("cannot create the DDS publisher or subscriber");
   const dds::StatusMask status_mask =
       dds::StatusMask::subscription_matched() << dds::StatusMask::liveliness_changed();
-  CMAP_RETURN_IF_ERROR(rotations.Open(participant, pub, sub, RotationEstimatesQos(options), options));
-  CMAP_RETURN_IF_ERROR(updates.Open(participant, pub, sub, PoseUpdatesQos(options), options));
-  CMAP_RETURN_IF_ERROR(estimates.Open(participant, pub, sub, PoseEstimatesQos(options), options));
-  CMAP_RETURN_IF_ERROR(status.Open(participant, pub, sub, PeerStatusQos(options), options,
+  auto limited = [this](TopicQos topic) { return Limited(topic, context, options); };
+  CMAP_RETURN_IF_ERROR(rotations.Open(participant, pub, sub, limited(RotationEstimatesQos(options)), options));
+  CMAP_RETURN_IF_ERROR(updates.Open(participant, pub, sub, limited(PoseUpdatesQos(options)), options));
+  CMAP_RETURN_IF_ERROR(estimates.Open(participant, pub, sub, limited(PoseEstimatesQos(options)), options));
+  CMAP_RETURN_IF_ERROR(status.Open(participant, pub, sub, limited(PeerStatusQos(options)), options,
                                    &status_listener, status_mask));
-  CMAP_RETURN_IF_ERROR(coarse.Open(participant, pub, sub, CoarseContributionsQos(options), options));
-  CMAP_RETURN_IF_ERROR(separators.Open(participant, pub, sub, SeparatorsQos(), options));
-  CMAP_RETURN_IF_ERROR(sightings.Open(participant, pub, sub, SightingsQos(), options));
-  CMAP_RETURN_IF_ERROR(landmarks.Open(participant, pub, sub, LandmarksQos(), options));
-  CMAP_RETURN_IF_ERROR(chunks.Open(participant, pub, sub, MapChunksQos(), options));
-  CMAP_RETURN_IF_ERROR(trajectories.Open(participant, pub, sub, MapTrajectoriesQos(), options));
-  return chains.Open(participant, pub, sub, OdometryChainsQos(), options);
+  CMAP_RETURN_IF_ERROR(coarse.Open(participant, pub, sub, limited(CoarseContributionsQos(options)), options));
+  CMAP_RETURN_IF_ERROR(separators.Open(participant, pub, sub, limited(SeparatorsQos()), options));
+  CMAP_RETURN_IF_ERROR(sightings.Open(participant, pub, sub, limited(SightingsQos()), options));
+  CMAP_RETURN_IF_ERROR(landmarks.Open(participant, pub, sub, limited(LandmarksQos()), options));
+  CMAP_RETURN_IF_ERROR(chunks.Open(participant, pub, sub, limited(MapChunksQos()), options));
+  CMAP_RETURN_IF_ERROR(trajectories.Open(participant, pub, sub, limited(MapTrajectoriesQos()), options));
+  return chains.Open(participant, pub, sub, limited(OdometryChainsQos()), options);
 }
 
 // The next sample on `channel` that is addressed to this peer and valid;
@@ -203,7 +221,8 @@ template <typename Plain, typename Idl, typename PubSub>
 std::optional<Plain> DdsTransport::Impl::TakeValid(Channel<Idl, PubSub>& channel) {
   Idl sample;
   GuidPrefix_t writer;
-  while (channel.TakeNext(own_prefix, &sample, &writer)) {
+  NeighbourCaps::InstanceId instance;
+  while (channel.TakeNext(own_prefix, &sample, &writer, &instance)) {
     if (!AddressedTo(sample, context.self)) continue;
     const RobotId writer_robot = live.RobotOf(writer);
     const std::string origin =
@@ -220,6 +239,11 @@ std::optional<Plain> DdsTransport::Impl::TakeValid(Channel<Idl, PubSub>& channel
     } else if (why.ok() && writer_robot != ClaimedRobot(sample)) {
       why = InvalidArgument(fmt::format("forged_sender: robot {}'s writer claims robot {}", writer_robot,
                                         ClaimedRobot(sample)));
+    }
+    std::string cap;
+    if (why.ok() && !caps.Admit(channel.name(), writer_robot, instance, SerializedBytes(sample), NowSeconds(), &cap)) {
+      why = InvalidArgument(cap + ": over this robot's budget (dds.max_instances_per_neighbour, "
+                                  "dds.max_bytes_per_s_per_neighbour)");
     }
     if (!why.ok()) {
       ++channel.stats.samples_rejected;
@@ -407,6 +431,8 @@ std::map<std::string, TopicStats> DdsTransport::stats() const {
 }
 
 std::uint64_t DdsTransport::samples_rejected() const { return impl_->rejections.total(); }
+
+const std::map<std::string, std::uint64_t>& DdsTransport::caps_hit() const { return impl_->caps.hits(); }
 
 std::map<std::string, std::uint64_t> DdsTransport::rejections_by_reason() const {
   auto reasons = impl_->rejections.by_reason();

@@ -120,6 +120,11 @@ class DdsTransport : public consensus::Transport {
   // Per topic name ("cmap/peer_status", ...).
   std::map<std::string, TopicStats> stats() const;
   std::uint64_t samples_rejected() const;
+  // Samples dropped because their robot went over a per-neighbour cap
+  // (DdsOptions::max_instances_per_neighbour, max_bytes_per_s_per_neighbour),
+  // by "<topic>/robot<n>"; also counted in rejections_by_reason as
+  // cap_instances or cap_bytes_per_s.
+  const std::map<std::string, std::uint64_t>& caps_hit() const;
   // Rejections by "<topic>/<reason>" (RejectionLog::by_reason).
   std::map<std::string, std::uint64_t> rejections_by_reason() const;
 

@@ -130,6 +130,10 @@ dds::DataWriterQos MakeWriterQos(const TopicQos& topic, const DdsOptions& option
 dds::DataReaderQos MakeReaderQos(const TopicQos& topic, const DdsOptions& options) {
   dds::DataReaderQos qos = dds::DATAREADER_QOS_DEFAULT;
   ApplyCommon(topic, options, &qos);
+  if (topic.max_instances > 0) {
+    qos.resource_limits().max_instances = topic.max_instances;
+    qos.resource_limits().max_samples = topic.max_instances * topic.depth;
+  }
   return qos;
 }
 

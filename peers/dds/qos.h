@@ -23,6 +23,9 @@ struct TopicQos {
   int depth;
   // AUTOMATIC liveliness with DdsOptions::liveliness_lease_s; else infinite.
   bool liveliness;
+  // Instances a reader holds at most (0: unlimited): the last bound on what
+  // writers flooding new instances cost, under the per-neighbour caps.
+  int max_instances = 0;
 };
 
 TopicQos RotationEstimatesQos(const DdsOptions& options);
@@ -47,8 +50,8 @@ std::string ParticipantName(RobotId robot);
 // The robot a participant name denotes, or -1 for a name no peer uses.
 RobotId RobotFromParticipantName(const std::string& name);
 
-// Every topic is reliable, keep-last, with unlimited instances (each
-// sender/destination pair or keyframe is one).
+// Every topic is reliable, keep-last; readers hold topic.max_instances
+// instances at most (each sender/destination pair or keyframe is one).
 eprosima::fastdds::dds::DataWriterQos MakeWriterQos(const TopicQos& topic,
                                                     const DdsOptions& options);
 eprosima::fastdds::dds::DataReaderQos MakeReaderQos(const TopicQos& topic,

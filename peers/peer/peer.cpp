@@ -439,7 +439,10 @@ void Peer::StepPlayback() {
 }
 
 void Peer::StepTeamMatching() {
-  if (!front_end_) return;
+  if (!front_end_) {
+    transport_->TakeLandmarks();  // of no use here: drained, so they are counted, not held
+    return;
+  }
   const double now = Now();
   for (const matching::LandmarkSummary& summary : transport_->TakeLandmarks()) {
     if (Status st = front_end_->AddSummary(summary); !st.ok()) {
@@ -499,7 +502,11 @@ void Peer::StepTeamMatching() {
 // Hands chunks and trajectories between the transport and the map; the
 // map's worker does the work.
 void Peer::StepMap() {
-  if (!map_) return;
+  if (!map_) {  // drained, so they are counted, not held
+    transport_->TakeMapChunks();
+    transport_->TakeMapTrajectories();
+    return;
+  }
   for (const map::MapChunk& c : map_->TakeBuiltChunks()) transport_->PublishMapChunk(c);
   for (map::MapChunk& c : transport_->TakeMapChunks()) map_->AddChunk(std::move(c));
   for (MapTrajectory& t : transport_->TakeMapTrajectories()) {
@@ -604,6 +611,7 @@ Status Peer::WriteOutputs(bool estimate) {
   r.topics = transport_->stats();
   r.samples_rejected = transport_->samples_rejected();
   r.rejections_by_reason = transport_->rejections_by_reason();
+  r.caps_hit = transport_->caps_hit();
   for (const auto& [reason, count] : separators_refused_) r.rejections_by_reason["cmap/separators/" + reason] += count;
   r.pcm_enabled = outliers_->pcm_enabled();
   r.pcm_pairs = outliers_->pairs();

@@ -43,7 +43,9 @@ void ReadDds(YamlMapReader& r, DdsOptions* o) {
       .Optional("participant_lease_s", &o->participant_lease_s)
       .Optional("participant_announcement_s", &o->participant_announcement_s)
       .Optional("consensus_history_depth", &o->consensus_history_depth)
-      .Optional("heartbeat_period_s", &o->heartbeat_period_s);
+      .Optional("heartbeat_period_s", &o->heartbeat_period_s)
+      .Optional("max_instances_per_neighbour", &o->max_instances_per_neighbour)
+      .Optional("max_bytes_per_s_per_neighbour", &o->max_bytes_per_s_per_neighbour);
 }
 
 void ReadData(YamlMapReader& r, PeerConfig* c) {
@@ -250,7 +252,10 @@ std::string PeerConfigToYaml(const PeerConfig& c) {
       << YAML::Key << "participant_lease_s" << YAML::Value << d.participant_lease_s
       << YAML::Key << "participant_announcement_s" << YAML::Value << d.participant_announcement_s
       << YAML::Key << "consensus_history_depth" << YAML::Value << d.consensus_history_depth
-      << YAML::Key << "heartbeat_period_s" << YAML::Value << d.heartbeat_period_s << YAML::EndMap;
+      << YAML::Key << "heartbeat_period_s" << YAML::Value << d.heartbeat_period_s
+      << YAML::Key << "max_instances_per_neighbour" << YAML::Value << d.max_instances_per_neighbour
+      << YAML::Key << "max_bytes_per_s_per_neighbour" << YAML::Value << d.max_bytes_per_s_per_neighbour
+      << YAML::EndMap;
   out << YAML::Key << "security" << YAML::Value << YAML::BeginMap << YAML::Key << "keystore"
       << YAML::Value << d.keystore << YAML::EndMap;
   out << YAML::Key << "data" << YAML::Value << YAML::BeginMap

@@ -170,6 +170,7 @@ Status WriteStatusJson(const std::string& path, const PeerStatusReport& r) {
       {"agent_values_ignored", s.values_ignored},
       {"samples_rejected", r.samples_rejected},
       {"rejections_by_reason", r.rejections_by_reason},
+      {"caps_hit", r.caps_hit},
       {"topics", TopicsJson(r.topics)}};
   j["held_poses"] = HeldPosesJson(r.held_poses);
   j["outliers"] = OutliersJson(r);

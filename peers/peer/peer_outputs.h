@@ -55,6 +55,7 @@ struct PeerStatusReport {
   std::map<std::string, TopicStats> topics;
   std::uint64_t samples_rejected = 0;
   std::map<std::string, std::uint64_t> rejections_by_reason;  // "<topic>/<reason>"
+  std::map<std::string, std::uint64_t> caps_hit;  // "<topic>/robot<n>": dropped over a neighbour cap
   std::optional<PeerMapStats> map;  // with a team map
   // Recording runs: team matching is still to come or under way, so a
   // finished round is not the end (status.json's "done" stays false).

@@ -4,6 +4,7 @@
 cmap_test(peers_conversions_test conversions_test.cpp DEPS cmap_dds cmap_dds_idl)
 cmap_test(peers_checked_type_test checked_type_test.cpp DEPS cmap_dds cmap_dds_idl)
 cmap_test(peers_dds_transport_test dds_transport_test.cpp DEPS cmap_dds cmap_dds_idl)
+cmap_test(peers_neighbour_caps_test neighbour_caps_test.cpp DEPS cmap_dds)
 cmap_test(peers_dds_security_test dds_security_test.cpp DEPS cmap_dds cmap_dds_idl cmap_security LABELS security)
 cmap_test(peers_live_set_test live_set_test.cpp DEPS cmap_dds cmap_dds_idl)
 cmap_test(peers_peer_config_test peer_config_test.cpp DEPS cmap_peer cmap_swarm cmap_io)
@@ -43,3 +44,7 @@ cmap_test(peers_map_command_test map_command_test.cpp DEPS cmap_swarm cmap_simul
 cmap_test(peers_map_command_team_map_test map_command_team_map_test.cpp DEPS cmap_simulation nlohmann_json::nlohmann_json)
 add_dependencies(peers_map_command_team_map_test cmap)
 add_dependencies(peers_map_command_test cmap)
+
+# A flooding robot against three cmap-peer processes (serial: peak memory and timing).
+cmap_test(peers_flood_test flood_test.cpp DEPS cmap_swarm cmap_dds cmap_dds_idl SERIAL LABELS faults)
+add_dependencies(peers_flood_test cmap-peer)

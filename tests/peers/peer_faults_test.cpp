@@ -30,14 +30,7 @@ namespace {
 using testing::PeerTeam;
 using testing::WaitFor;
 
-TeamData SplitBlocks(const std::string& name, int robots) {
-  SwarmScenario s;
-  s.g2o_file = cmap::testing::SharedData("multirobot_distributed_mapper/blocks_world/4robots/fullGraph.g2o").string();
-  s.split_robots = robots;
-  auto data = PrepareTeamData(s, "", (testing::BinaryDir() / "test_peers" / name).string());
-  EXPECT_TRUE(data.ok()) << data.status().ToString();
-  return data.ok() ? std::move(*data) : TeamData{};
-}
+using testing::SplitBlocks;
 
 // Waits until robot `r` is inside a round: it has solved but not finished.
 bool WaitMidRound(PeerTeam& team, RobotId r) {

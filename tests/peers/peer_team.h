@@ -23,8 +23,10 @@
 #include "io/g2o_io.h"
 #include "io/trajectory_io.h"
 #include "peers/swarm/process.h"
+#include "peers/swarm/scenario.h"
 #include "peers/swarm/swarm_report.h"
 #include "peers/swarm/team_data.h"
+#include "test_paths.h"
 
 namespace cmap::peers::testing {
 
@@ -32,6 +34,16 @@ namespace cmap::peers::testing {
 // is found from the running executable whatever the working directory.
 inline std::filesystem::path BinaryDir() {
   return std::filesystem::read_symlink("/proc/self/exe").parent_path().parent_path();
+}
+
+// Blocks world split into `robots` robots, prepared under test_peers/`name`.
+inline TeamData SplitBlocks(const std::string& name, int robots) {
+  SwarmScenario s;
+  s.g2o_file = cmap::testing::SharedData("multirobot_distributed_mapper/blocks_world/4robots/fullGraph.g2o").string();
+  s.split_robots = robots;
+  auto data = PrepareTeamData(s, "", (BinaryDir() / "test_peers" / name).string());
+  EXPECT_TRUE(data.ok()) << data.status().ToString();
+  return data.ok() ? std::move(*data) : TeamData{};
 }
 
 // The relative chi2 gap of the estimates (estimate.g2o in out_dir(r)) of
@@ -79,8 +91,10 @@ inline double SurvivorsGap(const TeamData& data, const std::set<RobotId>& gone,
 class PeerTeam {
  public:
   // `name` names the test's directory; `extra_yaml` is appended to every
-  // robot's config (e.g. a consensus section).
-  PeerTeam(const std::string& name, int domain, const TeamData& data, std::string extra_yaml = "")
+  // robot's config (e.g. a consensus section), `extra_dds` to its dds
+  // section (e.g. ", max_instances_per_neighbour: 300").
+  PeerTeam(const std::string& name, int domain, const TeamData& data, std::string extra_yaml = "",
+           std::string extra_dds = "")
       : dir_(BinaryDir() / "test_peers" / name), domain_(domain), data_(data) {
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
@@ -88,11 +102,11 @@ class PeerTeam {
       const std::string config = (dir_ / fmt::format("robot{}.yaml", sub.robot)).string();
       (void)WriteFileAtomically(config, fmt::format(
           "robot: {{id: {0}, name: robot{0}}}\n"
-          "dds: {{domain_id: {1}, loopback_only: true}}\n"
+          "dds: {{domain_id: {1}, loopback_only: true{5}}}\n"
           "data: {{g2o_folder: {2}}}\n"
           "loop: {{startup_wait_s: 5.0, status_interval_s: 0.02, persist_interval_s: 0.05}}\n"
           "output: {{dir: {3}}}\n{4}",
-          sub.robot, domain, data_.folder, OutDir(sub.robot), extra_yaml));
+          sub.robot, domain, data_.folder, OutDir(sub.robot), extra_yaml, extra_dds));
     }
   }
   ~PeerTeam() {
