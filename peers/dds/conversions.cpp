@@ -422,6 +422,10 @@ idl::LandmarkSummary ToIdl(const matching::LandmarkSummary& s) {
 StatusOr<matching::LandmarkSummary> FromIdl(const idl::LandmarkSummary& s,
                                             const ValidationContext& context) {
   CMAP_RETURN_IF_ERROR(CheckRobot(s.robot(), context, "robot"));
+  if (s.keypoints_xyz().size() > 3 * static_cast<std::size_t>(context.max_summary_keypoints)) {
+    return InvalidArgument(fmt::format("too_many_keypoints: {} floats of keypoints, at most {} keypoints",
+                                       s.keypoints_xyz().size(), context.max_summary_keypoints));
+  }
   if (!std::isfinite(s.stamp_s())) return InvalidArgument("non-finite stamp");
   auto pose = PoseFromIdl(s.T_enu_keyframe(), "T_enu_keyframe");
   if (!pose.ok()) return pose.status();

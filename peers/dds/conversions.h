@@ -34,6 +34,9 @@ struct ValidationContext {
   // map trajectory may carry, so a hostile sample costs bounded memory.
   map::MapChunkLimits chunk_limits;
   int max_trajectory_keys = 1 << 20;
+  // Keypoints a landmark summary may carry (a keyframe's submap has a few
+  // thousand; the front end caps them well below this).
+  int max_summary_keypoints = 50000;
 
   bool IsKnown(RobotId robot) const;
 };

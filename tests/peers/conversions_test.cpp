@@ -335,6 +335,11 @@ TEST(Conversions, RejectsMalformedLandmarks) {
   s = ToIdl(Summary());
   s.robot(9);
   EXPECT_THAT(FromIdl(s, Context()).status().message(), HasSubstr("robot 9"));
+  ValidationContext small = Context();
+  small.max_summary_keypoints = static_cast<int>(Summary().num_keypoints()) - 1;
+  EXPECT_THAT(FromIdl(ToIdl(Summary()), small).status().message(), HasSubstr("too_many_keypoints"));
+  small.max_summary_keypoints += 1;
+  EXPECT_TRUE(FromIdl(ToIdl(Summary()), small).ok());
 }
 
 OdometryChainSample Chain(RobotId robot, int n, std::mt19937& rng) {
