@@ -110,6 +110,7 @@ TEST(SwarmCommand, ScoresTheTeamMapAtThePeersEstimates) {
       (Dir() / "data").string() + " --domain 159 --timeout 120 --json --out " + (Dir() / "swarm").string();
   const nlohmann::json json = nlohmann::json::parse(RunCommand(command), nullptr, false);
   ASSERT_TRUE(json.is_object() && json.contains("map")) << json.dump(2);
+  EXPECT_TRUE(json.value("converged", false)) << json.value("message", "") << "\n" << json["robots"].dump(2);
   const nlohmann::json& map = json["map"];
   std::uint64_t chunk_bytes = 0;
   for (const auto& r : json["robots"]) chunk_bytes += r["chunk_bytes_sent"].get<std::uint64_t>();
