@@ -13,26 +13,20 @@
 #include "peers/dds/conversions.h"
 #include "peers/dds/dds_transport.h"
 #include "raw_participant.h"
+#include "wait_for.h"
 #include "security/keystore.h"
 #include "test_paths.h"
 
 namespace cmap::peers {
 namespace {
 
+using testing::WaitFor;
+
 namespace fs = std::filesystem;
 using testing::RawParticipant;
 
 // Long enough for discovery and a handshake on loopback (well under 1 s).
 constexpr double kSettle_s = 3.0;
-
-bool WaitFor(const std::function<bool()>& done, double timeout_s = 10.0) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (std::chrono::steady_clock::now() < end) {
-    if (done()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return done();
-}
 
 std::vector<std::string> PeerTopics() { return AllTopicNames(); }
 

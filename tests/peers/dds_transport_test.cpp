@@ -15,9 +15,12 @@
 #include "ConsensusPubSubTypes.h"
 #include "peers/dds/conversions.h"
 #include "raw_participant.h"
+#include "wait_for.h"
 
 namespace cmap::peers {
 namespace {
+
+using testing::WaitFor;
 
 using ::testing::ElementsAre;
 
@@ -32,16 +35,6 @@ std::unique_ptr<DdsTransport> Open(RobotId robot, int domain) {
   auto t = DdsTransport::Create(robot, {0, 1, 2}, Loopback(domain));
   EXPECT_TRUE(t.ok()) << t.status().ToString();
   return t.ok() ? std::move(t).value() : nullptr;
-}
-
-// Polls `done` every 10 ms for up to `timeout_s`.
-bool WaitFor(const std::function<bool()>& done, double timeout_s = 5.0) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (std::chrono::steady_clock::now() < end) {
-    if (done()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return done();
 }
 
 consensus::Header Header(RobotId sender) {

@@ -15,9 +15,12 @@
 #include "peers/dds/conversions.h"
 #include "peers/dds/dds_transport.h"
 #include "raw_participant.h"
+#include "wait_for.h"
 
 namespace cmap::peers {
 namespace {
+
+using testing::WaitFor;
 
 // One domain per test: ctest runs them in parallel, and a test's chunks must
 // not reach the other's readers.
@@ -35,15 +38,6 @@ std::unique_ptr<DdsTransport> Open(RobotId robot, int domain) {
   auto t = DdsTransport::Create(robot, {0, 1, 2}, Loopback(domain));
   EXPECT_TRUE(t.ok()) << t.status().ToString();
   return t.ok() ? std::move(t).value() : nullptr;
-}
-
-bool WaitFor(const std::function<bool()>& done, double timeout_s = 10.0) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (std::chrono::steady_clock::now() < end) {
-    if (done()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return done();
 }
 
 map::MapChunk Chunk(RobotId robot, int index, int points) {

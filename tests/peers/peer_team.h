@@ -27,6 +27,7 @@
 #include "peers/swarm/swarm_report.h"
 #include "peers/swarm/team_data.h"
 #include "test_paths.h"
+#include "wait_for.h"
 
 namespace cmap::peers::testing {
 
@@ -181,15 +182,5 @@ class PeerTeam {
   const TeamData& data_;
   std::map<RobotId, ChildProcess> processes_;
 };
-
-// Polls `done` every 20 ms for up to `timeout_s`.
-inline bool WaitFor(const std::function<bool()>& done, double timeout_s) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (std::chrono::steady_clock::now() < end) {
-    if (done()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return done();
-}
 
 }  // namespace cmap::peers::testing
