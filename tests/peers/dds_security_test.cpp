@@ -25,8 +25,12 @@ using testing::WaitFor;
 namespace fs = std::filesystem;
 using testing::RawParticipant;
 
-// Long enough for discovery and a handshake on loopback (well under 1 s).
+// How long an intruder is given to get through: discovery and a handshake
+// take well under 1 s on loopback.
 constexpr double kSettle_s = 3.0;
+// How long a permitted participant may take to match, under a loaded CI
+// machine's scheduling.
+constexpr double kMatch_s = 20.0;
 
 std::vector<std::string> PeerTopics() { return AllTopicNames(); }
 
@@ -57,6 +61,17 @@ class DdsSecurity : public ::testing::Test {
     o.loopback_only = true;
     o.keystore = keystore.string();
     return o;
+  }
+
+  // Robots 0 and 1, secured, once they see each other: a later count of
+  // live robots then shows only what an intruder added.
+  std::pair<std::unique_ptr<DdsTransport>, std::unique_ptr<DdsTransport>> OpenPair(int domain) {
+    auto a = Open(0, domain);
+    auto b = Open(1, domain);
+    if (a && b) {
+      EXPECT_TRUE(WaitFor([&] { return a->LiveRobots().size() == 2 && b->LiveRobots().size() == 2; }, kMatch_s));
+    }
+    return {std::move(a), std::move(b)};
   }
 
   std::unique_ptr<DdsTransport> Open(RobotId robot, int domain) {
@@ -92,21 +107,19 @@ TEST_F(DdsSecurity, SecuredPeersExchangeSamplesAndSeeEachOther) {
   auto a = Open(0, 186);
   auto b = Open(1, 186);
   ASSERT_TRUE(a && b);
-  ASSERT_TRUE(WaitFor([&] { return b->LiveRobots().size() == 2 && a->LiveRobots().size() == 2; }));
+  ASSERT_TRUE(WaitFor([&] { return b->LiveRobots().size() == 2 && a->LiveRobots().size() == 2; }, kMatch_s));
   int received = 0;
   ASSERT_TRUE(WaitFor([&] {
     a->Send(1, Estimates(0));
     while (b->Receive()) ++received;
     return received > 0;
-  }));
+  }, kMatch_s));
   EXPECT_EQ(b->samples_rejected(), 0u);
 }
 
 TEST_F(DdsSecurity, AParticipantWithoutACertificateIsInvisible) {
-  auto a = Open(0, 187);
-  auto b = Open(1, 187);
+  auto [a, b] = OpenPair(187);
   ASSERT_TRUE(a && b);
-  ASSERT_TRUE(WaitFor([&] { return b->LiveRobots().size() == 2; }));
   RawParticipant open(2, Options(187, ""));
   EXPECT_FALSE(open.WaitForReaders<idl::PoseEstimatesPubSubType>(PoseEstimatesQos(DdsOptions{}), 1, kSettle_s));
   EXPECT_TRUE(LearnsAndSpoilsNothing(open, *a, *b));
@@ -119,14 +132,13 @@ TEST_F(DdsSecurity, ACertificateOfAnotherCaIsRefusedAndCounted) {
   o.robots = {2};
   o.topics = PeerTopics();
   ASSERT_TRUE(security::CreateKeystore(other, o).ok());
-  auto a = Open(0, 188);
-  auto b = Open(1, 188);
+  auto [a, b] = OpenPair(188);
   ASSERT_TRUE(a && b);
   RawParticipant stranger(2, Options(188, other));
   EXPECT_TRUE(LearnsAndSpoilsNothing(stranger, *a, *b, 2));
   // The handshake fails at whichever peer it reached first.
   EXPECT_TRUE(WaitFor([&] { return (a->rejections_by_reason().count("dds/unauthenticated_participant") +
-                                    b->rejections_by_reason().count("dds/unauthenticated_participant")) > 0; }));
+                                    b->rejections_by_reason().count("dds/unauthenticated_participant")) > 0; }, kMatch_s));
   EXPECT_EQ(b->LiveRobots().size(), 2u);
 }
 
@@ -134,14 +146,13 @@ TEST_F(DdsSecurity, ARevokedCertificateIsRefused) {
   const fs::path before = scratch.path() / "before_revocation";
   fs::copy(keys, before, fs::copy_options::recursive);
   ASSERT_TRUE(security::RevokeEnclave(keys, 2).ok());
-  auto a = Open(0, 189);
-  auto b = Open(1, 189);
+  auto [a, b] = OpenPair(189);
   ASSERT_TRUE(a && b);
   // Robot 2 still holds the keystore from before, whose CRL lacks it.
   RawParticipant revoked(2, Options(189, before));
   EXPECT_TRUE(LearnsAndSpoilsNothing(revoked, *a, *b, 2));
   EXPECT_TRUE(WaitFor([&] { return (a->rejections_by_reason().count("dds/unauthenticated_participant") +
-                                    b->rejections_by_reason().count("dds/unauthenticated_participant")) > 0; }));
+                                    b->rejections_by_reason().count("dds/unauthenticated_participant")) > 0; }, kMatch_s));
   EXPECT_EQ(b->LiveRobots().size(), 2u);
   // And the revoked robot's own peer refuses to start, saying why.
   auto refused = DdsTransport::Create(2, {0, 1, 2}, Options(189, keys));
@@ -164,8 +175,7 @@ TEST_F(DdsSecurity, WithoutPermissionForATopicNeitherWriterNorReaderExists) {
   const auto now = std::chrono::system_clock::now();
   ASSERT_TRUE(security::AddEnclave(keys, {2, {"cmap/peer_status"}, {"cmap/peer_status"},
                                           now - std::chrono::hours(24), now + std::chrono::hours(24)}).ok());
-  auto a = Open(0, 191);
-  auto b = Open(1, 191);
+  auto [a, b] = OpenPair(191);
   ASSERT_TRUE(a && b);
   RawParticipant limited(2, Options(191, keys));
   const TopicQos estimates = PoseEstimatesQos(DdsOptions{});
@@ -176,8 +186,7 @@ TEST_F(DdsSecurity, WithoutPermissionForATopicNeitherWriterNorReaderExists) {
 }
 
 TEST_F(DdsSecurity, AParticipantSkippingAccessControlIsRefused) {
-  auto a = Open(0, 192);
-  auto b = Open(1, 192);
+  auto [a, b] = OpenPair(192);
   ASSERT_TRUE(a && b);
   // A valid certificate of robot 2, but no permissions document: it would
   // grant itself every topic.
@@ -190,17 +199,15 @@ TEST_F(DdsSecurity, AParticipantSkippingAccessControlIsRefused) {
 }
 
 TEST_F(DdsSecurity, ARobotNamingItselfAfterAnotherIsAnImpostor) {
-  auto a = Open(0, 193);
-  auto b = Open(1, 193);
+  auto [a, b] = OpenPair(193);
   ASSERT_TRUE(a && b);
-  ASSERT_TRUE(WaitFor([&] { return b->LiveRobots().size() == 2; }));
   // Robot 2's certificate and permissions, robot 0's participant name.
   auto qos = MakeParticipantQos(2, Options(193, keys));
   qos.name(ParticipantName(0));
   RawParticipant impostor(qos, Options(193, keys));
   const TopicQos estimates = PoseEstimatesQos(DdsOptions{});
   // Matched by both peers: it authenticated, its certificate being valid.
-  ASSERT_TRUE(impostor.WaitForReaders<idl::PoseEstimatesPubSubType>(estimates, 2, kSettle_s));
+  ASSERT_TRUE(impostor.WaitForReaders<idl::PoseEstimatesPubSubType>(estimates, 2, kMatch_s));
   consensus::PoseEstimates forged = Estimates(0);
   forged.values[0].second = Pose3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(9, 9, 9));
   EXPECT_TRUE(WaitFor([&] {
@@ -209,7 +216,7 @@ TEST_F(DdsSecurity, ARobotNamingItselfAfterAnotherIsAnImpostor) {
       EXPECT_NE(std::get<consensus::PoseEstimates>(*m).values[0].second.translation.x(), 9);
     }
     return b->rejections_by_reason().count("cmap/pose_estimates/impostor") > 0;
-  }));
+  }, kMatch_s));
   EXPECT_EQ(b->LiveRobots().size(), 2u);
 }
 
