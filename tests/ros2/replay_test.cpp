@@ -112,6 +112,13 @@ TEST(CmapReplay, ARos2SubscriberReceivesEveryScanAndOdometrySampleWithItsStamp) 
   ReplayTopics ros("rov", kDomain);
   ASSERT_EQ(RunReplay(dir.path() / "data", "rov", kDomain, dir.path() / "replay.log"), 0)
       << ReadLog(dir.path() / "replay.log");
+  // The replay exits once its writers are acknowledged, which can be just
+  // before the subscriber's listener has handed the last sample over.
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while ((ros.points.samples().size() < rov.scan_stamps.size() || ros.odom.samples().size() < rov.odometry.size()) &&
+         std::chrono::steady_clock::now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
 
   const auto clouds = ros.points.samples();
   ASSERT_EQ(clouds.size(), rov.scan_stamps.size()) << ReadLog(dir.path() / "replay.log");
