@@ -68,9 +68,11 @@ TEST(Swarm, ThreePeersConvergeToTheCentralisedOptimum) {
 TEST(Swarm, ASecuredTeamConvergesToTheOpenTeamsResult) {
   const SwarmScenario scenario = BlocksSplit3();
   const SwarmOptions open_options = SwarmIn("swarm_open", 195);
+  // A folder of this run's own, so the launcher makes the keystore afresh.
+  const cmap::testing::ScratchDir scratch("cmap_swarm_secure");
   SwarmOptions secure_options = SwarmIn("swarm_secure", 194);
+  secure_options.out_dir = scratch.path().string();
   secure_options.secure = true;
-  std::filesystem::remove_all(secure_options.out_dir + "/keystore");  // this test's own, from a last run
   auto open = RunSwarm(scenario, open_options);
   auto secure = RunSwarm(scenario, secure_options);
   ASSERT_TRUE(open.ok() && secure.ok()) << open.status().ToString() << secure.status().ToString();
