@@ -112,6 +112,18 @@ bool FrontEndOptions::IsValid(std::string* why) const {
 StatusOr<std::unique_ptr<RobotFrontEnd>> RobotFrontEnd::Create(const Dataset& dataset,
                                                                const std::string& robot_name,
                                                                const FrontEndOptions& options) {
+  return CreateFor(dataset, robot_name, options, /*live=*/false);
+}
+
+StatusOr<std::unique_ptr<RobotFrontEnd>> RobotFrontEnd::CreateLive(const Dataset& dataset,
+                                                                   const std::string& robot_name,
+                                                                   const FrontEndOptions& options) {
+  return CreateFor(dataset, robot_name, options, /*live=*/true);
+}
+
+StatusOr<std::unique_ptr<RobotFrontEnd>> RobotFrontEnd::CreateFor(const Dataset& dataset,
+                                                                  const std::string& robot_name,
+                                                                  const FrontEndOptions& options, bool live) {
   std::string why;
   if (!options.IsValid(&why)) return InvalidArgument(why);
   std::map<std::string, RobotId> ids;
@@ -121,13 +133,26 @@ StatusOr<std::unique_ptr<RobotFrontEnd>> RobotFrontEnd::Create(const Dataset& da
     if (r.name == robot_name) robot = &r;
   }
   if (robot == nullptr) return NotFound(fmt::format("dataset {} has no robot '{}'", dataset.name, robot_name));
-  if (robot->scan_paths.empty()) return InvalidArgument(fmt::format("robot '{}' has no scans", robot_name));
+  if (!live && robot->scan_paths.empty()) return InvalidArgument(fmt::format("robot '{}' has no scans", robot_name));
   if (robot->id < 0 || robot->id >= kMaxRobots) {
     return InvalidArgument(fmt::format("robot '{}' has id {}, outside [0, {})", robot_name, robot->id, kMaxRobots));
   }
   auto matcher = matching::SubmapMatcher::Create(options.matching, static_cast<std::uint32_t>(robot->id));
   if (!matcher.ok()) return matcher.status();
-  return std::unique_ptr<RobotFrontEnd>(new RobotFrontEnd(options, *robot, std::move(ids), std::move(*matcher)));
+  RobotDataset data = *robot;
+  if (live) {  // what was recorded is not what arrives
+    data.odometry.clear();
+    data.scan_paths.clear();
+    data.scan_stamps.clear();
+    data.detections.clear();
+    data.groundtruth.clear();
+  }
+  std::unique_ptr<RobotFrontEnd> front_end(new RobotFrontEnd(options, std::move(data), std::move(ids), std::move(*matcher)));
+  if (live) {
+    front_end->live_open_ = true;
+    CMAP_RETURN_IF_ERROR(front_end->Plan());  // nothing to select yet: the Append calls select
+  }
+  return front_end;
 }
 
 RobotFrontEnd::RobotFrontEnd(const FrontEndOptions& options, RobotDataset robot,
@@ -166,36 +191,52 @@ Status RobotFrontEnd::SelectVertices() {
   vertices_.clear();
   vertex_by_index_.clear();
   stats_.scans_outside_odometry = 0;
-  odometry_path_m_.assign(robot_.odometry.size(), 0.0);
-  for (std::size_t i = 1; i < robot_.odometry.size(); ++i) {
-    odometry_path_m_[i] = odometry_path_m_[i - 1] + (robot_.odometry[i].T_world_body.translation -
-                                                     robot_.odometry[i - 1].T_world_body.translation).norm();
-  }
+  odometry_path_m_.clear();
+  odometry_path_m_.reserve(robot_.odometry.size());
+  for (std::size_t i = 0; i < robot_.odometry.size(); ++i) ExtendOdometryPath(i);
+  for (std::size_t i = 0; i < robot_.scan_stamps.size(); ++i) CMAP_RETURN_IF_ERROR(ConsiderScan(i));
+  return Status::Ok();
+}
+
+void RobotFrontEnd::ExtendOdometryPath(std::size_t i) {
+  const Trajectory& odometry = robot_.odometry;
+  odometry_path_m_.push_back(i == 0 ? 0.0
+                                    : odometry_path_m_[i - 1] + (odometry[i].T_world_body.translation -
+                                                                 odometry[i - 1].T_world_body.translation).norm());
+}
+
+// Whether a scan at `stamp_s` (inside the odometry, at `T_odom_body`,
+// `path_m` driven) is far enough from the last vertex in time, driving or
+// turning to become the next one.
+bool RobotFrontEnd::DueForVertex(double stamp_s, double path_m, const Pose3& T_odom_body) const {
+  if (vertices_.empty()) return true;
+  const Vertex& last = vertices_.back();
   const double slack_s = 0.25 / robot_.sensor.rate_hz;
   const double angle_rad = options_.keyframe_angle_deg * M_PI / 180.0;
-  for (std::size_t i = 0; i < robot_.scan_stamps.size(); ++i) {
-    const double t = robot_.scan_stamps[i];
-    auto path = PathAt(t);
-    if (!path.ok()) {
-      ++stats_.scans_outside_odometry;
-      continue;
-    }
-    auto pose = PoseAt(robot_.odometry, t, options_.odometry_max_gap_s);
-    if (!pose.ok()) {
-      return InvalidArgument(fmt::format("robot '{}', scan {}: {}", robot_.name, i, pose.status().message()));
-    }
-    if (!vertices_.empty()) {
-      const Vertex& last = vertices_.back();
-      if (t - last.stamp_s < options_.keyframe_period_s - slack_s && *path - last.path_m < options_.keyframe_distance_m &&
-          RotationAngle(last.T_odom_body_wheel, *pose) < angle_rad) {
-        continue;
-      }
-    }
-    const std::uint64_t index = vertices_.size();
-    vertex_by_index_[index] = static_cast<int>(vertices_.size());
-    vertices_.push_back({index, static_cast<int>(i), t, *path, *pose, *pose});
+  return !(stamp_s - last.stamp_s < options_.keyframe_period_s - slack_s &&
+           path_m - last.path_m < options_.keyframe_distance_m &&
+           RotationAngle(last.T_odom_body_wheel, T_odom_body) < angle_rad);
+}
+
+// Scan i made a vertex when it is due; its wheel increment follows once
+// the increments exist (offline they are made for every vertex at once).
+Status RobotFrontEnd::ConsiderScan(std::size_t i) {
+  const double t = robot_.scan_stamps[i];
+  auto path = PathAt(t);
+  if (!path.ok()) {
+    ++stats_.scans_outside_odometry;
+    return Status::Ok();
   }
+  auto pose = PoseAt(robot_.odometry, t, options_.odometry_max_gap_s);
+  if (!pose.ok()) {
+    return InvalidArgument(fmt::format("robot '{}', scan {}: {}", robot_.name, i, pose.status().message()));
+  }
+  if (!DueForVertex(t, *path, *pose)) return Status::Ok();
+  const std::uint64_t index = vertices_.size();
+  vertex_by_index_[index] = static_cast<int>(vertices_.size());
+  vertices_.push_back({index, static_cast<int>(i), t, *path, *pose, *pose});
   stats_.vertices = static_cast<int>(vertices_.size());
+  if (started_) increments_.push_back(WheelIncrement(vertices_.size() - 1));
   return Status::Ok();
 }
 
@@ -228,18 +269,16 @@ std::map<Key, double> RobotFrontEnd::VertexStamps() const {
   return stamps;
 }
 
-// The wheel increments, with a noise that grows with the distance driven.
-void RobotFrontEnd::WheelIncrements() {
-  increments_.assign(vertices_.size(), Increment{});
-  for (std::size_t v = 1; v < vertices_.size(); ++v) {
-    const Vertex& a = vertices_[v - 1];
-    const Vertex& b = vertices_[v];
-    const double d = b.path_m - a.path_m;
-    increments_[v].T_previous_current = a.T_odom_body.Inverse() * b.T_odom_body;
-    increments_[v].information = DiagonalInformation(
-        std::max(options_.odometry_min_translation_sigma_m, options_.odometry_translation_sigma_per_m * d),
-        std::max(options_.odometry_min_rotation_sigma_rad, options_.odometry_rotation_sigma_per_m * d));
-  }
+// The wheel increment from vertex v-1 to v, with a noise that grows with
+// the distance driven (none for the first vertex).
+RobotFrontEnd::Increment RobotFrontEnd::WheelIncrement(std::size_t v) const {
+  if (v == 0) return Increment{};
+  const Vertex& a = vertices_[v - 1];
+  const Vertex& b = vertices_[v];
+  const double d = b.path_m - a.path_m;
+  return {a.T_odom_body.Inverse() * b.T_odom_body,
+          DiagonalInformation(std::max(options_.odometry_min_translation_sigma_m, options_.odometry_translation_sigma_per_m * d),
+                              std::max(options_.odometry_min_rotation_sigma_rad, options_.odometry_rotation_sigma_per_m * d))};
 }
 
 // The scan of `vertex` in its body frame, read once and kept while a submap
@@ -416,6 +455,9 @@ StatusOr<PoseConstraint> RobotFrontEnd::ResolveSighting(const Sighting& sighting
     return refuse("non-finite pose or indefinite covariance");
   }
   if (!started_) return FailedPrecondition("the recording is not processed yet");
+  if (live_open_ && !(sighting.stamp_s <= processed_until_s())) {
+    return FailedPrecondition(fmt::format("the live data has not reached {:.6f} s yet", sighting.stamp_s));
+  }
   const std::optional<int> nearest = NearestVertex(sighting.stamp_s);
   const Vertex* v = nearest ? &vertices_[static_cast<std::size_t>(*nearest)] : nullptr;
   if (!v || std::abs(v->stamp_s - sighting.stamp_s) > options_.detection_max_offset_s) {
@@ -520,7 +562,8 @@ void RobotFrontEnd::TryLoopClosure(int vertex, const matching::ScanFeatures& fea
 Status RobotFrontEnd::Plan() {
   if (started_) return Status::Ok();
   CMAP_RETURN_IF_ERROR(SelectVertices());
-  WheelIncrements();
+  increments_.clear();
+  for (std::size_t v = 0; v < vertices_.size(); ++v) increments_.push_back(WheelIncrement(v));
   next_submap_m_ = options_.submap_length_m;  // the first submap needs a full length
   started_ = true;
   return Status::Ok();
@@ -538,8 +581,69 @@ Status RobotFrontEnd::ProcessUntil(double until_s, const std::map<Key, Pose3>& e
       next_submap_m_ = vertices_[v].path_m + options_.submap_spacing_m;
     }
   }
-  if (options_.detections) AddDetections(until_s);
+  // Live, a detection after the newest vertex may be nearer the next one.
+  if (options_.detections) AddDetections(live_open_ ? std::min(until_s, processed_until_s()) : until_s);
   return Status::Ok();
+}
+
+Status RobotFrontEnd::AppendOdometry(const StampedPose& sample) {
+  if (!std::isfinite(sample.stamp_s) || !Finite(sample.T_world_body) ||
+      std::abs(sample.T_world_body.rotation.norm() - 1.0) > 1e-3) {
+    return InvalidArgument(fmt::format("odometry at {:.6f} s: non-finite stamp or pose", sample.stamp_s));
+  }
+  if (!robot_.odometry.empty() && sample.stamp_s <= robot_.odometry.back().stamp_s) {
+    return InvalidArgument(fmt::format("odometry at {:.6f} s is not after the last sample ({:.6f} s)",
+                                       sample.stamp_s, robot_.odometry.back().stamp_s));
+  }
+  robot_.odometry.push_back(sample);
+  robot_.odometry.back().T_world_body.rotation.normalize();
+  ExtendOdometryPath(robot_.odometry.size() - 1);
+  return Status::Ok();
+}
+
+bool RobotFrontEnd::WantsScan(double stamp_s) const {
+  if (!robot_.scan_stamps.empty() && !(stamp_s > robot_.scan_stamps.back())) return false;
+  auto path = PathAt(stamp_s);
+  if (!path.ok()) return false;
+  auto pose = PoseAt(robot_.odometry, stamp_s, options_.odometry_max_gap_s);
+  return pose.ok() && DueForVertex(stamp_s, *path, *pose);
+}
+
+Status RobotFrontEnd::AppendScan(const std::string& path, double stamp_s) {
+  if (!std::isfinite(stamp_s) || (!robot_.scan_stamps.empty() && stamp_s <= robot_.scan_stamps.back())) {
+    return InvalidArgument(fmt::format("scan {} at {:.6f} s is not after the last scan", path, stamp_s));
+  }
+  if (robot_.odometry.empty() || stamp_s > robot_.odometry.back().stamp_s) {
+    return InvalidArgument(fmt::format("scan {} at {:.6f} s is past the newest odometry", path, stamp_s));
+  }
+  robot_.scan_paths.push_back(path);
+  robot_.scan_stamps.push_back(stamp_s);
+  return ConsiderScan(robot_.scan_stamps.size() - 1);
+}
+
+Status RobotFrontEnd::AppendDetection(const RobotDetection& detection) {
+  if (detection.observer != robot_.name) {
+    return InvalidArgument(fmt::format("a detection by '{}' is not robot '{}''s", detection.observer, robot_.name));
+  }
+  robot_.detections.push_back(detection);
+  return Status::Ok();
+}
+
+Status RobotFrontEnd::SetSensorExtrinsic(const Pose3& T_body_sensor) {
+  if (!scan_cache_.empty() || processed_ > 0) {
+    return FailedPrecondition("the sensor extrinsic cannot change once scans are read");
+  }
+  if (!Finite(T_body_sensor)) return InvalidArgument("non-finite sensor extrinsic");
+  robot_.sensor.T_body_sensor = T_body_sensor;
+  return Status::Ok();
+}
+
+double RobotFrontEnd::newest_odometry_stamp_s() const {
+  return robot_.odometry.empty() ? -std::numeric_limits<double>::infinity() : robot_.odometry.back().stamp_s;
+}
+
+double RobotFrontEnd::processed_until_s() const {
+  return processed_ == 0 ? -std::numeric_limits<double>::infinity() : vertices_[processed_ - 1].stamp_s;
 }
 
 Status RobotFrontEnd::ProcessRecording() {

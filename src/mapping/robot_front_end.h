@@ -156,8 +156,45 @@ class RobotFrontEnd {
   // Step 1 alone: the vertices chosen (so VertexStamps() is complete), none
   // processed; ProcessUntil() does it first itself. Fails on an odometry gap.
   Status Plan();
-  // Every vertex of the recording processed.
-  bool done() const { return started_ && processed_ == vertices_.size(); }
+  // Every vertex of the recording processed (live: and EndLive() called).
+  bool done() const { return started_ && !live_open_ && processed_ == vertices_.size(); }
+
+  // Live mode (cmap-peer --live): the robot's data arrives while it runs,
+  // in stamp order. `dataset` gives the team, the robot's frames and its
+  // calibration; its recorded odometry, scans and detections are ignored.
+  // The Append calls grow the recording, ProcessUntil goes on over what it
+  // has (vertices exist only where the odometry reaches), and done() waits
+  // for EndLive(). Fails as Create, except that no scan is needed.
+  static StatusOr<std::unique_ptr<RobotFrontEnd>> CreateLive(const Dataset& dataset,
+                                                             const std::string& robot_name,
+                                                             const FrontEndOptions& options);
+  // An odometry sample (T_odom_body) later than the last. INVALID_ARGUMENT
+  // for an earlier or equal stamp or a non-finite pose; nothing is changed.
+  Status AppendOdometry(const StampedPose& sample);
+  // Whether a scan stamped `stamp_s` would become the next vertex: later
+  // than the last scan, within the odometry, and due by step 1's rule. A
+  // scan it would not take need not be kept (or written).
+  bool WantsScan(double stamp_s) const;
+  // A scan file (docs/DATASET.md: PCD in the sensor frame) later than the
+  // last and no later than the newest odometry sample (a scan the odometry
+  // does not reach yet is held back by the caller). It becomes a vertex
+  // when WantsScan says so; the file must stay readable while the front end
+  // runs. INVALID_ARGUMENT otherwise.
+  Status AppendScan(const std::string& path, double stamp_s);
+  // One of this robot's detections of another; INVALID_ARGUMENT when its
+  // observer is another robot. Checked as a recorded one when processed.
+  Status AppendDetection(const RobotDetection& detection);
+  // T_body_sensor (e.g. from tf_static), before the first scan is read;
+  // FAILED_PRECONDITION after.
+  Status SetSensorExtrinsic(const Pose3& T_body_sensor);
+  // No more data comes.
+  void EndLive() { live_open_ = false; }
+  bool live_open() const { return live_open_; }
+  // The newest odometry stamp appended (-inf before any) and the stamp of
+  // the newest processed vertex (-inf before any): how far behind the data
+  // the graph is.
+  double newest_odometry_stamp_s() const;
+  double processed_until_s() const;
 
   // The robot's subgraph: vertices at odometry, odometry constraints, loop
   // closures, and separators from the sightings of it it resolved.
@@ -218,12 +255,17 @@ class RobotFrontEnd {
 
   RobotFrontEnd(const FrontEndOptions& options, RobotDataset robot, std::map<std::string, RobotId> ids,
                 std::unique_ptr<matching::SubmapMatcher> matcher);
+  static StatusOr<std::unique_ptr<RobotFrontEnd>> CreateFor(const Dataset& dataset, const std::string& robot_name,
+                                                            const FrontEndOptions& options, bool live);
   Status SelectVertices();
+  void ExtendOdometryPath(std::size_t i);
+  bool DueForVertex(double stamp_s, double path_m, const Pose3& T_odom_body) const;
+  Status ConsiderScan(std::size_t i);
   StatusOr<double> PathAt(double stamp_s) const;
   std::optional<int> NearestVertex(double stamp_s) const;
   Matrix6d RelativeCovariance(double path_a_m, double path_b_m) const;
   void SkipDetection(const std::string& reason);
-  void WheelIncrements();
+  Increment WheelIncrement(std::size_t v) const;
   void ScanOdometryStep(std::size_t v);
   Status AddVertex(std::size_t v, const std::map<Key, Pose3>& estimate);
   Pose3 Predicted(int vertex, const std::map<Key, Pose3>& estimate) const;
@@ -244,6 +286,7 @@ class RobotFrontEnd {
   std::vector<Vertex> vertices_;
   std::vector<Increment> increments_;  // increments_[v]: vertex v-1 -> v; [0] unused
   bool started_ = false;               // vertices selected, wheel increments computed
+  bool live_open_ = false;             // live mode, and more data may come
   std::size_t processed_ = 0;          // vertices_[0, processed_) are in the subgraph
   double next_submap_m_ = 0.0;         // path at which the next submap is due
   std::vector<bool> detection_done_;   // by index into robot_.detections

@@ -236,6 +236,82 @@ TEST(RobotFrontEnd, ProcessUntilInStepsBuildsTheGraphOneCallBuilds) {
   EXPECT_EQ(whole->num_keyframes(), steps->num_keyframes());
 }
 
+// Live: the recording handed over as it would arrive (odometry, scans and
+// detections interleaved in stamp order, a scan only once the odometry
+// reaches it, only the scans the front end wants), processed whenever a
+// few seconds came in, builds the graph the offline run builds.
+TEST(RobotFrontEnd, LiveDataInStampOrderBuildsTheGraphTheRecordingBuilds) {
+  const auto whole = Processed("reu3");
+  auto created = RobotFrontEnd::CreateLive(Recording(), "reu3", TestOptions());
+  ASSERT_TRUE(created.ok()) << created.status().ToString();
+  RobotFrontEnd& live = **created;
+  const RobotDataset& robot = Robot("reu3");
+  std::size_t scan = 0, detection = 0;
+  int wanted = 0;
+  double processed_to = robot.odometry.front().stamp_s;
+  for (const StampedPose& sample : robot.odometry) {
+    ASSERT_TRUE(live.AppendOdometry(sample).ok());
+    for (; scan < robot.scan_stamps.size() && robot.scan_stamps[scan] <= sample.stamp_s; ++scan) {
+      if (!live.WantsScan(robot.scan_stamps[scan])) continue;
+      ++wanted;
+      ASSERT_TRUE(live.AppendScan(robot.scan_paths[scan], robot.scan_stamps[scan]).ok());
+    }
+    for (; detection < robot.detections.size() && robot.detections[detection].stamp_s <= sample.stamp_s; ++detection) {
+      ASSERT_TRUE(live.AppendDetection(robot.detections[detection]).ok());
+    }
+    if (sample.stamp_s - processed_to >= 3.0) {
+      ASSERT_TRUE(live.ProcessUntil(std::numeric_limits<double>::infinity(), {}).ok());
+      processed_to = sample.stamp_s;
+      EXPECT_FALSE(live.done());
+    }
+  }
+  EXPECT_LE(live.processed_until_s(), live.newest_odometry_stamp_s());
+  live.EndLive();
+  ASSERT_TRUE(live.ProcessUntil(std::numeric_limits<double>::infinity(), {}).ok());
+  EXPECT_TRUE(live.done());
+  const PoseGraph& a = whole->subgraph().inner;
+  const PoseGraph& b = live.subgraph().inner;
+  EXPECT_EQ(wanted, a.num_poses());  // every scan it wanted became a vertex
+  ASSERT_EQ(a.num_poses(), b.num_poses());
+  for (const auto& [key, pose] : a.poses()) {
+    ASSERT_TRUE(b.HasPose(key));
+    EXPECT_LT(TranslationDistance(pose, b.pose(key)), 1e-9);
+  }
+  EXPECT_EQ(a.constraints().size(), b.constraints().size());
+  EXPECT_EQ(whole->stats().loop_closures, live.stats().loop_closures);
+  EXPECT_EQ(whole->num_keyframes(), live.num_keyframes());
+  ASSERT_EQ(whole->sightings().size(), live.sightings().size());
+  for (std::size_t i = 0; i < whole->sightings().size(); ++i) {
+    EXPECT_EQ(whole->sightings()[i].observer_keyframe, live.sightings()[i].observer_keyframe);
+  }
+}
+
+TEST(RobotFrontEnd, LiveDataOutOfOrderOrBadIsRefusedAndChangesNothing) {
+  auto created = RobotFrontEnd::CreateLive(Recording(), "reu3", TestOptions());
+  ASSERT_TRUE(created.ok());
+  RobotFrontEnd& live = **created;
+  const RobotDataset& robot = Robot("reu3");
+  ASSERT_TRUE(live.AppendOdometry(robot.odometry[0]).ok());
+  ASSERT_TRUE(live.AppendOdometry(robot.odometry[1]).ok());
+  EXPECT_FALSE(live.AppendOdometry(robot.odometry[0]).ok());  // backwards
+  StampedPose nan = robot.odometry[2];
+  nan.T_world_body.translation.x() = std::nan("");
+  EXPECT_FALSE(live.AppendOdometry(nan).ok());
+  EXPECT_EQ(live.newest_odometry_stamp_s(), robot.odometry[1].stamp_s);
+  EXPECT_FALSE(live.AppendScan(robot.scan_paths[5], robot.odometry[1].stamp_s + 1.0).ok());  // past the odometry
+  EXPECT_FALSE(live.WantsScan(robot.odometry[1].stamp_s + 1.0));
+  RobotDetection other = robot.detections.front();
+  other.observer = "reu1";
+  EXPECT_FALSE(live.AppendDetection(other).ok());
+  EXPECT_TRUE(live.SetSensorExtrinsic(robot.sensor.T_body_sensor).ok());
+  ASSERT_TRUE(live.AppendScan(robot.scan_paths[0], robot.scan_stamps[0]).ok());
+  EXPECT_FALSE(live.AppendScan(robot.scan_paths[0], robot.scan_stamps[0]).ok());  // the same stamp again
+  ASSERT_TRUE(live.ProcessUntil(std::numeric_limits<double>::infinity(), {}).ok());
+  EXPECT_EQ(live.subgraph().inner.num_poses(), 1);
+  EXPECT_FALSE(live.SetSensorExtrinsic(Pose3()).ok());  // scans were read with the old one
+  EXPECT_FALSE(live.done());
+}
+
 // After a round, the estimate is in the team's frame: new vertices continue
 // from the newest estimated one by dead reckoning, not from odometry's frame.
 TEST(RobotFrontEnd, ProcessUntilContinuesFromTheEstimate) {
