@@ -14,7 +14,7 @@ namespace cmap::peers::ros2 {
 class StampOrder {
  public:
   // Ok, and remembers `stamp_s`, when it is later than the last stamp accepted on
-  // `topic` (any stamp is first on a topic); else stamp_not_increasing (the reason first,
+  // `topic` (any stamp is first on a topic); else stamp_backwards (the reason first,
   // as conversions.h's) with both stamps, and the last accepted one stays.
   Status Accept(const std::string& topic, double stamp_s);
 
