@@ -2,10 +2,15 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <optional>
 #include <utility>
+
+#include "peers/ros2/topics.h"
 
 namespace cmap::peers::ros2 {
 namespace {
@@ -256,6 +261,52 @@ Status CheckFrame(const std::string& frame, const std::string& expected, const c
                                      expected.empty() ? "any non-empty" : expected));
 }
 
+// ---- detections ----
+
+Status CheckTargetFrame(const std::string& target, const std::string& observer) {
+  if (target.empty() || !CheckRobotNamespace(target).ok()) {
+    return InvalidArgument(fmt::format(
+        "unknown_frame: detection frame_id '{}' does not name a robot (a ROS namespace)", target));
+  }
+  if (target == observer) {
+    return InvalidArgument(
+        fmt::format("unknown_frame: robot '{}' reports a detection of itself", observer));
+  }
+  return Status::Ok();
+}
+
+// The covariance as CMAP weighs it: finite, symmetric, positive definite; symmetrised so
+// later inversions do not see rounding noise as asymmetry.
+StatusOr<Matrix6d> FromRos2Covariance(const std::array<double, 36>& row_major) {
+  const Matrix6d covariance = Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(
+      row_major.data());
+  if (!covariance.allFinite()) {
+    return InvalidArgument("indefinite_covariance: a covariance value is not finite");
+  }
+  const double asymmetry = (covariance - covariance.transpose()).cwiseAbs().maxCoeff();
+  const double scale = covariance.cwiseAbs().maxCoeff();
+  if (asymmetry > 1e-9 * scale) {
+    return InvalidArgument(fmt::format(
+        "indefinite_covariance: asymmetric by {:.3g} at a largest magnitude of {:.3g}", asymmetry,
+        scale));
+  }
+  const Matrix6d symmetric = 0.5 * (covariance + covariance.transpose());
+  if (scale == 0.0 || symmetric.llt().info() != Eigen::Success) {
+    return InvalidArgument(fmt::format(
+        "indefinite_covariance: not positive definite (smallest eigenvalue {:.3g})",
+        Eigen::SelfAdjointEigenSolver<Matrix6d>(symmetric).eigenvalues()(0)));
+  }
+  return symmetric;
+}
+
+Status CheckTransformFrames(const gm::TransformStamped& transform) {
+  if (!transform.header().frame_id().empty() && !transform.child_frame_id().empty()) {
+    return Status::Ok();
+  }
+  return InvalidArgument(fmt::format("unknown_frame: transform '{}' -> '{}' names an empty frame",
+                                     transform.header().frame_id(), transform.child_frame_id()));
+}
+
 }  // namespace
 
 builtin_interfaces::msg::Time ToRos2Time(double stamp_s) {
@@ -348,6 +399,43 @@ nav_msgs::msg::Odometry ToRos2(const OdometrySample& odometry) {
   out.child_frame_id(odometry.body_frame);
   out.pose().pose(ToRos2Pose(odometry.T_odom_body));
   return out;
+}
+
+StatusOr<DetectionSample> FromRos2(const gm::PoseWithCovarianceStamped& detection,
+                                   const std::string& observer, const Ros2InputOptions& options) {
+  const StatusOr<double> stamp = FromRos2Time(detection.header().stamp());
+  if (!stamp.ok()) return stamp.status();
+  CMAP_RETURN_IF_ERROR(CheckTargetFrame(detection.header().frame_id(), observer));
+  const StatusOr<Pose3> pose =
+      FromRos2Pose(detection.pose().pose(), options.quaternion_norm_tolerance);
+  if (!pose.ok()) return pose.status();
+  const StatusOr<Matrix6d> covariance = FromRos2Covariance(detection.pose().covariance());
+  if (!covariance.ok()) return covariance.status();
+  return DetectionSample{*stamp, observer, detection.header().frame_id(), *pose, *covariance};
+}
+
+gm::PoseWithCovarianceStamped ToRos2(const DetectionSample& detection) {
+  gm::PoseWithCovarianceStamped out;
+  out.header(MakeHeader(detection.stamp_s, detection.target));
+  out.pose().pose(ToRos2Pose(detection.T_observer_target));
+  Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(out.pose().covariance().data()) =
+      detection.covariance;
+  return out;
+}
+
+StatusOr<FrameTransform> FromRos2(const gm::TransformStamped& transform,
+                                  const Ros2InputOptions& options) {
+  const StatusOr<double> stamp = FromRos2Time(transform.header().stamp());
+  if (!stamp.ok()) return stamp.status();
+  CMAP_RETURN_IF_ERROR(CheckTransformFrames(transform));
+  gm::Pose pose;  // the same checks as a pose's
+  pose.position().x(transform.transform().translation().x());
+  pose.position().y(transform.transform().translation().y());
+  pose.position().z(transform.transform().translation().z());
+  pose.orientation(transform.transform().rotation());
+  const StatusOr<Pose3> T = FromRos2Pose(pose, options.quaternion_norm_tolerance);
+  if (!T.ok()) return T.status();
+  return FrameTransform{*stamp, transform.header().frame_id(), transform.child_frame_id(), *T};
 }
 
 nav_msgs::msg::Path ToRos2(const StampedPath& path) {

@@ -11,6 +11,7 @@
 
 #include "builtin_interfaces.h"
 #include "common/status.h"
+#include "geometry_msgs.h"
 #include "nav_msgs.h"
 #include "peers/ros2/ros2_data.h"
 #include "sensor_msgs.h"
@@ -48,6 +49,27 @@ StatusOr<OdometrySample> FromRos2(const nav_msgs::msg::Odometry& odometry,
                                   const Ros2InputOptions& options);
 // Twist and covariances zero (ROS: unknown).
 nav_msgs::msg::Odometry ToRos2(const OdometrySample& odometry);
+
+// A detection by robot `observer` (the namespace of the topic it came on, which the message
+// cannot name itself): header.frame_id names the robot seen, pose is T_observer_target,
+// covariance ROS's row-major 6x6 over (x y z, rotation about x y z), CMAP's tangent order.
+// Reasons:
+//   invalid_stamp, unknown_frame (frame_id empty, not a ROS namespace (topics.h), or the
+//   observer itself), non_finite_pose, non_unit_quaternion (as for Odometry),
+//   indefinite_covariance (a value not finite, not symmetric within 1e-9 of its largest
+//   magnitude, or not positive definite; ROS's all-zero "unknown" is refused too: CMAP
+//   cannot weigh a measurement without one). Accepted covariances are made exactly
+//   symmetric.
+StatusOr<DetectionSample> FromRos2(const geometry_msgs::msg::PoseWithCovarianceStamped& detection,
+                                   const std::string& observer, const Ros2InputOptions& options);
+// header.frame_id = detection.target; the observer is the topic's namespace.
+geometry_msgs::msg::PoseWithCovarianceStamped ToRos2(const DetectionSample& detection);
+
+// One transform of a TFMessage. Reasons: invalid_stamp, unknown_frame (parent or child
+// frame empty), non_finite_pose, non_unit_quaternion (as for Odometry; accepted ones are
+// normalised).
+StatusOr<FrameTransform> FromRos2(const geometry_msgs::msg::TransformStamped& transform,
+                                  const Ros2InputOptions& options);
 
 nav_msgs::msg::Path ToRos2(const StampedPath& path);
 tf2_msgs::msg::TFMessage ToRos2(const std::vector<FrameTransform>& transforms);

@@ -42,6 +42,18 @@ struct FrameTransform {
   Pose3 T_parent_child;
 };
 
+// One robot seeing another (geometry_msgs/PoseWithCovarianceStamped on
+// rt/<observer>/detections): the target's body in the observer's body frame, at the
+// observer's stamp. As RobotDetection (io/dataset.h): covariance of the tangent
+// [translation; rotation] of T_observer_target, m^2 and rad^2, symmetric positive definite.
+struct DetectionSample {
+  double stamp_s = 0.0;
+  std::string observer;  // robot names (ROS namespaces), not frame ids
+  std::string target;
+  Pose3 T_observer_target;
+  Matrix6d covariance = Matrix6d::Identity();
+};
+
 // A trajectory to show (nav_msgs/Path): poses T_frame_body at their own stamps.
 struct StampedPath {
   double stamp_s = 0.0;

@@ -15,6 +15,7 @@ Status CheckRobotNamespace(const std::string& robot) {
 
 std::string PointsTopic(const std::string& robot) { return "rt/" + robot + "/points"; }
 std::string OdomTopic(const std::string& robot) { return "rt/" + robot + "/odom"; }
+std::string DetectionsTopic(const std::string& robot) { return "rt/" + robot + "/detections"; }
 std::string PathTopic(const std::string& robot) { return "rt/" + robot + "/path"; }
 
 }  // namespace cmap::peers::ros2

@@ -27,6 +27,9 @@ inline constexpr Ros2TopicQos kSensorQos{false, 5};
 inline constexpr Ros2TopicQos kTfStaticQos{true, 1};
 // rt/tf as tf2's broadcasters publish it: reliable, volatile, keep-last 100.
 inline constexpr Ros2TopicQos kTfQos{false, 100};
+// Detections: the sensor topics' QoS, deeper, since a robot may see several others at once
+// and a detection lost is a loop closure lost.
+inline constexpr Ros2TopicQos kDetectionQos{false, 50};
 
 inline constexpr const char* kTfTopic = "rt/tf";
 inline constexpr const char* kTfStaticTopic = "rt/tf_static";
@@ -36,6 +39,9 @@ Status CheckRobotNamespace(const std::string& robot);
 // rt/<robot>/points (sensor_msgs/PointCloud2) and rt/<robot>/odom (nav_msgs/Odometry).
 std::string PointsTopic(const std::string& robot);
 std::string OdomTopic(const std::string& robot);
+// rt/<robot>/detections (geometry_msgs/PoseWithCovarianceStamped): other robots that
+// <robot> saw, header.frame_id naming the robot seen.
+std::string DetectionsTopic(const std::string& robot);
 // rt/<robot>/path (nav_msgs/Path): a peer's optimised trajectory in the map frame.
 std::string PathTopic(const std::string& robot);
 

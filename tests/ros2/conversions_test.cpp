@@ -1,7 +1,8 @@
 // peers/ros2/conversions: ROS 2 messages <-> CMAP's plain types. Clouds of every layout CMAP
 // claims to read (float32 or float64 coordinates at any offsets, packed rgb as float32 or
-// uint32, intensity of any numeric type, organised rows with padding), NaN points, and every
-// named reason a malformed message is refused with.
+// uint32, intensity of any numeric type, organised rows with padding), NaN points,
+// odometry, detections and transforms, and every named reason a malformed message is
+// refused with.
 #include "peers/ros2/conversions.h"
 
 #include <gmock/gmock.h>
@@ -230,6 +231,125 @@ TEST(Ros2OdometryIn, RefusesNaNNonUnitQuaternionsUnknownFramesAndBadStamps) {
               ::testing::AllOf(StartsWith("unknown_frame: "), HasSubstr("child_frame_id")));
   auto bad_stamp = OdometryMsg(0.5);
   bad_stamp.header().stamp().nanosec(2000000000u);
+  EXPECT_THAT(reason(bad_stamp), StartsWith("invalid_stamp: "));
+}
+
+// A detection by reu1 of reu2: a covariance with a distinct variance per axis and
+// translation-rotation coupling, so a transposed or reordered block would not read back.
+DetectionSample Detection() {
+  Matrix6d covariance = Matrix6d::Zero();
+  covariance.diagonal() << 0.01, 0.02, 0.03, 0.004, 0.005, 0.006;
+  covariance(0, 5) = covariance(5, 0) = 0.001;
+  covariance(1, 3) = covariance(3, 1) = -0.0005;
+  return {1700000000.5, "reu1", "reu2",
+          Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized())),
+                Eigen::Vector3d(5, -1, 0.2)),
+          covariance};
+}
+
+TEST(Ros2DetectionOut, NamesTheTargetAndWritesTheCovarianceRowMajorInRosOrder) {
+  const DetectionSample plain = Detection();
+  const geometry_msgs::msg::PoseWithCovarianceStamped msg = ToRos2(plain);
+  EXPECT_EQ(msg.header().frame_id(), "reu2");
+  EXPECT_EQ(msg.header().stamp().sec(), 1700000000);
+  EXPECT_EQ(msg.header().stamp().nanosec(), 500000000u);
+  EXPECT_EQ(msg.pose().pose().position().x(), 5.0);
+  EXPECT_EQ(msg.pose().pose().orientation().w(), plain.T_observer_target.rotation.w());
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(msg.pose().covariance()[7 * i], plain.covariance(i, i));
+  EXPECT_EQ(msg.pose().covariance()[0 * 6 + 5], 0.001);  // x with rotation about z
+  EXPECT_EQ(msg.pose().covariance()[1 * 6 + 3], -0.0005);
+}
+
+TEST(Ros2DetectionIn, RoundTripsWithTheObserverFromTheTopic) {
+  const DetectionSample plain = Detection();
+  const auto back = FromRos2(ToRos2(plain), "reu1", {});
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_NEAR(back->stamp_s, plain.stamp_s, 1e-9);
+  EXPECT_EQ(back->observer, "reu1");
+  EXPECT_EQ(back->target, "reu2");
+  EXPECT_EQ(back->T_observer_target.translation, plain.T_observer_target.translation);
+  EXPECT_NEAR(back->T_observer_target.rotation.angularDistance(plain.T_observer_target.rotation),
+              0.0, 1e-12);
+  EXPECT_EQ(back->covariance, plain.covariance);
+}
+
+TEST(Ros2DetectionIn, SymmetrisesACovarianceAsymmetricOnlyByRounding) {
+  auto msg = ToRos2(Detection());
+  msg.pose().covariance()[1] = 1e-13;  // (0, 1); (1, 0) stays 0
+  const auto detection = FromRos2(msg, "reu1", {});
+  ASSERT_TRUE(detection.ok()) << detection.status().ToString();
+  EXPECT_EQ(detection->covariance(0, 1), detection->covariance(1, 0));
+}
+
+// Each malformed detection is refused with its reason's name first.
+struct BadDetection {
+  const char* reason;
+  void (*spoil)(geometry_msgs::msg::PoseWithCovarianceStamped*);
+};
+
+class Ros2DetectionRejects : public ::testing::TestWithParam<BadDetection> {};
+
+TEST_P(Ros2DetectionRejects, WithTheNamedReason) {
+  auto msg = ToRos2(Detection());
+  GetParam().spoil(&msg);
+  const auto detection = FromRos2(msg, "reu1", {});
+  ASSERT_FALSE(detection.ok());
+  EXPECT_THAT(detection.status().message(), StartsWith(std::string(GetParam().reason) + ": "));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EveryReason, Ros2DetectionRejects,
+    ::testing::Values(
+        BadDetection{"invalid_stamp", [](auto* m) { m->header().stamp().nanosec(1000000000u); }},
+        BadDetection{"unknown_frame", [](auto* m) { m->header().frame_id(""); }},
+        BadDetection{"unknown_frame", [](auto* m) { m->header().frame_id("reu2/base_link"); }},
+        BadDetection{"unknown_frame", [](auto* m) { m->header().frame_id("2reu"); }},
+        BadDetection{"unknown_frame", [](auto* m) { m->header().frame_id("reu1"); }},  // itself
+        BadDetection{"non_finite_pose", [](auto* m) { m->pose().pose().position().z(NAN); }},
+        BadDetection{"non_finite_pose",
+                     [](auto* m) { m->pose().pose().orientation().x(INFINITY); }},
+        BadDetection{"non_unit_quaternion", [](auto* m) { m->pose().pose().orientation().w(3.0); }},
+        BadDetection{"indefinite_covariance", [](auto* m) { m->pose().covariance()[14] = NAN; }},
+        BadDetection{"indefinite_covariance",
+                     [](auto* m) { m->pose().covariance()[6 * 2 + 4] = 0.001; }},  // asymmetric
+        BadDetection{"indefinite_covariance", [](auto* m) { m->pose().covariance()[7 * 3] = -1; }},
+        BadDetection{"indefinite_covariance",
+                     [](auto* m) {
+                       // Symmetric, every variance positive, yet x and y correlated beyond 1:
+                       // an eigenvalue below zero.
+                       m->pose().covariance()[1] = m->pose().covariance()[6] = 0.5;
+                     }},
+        BadDetection{"indefinite_covariance", [](auto* m) { m->pose().covariance().fill(0.0); }}),
+    [](const ::testing::TestParamInfo<BadDetection>& info) {
+      return std::string(info.param.reason) + "_" + std::to_string(info.index);
+    });
+
+TEST(Ros2TransformIn, ReadsAndChecksOneTransformOfATfMessage) {
+  const Pose3 T(Eigen::Quaterniond(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY())), {0.3, 0, 1});
+  auto msg = ToRos2({FrameTransform{4.0, "reu1/base_link", "reu1/lidar", T}}).transforms()[0];
+  const auto transform = FromRos2(msg, Ros2InputOptions{});
+  ASSERT_TRUE(transform.ok()) << transform.status().ToString();
+  EXPECT_EQ(transform->parent_frame, "reu1/base_link");
+  EXPECT_EQ(transform->child_frame, "reu1/lidar");
+  EXPECT_DOUBLE_EQ(transform->stamp_s, 4.0);
+  EXPECT_EQ(transform->T_parent_child.translation, T.translation);
+  EXPECT_NEAR(transform->T_parent_child.rotation.angularDistance(T.rotation), 0.0, 1e-12);
+
+  auto reason = [](const geometry_msgs::msg::TransformStamped& m) {
+    const auto t = FromRos2(m, Ros2InputOptions{});
+    return t.ok() ? std::string("accepted") : t.status().message();
+  };
+  auto no_child = msg;
+  no_child.child_frame_id("");
+  EXPECT_THAT(reason(no_child), StartsWith("unknown_frame: "));
+  auto nan = msg;
+  nan.transform().translation().y(NAN);
+  EXPECT_THAT(reason(nan), StartsWith("non_finite_pose: "));
+  auto long_q = msg;
+  long_q.transform().rotation().w(2.0);
+  EXPECT_THAT(reason(long_q), StartsWith("non_unit_quaternion: "));
+  auto bad_stamp = msg;
+  bad_stamp.header().stamp().nanosec(1500000000u);
   EXPECT_THAT(reason(bad_stamp), StartsWith("invalid_stamp: "));
 }
 
