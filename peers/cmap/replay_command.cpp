@@ -53,9 +53,10 @@ int RunReplay(const ReplayArgs& args) {
     return 1;
   }
   std::cout << fmt::format(
-      "{} {}: {} clouds ({} non-finite points left out), {} odometry samples in {:.2f} s{}\n",
+      "{} {}: {} clouds ({} non-finite points left out), {} odometry samples, {} detections in "
+      "{:.2f} s{}\n",
       summary->stopped ? "stopped replaying" : "replayed", o.robot, summary->clouds,
-      summary->non_finite_points, summary->odometry, summary->wall_s,
+      summary->non_finite_points, summary->odometry, summary->detections, summary->wall_s,
       o.wait_for_subscribers_s > 0 && !summary->subscribers_matched
           ? " (no subscriber had matched when it started)"
           : "");

@@ -13,22 +13,29 @@
 namespace cmap::peers::ros2 {
 namespace {
 
-// One message to publish: odometry sample `index`, or scan `index`.
+// One message to publish: odometry sample, detection or scan `index`. At one stamp, in
+// this order: a reader then has the pose a scan or detection is taken at.
+enum class EventKind { kOdometry, kDetection, kScan };
 struct Event {
   double stamp_s;
-  bool is_scan;
+  EventKind kind;
   std::size_t index;
 };
 
 std::vector<Event> EventsInStampOrder(const RobotDataset& robot) {
   std::vector<Event> events;
-  events.reserve(robot.odometry.size() + robot.scan_stamps.size());
+  events.reserve(robot.odometry.size() + robot.scan_stamps.size() + robot.detections.size());
   for (std::size_t i = 0; i < robot.odometry.size(); ++i)
-    events.push_back({robot.odometry[i].stamp_s, false, i});
+    events.push_back({robot.odometry[i].stamp_s, EventKind::kOdometry, i});
   for (std::size_t i = 0; i < robot.scan_stamps.size(); ++i)
-    events.push_back({robot.scan_stamps[i], true, i});
+    events.push_back({robot.scan_stamps[i], EventKind::kScan, i});
+  // A robot publishes what it saw, never another's observations.
+  for (std::size_t i = 0; i < robot.detections.size(); ++i) {
+    if (robot.detections[i].observer != robot.name) continue;
+    events.push_back({robot.detections[i].stamp_s, EventKind::kDetection, i});
+  }
   std::stable_sort(events.begin(), events.end(), [](const Event& a, const Event& b) {
-    return a.stamp_s < b.stamp_s || (a.stamp_s == b.stamp_s && !a.is_scan && b.is_scan);
+    return a.stamp_s < b.stamp_s || (a.stamp_s == b.stamp_s && a.kind < b.kind);
   });
   return events;
 }
@@ -73,10 +80,15 @@ ScanCloud FinitePoints(ScanCloud scan, std::int64_t* dropped) {
 
 Status PublishEvent(const RobotDataset& robot, const Event& event, RobotPublisher& publisher,
                     ReplaySummary* summary) {
-  if (!event.is_scan) {
+  if (event.kind == EventKind::kOdometry) {
     const StampedPose& pose = robot.odometry[event.index];
     return publisher.PublishOdometry(
         {pose.stamp_s, robot.odom_frame, robot.body_frame, pose.T_world_body});
+  }
+  if (event.kind == EventKind::kDetection) {
+    const RobotDetection& d = robot.detections[event.index];
+    return publisher.PublishDetection(
+        {d.stamp_s, d.observer, d.target, d.T_observer_target, d.covariance});
   }
   StatusOr<ScanCloud> scan = ReadScan(robot.scan_paths[event.index]);
   if (!scan.ok()) return scan.status();
@@ -121,6 +133,7 @@ StatusOr<ReplaySummary> Replay(const Dataset& dataset, const ReplayOptions& opti
   (*publisher)->Flush(options.flush_s);
   summary.clouds = (*publisher)->stats().clouds;
   summary.odometry = (*publisher)->stats().odometry;
+  summary.detections = (*publisher)->stats().detections;
   summary.wall_s = SteadySeconds() - start_wall_s;
   return summary;
 }

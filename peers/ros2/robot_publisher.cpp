@@ -1,5 +1,6 @@
 #include "peers/ros2/robot_publisher.h"
 
+#include "geometry_msgsPubSubTypes.h"
 #include "nav_msgsPubSubTypes.h"
 #include "peers/ros2/conversions.h"
 #include "peers/ros2/ros2_participant.h"
@@ -14,6 +15,7 @@ struct RobotPublisher::Impl {
   std::unique_ptr<Ros2Participant> participant;
   dds::DataWriter* points = nullptr;
   dds::DataWriter* odom = nullptr;
+  dds::DataWriter* detections = nullptr;
   dds::DataWriter* tf_static = nullptr;
 
   Status Open(const std::string& robot, const Ros2DdsOptions& options) {
@@ -24,13 +26,16 @@ struct RobotPublisher::Impl {
                                                                                 kSensorQos);
     auto o =
         participant->CreateWriter<nav_msgs::msg::OdometryPubSubType>(OdomTopic(robot), kSensorQos);
+    auto d = participant->CreateWriter<geometry_msgs::msg::PoseWithCovarianceStampedPubSubType>(
+        DetectionsTopic(robot), kDetectionQos);
     auto t =
         participant->CreateWriter<tf2_msgs::msg::TFMessagePubSubType>(kTfStaticTopic, kTfStaticQos);
-    for (const auto* w : {&p, &o, &t}) {
+    for (const auto* w : {&p, &o, &d, &t}) {
       if (!w->ok()) return w->status();
     }
     points = *p;
     odom = *o;
+    detections = *d;
     tf_static = *t;
     return Status::Ok();
   }
@@ -61,6 +66,13 @@ Status RobotPublisher::PublishOdometry(const OdometrySample& odometry) {
   return Status::Ok();
 }
 
+Status RobotPublisher::PublishDetection(const DetectionSample& detection) {
+  geometry_msgs::msg::PoseWithCovarianceStamped msg = ToRos2(detection);
+  if (!impl_->detections->write(&msg)) return Internal("the detections writer refused a sample");
+  ++stats_.detections;
+  return Status::Ok();
+}
+
 Status RobotPublisher::PublishStaticTransforms(const std::vector<FrameTransform>& transforms) {
   tf2_msgs::msg::TFMessage msg = ToRos2(transforms);
   if (!impl_->tf_static->write(&msg)) return Internal("the tf_static writer refused a message");
@@ -72,8 +84,12 @@ bool RobotPublisher::WaitForSubscribers(int readers, double timeout_s) {
   return WaitForReaders({impl_->points, impl_->odom}, readers, timeout_s);
 }
 
+bool RobotPublisher::WaitForDetectionSubscribers(int readers, double timeout_s) {
+  return WaitForReaders({impl_->detections}, readers, timeout_s);
+}
+
 bool RobotPublisher::Flush(double timeout_s) {
-  return WaitForAcknowledgments({impl_->points, impl_->odom, impl_->tf_static}, timeout_s);
+  return WaitForAcknowledgments({impl_->points, impl_->odom, impl_->detections, impl_->tf_static}, timeout_s);
 }
 
 }  // namespace cmap::peers::ros2

@@ -1,7 +1,8 @@
 // RobotPublisher: one robot's sensor topics written as ROS 2 would (docs/ROS2.md):
 // rt/<robot>/points (sensor_msgs/PointCloud2), rt/<robot>/odom (nav_msgs/Odometry), both
-// reliable, volatile, keep-last 5 (rviz2's defaults), and rt/tf_static
-// (tf2_msgs/TFMessage, transient local). What `cmap replay` publishes a recording with;
+// reliable, volatile, keep-last 5 (rviz2's defaults), rt/<robot>/detections
+// (geometry_msgs/PoseWithCovarianceStamped, reliable, volatile, keep-last 50) and
+// rt/tf_static (tf2_msgs/TFMessage, transient local). What `cmap replay` publishes a recording with;
 // any ROS 2 node (rviz2, ros2 topic echo) on the same DDS domain receives it.
 //
 // Owns its DDS participant (named "cmap-replay/<robot>"). Writes are asynchronous (large
@@ -23,6 +24,7 @@ namespace cmap::peers::ros2 {
 struct RobotPublisherStats {
   std::int64_t clouds = 0;
   std::int64_t odometry = 0;
+  std::int64_t detections = 0;
   std::int64_t transforms = 0;
 };
 
@@ -39,11 +41,16 @@ class RobotPublisher {
   // Each fails (INTERNAL) only when Fast DDS refuses the write.
   Status PublishCloud(const StampedCloud& cloud);
   Status PublishOdometry(const OdometrySample& odometry);
+  // detection.observer is not on the wire: the topic's namespace (this robot) says it.
+  Status PublishDetection(const DetectionSample& detection);
   Status PublishStaticTransforms(const std::vector<FrameTransform>& transforms);
 
   // Waits up to `timeout_s` until the points and the odometry topic each have at least
-  // `readers` matched readers; false on timeout.
+  // `readers` matched readers; false on timeout. Not the detections topic: a recording
+  // without detections still plays to a reader that does not take them.
   bool WaitForSubscribers(int readers, double timeout_s);
+  // Likewise for the detections topic, for a caller that must not lose the first detection.
+  bool WaitForDetectionSubscribers(int readers, double timeout_s);
   // Waits up to `timeout_s` until matched readers acknowledged every sample; false on timeout.
   bool Flush(double timeout_s);
 
