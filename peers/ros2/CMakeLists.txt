@@ -35,6 +35,7 @@ target_link_libraries(cmap_ros2_idl PUBLIC fastrtps fastcdr)
 # The adapters: ROS 2 messages <-> CMAP's plain types (conversions.h, internal) and the
 # publishers of a robot's topics.
 cmap_library(cmap_ros2
-  SOURCES conversions.cpp ros2_qos.cpp ros2_participant.cpp robot_publisher.cpp peer_publisher.cpp topics.cpp replay.cpp stamp_order.cpp
+  SOURCES conversions.cpp ros2_qos.cpp ros2_participant.cpp robot_publisher.cpp
+          robot_subscriber.cpp peer_publisher.cpp topics.cpp replay.cpp stamp_order.cpp
   DEPS cmap_dataset cmap_io cmap_geometry cmap_common
   PRIVATE_DEPS cmap_ros2_idl fmt::fmt)

@@ -33,6 +33,8 @@ StatusOr<std::unique_ptr<Ros2Participant>> Ros2Participant::Create(const std::st
     return Internal("cannot join DDS domain " + std::to_string(options.domain_id));
   p->publisher_ = p->participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   if (!p->publisher_) return Internal("cannot create a DDS publisher");
+  p->subscriber_ = p->participant_->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (!p->subscriber_) return Internal("cannot create a DDS subscriber");
   return p;
 }
 
@@ -42,18 +44,41 @@ Ros2Participant::~Ros2Participant() {
   dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
 
-StatusOr<dds::DataWriter*> Ros2Participant::CreateWriter(dds::TypeSupport type,
-                                                         const std::string& topic_name,
-                                                         const Ros2TopicQos& qos) {
-  if (type.register_type(participant_) != ReturnCode::RETCODE_OK) {
+StatusOr<dds::Topic*> Ros2Participant::FindOrCreateTopic(dds::TypeSupport type,
+                                                         const std::string& topic_name) {
+  // Registered once per participant: a second TypeSupport of one name may be refused.
+  if (participant_->find_type(type.get_type_name()).empty() &&
+      type.register_type(participant_) != ReturnCode::RETCODE_OK) {
     return Internal("cannot register the type of " + topic_name);
+  }
+  if (dds::TopicDescription* existing = participant_->lookup_topicdescription(topic_name)) {
+    if (auto* topic = dynamic_cast<dds::Topic*>(existing)) return topic;
   }
   dds::Topic* topic =
       participant_->create_topic(topic_name, type.get_type_name(), dds::TOPIC_QOS_DEFAULT);
   if (!topic) return Internal("cannot create topic " + topic_name);
-  dds::DataWriter* writer = publisher_->create_datawriter(topic, MakeRos2WriterQos(qos));
+  return topic;
+}
+
+StatusOr<dds::DataWriter*> Ros2Participant::CreateWriter(dds::TypeSupport type,
+                                                         const std::string& topic_name,
+                                                         const Ros2TopicQos& qos) {
+  const StatusOr<dds::Topic*> topic = FindOrCreateTopic(type, topic_name);
+  if (!topic.ok()) return topic.status();
+  dds::DataWriter* writer = publisher_->create_datawriter(*topic, MakeRos2WriterQos(qos));
   if (!writer) return Internal("cannot create the writer of " + topic_name);
   return writer;
+}
+
+StatusOr<dds::DataReader*> Ros2Participant::CreateReader(dds::TypeSupport type,
+                                                         const std::string& topic_name,
+                                                         const Ros2TopicQos& qos,
+                                                         dds::DataReaderListener* listener) {
+  const StatusOr<dds::Topic*> topic = FindOrCreateTopic(type, topic_name);
+  if (!topic.ok()) return topic.status();
+  dds::DataReader* reader = subscriber_->create_datareader(*topic, MakeRos2ReaderQos(qos), listener);
+  if (!reader) return Internal("cannot create the reader of " + topic_name);
+  return reader;
 }
 
 bool WaitForReaders(std::initializer_list<dds::DataWriter*> writers, int readers,
@@ -65,6 +90,21 @@ bool WaitForReaders(std::initializer_list<dds::DataWriter*> writers, int readers
       dds::PublicationMatchedStatus status;
       writer->get_publication_matched_status(status);
       all = all && status.current_count >= readers;
+    }
+    if (all) return true;
+    if (std::chrono::steady_clock::now() >= end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+bool WaitForWriters(std::initializer_list<dds::DataReader*> readers, double timeout_s) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (true) {
+    bool all = true;
+    for (dds::DataReader* reader : readers) {
+      dds::SubscriptionMatchedStatus status;
+      reader->get_subscription_matched_status(status);
+      all = all && status.current_count >= 1;
     }
     if (all) return true;
     if (std::chrono::steady_clock::now() >= end) return false;

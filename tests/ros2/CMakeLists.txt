@@ -4,6 +4,8 @@ cmap_test(ros2_wire_test wire_test.cpp DEPS cmap_ros2_idl nlohmann_json::nlohman
 target_sources(ros2_wire_test PRIVATE wire_samples.cpp)
 cmap_test(ros2_conversions_test conversions_test.cpp DEPS cmap_ros2 cmap_ros2_idl)
 cmap_test(ros2_stamp_order_test stamp_order_test.cpp DEPS cmap_ros2)
+# In-process publishers and subscribers on DDS domains 210..214 (loopback only).
+cmap_test(ros2_robot_subscriber_test robot_subscriber_test.cpp DEPS cmap_ros2 cmap_ros2_idl)
 # Multi-process: runs build/bin/cmap replay on DDS domains 171 and 174 (loopback only).
 cmap_test(ros2_replay_test replay_test.cpp DEPS cmap_ros2_idl cmap_dataset cmap_swarm cmap_simulation)
 add_dependencies(ros2_replay_test cmap)
