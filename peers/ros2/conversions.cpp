@@ -278,23 +278,23 @@ Status CheckTargetFrame(const std::string& target, const std::string& observer) 
 // The covariance as CMAP weighs it: finite, symmetric, positive definite; symmetrised so
 // later inversions do not see rounding noise as asymmetry.
 StatusOr<Matrix6d> FromRos2Covariance(const std::array<double, 36>& row_major) {
-  const Matrix6d covariance = Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(
-      row_major.data());
+  const Matrix6d covariance =
+      Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(row_major.data());
   if (!covariance.allFinite()) {
     return InvalidArgument("indefinite_covariance: a covariance value is not finite");
   }
   const double asymmetry = (covariance - covariance.transpose()).cwiseAbs().maxCoeff();
   const double scale = covariance.cwiseAbs().maxCoeff();
   if (asymmetry > 1e-9 * scale) {
-    return InvalidArgument(fmt::format(
-        "indefinite_covariance: asymmetric by {:.3g} at a largest magnitude of {:.3g}", asymmetry,
-        scale));
+    return InvalidArgument(
+        fmt::format("indefinite_covariance: asymmetric by {:.3g} at a largest magnitude of {:.3g}",
+                    asymmetry, scale));
   }
   const Matrix6d symmetric = 0.5 * (covariance + covariance.transpose());
   if (scale == 0.0 || symmetric.llt().info() != Eigen::Success) {
-    return InvalidArgument(fmt::format(
-        "indefinite_covariance: not positive definite (smallest eigenvalue {:.3g})",
-        Eigen::SelfAdjointEigenSolver<Matrix6d>(symmetric).eigenvalues()(0)));
+    return InvalidArgument(
+        fmt::format("indefinite_covariance: not positive definite (smallest eigenvalue {:.3g})",
+                    Eigen::SelfAdjointEigenSolver<Matrix6d>(symmetric).eigenvalues()(0)));
   }
   return symmetric;
 }

@@ -89,7 +89,8 @@ bool RobotPublisher::WaitForDetectionSubscribers(int readers, double timeout_s) 
 }
 
 bool RobotPublisher::Flush(double timeout_s) {
-  return WaitForAcknowledgments({impl_->points, impl_->odom, impl_->detections, impl_->tf_static}, timeout_s);
+  return WaitForAcknowledgments({impl_->points, impl_->odom, impl_->detections, impl_->tf_static},
+                                timeout_s);
 }
 
 }  // namespace cmap::peers::ros2

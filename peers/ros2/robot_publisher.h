@@ -2,8 +2,8 @@
 // rt/<robot>/points (sensor_msgs/PointCloud2), rt/<robot>/odom (nav_msgs/Odometry), both
 // reliable, volatile, keep-last 5 (rviz2's defaults), rt/<robot>/detections
 // (geometry_msgs/PoseWithCovarianceStamped, reliable, volatile, keep-last 50) and
-// rt/tf_static (tf2_msgs/TFMessage, transient local). What `cmap replay` publishes a recording with;
-// any ROS 2 node (rviz2, ros2 topic echo) on the same DDS domain receives it.
+// rt/tf_static (tf2_msgs/TFMessage, transient local). What `cmap replay` publishes a recording
+// with; any ROS 2 node (rviz2, ros2 topic echo) on the same DDS domain receives it.
 //
 // Owns its DDS participant (named "cmap-replay/<robot>"). Writes are asynchronous (large
 // clouds are fragmented off the caller's thread); Flush() waits until readers have them.

@@ -67,7 +67,8 @@ std::int64_t PushBounded(T value, int bound, std::deque<T>* queue) {
 
 template <typename T>
 std::vector<T> TakeAll(std::deque<T>* queue) {
-  std::vector<T> out(std::make_move_iterator(queue->begin()), std::make_move_iterator(queue->end()));
+  std::vector<T> out(std::make_move_iterator(queue->begin()),
+                     std::make_move_iterator(queue->end()));
   queue->clear();
   return out;
 }
@@ -106,6 +107,7 @@ struct RobotSubscriber::Impl {
   // Counts a refused message; inbox_mutex held.
   void Reject(const char* kind, const Status& why) {
     ++inbox.stats.rejected[std::string(kind) + "/" + ReasonOf(why.message())];
+    inbox.stats.first_rejection.try_emplace(kind, why.message());
   }
   Status Open();
 

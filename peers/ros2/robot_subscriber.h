@@ -68,6 +68,9 @@ struct RobotSubscriberStats {
   // reason a FromRos2 reason or stamp_backwards: "points/data_length_mismatch",
   // "odom/stamp_backwards", "detections/indefinite_covariance", ...
   std::map<std::string, std::int64_t> rejected;
+  // By kind: the whole message of its first refusal ("unknown_frame: PointCloud2 in frame
+  // 'velodyne', expected 'reu1/lidar'"), for one log line; the counts say how often.
+  std::map<std::string, std::string> first_rejection;
   // The newest accepted stamps, -inf before the first.
   double newest_cloud_stamp_s = -std::numeric_limits<double>::infinity();
   double newest_odometry_stamp_s = -std::numeric_limits<double>::infinity();

@@ -76,7 +76,8 @@ StatusOr<dds::DataReader*> Ros2Participant::CreateReader(dds::TypeSupport type,
                                                          dds::DataReaderListener* listener) {
   const StatusOr<dds::Topic*> topic = FindOrCreateTopic(type, topic_name);
   if (!topic.ok()) return topic.status();
-  dds::DataReader* reader = subscriber_->create_datareader(*topic, MakeRos2ReaderQos(qos), listener);
+  dds::DataReader* reader =
+      subscriber_->create_datareader(*topic, MakeRos2ReaderQos(qos), listener);
   if (!reader) return Internal("cannot create the reader of " + topic_name);
   return reader;
 }

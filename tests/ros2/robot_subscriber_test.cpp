@@ -129,14 +129,14 @@ TEST(RobotSubscriber, ReceivesEveryCloudOdometrySampleDetectionAndTheExtrinsic) 
   std::vector<StampedCloud> got_clouds;
   std::vector<OdometrySample> got_odometry;
   std::vector<DetectionSample> got_detections;
-  EXPECT_TRUE(Eventually([&] {
+  const auto all_arrived = [&] {
     for (auto& c : sub.TakeClouds()) got_clouds.push_back(std::move(c));
     for (auto& o : sub.TakeOdometry()) got_odometry.push_back(o);
     for (auto& d : sub.TakeDetections()) got_detections.push_back(d);
     return got_clouds.size() == clouds.size() && got_odometry.size() == odometry.size() &&
            got_detections.size() == detections.size() && sub.SensorExtrinsic().has_value();
-  })) << got_clouds.size() << " clouds, " << got_odometry.size() << " odometry, "
-      << got_detections.size() << " detections";
+  };
+  EXPECT_TRUE(Eventually(all_arrived));
 
   ASSERT_EQ(got_clouds.size(), clouds.size());
   for (std::size_t i = 0; i < clouds.size(); ++i) {
@@ -183,10 +183,10 @@ struct RawWriter {
     auto created = Ros2Participant::Create("raw", Loopback(domain));
     EXPECT_TRUE(created.ok()) << created.status().ToString();
     participant = std::move(*created);
-    points = *participant->CreateWriter<sensor_msgs::msg::PointCloud2PubSubType>(
-        PointsTopic("rov"), kSensorQos);
-    odom = *participant->CreateWriter<nav_msgs::msg::OdometryPubSubType>(OdomTopic("rov"),
-                                                                        kSensorQos);
+    points = *participant->CreateWriter<sensor_msgs::msg::PointCloud2PubSubType>(PointsTopic("rov"),
+                                                                                 kSensorQos);
+    odom =
+        *participant->CreateWriter<nav_msgs::msg::OdometryPubSubType>(OdomTopic("rov"), kSensorQos);
     detections =
         *participant->CreateWriter<geometry_msgs::msg::PoseWithCovarianceStampedPubSubType>(
             DetectionsTopic("rov"), kDetectionQos);
@@ -235,10 +235,12 @@ TEST(RobotSubscriber, CountsEachMalformedMessageByReasonAndKeepsTheGoodOnesAfter
     return s.clouds == 1 && s.odometry == 2 && s.detections == 1 && s.rejected.size() == 4;
   }));
   const RobotSubscriberStats stats = sub.stats();
-  EXPECT_THAT(stats.rejected, ElementsAre(Pair("detections/indefinite_covariance", 1),
-                                          Pair("odom/non_finite_pose", 1),
-                                          Pair("odom/stamp_backwards", 2),
-                                          Pair("points/data_length_mismatch", 1)));
+  EXPECT_THAT(
+      stats.rejected,
+      ElementsAre(Pair("detections/indefinite_covariance", 1), Pair("odom/non_finite_pose", 1),
+                  Pair("odom/stamp_backwards", 2), Pair("points/data_length_mismatch", 1)));
+  EXPECT_THAT(stats.first_rejection.at("odom"), ::testing::StartsWith("non_finite_pose: "));
+  EXPECT_THAT(stats.first_rejection.at("points"), ::testing::HasSubstr("row_step"));
   const auto clouds = sub.TakeClouds();
   ASSERT_EQ(clouds.size(), 1u);
   EXPECT_EQ(clouds[0].stamp_s, 2.0);

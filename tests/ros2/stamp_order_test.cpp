@@ -18,8 +18,7 @@ TEST(StampOrder, AcceptsIncreasingStampsPerTopicAndRefusesTheRest) {
   EXPECT_TRUE(order.Accept("rt/a/odom", 5.0).ok());  // another topic has its own order
   EXPECT_THAT(order.Accept("rt/a/points", 10.05).message(), StartsWith("stamp_backwards: "));
   EXPECT_THAT(order.Accept("rt/a/points", 10.1).message(), StartsWith("stamp_backwards: "));
-  EXPECT_THAT(order.Accept("rt/a/points", std::nan("")).message(),
-              StartsWith("stamp_backwards: "));
+  EXPECT_THAT(order.Accept("rt/a/points", std::nan("")).message(), StartsWith("stamp_backwards: "));
   // A refused stamp is not remembered: the next one is judged against 10.1.
   EXPECT_TRUE(order.Accept("rt/a/points", 10.2).ok());
 }
