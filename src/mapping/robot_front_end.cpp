@@ -270,13 +270,14 @@ std::map<Key, double> RobotFrontEnd::VertexStamps() const {
 }
 
 // The wheel increment from vertex v-1 to v, with a noise that grows with
-// the distance driven (none for the first vertex).
+// the distance driven (none for the first vertex). From the recorded poses:
+// live, vertex v-1 may already be on the fused chain of step 1b.
 RobotFrontEnd::Increment RobotFrontEnd::WheelIncrement(std::size_t v) const {
   if (v == 0) return Increment{};
   const Vertex& a = vertices_[v - 1];
   const Vertex& b = vertices_[v];
   const double d = b.path_m - a.path_m;
-  return {a.T_odom_body.Inverse() * b.T_odom_body,
+  return {a.T_odom_body_wheel.Inverse() * b.T_odom_body_wheel,
           DiagonalInformation(std::max(options_.odometry_min_translation_sigma_m, options_.odometry_translation_sigma_per_m * d),
                               std::max(options_.odometry_min_rotation_sigma_rad, options_.odometry_rotation_sigma_per_m * d))};
 }
@@ -644,6 +645,11 @@ double RobotFrontEnd::newest_odometry_stamp_s() const {
 
 double RobotFrontEnd::processed_until_s() const {
   return processed_ == 0 ? -std::numeric_limits<double>::infinity() : vertices_[processed_ - 1].stamp_s;
+}
+
+std::optional<double> RobotFrontEnd::NextVertexStamp() const {
+  if (processed_ >= vertices_.size()) return std::nullopt;
+  return vertices_[processed_].stamp_s;
 }
 
 Status RobotFrontEnd::ProcessRecording() {

@@ -195,6 +195,9 @@ class RobotFrontEnd {
   // the graph is.
   double newest_odometry_stamp_s() const;
   double processed_until_s() const;
+  // The stamp of the first vertex chosen but not processed yet, if any:
+  // ProcessUntil(*NextVertexStamp()) processes exactly one.
+  std::optional<double> NextVertexStamp() const;
 
   // The robot's subgraph: vertices at odometry, odometry constraints, loop
   // closures, and separators from the sightings of it it resolved.

@@ -240,12 +240,13 @@ TEST(RobotFrontEnd, ProcessUntilInStepsBuildsTheGraphOneCallBuilds) {
 // detections interleaved in stamp order, a scan only once the odometry
 // reaches it, only the scans the front end wants), processed whenever a
 // few seconds came in, builds the graph the offline run builds.
-TEST(RobotFrontEnd, LiveDataInStampOrderBuildsTheGraphTheRecordingBuilds) {
-  const auto whole = Processed("reu3");
-  auto created = RobotFrontEnd::CreateLive(Recording(), "reu3", TestOptions());
+void ExpectLiveBuildsTheRecordingsGraph(const std::string& name, const FrontEndOptions& options) {
+  SCOPED_TRACE(name);
+  const auto whole = Processed(name, options);
+  auto created = RobotFrontEnd::CreateLive(Recording(), name, options);
   ASSERT_TRUE(created.ok()) << created.status().ToString();
   RobotFrontEnd& live = **created;
-  const RobotDataset& robot = Robot("reu3");
+  const RobotDataset& robot = Robot(name);
   std::size_t scan = 0, detection = 0;
   int wanted = 0;
   double processed_to = robot.odometry.front().stamp_s;
@@ -283,6 +284,18 @@ TEST(RobotFrontEnd, LiveDataInStampOrderBuildsTheGraphTheRecordingBuilds) {
   ASSERT_EQ(whole->sightings().size(), live.sightings().size());
   for (std::size_t i = 0; i < whole->sightings().size(); ++i) {
     EXPECT_EQ(whole->sightings()[i].observer_keyframe, live.sightings()[i].observer_keyframe);
+  }
+  for (std::size_t i = 0; i < a.constraints().size(); ++i) {
+    EXPECT_LT(TranslationDistance(a.constraints()[i].T_from_to, b.constraints()[i].T_from_to), 1e-9) << i;
+  }
+}
+
+// Both kinds of rover with their shipped front-end configs (scan odometry on).
+TEST(RobotFrontEnd, LiveDataInStampOrderBuildsTheGraphTheRecordingBuilds) {
+  for (const auto& [robot, config] : {std::pair{"reu1", "lidar"}, std::pair{"reu3", "stereo"}}) {
+    auto options = LoadFrontEndOptions((cmap::testing::SourceDir() / "configs/mapping" / (std::string(config) + ".yaml")).string());
+    ASSERT_TRUE(options.ok()) << options.status().ToString();
+    ExpectLiveBuildsTheRecordingsGraph(robot, *options);
   }
 }
 
