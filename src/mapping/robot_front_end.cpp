@@ -73,6 +73,16 @@ bool WithinGate(const Pose3& measured, const Pose3& expected, double gate_m, dou
 
 }  // namespace
 
+VertexRule VertexRuleFor(const FrontEndOptions& options, const SensorCalib& sensor) {
+  VertexRule rule;
+  rule.period_s = options.keyframe_period_s;
+  rule.distance_m = options.keyframe_distance_m;
+  rule.angle_deg = options.keyframe_angle_deg;
+  rule.odometry_max_gap_s = options.odometry_max_gap_s;
+  rule.slack_s = 0.25 / sensor.rate_hz;
+  return rule;
+}
+
 bool FrontEndOptions::IsValid(std::string* why) const {
   auto fail = [&](const char* field) {
     if (why) *why = fmt::format("front_end.{} must be positive", field);
@@ -162,7 +172,9 @@ RobotFrontEnd::RobotFrontEnd(const FrontEndOptions& options, RobotDataset robot,
       robot_(std::move(robot)),
       robot_ids_(std::move(ids)),
       robot_id_(robot_.id),
-      matcher_(std::move(matcher)) {
+      matcher_(std::move(matcher)),
+      chooser_(VertexRuleFor(options_, robot_.sensor), std::move(robot_.odometry)) {
+  robot_.odometry.clear();  // the chooser holds it
   subgraph_.robot = robot_id_;
 }
 
@@ -170,71 +182,36 @@ Key RobotFrontEnd::VertexKey(int vertex) const {
   return MakeKey(robot_id_, vertices_[static_cast<std::size_t>(vertex)].index);
 }
 
-// The distance driven by `stamp_s`, along the odometry samples.
-StatusOr<double> RobotFrontEnd::PathAt(double stamp_s) const {
-  const Trajectory& odometry = robot_.odometry;
-  if (odometry.empty() || stamp_s < odometry.front().stamp_s || stamp_s > odometry.back().stamp_s) {
-    return InvalidArgument(fmt::format("stamp {:.6f} is outside the odometry", stamp_s));
-  }
-  const auto after = std::lower_bound(odometry.begin(), odometry.end(), stamp_s,
-                                      [](const StampedPose& p, double t) { return p.stamp_s < t; });
-  const auto i = static_cast<std::size_t>(after - odometry.begin());
-  if (i == 0 || after->stamp_s == stamp_s) return odometry_path_m_[i];
-  const double alpha = (stamp_s - odometry[i - 1].stamp_s) / (odometry[i].stamp_s - odometry[i - 1].stamp_s);
-  return odometry_path_m_[i - 1] + alpha * (odometry_path_m_[i] - odometry_path_m_[i - 1]);
-}
-
-// Step 1: a scan becomes a vertex when the time, the driving or the turning
-// since the last vertex reaches its bound. A scan stamped outside the
-// odometry is skipped and counted; one inside a gap is an error.
+// Step 1: a scan becomes a vertex when the chooser says so
+// (vertex_chooser.h). A scan stamped outside the odometry is skipped and
+// counted; one inside a gap is an error.
 Status RobotFrontEnd::SelectVertices() {
   vertices_.clear();
   vertex_by_index_.clear();
   stats_.scans_outside_odometry = 0;
-  odometry_path_m_.clear();
-  odometry_path_m_.reserve(robot_.odometry.size());
-  for (std::size_t i = 0; i < robot_.odometry.size(); ++i) ExtendOdometryPath(i);
+  chooser_.Reset();
   for (std::size_t i = 0; i < robot_.scan_stamps.size(); ++i) CMAP_RETURN_IF_ERROR(ConsiderScan(i));
   return Status::Ok();
-}
-
-void RobotFrontEnd::ExtendOdometryPath(std::size_t i) {
-  const Trajectory& odometry = robot_.odometry;
-  odometry_path_m_.push_back(i == 0 ? 0.0
-                                    : odometry_path_m_[i - 1] + (odometry[i].T_world_body.translation -
-                                                                 odometry[i - 1].T_world_body.translation).norm());
-}
-
-// Whether a scan at `stamp_s` (inside the odometry, at `T_odom_body`,
-// `path_m` driven) is far enough from the last vertex in time, driving or
-// turning to become the next one.
-bool RobotFrontEnd::DueForVertex(double stamp_s, double path_m, const Pose3& T_odom_body) const {
-  if (vertices_.empty()) return true;
-  const Vertex& last = vertices_.back();
-  const double slack_s = 0.25 / robot_.sensor.rate_hz;
-  const double angle_rad = options_.keyframe_angle_deg * M_PI / 180.0;
-  return !(stamp_s - last.stamp_s < options_.keyframe_period_s - slack_s &&
-           path_m - last.path_m < options_.keyframe_distance_m &&
-           RotationAngle(last.T_odom_body_wheel, T_odom_body) < angle_rad);
 }
 
 // Scan i made a vertex when it is due; its wheel increment follows once
 // the increments exist (offline they are made for every vertex at once).
 Status RobotFrontEnd::ConsiderScan(std::size_t i) {
   const double t = robot_.scan_stamps[i];
-  auto path = PathAt(t);
-  if (!path.ok()) {
+  VertexChoice c;
+  auto verdict = chooser_.Judge(t, &c);
+  if (!verdict.ok()) {
+    return InvalidArgument(fmt::format("robot '{}', scan {}: {}", robot_.name, i, verdict.status().message()));
+  }
+  if (*verdict == VertexChooser::Verdict::kOutsideOdometry) {
     ++stats_.scans_outside_odometry;
     return Status::Ok();
   }
-  auto pose = PoseAt(robot_.odometry, t, options_.odometry_max_gap_s);
-  if (!pose.ok()) {
-    return InvalidArgument(fmt::format("robot '{}', scan {}: {}", robot_.name, i, pose.status().message()));
-  }
-  if (!DueForVertex(t, *path, *pose)) return Status::Ok();
+  if (*verdict == VertexChooser::Verdict::kNotDue) return Status::Ok();
+  chooser_.Choose(c);
   const std::uint64_t index = vertices_.size();
   vertex_by_index_[index] = static_cast<int>(vertices_.size());
-  vertices_.push_back({index, static_cast<int>(i), t, *path, *pose, *pose});
+  vertices_.push_back({index, static_cast<int>(i), t, c.path_m, c.T_odom_body, c.T_odom_body});
   stats_.vertices = static_cast<int>(vertices_.size());
   if (started_) increments_.push_back(WheelIncrement(vertices_.size() - 1));
   return Status::Ok();
@@ -425,8 +402,8 @@ void RobotFrontEnd::AddDetections(double until_s) {
       SkipDetection("no own vertex near the stamp");
       continue;
     }
-    auto T_vertex_observer = RelativePose(robot_.odometry, v->stamp_s, d.stamp_s, options_.odometry_max_gap_s);
-    auto path = PathAt(d.stamp_s);
+    auto T_vertex_observer = RelativePose(chooser_.odometry(), v->stamp_s, d.stamp_s, options_.odometry_max_gap_s);
+    auto path = chooser_.PathAt(d.stamp_s);
     if (!T_vertex_observer.ok() || !path.ok()) {
       SkipDetection("outside the own recording");
       continue;
@@ -467,8 +444,8 @@ StatusOr<PoseConstraint> RobotFrontEnd::ResolveSighting(const Sighting& sighting
   if (static_cast<std::size_t>(*nearest) >= processed_) {
     return FailedPrecondition(fmt::format("vertex {} is not processed yet", KeyToString(VertexKey(*nearest))));
   }
-  auto T_target_vertex = RelativePose(robot_.odometry, sighting.stamp_s, v->stamp_s, options_.odometry_max_gap_s);
-  auto path = PathAt(sighting.stamp_s);
+  auto T_target_vertex = RelativePose(chooser_.odometry(), sighting.stamp_s, v->stamp_s, options_.odometry_max_gap_s);
+  auto path = chooser_.PathAt(sighting.stamp_s);
   if (!T_target_vertex.ok() || !path.ok()) return refuse("outside the target's recording");
   const Matrix6d covariance =
       ComposedCovariance(sighting.covariance, *T_target_vertex, RelativeCovariance(*path, v->path_m));
@@ -587,34 +564,20 @@ Status RobotFrontEnd::ProcessUntil(double until_s, const std::map<Key, Pose3>& e
   return Status::Ok();
 }
 
-Status RobotFrontEnd::AppendOdometry(const StampedPose& sample) {
-  if (!std::isfinite(sample.stamp_s) || !Finite(sample.T_world_body) ||
-      std::abs(sample.T_world_body.rotation.norm() - 1.0) > 1e-3) {
-    return InvalidArgument(fmt::format("odometry at {:.6f} s: non-finite stamp or pose", sample.stamp_s));
-  }
-  if (!robot_.odometry.empty() && sample.stamp_s <= robot_.odometry.back().stamp_s) {
-    return InvalidArgument(fmt::format("odometry at {:.6f} s is not after the last sample ({:.6f} s)",
-                                       sample.stamp_s, robot_.odometry.back().stamp_s));
-  }
-  robot_.odometry.push_back(sample);
-  robot_.odometry.back().T_world_body.rotation.normalize();
-  ExtendOdometryPath(robot_.odometry.size() - 1);
-  return Status::Ok();
-}
+Status RobotFrontEnd::AppendOdometry(const StampedPose& sample) { return chooser_.AppendOdometry(sample); }
 
 bool RobotFrontEnd::WantsScan(double stamp_s) const {
   if (!robot_.scan_stamps.empty() && !(stamp_s > robot_.scan_stamps.back())) return false;
-  auto path = PathAt(stamp_s);
-  if (!path.ok()) return false;
-  auto pose = PoseAt(robot_.odometry, stamp_s, options_.odometry_max_gap_s);
-  return pose.ok() && DueForVertex(stamp_s, *path, *pose);
+  VertexChoice c;
+  const auto verdict = chooser_.Judge(stamp_s, &c);
+  return verdict.ok() && *verdict == VertexChooser::Verdict::kChosen;
 }
 
 Status RobotFrontEnd::AppendScan(const std::string& path, double stamp_s) {
   if (!std::isfinite(stamp_s) || (!robot_.scan_stamps.empty() && stamp_s <= robot_.scan_stamps.back())) {
     return InvalidArgument(fmt::format("scan {} at {:.6f} s is not after the last scan", path, stamp_s));
   }
-  if (robot_.odometry.empty() || stamp_s > robot_.odometry.back().stamp_s) {
+  if (!(stamp_s <= chooser_.newest_odometry_stamp_s())) {
     return InvalidArgument(fmt::format("scan {} at {:.6f} s is past the newest odometry", path, stamp_s));
   }
   robot_.scan_paths.push_back(path);
@@ -640,7 +603,7 @@ Status RobotFrontEnd::SetSensorExtrinsic(const Pose3& T_body_sensor) {
 }
 
 double RobotFrontEnd::newest_odometry_stamp_s() const {
-  return robot_.odometry.empty() ? -std::numeric_limits<double>::infinity() : robot_.odometry.back().stamp_s;
+  return chooser_.newest_odometry_stamp_s();
 }
 
 double RobotFrontEnd::processed_until_s() const {

@@ -52,6 +52,7 @@
 #include "matching/submap_matcher.h"
 #include "mapping/scan_odometry.h"
 #include "mapping/sighting.h"
+#include "mapping/vertex_chooser.h"
 
 namespace cmap::mapping {
 
@@ -132,6 +133,10 @@ struct FrontEndStats {
   double features_cpu_s = 0.0;      // thread CPU time in steps 1-3
   double matching_cpu_s = 0.0;      // thread CPU time in steps 5-6
 };
+
+// Step 1's rule (vertex_chooser.h) for these options and this sensor: what
+// a live intake must choose with to agree with the front end.
+VertexRule VertexRuleFor(const FrontEndOptions& options, const SensorCalib& sensor);
 
 class RobotFrontEnd {
  public:
@@ -261,10 +266,7 @@ class RobotFrontEnd {
   static StatusOr<std::unique_ptr<RobotFrontEnd>> CreateFor(const Dataset& dataset, const std::string& robot_name,
                                                             const FrontEndOptions& options, bool live);
   Status SelectVertices();
-  void ExtendOdometryPath(std::size_t i);
-  bool DueForVertex(double stamp_s, double path_m, const Pose3& T_odom_body) const;
   Status ConsiderScan(std::size_t i);
-  StatusOr<double> PathAt(double stamp_s) const;
   std::optional<int> NearestVertex(double stamp_s) const;
   Matrix6d RelativeCovariance(double path_a_m, double path_b_m) const;
   void SkipDetection(const std::string& reason);
@@ -286,6 +288,7 @@ class RobotFrontEnd {
   std::map<std::string, RobotId> robot_ids_;  // every robot of the dataset, by name
   RobotId robot_id_ = 0;
   std::unique_ptr<matching::SubmapMatcher> matcher_;
+  VertexChooser chooser_;  // step 1, and the odometry (robot_.odometry is moved into it)
   std::vector<Vertex> vertices_;
   std::vector<Increment> increments_;  // increments_[v]: vertex v-1 -> v; [0] unused
   bool started_ = false;               // vertices selected, wheel increments computed
@@ -294,7 +297,6 @@ class RobotFrontEnd {
   double next_submap_m_ = 0.0;         // path at which the next submap is due
   std::vector<bool> detection_done_;   // by index into robot_.detections
   std::vector<Sighting> sightings_;
-  std::vector<double> odometry_path_m_;  // distance driven at each odometry sample
   std::map<std::uint64_t, int> vertex_by_index_;  // key index -> vertices_
   std::vector<Keyframe> keyframes_;
   // Vertex -> scan in body frame, the last max(submap_length_m,

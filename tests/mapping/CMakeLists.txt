@@ -2,3 +2,4 @@ cmap_test(mapping_robot_front_end_test robot_front_end_test.cpp DEPS cmap_mappin
 cmap_test(mapping_front_end_yaml_test front_end_yaml_test.cpp DEPS cmap_mapping)
 cmap_test(mapping_scan_odometry_test scan_odometry_test.cpp DEPS cmap_mapping)
 cmap_test(mapping_keyframe_chunks_test keyframe_chunks_test.cpp DEPS cmap_mapping cmap_simulation)
+cmap_test(mapping_vertex_chooser_test vertex_chooser_test.cpp DEPS cmap_mapping)
