@@ -60,6 +60,12 @@ std::string SharedDataDir() {
   return "";
 }
 
+std::string SelfBinary() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? "cmap" : self.string();
+}
+
 std::string DefaultPeerBinary() {
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);

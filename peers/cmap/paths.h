@@ -16,6 +16,9 @@ std::string SharedDataDir();
 // cmap-peer beside the running cmap binary (both land in build/bin), or
 // "cmap-peer" (found on PATH) when the running binary cannot be located.
 std::string DefaultPeerBinary();
+// The running cmap binary itself, or "cmap" (found on PATH) when it cannot
+// be located: what `cmap swarm --live` runs its replays with.
+std::string SelfBinary();
 
 // <repository>/docs/BENCHMARKS.md, found the same way.
 std::string BenchmarksDocPath();

@@ -27,6 +27,7 @@ struct SwarmArgs {
   std::vector<std::string> kills, pauses, restarts, fresh_restarts, losses, partitions;
   bool netns = false;
   bool secure = false;
+  bool live = false;
   bool no_multicast = false;
   double timeout_s = 0.0;
   int domain = -1;
@@ -110,8 +111,11 @@ int RunSwarmCommand(const SwarmArgs& args) {
   options.domain_id = args.domain;
   options.timeout_s = args.timeout_s;
   options.compare_in_process = args.in_process;
-  options.playback_rate = args.rate;
+  options.playback_rate = args.live ? -1.0 : args.rate;  // live: the replays' pace, not the peers'
   options.online_epoch_s = args.epoch_s;
+  options.live = args.live;
+  options.live_rate = args.rate > 0.0 ? args.rate : 1.0;
+  options.replay_binary = SelfBinary();
   options.verbose = !args.json;
   options.netns = args.netns;
   options.secure = args.secure;
@@ -178,6 +182,9 @@ void RegisterSwarmCommand(CLI::App& app, int& exit_code) {
   cmd->add_flag("--secure", args->secure,
                 "DDS Security: make a keystore for the team in OUT/keystore (as cmap keys) and run every "
                 "peer with it");
+  cmd->add_flag("--live", args->live,
+                "each peer fed live by its robot's ROS 2 topics, which a `cmap replay` of the recording "
+                "publishes at --rate times real time (default 1): cmap-peer --live beside each replay");
   cmd->add_flag("--netns", args->netns,
                 "each peer in a network namespace of its own, on a bridge, speaking only through its "
                 "interface, as on separate hosts (root; iproute2, nftables)");

@@ -59,6 +59,11 @@ int main(int argc, char** argv) {
   app.add_option("--keystore", keystore,
                  "DDS Security with this keystore (made by cmap keys; sets security.keystore)");
   app.add_flag("--print-config", print_config, "print the effective configuration and exit");
+  bool live = false;
+  app.add_flag("--live", live,
+               "take the robot's data from its ROS 2 topics (rt/<robot>/points, odom, detections, tf_static) "
+               "as they arrive instead of its recording; --data still names the dataset whose dataset.yaml and "
+               "calib.yaml describe the team (sets live.enabled)");
   bool fresh = false;
   app.add_flag("--fresh", fresh, "start from the data even when --out holds a state (which is then overwritten)");
   CLI11_PARSE(app, argc, argv);
@@ -77,6 +82,7 @@ int main(int argc, char** argv) {
   if (domain >= 0) config->dds.domain_id = domain;
   if (loopback) config->dds.loopback_only = true;
   config->fresh = fresh;
+  if (live) config->live.enabled = true;
   if (!interface_address.empty()) config->dds.interface_address = interface_address;
   if (!keystore.empty()) config->dds.keystore = keystore;
   config->dds.initial_peers.insert(config->dds.initial_peers.end(), initial_peers.begin(), initial_peers.end());

@@ -60,6 +60,13 @@ StatusOr<PeerState> StateFromRecording(const PeerConfig& config,
                                          config.dataset, r.name, r.id));
     }
   }
+  if (config.live.enabled) {  // the data is still to come (Peer::WaitForLiveData)
+    auto created = mapping::RobotFrontEnd::CreateLive(*dataset, config.robot_name, config.front_end);
+    if (!created.ok()) return created.status();
+    state.problem = (*created)->subgraph();
+    *front_end = std::move(*created);
+    return state;
+  }
   auto created = mapping::RobotFrontEnd::Create(*dataset, config.robot_name, config.front_end);
   if (!created.ok()) return created.status();
   const auto t0 = SteadySeconds();
@@ -182,7 +189,9 @@ StatusOr<std::unique_ptr<Peer>> Peer::Create(const PeerConfig& config) {
     peer->front_end_ = std::move(front_end);
     peer->team_matching_ = config.front_end.team_matching ? TeamMatching::kWaitingForRound : TeamMatching::kOff;
   }
-  if (config.map.enabled && !config.dataset.empty()) {
+  if (config.live.enabled) {
+    CMAP_RETURN_IF_ERROR(peer->CreateLiveInput());
+  } else if (config.map.enabled && !config.dataset.empty()) {
     auto map = PeerMap::Create(config.map, config.robot_id, config.dataset,
                                config.front_end.keyframe_period_s,
                                (std::filesystem::path(config.output_dir) / "map").string());
@@ -218,6 +227,7 @@ double Peer::Now() const { return SteadySeconds() - start_time_; }
 // Publishes the separators this robot brought, waits for its neighbours,
 // and creates the agent.
 Status Peer::Start(const std::atomic<bool>& stop) {
+  if (live_input_) CMAP_RETURN_IF_ERROR(WaitForLiveData(stop));
   RobotSubgraph& problem = state_.problem;
   const std::size_t held = problem.separators.size();
   const auto received = static_cast<std::size_t>(state_.received_separators);
@@ -258,6 +268,10 @@ Status Peer::Start(const std::atomic<bool>& stop) {
                                         state_.incarnation);
   if (!agent.ok()) return agent.status();
   agent_ = std::move(*agent);
+  if (front_end_) {  // the agent holds the front end's graph so far
+    handed_constraints_ = front_end_->subgraph().inner.constraints().size();
+    handed_priors_ = front_end_->subgraph().inner.attitude_priors().size();
+  }
   TakeSightings();
   live_ = transport_->LiveRobots();
   if (map_) map_->AddOwnKeyframes(OwnStamps(agent_->problem().inner.poses()));
@@ -396,7 +410,59 @@ std::map<Key, double> Peer::OwnStamps(const std::map<Key, Pose3>& poses) const {
   return out;
 }
 
-bool Peer::Playing() const { return front_end_ && config_.loop.playback_rate > 0.0 && !front_end_->done(); }
+Status Peer::CreateLiveInput() {
+  auto dataset = ReadDataset(config_.dataset);
+  if (!dataset.ok()) return dataset.status();
+  const auto robot = std::find_if(dataset->robots.begin(), dataset->robots.end(),
+                                  [&](const RobotDataset& r) { return r.name == config_.robot_name; });
+  if (robot == dataset->robots.end()) return NotFound(fmt::format("{} holds no robot '{}'", config_.dataset, config_.robot_name));
+  if (config_.map.enabled) spdlog::warn("live: the team map is not built from live data yet; map off");
+  auto live = PeerLiveInput::Create(config_.live, *robot, mapping::VertexRuleFor(config_.front_end, robot->sensor),
+                                    config_.dds.domain_id, config_.dds.loopback_only,
+                                    (std::filesystem::path(config_.output_dir) / "live").string());
+  if (!live.ok()) return live.status();
+  live_input_ = std::move(*live);
+  spdlog::info("live: reading rt/{0}/points, rt/{0}/odom, rt/{0}/detections and rt/tf_static on domain {1}",
+               config_.robot_name, config_.dds.domain_id);
+  return Status::Ok();
+}
+
+// Live: the first vertex (a scan inside the odometry) before anything
+// else, since the agent needs a graph; up to live.wait_for_data_s.
+Status Peer::WaitForLiveData(const std::atomic<bool>& stop) {
+  const double deadline = Now() + config_.live.wait_for_data_s;
+  while (!stop && front_end_->subgraph().inner.num_poses() == 0) {
+    if (Now() > deadline) {
+      return FailedPrecondition(fmt::format("live: no scan with odometry around it on rt/{0}/points and rt/{0}/odom "
+                                          "within {1:.0f} s", config_.robot_name, config_.live.wait_for_data_s));
+    }
+    FeedLiveInput();
+    CMAP_RETURN_IF_ERROR(front_end_->ProcessUntil(std::numeric_limits<double>::infinity(), {}));
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  state_.problem = front_end_->subgraph();
+  vertex_stamps_ = front_end_->VertexStamps();
+  next_epoch_s_ = front_end_->processed_until_s() + config_.loop.online_epoch_s;
+  spdlog::info("live: first vertex at {:.3f} s after {:.1f} s", front_end_->processed_until_s(), Now());
+  return Persist();
+}
+
+void Peer::FeedLiveInput() {
+  if (!live_input_ || !front_end_->live_open()) return;
+  if (Status st = live_input_->Feed(front_end_.get()); !st.ok()) {
+    spdlog::error("live: {}; no more scans are taken", st.message());
+    front_end_->EndLive();
+  }
+}
+
+bool Peer::Playing() const {
+  if (!front_end_) return false;
+  if (live_input_) {  // until the last vertex is in the agent's graph
+    return !front_end_->done() ||
+           (agent_ && front_end_->subgraph().inner.num_poses() > agent_->problem().inner.num_poses());
+  }
+  return config_.loop.playback_rate > 0.0 && !front_end_->done();
+}
 
 // Online mode: once the recording clock (wall time since the agent started,
 // times playback_rate) passes the next epoch, the front end plays up to it
@@ -404,36 +470,69 @@ bool Peer::Playing() const { return front_end_ && config_.loop.playback_rate > 0
 // the new detections are published. A slow front end lags behind the clock
 // rather than skipping data.
 void Peer::StepPlayback() {
+  if (live_input_) return StepLive();
   if (!Playing() || (Now() - playback_start_s_) * config_.loop.playback_rate < next_epoch_s_) return;
-  const RobotSubgraph& sub = front_end_->subgraph();
-  const std::size_t old_constraints = sub.inner.constraints().size();
-  const std::size_t old_priors = sub.inner.attitude_priors().size();
-  if (Status st = front_end_->ProcessUntil(next_epoch_s_, agent_->estimate()); !st.ok()) {
-    spdlog::error("front end at {:.0f} s of the recording: {}; playback stops", next_epoch_s_, st.message());
-    config_.loop.playback_rate = 0.0;
-    return;
+  if (!ProcessFrontEnd(next_epoch_s_)) return;
+  state_.played_until_s = next_epoch_s_;
+  ExtendAgent(fmt::format("played the recording to {:.0f} s", next_epoch_s_));
+  next_epoch_s_ += config_.loop.online_epoch_s;
+}
+
+// Live: one vertex per loop pass, so the intake (FeedLiveInput) runs
+// between vertices and the front end picks its keyframes from every scan
+// even while it processes older ones; the agent's graph grows every
+// online_epoch_s of data, and by the rest once the data ended. A restarted
+// live peer cannot replay its topics: played_until_s stays unset.
+void Peer::StepLive() {
+  if (!front_end_) return;
+  if (const std::optional<double> next = front_end_->NextVertexStamp()) {
+    if (!ProcessFrontEnd(*next)) return;
   }
+  const bool ended = front_end_->done();
+  if (front_end_->subgraph().inner.num_poses() == agent_->problem().inner.num_poses()) return;
+  if (!ended && front_end_->processed_until_s() < next_epoch_s_) return;
+  ExtendAgent(fmt::format("live data to {:.3f} s", front_end_->processed_until_s()));
+  next_epoch_s_ = front_end_->processed_until_s() + config_.loop.online_epoch_s;
+}
+
+// The front end up to `until_s` from the agent's estimate; false (and no
+// more playing) when it fails.
+bool Peer::ProcessFrontEnd(double until_s) {
+  if (Status st = front_end_->ProcessUntil(until_s, agent_->estimate()); !st.ok()) {
+    spdlog::error("front end at {:.3f} s of the recording: {}; playback stops", until_s, st.message());
+    config_.loop.playback_rate = 0.0;
+    if (live_input_) front_end_->EndLive();
+    return false;
+  }
+  if (live_input_) vertex_stamps_ = front_end_->VertexStamps();
+  return true;
+}
+
+// What the front end added since the last call (poses the agent lacks, the
+// constraints and priors after those already handed over) into the agent,
+// and the new sightings out.
+void Peer::ExtendAgent(const std::string& what) {
+  const RobotSubgraph& sub = front_end_->subgraph();
   std::map<Key, Pose3> poses;
   for (const auto& [key, pose] : sub.inner.poses()) {
     if (!agent_->problem().inner.HasPose(key)) poses[key] = pose;
   }
-  const std::vector<PoseConstraint> edges(sub.inner.constraints().begin() + static_cast<long>(old_constraints),
+  const std::vector<PoseConstraint> edges(sub.inner.constraints().begin() + static_cast<long>(handed_constraints_),
                                           sub.inner.constraints().end());
-  const std::vector<AttitudePrior> priors(sub.inner.attitude_priors().begin() + static_cast<long>(old_priors),
+  const std::vector<AttitudePrior> priors(sub.inner.attitude_priors().begin() + static_cast<long>(handed_priors_),
                                           sub.inner.attitude_priors().end());
+  handed_constraints_ = sub.inner.constraints().size();
+  handed_priors_ = sub.inner.attitude_priors().size();
   if (Status st = agent_->Extend(poses, edges, priors); !st.ok()) {
-    spdlog::error("graph up to {:.0f} s of the recording not added: {}", next_epoch_s_, st.message());
+    spdlog::error("{}: the graph not added: {}", what, st.message());
   } else {
     PublishChain();
     if (map_) map_->AddOwnKeyframes(OwnStamps(poses));
   }
   const std::size_t old_sightings = published_sightings_;
   PublishSightings();
-  state_.played_until_s = next_epoch_s_;
-  spdlog::info("played the recording to {:.0f} s: {} vertices, {} constraints and {} sightings more{}",
-               next_epoch_s_, poses.size(), edges.size(), published_sightings_ - old_sightings,
-               front_end_->done() ? " (the end of the recording)" : "");
-  next_epoch_s_ += config_.loop.online_epoch_s;
+  spdlog::info("{}: {} vertices, {} constraints and {} sightings more{}", what, poses.size(), edges.size(),
+               published_sightings_ - old_sightings, front_end_->done() ? " (the end of the recording)" : "");
   dirty_ = true;
   last_persist_s_ = -1e9;
 }
@@ -619,6 +718,7 @@ Status Peer::WriteOutputs(bool estimate) {
   r.pcm_waiting = outliers_->num_waiting();
   r.chains_refused = outliers_->chains_refused();
   if (map_) r.map = map_->stats();
+  if (live_input_) r.live = live_input_->stats();
   if (front_end_) {
     static constexpr const char* kPhase[] = {"off", "waiting_for_round", "collecting_summaries", "matching", "done"};
     r.front_end = front_end_->stats();
@@ -641,6 +741,7 @@ Status Peer::Run(const std::atomic<bool>& stop) {
     TakeChains();
     ApplyOutlierDecision();
     WatchMembership();
+    FeedLiveInput();
     StepPlayback();
     StepTeamMatching();
     StepMap();

@@ -37,8 +37,13 @@
 // estimate, the agent's graph grows (Agent::Extend) and new detections are
 // published; separators from others to vertices not played yet wait. Team
 // matching follows the end of the recording, as offline; busy until then.
-// A peer restarted from its state does not play on (the state has no
-// front end). With ros2.enabled the loop also publishes the estimate as ROS 2 topics
+// Live mode (live.enabled, peer_live_input.h) is online mode on the robot's
+// ROS 2 topics: the peer waits for its first vertex before it starts, takes
+// what arrived on every loop pass, processes one vertex per pass and grows
+// the agent's graph every online_epoch_s of data; the data has ended when
+// nothing arrives for live.end_after_s. A live peer restarted from its state
+// does not take live data again (its topics cannot be replayed to it).
+// With ros2.enabled the loop also publishes the estimate as ROS 2 topics
 // (peer_ros2_output.h). A robot that leaves needs no new round: the agent finishes the
 // current one without it and keeps its last estimates.
 #pragma once
@@ -55,6 +60,7 @@
 #include "mapping/robot_front_end.h"
 #include "peers/dds/dds_transport.h"
 #include "peers/peer/peer_config.h"
+#include "peers/peer/peer_live_input.h"
 #include "peers/peer/peer_map.h"
 #include "peers/peer/peer_outliers.h"
 #include "peers/peer/peer_outputs.h"
@@ -89,8 +95,14 @@ class Peer {
   void PublishSightings();
   std::map<Key, double> OwnStamps(const std::map<Key, Pose3>& poses) const;
   void TakeSightings();
+  Status CreateLiveInput();
+  Status WaitForLiveData(const std::atomic<bool>& stop);
+  void FeedLiveInput();
   bool Playing() const;
   void StepPlayback();
+  void StepLive();
+  bool ProcessFrontEnd(double until_s);
+  void ExtendAgent(const std::string& what);
   void StepTeamMatching();
   void StepMap();
   void PublishTrajectory();
@@ -121,11 +133,16 @@ class Peer {
   std::vector<PoseConstraint> matched_;
   std::unique_ptr<PeerMap> map_;  // null without a recording or with map.enabled false
   std::unique_ptr<PeerRos2Output> ros2_;  // null unless ros2.enabled
+  std::unique_ptr<PeerLiveInput> live_input_;   // null unless live.enabled (and not restarted from a state)
   std::uint32_t trajectory_publication_ = 0;
   // Online mode (loop.playback_rate > 0).
   double playback_start_s_ = 0.0;  // Now() when the agent started: recording time 0
   double next_epoch_s_ = 0.0;      // recording time the front end plays to next
   std::vector<SeparatorSample> pending_separators_;  // to own vertices not played yet
+  // The front end's constraints and attitude priors already in the agent
+  // (online and live: Agent::Extend gets those after them).
+  std::size_t handed_constraints_ = 0;
+  std::size_t handed_priors_ = 0;
   // Well-formed separators this peer could not take, by reason, as
   // status.json's rejections_by_reason ("cmap/separators/<reason>") has them.
   std::map<std::string, std::uint64_t> separators_refused_;

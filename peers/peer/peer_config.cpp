@@ -156,6 +156,14 @@ void ReadRos2(YamlMapReader& r, PeerRos2Options* o) {
   r.Optional("enabled", &o->enabled).Optional("publish_period_s", &o->publish_period_s);
 }
 
+void ReadLive(YamlMapReader& r, PeerLiveOptions* o) {
+  r.Optional("enabled", &o->enabled)
+      .Optional("max_clouds", &o->max_clouds)
+      .Optional("end_after_s", &o->end_after_s)
+      .Optional("wait_for_data_s", &o->wait_for_data_s)
+      .Optional("extrinsic_from_tf", &o->extrinsic_from_tf);
+}
+
 const char* ModeName(consensus::Mode m) { return m == consensus::Mode::kFull ? "full" : "dgs"; }
 const char* WeightsName(ChordalWeights w) {
   return w == ChordalWeights::kInformation ? "information" : "unit";
@@ -192,6 +200,10 @@ bool PeerConfig::IsValid(std::string* why) const {
   if (!map.IsValid(&inner)) return fail(inner);
   if (!outliers.IsValid(&inner)) return fail(inner);
   if (!(ros2.publish_period_s > 0.0)) return fail("ros2.publish_period_s must be positive");
+  if (!live.IsValid(&inner)) return fail(inner);
+  if (live.enabled && dataset.empty()) {
+    return fail("live needs data.dataset (--data): its dataset.yaml and calib.yaml describe the team and sensors");
+  }
   return true;
 }
 
@@ -219,6 +231,7 @@ StatusOr<PeerConfig> LoadPeerConfig(const std::string& path) {
     config.consensus.local_solver.loop_closure_loss = *config.outliers.robust;
   }
   CMAP_RETURN_IF_ERROR(ReadSection(top, "ros2", [&](YamlMapReader& r) { ReadRos2(r, &config.ros2); }));
+  CMAP_RETURN_IF_ERROR(ReadSection(top, "live", [&](YamlMapReader& r) { ReadLive(r, &config.live); }));
   CMAP_RETURN_IF_ERROR(ReadSection(top, "output", [&](YamlMapReader& r) {
     r.Optional("dir", &config.output_dir);
   }));
@@ -315,6 +328,13 @@ std::string PeerConfigToYaml(const PeerConfig& c) {
   out << YAML::Key << "ros2" << YAML::Value << YAML::BeginMap
       << YAML::Key << "enabled" << YAML::Value << c.ros2.enabled
       << YAML::Key << "publish_period_s" << YAML::Value << c.ros2.publish_period_s
+      << YAML::EndMap;
+  out << YAML::Key << "live" << YAML::Value << YAML::BeginMap
+      << YAML::Key << "enabled" << YAML::Value << c.live.enabled
+      << YAML::Key << "max_clouds" << YAML::Value << c.live.max_clouds
+      << YAML::Key << "end_after_s" << YAML::Value << c.live.end_after_s
+      << YAML::Key << "wait_for_data_s" << YAML::Value << c.live.wait_for_data_s
+      << YAML::Key << "extrinsic_from_tf" << YAML::Value << c.live.extrinsic_from_tf
       << YAML::EndMap;
   out << YAML::Key << "output" << YAML::Value << YAML::BeginMap << YAML::Key << "dir"
       << YAML::Value << c.output_dir << YAML::EndMap;

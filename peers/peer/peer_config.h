@@ -20,6 +20,9 @@
 //               robust sets stage 3's loss on separators and loop closures,
 //               over consensus.loss (which sets every kind's)
 //   ros2:      PeerRos2Options fields: {enabled, publish_period_s}
+//   live:      PeerLiveOptions fields (peer_live_input.h): {enabled, max_clouds,
+//              end_after_s, wait_for_data_s, extrinsic_from_tf}; with a dataset,
+//              whose dataset.yaml and calib.yaml give the team and the sensor
 //   output:    {dir}
 // A key nothing reads is an error naming the key and the file.
 #pragma once
@@ -31,6 +34,7 @@
 #include "io/g2o_io.h"
 #include "mapping/robot_front_end.h"
 #include "peers/dds/dds_options.h"
+#include "peers/peer/peer_live_input.h"
 #include "peers/peer/peer_map.h"
 #include "peers/peer/peer_outliers.h"
 
@@ -82,6 +86,7 @@ struct PeerConfig {
   PeerMapOptions map;               // the team map (recording runs)
   PeerOutlierOptions outliers;      // PCM on separators and loop closures, stage 3's kernel
   PeerRos2Options ros2;
+  PeerLiveOptions live;             // the robot's ROS 2 topics instead of its recording
   std::string output_dir;           // estimate, status, state and logs
   bool fresh = false;               // cmap-peer --fresh: ignore a state.json in output_dir
   mapping::FrontEndOptions front_end;  // loaded from front_end_config

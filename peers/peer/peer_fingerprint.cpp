@@ -48,6 +48,13 @@ StatusOr<std::string> DataFingerprint(const PeerConfig& config) {
     if (!h.ok()) return h.status();
     return fmt::format("g2o {:016x}", *h);
   }
+  if (config.live.enabled) {  // the data arrives on topics: only the team and the options are known
+    files = {fs::path(config.dataset) / "dataset.yaml"};
+    if (!config.front_end_config.empty()) files.push_back(config.front_end_config);
+    auto h = HashFiles(files);
+    if (!h.ok()) return h.status();
+    return fmt::format("live {} {:016x}", config.robot_name, *h);
+  }
   files = {fs::path(config.dataset) / "dataset.yaml", fs::path(config.dataset) / config.robot_name / "odometry.tum"};
   if (!config.front_end_config.empty()) files.push_back(config.front_end_config);
   auto h = HashFiles(files);

@@ -24,6 +24,22 @@ json TopicsJson(const std::map<std::string, TopicStats>& topics) {
 }
 
 // Bytes of the two map topics beside the counts of what the map did.
+json LiveJson(const PeerLiveStats& l) {
+  return {{"clouds_received", l.clouds_received},
+          {"clouds_used", l.clouds_used},
+          {"clouds_between_keyframes", l.clouds_between_keyframes},
+          {"clouds_dropped", l.clouds_dropped},
+          {"odometry", l.odometry},
+          {"detections", l.detections},
+          {"rejected", l.rejected},
+          {"rejected_by_reason", l.rejected_by_reason},
+          {"newest_stamp_s", l.newest_stamp_s},
+          {"processed_until_s", l.processed_until_s},
+          {"behind_s", l.behind_s},
+          {"extrinsic_from_tf", l.extrinsic_from_tf},
+          {"ended", l.ended}};
+}
+
 json MapJson(const PeerMapStats& m, const std::map<std::string, TopicStats>& topics) {
   auto sent = [&topics](const char* topic) {
     const auto it = topics.find(topic);
@@ -175,6 +191,7 @@ Status WriteStatusJson(const std::string& path, const PeerStatusReport& r) {
   j["held_poses"] = HeldPosesJson(r.held_poses);
   j["outliers"] = OutliersJson(r);
   if (r.map) j["map"] = MapJson(*r.map, r.topics);
+  if (r.live) j["live"] = LiveJson(*r.live);
   if (r.front_end) {
     json f = FrontEndStatsJson(*r.front_end);
     f["phase"] = r.front_end_phase;

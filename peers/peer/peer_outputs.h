@@ -21,6 +21,7 @@
 #include "consensus/agent.h"
 #include "mapping/robot_front_end.h"
 #include "peers/dds/dds_transport.h"
+#include "peers/peer/peer_live_input.h"
 #include "peers/peer/peer_map.h"
 #include "peers/peer/peer_outliers.h"
 
@@ -57,6 +58,7 @@ struct PeerStatusReport {
   std::map<std::string, std::uint64_t> rejections_by_reason;  // "<topic>/<reason>"
   std::map<std::string, std::uint64_t> caps_hit;  // "<topic>/robot<n>": dropped over a neighbour cap
   std::optional<PeerMapStats> map;  // with a team map
+  std::optional<PeerLiveStats> live;  // cmap-peer --live
   // Recording runs: team matching is still to come or under way, so a
   // finished round is not the end (status.json's "done" stays false).
   bool busy = false;

@@ -34,6 +34,7 @@ struct PeerSlot {
   std::string config_path;
   std::string out_dir;
   std::optional<ChildProcess> process;
+  std::optional<ChildProcess> replay;  // --live: the robot's topics
   bool paused = false;
   bool killed = false;  // by a fault: its exit is expected
   int lab_index = -1;   // its namespace with --netns
@@ -107,6 +108,7 @@ class Launcher {
   // With options.netns, the team's namespaces first.
   Status AddPeers();
   Status Start(PeerSlot& slot);
+  Status StartReplay(PeerSlot& slot);
   // With options.secure: the team's keystore, made or reused.
   Status PrepareKeystore();
   // Runs the schedule and waits; true when the team converged.
@@ -168,6 +170,9 @@ Status Launcher::AddPeers() {
   if (options_.secure) CMAP_RETURN_IF_ERROR(PrepareKeystore());
   t0_ = std::chrono::steady_clock::now();
   for (PeerSlot& slot : slots_) CMAP_RETURN_IF_ERROR(Start(slot));
+  for (PeerSlot& slot : slots_) {
+    if (options_.live) CMAP_RETURN_IF_ERROR(StartReplay(slot));
+  }
   return Status::Ok();
 }
 
@@ -218,7 +223,26 @@ std::vector<std::string> Launcher::PeerArgv(const PeerSlot& slot) const {
   if (options_.online_epoch_s > 0.0) {
     argv.insert(argv.end(), {"--epoch", fmt::format("{}", options_.online_epoch_s)});
   }
+  if (options_.live) argv.push_back("--live");
   return argv;
+}
+
+// The robot's drivers, as far as its live peer can tell: its recording on
+// its ROS 2 topics, in the peer's namespace and domain. The replay waits for
+// the peer's readers, since volatile topics reach only readers already there.
+Status Launcher::StartReplay(PeerSlot& slot) {
+  std::vector<std::string> argv;
+  if (lab_) argv = lab_->ExecPrefix(slot.lab_index);
+  argv.insert(argv.end(), {options_.replay_binary, "replay", "--data", data_folder_, "--robot", slot.name, "--rate",
+                           fmt::format("{}", options_.live_rate), "--domain", std::to_string(domain_),
+                           "--wait-for-subscribers", "60"});
+  if (!lab_) argv.push_back("--loopback");
+  auto child = ChildProcess::Spawn(argv, (fs::path(slot.out_dir) / "replay.log").string());
+  if (!child.ok()) return child.status();
+  log_->info("{:7.2f} s  started {}'s replay at {}x as pid {}", Elapsed(), slot.name, options_.live_rate,
+             child->pid());
+  slot.replay.emplace(std::move(*child));
+  return Status::Ok();
 }
 
 Status Launcher::Start(PeerSlot& slot) {
@@ -382,10 +406,14 @@ bool Launcher::Wait(double timeout_s, double* seconds, std::string* message) {
 // map's files among them) side by side; then each gets its grace.
 void Launcher::StopAll() {
   for (PeerSlot& s : slots_) {
-    if (s.process) s.process->Signal(SIGTERM);
+    for (std::optional<ChildProcess>* p : {&s.process, &s.replay}) {
+      if (*p) (*p)->Signal(SIGTERM);
+    }
   }
   for (PeerSlot& s : slots_) {
-    if (s.process) s.process->Stop(20.0);
+    for (std::optional<ChildProcess>* p : {&s.process, &s.replay}) {
+      if (*p) (*p)->Stop(20.0);
+    }
   }
 }
 

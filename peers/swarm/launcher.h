@@ -43,6 +43,13 @@ struct SwarmOptions {
   // in <out_dir>/keystore, made unless one is there already, and every
   // peer run with it (--keystore).
   bool secure = false;
+  // Live (issue 17): every peer runs with --live, fed by a `cmap replay` of
+  // its robot (replay_binary, "<cmap> replay") at live_rate times real time
+  // on the same domain, started once the peer is up; a restarted peer is
+  // not fed again (a live peer cannot replay its topics from a state).
+  bool live = false;
+  std::string replay_binary;   // the cmap binary
+  double live_rate = 1.0;
   bool verbose = true;              // progress on stderr; false: warnings only
   // When set and it becomes true (a signal), the run stops early: every peer
   // is still stopped and the result says it was interrupted. Not owned.
@@ -79,6 +86,13 @@ struct RobotReport {
   int detections_skipped = 0;
   std::map<std::string, int> detections_skipped_by_reason;
   double keyframe_period_s = 1.0;        // the front end's longest time between vertices
+  // Live runs (status.json's "live"): scans that became vertices, scans
+  // between keyframes, scans dropped under back-pressure, messages refused.
+  bool live = false;
+  std::int64_t scans_used = 0;
+  std::int64_t scans_between_keyframes = 0;
+  std::int64_t scans_dropped = 0;
+  std::int64_t live_rejected = 0;
   std::string termination;
   std::uint32_t incarnation = 0;
   std::uint32_t round = 0;

@@ -53,6 +53,14 @@ StatusOr<RobotReport> ReadPeerReport(const PeerOutcome& peer) {
     r.detections_skipped_by_reason = f.value("detections_skipped_by_reason", std::map<std::string, int>{});
     r.keyframe_period_s = f.value("keyframe_period_s", 1.0);
   }
+  if (j.contains("live")) {
+    const json& l = j["live"];
+    r.live = true;
+    r.scans_used = l.value("clouds_used", std::int64_t{0});
+    r.scans_between_keyframes = l.value("clouds_between_keyframes", std::int64_t{0});
+    r.scans_dropped = l.value("clouds_dropped", std::int64_t{0});
+    r.live_rejected = l.value("rejected", std::int64_t{0});
+  }
   const double done_s = j.value("done_s", -1.0);
   if (done_s >= 0.0) r.round_seconds = done_s - j.value("round_started_s", 0.0);
   const json topics = j.value("topics", json::object());  // items() must not outlive it
@@ -191,6 +199,17 @@ std::string DetectionLine(const SwarmResult& r) {
   return out + "\n";
 }
 
+// Live runs: per robot, what became of the scans its topics brought.
+std::string LiveLine(const SwarmResult& r) {
+  std::vector<std::string> parts;
+  for (const RobotReport& x : r.robots) {
+    if (!x.live) continue;
+    parts.push_back(fmt::format("{} {} used, {} between keyframes, {} dropped behind, {} refused", x.name,
+                                x.scans_used, x.scans_between_keyframes, x.scans_dropped, x.live_rejected));
+  }
+  return parts.empty() ? "" : fmt::format("live scans: {}\n", fmt::join(parts, "; "));
+}
+
 }  // namespace
 
 Status EvaluateSwarm(const TeamData& data, const std::vector<PeerOutcome>& peers, SwarmResult* result) {
@@ -276,6 +295,11 @@ std::string SwarmResultToJson(const SwarmResult& r) {
                       {"sightings", x.sightings}, {"detections_used", x.detections_used},
                       {"detections_skipped", x.detections_skipped},
                       {"detections_skipped_by_reason", x.detections_skipped_by_reason},
+                      {"live", x.live ? json{{"scans_used", x.scans_used},
+                                             {"scans_between_keyframes", x.scans_between_keyframes},
+                                             {"scans_dropped", x.scans_dropped},
+                                             {"rejected", x.live_rejected}}
+                                      : json(nullptr)},
                       {"termination", x.termination}, {"incarnation", x.incarnation},
                       {"round", x.round}, {"chi2_share", x.chi2_share},
                       {"samples_rejected", x.samples_rejected}, {"exit_status", x.exit_status},
@@ -331,6 +355,7 @@ std::string SwarmResultToTable(const SwarmResult& r) {
            "robot; ratio: ATE / odom ATE; ratio al.: ATE / odom al.; sight: own detections sent; "
            "used: others' of it made separators; skip: refused\n";
     out += DetectionLine(r);
+    out += LiveLine(r);
     if (!r.robots.front().ate_odometry_m) out += "no ground truth: ATE, distance and drift could not be scored\n";
   }
   out += fmt::format("final chi2 {:.10g}, centralised {:.10g}, relative gap {:.3e}\n", r.final_chi2,

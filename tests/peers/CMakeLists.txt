@@ -28,7 +28,7 @@ add_dependencies(peers_team_map_over_dds_test cmap-peer)
 # PCM over DDS on a spoiled multi-robot g2o folder.
 cmap_test(peers_peer_outliers_test peer_outliers_test.cpp DEPS cmap_swarm nlohmann_json::nlohmann_json)
 add_dependencies(peers_peer_outliers_test cmap-peer)
-add_dependencies(peers_swarm_test cmap-peer)
+add_dependencies(peers_swarm_test cmap-peer cmap)
 add_dependencies(peers_peer_faults_test cmap-peer)
 # Each peer in a network namespace, faults as nftables rules (domains 176..180, lab 183;
 # needs root, iproute2, nftables: scripts/deps.sh installs them).

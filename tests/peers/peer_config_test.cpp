@@ -77,6 +77,25 @@ TEST(PeerConfig, RejectsUnknownKeysAndBadValues) {
               HasSubstr("robot"));
 }
 
+TEST(PeerConfig, ReadsTheLiveSectionAndNeedsADatasetForIt) {
+  const std::string data = (cmap::testing::SourceDir() / "configs").string();  // any folder: not read here
+  auto config = LoadPeerConfig(WriteTemp("live.yaml",
+      "robot: {id: 1, name: reu1}\ndata: {dataset: " + data + "}\n"
+      "live: {enabled: true, max_clouds: 8, end_after_s: 3, wait_for_data_s: 20, extrinsic_from_tf: false}\n"));
+  ASSERT_TRUE(config.ok()) << config.status().ToString();
+  EXPECT_TRUE(config->live.enabled);
+  EXPECT_EQ(config->live.max_clouds, 8);
+  EXPECT_EQ(config->live.end_after_s, 3.0);
+  EXPECT_FALSE(config->live.extrinsic_from_tf);
+  auto again = LoadPeerConfig(WriteTemp("live_again.yaml", PeerConfigToYaml(*config)));
+  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  EXPECT_EQ(PeerConfigToYaml(*again), PeerConfigToYaml(*config));
+  EXPECT_THAT(LoadPeerConfig(WriteTemp("live_nodata.yaml", "robot: {id: 1}\nlive: {enabled: true}\n"))
+                  .status().message(), HasSubstr("live needs data.dataset"));
+  EXPECT_THAT(LoadPeerConfig(WriteTemp("live_bad.yaml", "robot: {id: 1}\nlive: {max_clouds: 0}\n"))
+                  .status().message(), HasSubstr("max_clouds"));
+}
+
 TEST(PeerConfig, ReadsTheOutliersSection) {
   auto config = LoadPeerConfig(WriteTemp("outliers.yaml",
       "robot: {id: 1}\nconsensus: {loss: huber:2}\n"

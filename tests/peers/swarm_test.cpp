@@ -180,5 +180,55 @@ TEST(Swarm, AnOnlinePeerKilledMidRecordingPlaysOnAfterItsRestart) {
                    {{Fault::Kind::kKill, "reu1", 6.0, 0.0, 0, {}}, {Fault::Kind::kRestart, "reu1", 8.0, 0.0, 0, {}}});
 }
 
+// Live (issue 17): each robot's recording published on its ROS 2 topics by
+// a `cmap replay` at 5x real time, each peer fed by them (--live), against
+// the offline team on the same data. Every robot's team ATE, as a share of
+// its odometry's, within 2 percentage points of the offline run's.
+TEST(Swarm, LivePeersFedByReplaysMatchTheOfflineTeam) {
+  const auto recording = ShortRecording("swarm_live");
+  auto scenario = LoadSwarmScenario((cmap::testing::SourceDir() / "configs/scenarios/lunar_team.yaml").string());
+  ASSERT_TRUE(scenario.ok()) << scenario.status().ToString();
+  scenario->peer_config_dir = (cmap::testing::SourceDir() / "configs/peers").string();
+  const auto run = [&](const std::string& out, int domain, bool live) {
+    SwarmOptions options;
+    options.peer_binary = (testing::BinaryDir() / "bin" / "cmap-peer").string();
+    options.replay_binary = (testing::BinaryDir() / "bin" / "cmap").string();
+    options.data_override = recording.string();
+    options.out_dir = (testing::BinaryDir() / "test_peers" / "swarm_live" / out).string();
+    options.domain_id = domain;
+    options.timeout_s = 180;
+    options.live = live;
+    options.live_rate = 5.0;
+    options.online_epoch_s = 5.0;
+    return RunSwarm(*scenario, options);
+  };
+  auto offline = run("offline", 215, false);
+  ASSERT_TRUE(offline.ok()) << offline.status().ToString();
+  auto live = run("live", 216, true);
+  ASSERT_TRUE(live.ok()) << live.status().ToString();
+  SCOPED_TRACE(SwarmResultToTable(*offline));
+  SCOPED_TRACE(SwarmResultToTable(*live));
+  EXPECT_TRUE(live->converged) << live->message;
+  EXPECT_LE(live->relative_gap, 1e-4);
+  ASSERT_EQ(live->robots.size(), offline->robots.size());
+  int compared = 0;
+  for (std::size_t i = 0; i < live->robots.size(); ++i) {
+    const RobotReport& l = live->robots[i];
+    const RobotReport& o = offline->robots[i];
+    ASSERT_EQ(l.name, o.name);
+    EXPECT_EQ(l.exit_status, 0) << l.name;
+    EXPECT_TRUE(l.live) << l.name << ": no live counters in its status";
+    EXPECT_GT(l.scans_used, 20) << l.name;  // about one a second of the 25
+    EXPECT_EQ(l.live_rejected, 0) << l.name << ": the replay sends nothing malformed";
+    EXPECT_NEAR(l.poses, o.poses, 2) << l.name;
+    EXPECT_EQ(l.ate_m.has_value(), o.ate_m.has_value()) << l.name;
+    if (!l.ate_m || !o.ate_m || !o.ate_odometry_m) continue;
+    ++compared;
+    EXPECT_NEAR(*l.ate_m / *o.ate_odometry_m, *o.ate_m / *o.ate_odometry_m, 0.02)
+        << l.name << ": live ATE " << *l.ate_m << " m, offline " << *o.ate_m << " m, odometry " << *o.ate_odometry_m;
+  }
+  EXPECT_GE(compared, 2) << "REU-3 sees REU-1 from the start";
+}
+
 }  // namespace
 }  // namespace cmap::peers

@@ -1,0 +1,248 @@
+#include "peers/peer/peer_live_input.h"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <deque>
+#include <filesystem>
+#include <limits>
+#include <mutex>
+#include <thread>
+
+#include "common/clock.h"
+#include "peers/ros2/robot_subscriber.h"
+
+namespace cmap::peers {
+
+// The intake thread and what it hands to Feed. Everything below `mutex`
+// is shared; the chooser and the held clouds are the thread's alone.
+struct PeerLiveInput::Intake {
+  PeerLiveOptions options;
+  std::string robot_name;
+  std::string scan_dir;
+  std::unique_ptr<ros2::RobotSubscriber> subscriber;
+  mapping::VertexChooser chooser;
+  std::deque<ros2::StampedCloud> held;  // the odometry does not reach them yet
+  int next_scan_file = 0;
+  std::int64_t received = 0;  // clouds taken from the subscriber
+  std::thread thread;
+  std::atomic<bool> stop{false};
+
+  mutable std::mutex mutex;
+  std::vector<StampedPose> odometry_out;
+  std::vector<std::pair<std::string, double>> scans_out;  // chosen: file, stamp
+  std::vector<RobotDetection> detections_out;
+  Status error;              // a scan file that could not be written; the intake stops
+  double last_data_s = -1.0;  // steady clock when something last arrived
+  PeerLiveStats stats;
+
+  Intake(const PeerLiveOptions& o, std::string name, std::string dir, std::unique_ptr<ros2::RobotSubscriber> sub,
+         const mapping::VertexRule& rule)
+      : options(o), robot_name(std::move(name)), scan_dir(std::move(dir)), subscriber(std::move(sub)), chooser(rule) {}
+
+  void Run() {
+    while (!stop && error.ok()) {
+      if (!Pass()) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  }
+  bool Pass();
+  void TakeOdometry(std::vector<StampedPose>* out);
+  Status ChooseClouds(std::vector<std::pair<std::string, double>>* chosen);
+};
+
+// One pass: whatever arrived, chosen and queued for Feed. False when
+// nothing did.
+bool PeerLiveInput::Intake::Pass() {
+  std::vector<StampedPose> odometry;
+  TakeOdometry(&odometry);
+  std::vector<std::pair<std::string, double>> chosen;
+  const std::int64_t received_before = received;
+  Status written = ChooseClouds(&chosen);
+  std::vector<RobotDetection> detections;
+  for (const ros2::DetectionSample& d : subscriber->TakeDetections()) {
+    detections.push_back({d.stamp_s, robot_name, d.target, d.T_observer_target, d.covariance});
+  }
+  const bool arrived = !odometry.empty() || received != received_before || !detections.empty();
+  std::lock_guard lock(mutex);
+  odometry_out.insert(odometry_out.end(), odometry.begin(), odometry.end());
+  scans_out.insert(scans_out.end(), chosen.begin(), chosen.end());
+  detections_out.insert(detections_out.end(), detections.begin(), detections.end());
+  stats.odometry += static_cast<std::int64_t>(odometry.size());
+  stats.detections += static_cast<std::int64_t>(detections.size());
+  if (!written.ok()) error = written;
+  if (arrived) last_data_s = SteadySeconds();
+  return arrived;
+}
+
+void PeerLiveInput::Intake::TakeOdometry(std::vector<StampedPose>* out) {
+  for (const ros2::OdometrySample& o : subscriber->TakeOdometry()) {
+    const StampedPose sample{o.stamp_s, o.T_odom_body};
+    if (Status st = chooser.AppendOdometry(sample); !st.ok()) {
+      std::lock_guard lock(mutex);
+      ++stats.rejected_by_reason["odom/refused"];
+      continue;
+    }
+    out->push_back(chooser.odometry().back());  // normalised, as the front end will hold it
+  }
+}
+
+// New clouds join the held ones; each one the odometry reaches is chosen
+// (written, queued) or dropped now, in stamp order; beyond max_clouds the
+// oldest still unreachable are dropped.
+Status PeerLiveInput::Intake::ChooseClouds(std::vector<std::pair<std::string, double>>* chosen) {
+  std::int64_t taken = 0, between = 0, outside = 0, dropped = 0, gaps = 0;
+  for (ros2::StampedCloud& c : subscriber->TakeClouds()) {
+    ++taken;
+    held.push_back(std::move(c));
+  }
+  Status written;
+  while (!held.empty() && held.front().stamp_s <= chooser.newest_odometry_stamp_s() && written.ok()) {
+    const ros2::StampedCloud& c = held.front();
+    mapping::VertexChoice choice;
+    const auto verdict = chooser.Judge(c.stamp_s, &choice);
+    if (!verdict.ok()) {
+      ++gaps;
+    } else if (*verdict == mapping::VertexChooser::Verdict::kOutsideOdometry) {
+      ++outside;
+    } else if (*verdict == mapping::VertexChooser::Verdict::kNotDue) {
+      ++between;
+    } else {
+      const std::string path = ScanPath(scan_dir, next_scan_file++);
+      written = WriteScan(path, c.cloud_in_sensor);
+      if (written.ok()) {
+        chooser.Choose(choice);
+        chosen->push_back({path, c.stamp_s});
+      }
+    }
+    held.pop_front();
+  }
+  for (; static_cast<int>(held.size()) > options.max_clouds; ++dropped) held.pop_front();
+  std::lock_guard lock(mutex);
+  stats.clouds_received += taken;
+  stats.clouds_between_keyframes += between;
+  stats.clouds_outside_odometry += outside;
+  stats.clouds_dropped += dropped;
+  if (gaps > 0) stats.rejected_by_reason["points/odometry_gap"] += gaps;
+  received += taken;
+  return written;
+}
+
+bool PeerLiveOptions::IsValid(std::string* why) const {
+  if (max_clouds >= 1 && end_after_s > 0.0 && wait_for_data_s > 0.0) return true;
+  if (why) *why = "live: max_clouds must be >= 1, end_after_s and wait_for_data_s positive";
+  return false;
+}
+
+StatusOr<std::unique_ptr<PeerLiveInput>> PeerLiveInput::Create(const PeerLiveOptions& options,
+                                                               const RobotDataset& robot,
+                                                               const mapping::VertexRule& rule, int domain_id,
+                                                               bool loopback_only, std::string scan_dir) {
+  std::string why;
+  if (!options.IsValid(&why)) return InvalidArgument(why);
+  std::error_code ec;
+  std::filesystem::create_directories(std::filesystem::path(scan_dir) / "scans", ec);
+  if (ec) return IoError(fmt::format("cannot create {}: {}", scan_dir, ec.message()));
+  ros2::RobotSubscriberOptions o;
+  o.robot = robot.name;
+  o.input.cloud_frame = robot.sensor.frame;
+  o.input.odom_frame = robot.odom_frame;
+  o.input.body_frame = robot.body_frame;
+  o.max_clouds = options.max_clouds;
+  o.dds.domain_id = domain_id;
+  o.dds.loopback_only = loopback_only;
+  auto subscriber = ros2::RobotSubscriber::Create(o);
+  if (!subscriber.ok()) return subscriber.status();
+  auto intake = std::make_unique<Intake>(options, robot.name, std::move(scan_dir), std::move(*subscriber), rule);
+  Intake* i = intake.get();
+  intake->thread = std::thread([i] { i->Run(); });
+  return std::unique_ptr<PeerLiveInput>(new PeerLiveInput(std::move(intake)));
+}
+
+PeerLiveInput::PeerLiveInput(std::unique_ptr<Intake> intake) : intake_(std::move(intake)) {}
+
+PeerLiveInput::~PeerLiveInput() {
+  intake_->stop = true;
+  if (intake_->thread.joinable()) intake_->thread.join();
+}
+
+Status PeerLiveInput::Feed(mapping::RobotFrontEnd* front_end) {
+  std::vector<StampedPose> odometry;
+  std::vector<std::pair<std::string, double>> scans;
+  std::vector<RobotDetection> detections;
+  double last_data_s = -1.0;
+  {
+    std::lock_guard lock(intake_->mutex);
+    CMAP_RETURN_IF_ERROR(intake_->error);
+    odometry.swap(intake_->odometry_out);
+    scans.swap(intake_->scans_out);
+    detections.swap(intake_->detections_out);
+    last_data_s = intake_->last_data_s;
+  }
+  for (const StampedPose& o : odometry) (void)front_end->AppendOdometry(o);  // checked by the intake's chooser
+  if (!extrinsic_checked_ && !scans.empty()) {
+    extrinsic_checked_ = true;  // now or never: the first scan is about to be read
+    if (const std::optional<Pose3> T = intake_->subscriber->SensorExtrinsic()) {
+      if (intake_->options.extrinsic_from_tf && front_end->SetSensorExtrinsic(*T).ok()) {
+        std::lock_guard lock(intake_->mutex);
+        intake_->stats.extrinsic_from_tf = true;
+      }
+    } else if (intake_->options.extrinsic_from_tf) {
+      spdlog::warn("live: no {} -> sensor transform on rt/tf_static before the first scan; calib.yaml's holds",
+                   intake_->robot_name);
+    }
+  }
+  for (const auto& [path, stamp] : scans) {
+    ++(front_end->WantsScan(stamp) ? appended_ : not_chosen_);
+    if (Status st = front_end->AppendScan(path, stamp); !st.ok()) spdlog::warn("live: {}", st.message());
+  }
+  for (const RobotDetection& d : detections) (void)front_end->AppendDetection(d);  // observer: this robot
+  // The wall clock (steady) of the last arrival: Feed may run long after it.
+  const double quiet_s = last_data_s < 0.0 ? 0.0 : SteadySeconds() - last_data_s;
+  if (front_end->live_open() && last_data_s >= 0.0 && quiet_s > intake_->options.end_after_s && scans.empty()) {
+    const PeerLiveStats s = stats();
+    spdlog::info("live: nothing new on {}'s topics for {:.0f} s: the data ended ({} scans used, {} between "
+                 "keyframes, {} dropped)",
+                 intake_->robot_name, intake_->options.end_after_s, s.clouds_used, s.clouds_between_keyframes,
+                 s.clouds_dropped);
+    front_end->EndLive();
+    ended_ = true;
+  }
+  processed_until_s_ = std::max(processed_until_s_, front_end->processed_until_s());
+  LogFirstRejections();
+  return Status::Ok();
+}
+
+// Once per topic kind: which frame or field the driver got wrong (the
+// counts in the status say how often).
+void PeerLiveInput::LogFirstRejections() {
+  for (const auto& [kind, message] : intake_->subscriber->stats().first_rejection) {
+    if (logged_rejections_.insert(kind).second) spdlog::warn("live: {} message refused: {}", kind, message);
+  }
+}
+
+PeerLiveStats PeerLiveInput::stats() const {
+  PeerLiveStats s;
+  {
+    std::lock_guard lock(intake_->mutex);
+    s = intake_->stats;
+  }
+  s.clouds_used = appended_;
+  if (not_chosen_ > 0) s.rejected_by_reason["live/not_chosen_by_the_front_end"] += not_chosen_;
+  const ros2::RobotSubscriberStats sub = intake_->subscriber->stats();
+  s.clouds_dropped += sub.clouds_dropped;
+  for (const auto& [reason, n] : sub.rejected) s.rejected_by_reason[reason] += n;
+  if (sub.odometry_dropped > 0) s.rejected_by_reason["odom/dropped"] += sub.odometry_dropped;
+  if (sub.detections_dropped > 0) s.rejected_by_reason["detections/dropped"] += sub.detections_dropped;
+  s.rejected = 0;
+  for (const auto& [reason, n] : s.rejected_by_reason) s.rejected += n;
+  s.newest_stamp_s = std::max({0.0, sub.newest_odometry_stamp_s, sub.newest_cloud_stamp_s});
+  s.processed_until_s = processed_until_s_;
+  s.behind_s = s.processed_until_s > 0.0 ? std::max(0.0, s.newest_stamp_s - s.processed_until_s) : 0.0;
+  s.ended = ended_;
+  return s;
+}
+
+}  // namespace cmap::peers
