@@ -2,7 +2,7 @@
 # Regenerates the generated blocks of docs/BENCHMARKS.md on the current binary,
 # one writer after the other, and prints how long each took. With block names
 # as arguments (bench-sim bench-solve bench-consensus bench-match bench-dds
-# team-run) it runs only those. A benchmark, not a test: CI does not run it.
+# team-run bench-live) it runs only those. A benchmark, not a test: CI does not run it.
 # About 40 minutes on 2 cores, most of it simulating and running lunar_team on
 # three seeds; the datasets stay under out/bench/ and later runs reuse them.
 # Each writer's output is logged to out/bench/logs/<block>.log.
@@ -18,8 +18,9 @@ declare -A command=(
   [bench-match]="build/bin/cmap bench match --accuracy --write-docs"
   [bench-dds]="build/bin/cmap bench swarm --part dds --work out/bench --write-docs"
   [team-run]="build/bin/cmap bench swarm --part team --seeds 11,12,13 --work out/bench --write-docs"
+  [bench-live]="build/bin/cmap bench swarm --part live --seeds 11 --live-rate 10 --work out/bench --write-docs"
 )
-order=(bench-sim bench-solve bench-consensus bench-match bench-dds team-run)
+order=(bench-sim bench-solve bench-consensus bench-match bench-dds team-run bench-live)
 blocks=("$@")
 ((${#blocks[@]})) || blocks=("${order[@]}")
 

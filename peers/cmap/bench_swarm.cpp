@@ -6,7 +6,10 @@
 //   team-run   lunar_team from simulation to consensus on several seeds: ATE
 //              after optimisation against odometry, dead reckoning from the
 //              true start and aligned like the estimate; and the team map of
-//              each run (SwarmTeamMap), scored three ways.
+//              each run (SwarmTeamMap), scored three ways;
+//   bench-live lunar_team (the first seed) live (issue 17): every peer fed by
+//              a cmap replay of its robot's ROS 2 topics, against the
+//              offline team on the same data.
 // Datasets are simulated into --work on first use (and reused while their
 // seed marker matches); nothing outside --work is written or removed.
 #include <fmt/format.h>
@@ -37,6 +40,7 @@ struct BenchSwarmArgs {
   std::string work = "out/bench";
   std::string scenario_dir = "configs/scenarios";
   int sim_threads = 2;
+  double live_rate = 10.0;  // --part live: the replays' multiple of real time
   bool write_docs = false;
 };
 
@@ -54,10 +58,13 @@ std::string Percent(const std::optional<double>& ratio) {
 }
 
 StatusOr<SwarmResult> Swarm(const std::string& scenario_path, const std::string& data,
-                            const std::string& out, bool compare_in_process) {
+                            const std::string& out, bool compare_in_process, double live_rate = 0.0) {
   auto scenario = peers::LoadSwarmScenario(scenario_path);
   if (!scenario.ok()) return scenario.status();
   peers::SwarmOptions options;
+  options.live = live_rate > 0.0;
+  options.live_rate = live_rate;
+  options.replay_binary = SelfBinary();
   options.peer_binary = DefaultPeerBinary();
   options.data_override = data;
   options.out_dir = out;
@@ -281,6 +288,53 @@ StatusOr<std::string> TeamSection(const BenchSwarmArgs& args) {
       BenchFooter(start));
 }
 
+// One robot of the live comparison: offline and live ATE ratios, their
+// difference in percentage points, and what became of the live scans.
+std::string LiveRow(const RobotReport& o, const RobotReport& l, double* worst_pp) {
+  std::string diff = "-";
+  if (o.ate_ratio && l.ate_ratio) {
+    const double pp = 100.0 * (*l.ate_ratio - *o.ate_ratio);
+    *worst_pp = std::max(*worst_pp, std::abs(pp));
+    diff = fmt::format("{:+.1f}", pp);
+  }
+  return fmt::format("| {} | {} / {} m = {} | {} / {} m = {} | {} | {} / {} | {} / {} | {} / {} / {} |\n", o.name,
+                     Cell(o.ate_m, "{:.3f}"), Cell(o.ate_odometry_m, "{:.3f}"), Percent(o.ate_ratio),
+                     Cell(l.ate_m, "{:.3f}"), Cell(l.ate_odometry_m, "{:.3f}"), Percent(l.ate_ratio), diff, o.poses,
+                     l.poses, o.loop_closures, l.loop_closures, l.scans_used, l.scans_between_keyframes,
+                     l.scans_dropped);
+}
+
+StatusOr<std::string> LiveSection(const BenchSwarmArgs& args) {
+  const BenchStart start = StartBench();
+  if (args.seeds.empty()) return InvalidArgument("no --seeds");
+  const std::uint64_t seed = args.seeds.front();
+  auto data = Dataset(args, seed);
+  if (!data.ok()) return data.status();
+  const fs::path folder = fs::path(args.work) / fmt::format("lunar_team_s{}", seed);
+  const std::string scenario = args.scenario_dir + "/lunar_team.yaml";
+  auto offline = Swarm(scenario, *data, (folder / "live_offline").string(), false);
+  if (!offline.ok()) return offline.status();
+  auto live = Swarm(scenario, *data, (folder / "live").string(), false, args.live_rate);
+  if (!live.ok()) return live.status();
+  if (live->robots.size() != offline->robots.size()) return Internal("the live and offline teams differ");
+  auto simulated = sim::LoadScenario(scenario);
+  if (!simulated.ok()) return simulated.status();
+  std::string t =
+      "| robot | offline: ATE / odometry ATE | live: ATE / odometry ATE | live - offline (pp) | poses | "
+      "loop closures | live scans used / between keyframes / dropped |\n|---|---|---|---:|---:|---:|---|\n";
+  double worst_pp = 0.0;
+  for (std::size_t i = 0; i < live->robots.size(); ++i) t += LiveRow(offline->robots[i], live->robots[i], &worst_pp);
+  return fmt::format(
+      "## Live: lunar_team from ROS 2 topics\n\n"
+      "Seed {0}: the offline team (`cmap swarm --scenario configs/scenarios/lunar_team.yaml --data DATASET`) and "
+      "the same data live (`... --live --rate {1:g}`: every `cmap-peer --live` fed by a `cmap replay` of its "
+      "robot at {1:g}x real time on the same host, `docs/ROS2.md`), as `cmap bench swarm --part live` runs them. "
+      "Offline converged: {2} after {3:.1f} s; live: {4} after {5:.1f} s (the replays take {6:.0f} s of that).\n\n{7}\n"
+      "The largest difference is {8:.1f} percentage points of the odometry ATE ({9} the issue's 2).\n\n{10}",
+      seed, args.live_rate, offline->converged ? "yes" : "**no**", offline->seconds, live->converged ? "yes" : "**no**",
+      live->seconds, simulated->duration_s / args.live_rate, t, worst_pp, worst_pp <= 2.0 ? "within" : "**over**", BenchFooter(start));
+}
+
 int Write(const std::string& block, const StatusOr<std::string>& section, bool write_docs) {
   if (!section.ok()) {
     std::cerr << "cmap bench swarm: " << section.status().message() << "\n";
@@ -302,6 +356,9 @@ int RunBenchSwarm(const BenchSwarmArgs& args) {
   if (args.part == "team" || args.part == "all") {
     if (const int code = Write("team-run", TeamSection(args), args.write_docs)) return code;
   }
+  if (args.part == "live" || args.part == "all") {
+    if (const int code = Write("bench-live", LiveSection(args), args.write_docs)) return code;
+  }
   return 0;
 }
 
@@ -311,8 +368,10 @@ void RegisterBenchSwarmCommand(CLI::App& bench, int& exit_code) {
   auto args = std::make_shared<BenchSwarmArgs>();
   CLI::App* cmd =
       bench.add_subcommand("swarm", "The team over DDS: back-end scenarios and lunar_team seeds");
-  cmd->add_option("--part", args->part, "dds | team | all")
-      ->check(CLI::IsMember({"dds", "team", "all"}));
+  cmd->add_option("--part", args->part, "dds | team | live | all")
+      ->check(CLI::IsMember({"dds", "team", "live", "all"}));
+  cmd->add_option("--live-rate", args->live_rate, "--part live: the replays' multiple of real time")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--seeds", args->seeds, "lunar_team seeds to simulate and run")->delimiter(',');
   cmd->add_option("--work", args->work,
                   "datasets and peer outputs (only folders this command made are replaced)");

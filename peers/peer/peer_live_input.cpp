@@ -182,6 +182,12 @@ Status PeerLiveInput::Feed(mapping::RobotFrontEnd* front_end) {
     last_data_s = intake_->last_data_s;
   }
   for (const StampedPose& o : odometry) (void)front_end->AppendOdometry(o);  // checked by the intake's chooser
+  scans.insert(scans.begin(), waiting_scans_.begin(), waiting_scans_.end());
+  waiting_scans_.clear();
+  if (!extrinsic_checked_ && !scans.empty() && !ExtrinsicDue()) {
+    waiting_scans_ = std::move(scans);  // tf_static may match a moment after the points
+    scans.clear();
+  }
   if (!extrinsic_checked_ && !scans.empty()) {
     extrinsic_checked_ = true;  // now or never: the first scan is about to be read
     if (const std::optional<Pose3> T = intake_->subscriber->SensorExtrinsic()) {
@@ -201,7 +207,8 @@ Status PeerLiveInput::Feed(mapping::RobotFrontEnd* front_end) {
   for (const RobotDetection& d : detections) (void)front_end->AppendDetection(d);  // observer: this robot
   // The wall clock (steady) of the last arrival: Feed may run long after it.
   const double quiet_s = last_data_s < 0.0 ? 0.0 : SteadySeconds() - last_data_s;
-  if (front_end->live_open() && last_data_s >= 0.0 && quiet_s > intake_->options.end_after_s && scans.empty()) {
+  if (front_end->live_open() && last_data_s >= 0.0 && quiet_s > intake_->options.end_after_s && scans.empty() &&
+      waiting_scans_.empty()) {
     const PeerLiveStats s = stats();
     spdlog::info("live: nothing new on {}'s topics for {:.0f} s: the data ended ({} scans used, {} between "
                  "keyframes, {} dropped)",
@@ -213,6 +220,15 @@ Status PeerLiveInput::Feed(mapping::RobotFrontEnd* front_end) {
   processed_until_s_ = std::max(processed_until_s_, front_end->processed_until_s());
   LogFirstRejections();
   return Status::Ok();
+}
+
+// Whether the first scans may go to the front end: the extrinsic came, or
+// is not wanted, or did not come within kExtrinsicWait_s of the first scan.
+bool PeerLiveInput::ExtrinsicDue() {
+  constexpr double kExtrinsicWait_s = 2.0;
+  if (!intake_->options.extrinsic_from_tf || intake_->subscriber->SensorExtrinsic()) return true;
+  if (first_scan_s_ < 0.0) first_scan_s_ = SteadySeconds();
+  return SteadySeconds() - first_scan_s_ > kExtrinsicWait_s;
 }
 
 // Once per topic kind: which frame or field the driver got wrong (the

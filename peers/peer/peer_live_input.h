@@ -32,6 +32,8 @@
 #include <memory>
 #include <set>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "common/status.h"
 #include "io/dataset.h"
@@ -51,8 +53,9 @@ struct PeerLiveOptions {
   // Before the first round, wait this long for the first vertex (a scan
   // with odometry around it); longer is an error naming the topics.
   double wait_for_data_s = 60.0;
-  // Take T_body_sensor from rt/tf_static when it arrives before the first
-  // scan (else the dataset's calib.yaml holds).
+  // Take T_body_sensor from rt/tf_static, waiting up to 2 s after the first
+  // chosen scan for it (tf_static may match after the points); else the
+  // dataset's calib.yaml holds.
   bool extrinsic_from_tf = true;
 
   bool IsValid(std::string* why) const;
@@ -100,9 +103,12 @@ class PeerLiveInput {
   struct Intake;
   explicit PeerLiveInput(std::unique_ptr<Intake> intake);
   void LogFirstRejections();
+  bool ExtrinsicDue();
 
   std::unique_ptr<Intake> intake_;  // its thread and what it hands over
   bool extrinsic_checked_ = false;
+  double first_scan_s_ = -1.0;  // steady clock when the first chosen scan was held back
+  std::vector<std::pair<std::string, double>> waiting_scans_;  // chosen, held for the extrinsic
   std::set<std::string> logged_rejections_;  // topic kinds whose first refusal was logged
   std::int64_t appended_ = 0;  // scans handed to the front end
   std::int64_t not_chosen_ = 0;  // handed but not chosen by the front end (the two choosers disagree)

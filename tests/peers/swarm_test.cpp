@@ -220,7 +220,8 @@ TEST(Swarm, LivePeersFedByReplaysMatchTheOfflineTeam) {
     EXPECT_TRUE(l.live) << l.name << ": no live counters in its status";
     EXPECT_GT(l.scans_used, 20) << l.name;  // about one a second of the 25
     EXPECT_EQ(l.live_rejected, 0) << l.name << ": the replay sends nothing malformed";
-    EXPECT_NEAR(l.poses, o.poses, 2) << l.name;
+    // Keyframes are chosen on arrival, so a busy front end loses none.
+    EXPECT_EQ(l.poses, o.poses) << l.name;
     EXPECT_EQ(l.ate_m.has_value(), o.ate_m.has_value()) << l.name;
     if (!l.ate_m || !o.ate_m || !o.ate_odometry_m) continue;
     ++compared;
