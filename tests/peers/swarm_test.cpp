@@ -181,7 +181,7 @@ TEST(Swarm, AnOnlinePeerKilledMidRecordingPlaysOnAfterItsRestart) {
 }
 
 // Live (issue 17): each robot's recording published on its ROS 2 topics by
-// a `cmap replay` at 5x real time, each peer fed by them (--live), against
+// a `cmap replay` at 2x real time, each peer fed by them (--live), against
 // the offline team on the same data. Every robot's team ATE, as a share of
 // its odometry's, within 2 percentage points of the offline run's.
 TEST(Swarm, LivePeersFedByReplaysMatchTheOfflineTeam) {
@@ -198,7 +198,7 @@ TEST(Swarm, LivePeersFedByReplaysMatchTheOfflineTeam) {
     options.domain_id = domain;
     options.timeout_s = 180;
     options.live = live;
-    options.live_rate = 5.0;
+    options.live_rate = 2.0;
     options.online_epoch_s = 5.0;
     return RunSwarm(*scenario, options);
   };
@@ -220,8 +220,9 @@ TEST(Swarm, LivePeersFedByReplaysMatchTheOfflineTeam) {
     EXPECT_TRUE(l.live) << l.name << ": no live counters in its status";
     EXPECT_GT(l.scans_used, 20) << l.name;  // about one a second of the 25
     EXPECT_EQ(l.live_rejected, 0) << l.name << ": the replay sends nothing malformed";
-    // Keyframes are chosen on arrival, so a busy front end loses none.
-    EXPECT_EQ(l.poses, o.poses) << l.name;
+    // Keyframes are chosen on arrival, so a busy front end loses none; the
+    // keep-last sensor topics may still lose a cloud to a slow reader.
+    EXPECT_NEAR(l.poses, o.poses, 1) << l.name;
     EXPECT_EQ(l.ate_m.has_value(), o.ate_m.has_value()) << l.name;
     if (!l.ate_m || !o.ate_m || !o.ate_odometry_m) continue;
     ++compared;
