@@ -209,6 +209,7 @@ StatusOr<std::unique_ptr<Peer>> Peer::Create(const PeerConfig& config) {
     auto ros2 = PeerRos2Output::Create(config);
     if (!ros2.ok()) return ros2.status();
     peer->ros2_ = std::move(*ros2);
+    if (peer->map_ && config.ros2.map) peer->map_->RequestSnapshot();
   }
   return peer;
 }
@@ -613,6 +614,18 @@ void Peer::StepMap() {
   }
 }
 
+// With ros2.map: the team map's clouds after each write that made a snapshot.
+void Peer::PublishMapToRos2() {
+  if (!map_ || !config_.ros2.map) return;
+  std::optional<MapSnapshot> snapshot = map_->TakeSnapshot();
+  if (!snapshot) return;
+  map_->RequestSnapshot();  // for the next write
+  if (Status st = ros2_->PublishMap(*snapshot, vertex_stamps_.empty() ? Now() : std::prev(vertex_stamps_.end())->second);
+      !st.ok()) {
+    spdlog::warn("ROS 2 map clouds: {}", st.message());
+  }
+}
+
 // After a finished round: the own keyframes' estimates, for everyone's map
 // (and this peer's), and the files written with them.
 void Peer::PublishTrajectory() {
@@ -772,6 +785,7 @@ Status Peer::Run(const std::atomic<bool>& stop) {
     }
     if (ros2_) {
       CMAP_RETURN_IF_ERROR(ros2_->MaybePublish(now, agent_->problem(), agent_->estimate(), vertex_stamps_));
+      PublishMapToRos2();
     }
     if (!worked) std::this_thread::sleep_for(std::chrono::duration<double>(config_.loop.idle_sleep_s));
   }
@@ -783,6 +797,7 @@ Status Peer::Run(const std::atomic<bool>& stop) {
   if (!map_) return Status::Ok();
   StepMap();  // what arrived last
   if (Status st = map_->Finish(); !st.ok()) spdlog::error("team map: {}", st.message());
+  if (ros2_) PublishMapToRos2();  // the final map, for a late rviz2 (transient local)
   return WriteOutputs(false);
 }
 

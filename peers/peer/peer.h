@@ -106,6 +106,7 @@ class Peer {
   void StepTeamMatching();
   void StepMap();
   void PublishTrajectory();
+  void PublishMapToRos2();
   void WatchMembership();
   Status RejoinAfterStop();
   Status Persist();

@@ -153,7 +153,10 @@ void ReadOutliers(YamlMapReader& r, PeerOutlierOptions* o) {
 }
 
 void ReadRos2(YamlMapReader& r, PeerRos2Options* o) {
-  r.Optional("enabled", &o->enabled).Optional("publish_period_s", &o->publish_period_s);
+  r.Optional("enabled", &o->enabled)
+      .Optional("publish_period_s", &o->publish_period_s)
+      .Optional("map", &o->map)
+      .Optional("map_voxel_m", &o->map_voxel_m);
 }
 
 void ReadLive(YamlMapReader& r, PeerLiveOptions* o) {
@@ -200,6 +203,7 @@ bool PeerConfig::IsValid(std::string* why) const {
   if (!map.IsValid(&inner)) return fail(inner);
   if (!outliers.IsValid(&inner)) return fail(inner);
   if (!(ros2.publish_period_s > 0.0)) return fail("ros2.publish_period_s must be positive");
+  if (!(ros2.map_voxel_m > 0.0)) return fail("ros2.map_voxel_m must be positive");
   if (!live.IsValid(&inner)) return fail(inner);
   if (live.enabled && dataset.empty()) {
     return fail("live needs data.dataset (--data): its dataset.yaml and calib.yaml describe the team and sensors");
@@ -328,6 +332,8 @@ std::string PeerConfigToYaml(const PeerConfig& c) {
   out << YAML::Key << "ros2" << YAML::Value << YAML::BeginMap
       << YAML::Key << "enabled" << YAML::Value << c.ros2.enabled
       << YAML::Key << "publish_period_s" << YAML::Value << c.ros2.publish_period_s
+      << YAML::Key << "map" << YAML::Value << c.ros2.map
+      << YAML::Key << "map_voxel_m" << YAML::Value << c.ros2.map_voxel_m
       << YAML::EndMap;
   out << YAML::Key << "live" << YAML::Value << YAML::BeginMap
       << YAML::Key << "enabled" << YAML::Value << c.live.enabled

@@ -19,7 +19,7 @@
 //               robust: {kernel: none|huber|cauchy, scale}} (peer_outliers.h);
 //               robust sets stage 3's loss on separators and loop closures,
 //               over consensus.loss (which sets every kind's)
-//   ros2:      PeerRos2Options fields: {enabled, publish_period_s}
+//   ros2:      PeerRos2Options fields: {enabled, publish_period_s, map, map_voxel_m}
 //   live:      PeerLiveOptions fields (peer_live_input.h): {enabled, max_clouds,
 //              end_after_s, wait_for_data_s, extrinsic_from_tf}; with a dataset,
 //              whose dataset.yaml and calib.yaml give the team and the sensor
@@ -71,6 +71,10 @@ struct PeerLoopOptions {
 struct PeerRos2Options {
   bool enabled = false;
   double publish_period_s = 1.0;  // at most this often, while the estimate changes
+  // The team map's clouds too (rt/<robot>/map_cloud, elevation_cloud), after each map
+  // write, thinned to one point per map_voxel_m.
+  bool map = true;
+  double map_voxel_m = 0.5;
 };
 
 struct PeerConfig {

@@ -118,6 +118,16 @@ void PeerMap::RequestWrite() {
   worker_->wake.notify_all();
 }
 
+void PeerMap::RequestSnapshot() {
+  std::lock_guard lock(worker_->inbox_mutex);
+  worker_->snapshot_requested = true;
+}
+
+std::optional<MapSnapshot> PeerMap::TakeSnapshot() {
+  std::lock_guard lock(worker_->inbox_mutex);
+  return std::exchange(worker_->snapshot_out, std::nullopt);
+}
+
 PeerMapStats PeerMap::stats() const {
   std::lock_guard lock(worker_->inbox_mutex);
   return worker_->snapshot;

@@ -46,12 +46,15 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "common/status.h"
 #include "graph/key.h"
+#include "map/elevation_map.h"
 #include "map/map_chunk.h"
+#include "map/voxel_map.h"
 #include "peers/dds/samples.h"
 
 namespace cmap::peers {
@@ -92,6 +95,13 @@ struct PeerMapStats {
   bool building() const { return chunks_built + chunk_build_failures < own_keyframes; }
 };
 
+// The team map at one write: the voxel cloud and the elevation grid, in the
+// team's frame.
+struct MapSnapshot {
+  map::VoxelCloud cloud;
+  map::ElevationGrid elevation;
+};
+
 class PeerMap {
  public:
   // `dataset_dir`: the recording the own chunks are built from (empty: none
@@ -119,6 +129,12 @@ class PeerMap {
   // last write.
   void RequestWrite();
   PeerMapStats stats() const;
+
+  // The maps as the next write leaves them, for showing (the peer's ROS 2
+  // outputs): RequestSnapshot asks for one, TakeSnapshot hands it over once
+  // (nullopt until a write has made it). Copies, so only on request.
+  void RequestSnapshot();
+  std::optional<MapSnapshot> TakeSnapshot();
 
   // Stops the worker, applies everything queued on the calling thread and
   // writes the files if anything changed since the last write. For the end

@@ -174,6 +174,13 @@ Status PeerMap::Worker::Write() {
     CMAP_RETURN_IF_ERROR(map::WriteElevationGeoTiff((dir / "elevation.tif").string(), grid));
     CMAP_RETURN_IF_ERROR(map::WriteElevationPng((dir / "elevation.png").string(), grid));
   }
+  {
+    std::lock_guard lock(inbox_mutex);
+    if (snapshot_requested) {
+      snapshot_out = MapSnapshot{cloud, grid};
+      snapshot_requested = false;
+    }
+  }
   changed_since_write = false;
   ++counters.writes;
   counters.elevation_cells = elevation.num_cells();

@@ -60,6 +60,8 @@ struct PeerMap::Worker {
   std::vector<MapTrajectory> inbox_trajectories;
   std::vector<map::MapChunk> built;  // to publish
   bool write_requested = false;
+  bool snapshot_requested = false;
+  std::optional<MapSnapshot> snapshot_out;  // made by a write on request
   bool stop = false;
   // Set with stop: the worker thread leaves a long placement unfinished
   // (Finish goes on with it at the caller's priority).

@@ -3,17 +3,86 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
+#include <unordered_set>
 
 #include "graph/key.h"
 #include "io/dataset.h"
 #include "io/trajectory_interpolation.h"
+#include "map/map_io.h"
 
 namespace cmap::peers {
+
+namespace {
+
+// Whether `p` is the first point in its `voxel_m` cube among those already seen.
+bool FirstInCube(const Eigen::Vector3f& p, double voxel_m, std::unordered_set<std::uint64_t>* seen) {
+  const auto cell = [&](float v) {
+    return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v / voxel_m)) & 0x1FFFFF);
+  };
+  return seen->insert(cell(p.x()) | cell(p.y()) << 21 | cell(p.z()) << 42).second;
+}
+
+ros2::StampedCloud FromColumns(const std::vector<Eigen::Vector3f>& points,
+                               const std::vector<map::Rgb>& colours, double stamp_s) {
+  ros2::StampedCloud out;
+  out.stamp_s = stamp_s;
+  out.frame_id = ros2::kMapFrame;
+  out.cloud_in_sensor.xyz.resize(3, static_cast<Eigen::Index>(points.size()));
+  out.cloud_in_sensor.rgb.resize(3, static_cast<Eigen::Index>(points.size()));
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const auto c = static_cast<Eigen::Index>(i);
+    out.cloud_in_sensor.xyz.col(c) = points[i];
+    out.cloud_in_sensor.rgb.col(c) << colours[i][0], colours[i][1], colours[i][2];
+  }
+  return out;
+}
+
+ros2::StampedCloud ElevationCloud(const map::ElevationGrid& grid, double voxel_m, double stamp_s) {
+  const int step = std::max(1, static_cast<int>(std::lround(voxel_m / grid.cell_size_m)));
+  float low = std::numeric_limits<float>::infinity(), high = -low;
+  for (int ix = 0; ix < grid.size_x(); ++ix) {
+    for (int iy = 0; iy < grid.size_y(); ++iy) {
+      if (!grid.observed(ix, iy)) continue;
+      low = std::min(low, grid.height_m(ix, iy));
+      high = std::max(high, grid.height_m(ix, iy));
+    }
+  }
+  std::vector<Eigen::Vector3f> points;
+  std::vector<map::Rgb> colours;
+  for (int ix = 0; ix < grid.size_x(); ix += step) {
+    for (int iy = 0; iy < grid.size_y(); iy += step) {
+      if (!grid.observed(ix, iy)) continue;
+      const Eigen::Vector2d xy = grid.CellCentre(ix, iy);
+      const float h = grid.height_m(ix, iy);
+      points.emplace_back(static_cast<float>(xy.x()), static_cast<float>(xy.y()), h);
+      colours.push_back(map::HeightColour(high > low ? (h - low) / (high - low) : 0.5));
+    }
+  }
+  return FromColumns(points, colours, stamp_s);
+}
+
+}  // namespace
+
+TeamMapClouds MakeTeamMapClouds(const MapSnapshot& map, double voxel_m, double stamp_s) {
+  const auto colours = map::CloudColours(map.cloud, map::CloudColouring::kByRobot);
+  std::unordered_set<std::uint64_t> seen;
+  std::vector<Eigen::Vector3f> points;
+  std::vector<map::Rgb> kept_colours;
+  for (int i = 0; i < map.cloud.size(); ++i) {
+    const Eigen::Vector3f p = map.cloud.points_in_world.col(i);
+    if (!FirstInCube(p, voxel_m, &seen)) continue;
+    points.push_back(p);
+    kept_colours.push_back({colours(0, i), colours(1, i), colours(2, i)});
+  }
+  return {FromColumns(points, kept_colours, stamp_s), ElevationCloud(map.elevation, voxel_m, stamp_s)};
+}
 
 StatusOr<std::unique_ptr<PeerRos2Output>> PeerRos2Output::Create(const PeerConfig& config) {
   std::unique_ptr<PeerRos2Output> out(new PeerRos2Output());
   out->period_s_ = config.ros2.publish_period_s;
+  out->map_voxel_m_ = config.ros2.map_voxel_m;
   out->odom_frame_ = config.robot_name + "/odom";
   if (!config.dataset.empty()) {
     const StatusOr<Dataset> dataset = ReadDataset(config.dataset);
@@ -69,6 +138,11 @@ Status PeerRos2Output::MaybePublish(double now_s, const RobotSubgraph& problem,
   const ros2::PeerRos2Outputs outputs = Outputs(problem, estimate, vertex_stamps);
   if (outputs.path.poses.empty()) return Status::Ok();
   return publisher_->Publish(outputs);
+}
+
+Status PeerRos2Output::PublishMap(const MapSnapshot& map, double stamp_s) {
+  const TeamMapClouds clouds = MakeTeamMapClouds(map, map_voxel_m_, stamp_s);
+  return publisher_->PublishMap(clouds.cloud, clouds.elevation);
 }
 
 }  // namespace cmap::peers

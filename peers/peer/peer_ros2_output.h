@@ -2,8 +2,8 @@
 // ros2.publish_period_s, the own optimised vertices as a nav_msgs/Path on rt/<name>/path
 // (map frame, at the vertices' recording stamps, or their key index for a g2o team) and,
 // with a recording, map -> <odom_frame> on rt/tf from the newest stamped vertex and the
-// recording's odometry there (peers/ros2/peer_publisher.h). Not thread-safe: the peer's
-// loop calls it.
+// recording's odometry there (peers/ros2/peer_publisher.h); with ros2.map, the team map's
+// clouds after each map write. Not thread-safe: the peer's loop calls it.
 #pragma once
 
 #include <map>
@@ -14,9 +14,20 @@
 #include "graph/robot_subgraph.h"
 #include "io/trajectory_io.h"
 #include "peers/peer/peer_config.h"
+#include "peers/peer/peer_map.h"
 #include "peers/ros2/peer_publisher.h"
 
 namespace cmap::peers {
+
+// The team map as ROS 2 clouds in the map frame, thinned to one point per
+// `voxel_m` cube (the first in cloud order; at least the map's own voxels):
+// the voxel centroids coloured by robot, and the observed elevation cells
+// (one point per `voxel_m` square, at the cell's height) coloured by height.
+struct TeamMapClouds {
+  ros2::StampedCloud cloud;
+  ros2::StampedCloud elevation;
+};
+TeamMapClouds MakeTeamMapClouds(const MapSnapshot& map, double voxel_m, double stamp_s);
 
 class PeerRos2Output {
  public:
@@ -31,6 +42,9 @@ class PeerRos2Output {
                       const std::map<Key, Pose3>& estimate,
                       const std::map<Key, double>& vertex_stamps);
 
+  // With ros2.map: the team map's clouds (TeamMapClouds), stamped `stamp_s`.
+  Status PublishMap(const MapSnapshot& map, double stamp_s);
+
   // The outputs for `estimate`, as MaybePublish writes them (for tests).
   ros2::PeerRos2Outputs Outputs(const RobotSubgraph& problem, const std::map<Key, Pose3>& estimate,
                                 const std::map<Key, double>& vertex_stamps) const;
@@ -42,6 +56,7 @@ class PeerRos2Output {
   Trajectory odometry_;  // T_odom_body of the recording; empty for a g2o team
   std::string odom_frame_;
   double last_publish_s_ = -1e9;
+  double map_voxel_m_ = 0.5;
 };
 
 }  // namespace cmap::peers

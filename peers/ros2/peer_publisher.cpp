@@ -3,6 +3,7 @@
 #include "nav_msgsPubSubTypes.h"
 #include "peers/ros2/conversions.h"
 #include "peers/ros2/ros2_participant.h"
+#include "sensor_msgsPubSubTypes.h"
 #include "tf2_msgsPubSubTypes.h"
 
 namespace cmap::peers::ros2 {
@@ -18,6 +19,8 @@ struct PeerPublisher::Impl {
   std::unique_ptr<Ros2Participant> participant;
   dds::DataWriter* path = nullptr;
   dds::DataWriter* tf = nullptr;
+  dds::DataWriter* map_cloud = nullptr;
+  dds::DataWriter* elevation_cloud = nullptr;
 };
 
 PeerPublisher::PeerPublisher(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -35,8 +38,15 @@ StatusOr<std::unique_ptr<PeerPublisher>> PeerPublisher::Create(const std::string
   if (!path.ok()) return path.status();
   auto tf = impl->participant->CreateWriter<tf2_msgs::msg::TFMessagePubSubType>(kTfTopic, kTfQos);
   if (!tf.ok()) return tf.status();
+  using Cloud = sensor_msgs::msg::PointCloud2PubSubType;
+  auto map_cloud = impl->participant->CreateWriter<Cloud>(MapCloudTopic(robot), kMapQos);
+  if (!map_cloud.ok()) return map_cloud.status();
+  auto elevation_cloud = impl->participant->CreateWriter<Cloud>(ElevationCloudTopic(robot), kMapQos);
+  if (!elevation_cloud.ok()) return elevation_cloud.status();
   impl->path = *path;
   impl->tf = *tf;
+  impl->map_cloud = *map_cloud;
+  impl->elevation_cloud = *elevation_cloud;
   return std::unique_ptr<PeerPublisher>(new PeerPublisher(std::move(impl)));
 }
 
@@ -46,6 +56,14 @@ Status PeerPublisher::Publish(const PeerRos2Outputs& outputs) {
   if (!outputs.T_map_odom) return Status::Ok();
   tf2_msgs::msg::TFMessage tf = ToRos2(std::vector<FrameTransform>{*outputs.T_map_odom});
   if (!impl_->tf->write(&tf)) return Internal("the tf writer refused a transform");
+  return Status::Ok();
+}
+
+Status PeerPublisher::PublishMap(const StampedCloud& team_cloud, const StampedCloud& elevation_cloud) {
+  sensor_msgs::msg::PointCloud2 cloud = ToRos2(team_cloud);
+  if (!impl_->map_cloud->write(&cloud)) return Internal("the map cloud writer refused a cloud");
+  sensor_msgs::msg::PointCloud2 elevation = ToRos2(elevation_cloud);
+  if (!impl_->elevation_cloud->write(&elevation)) return Internal("the elevation cloud writer refused a cloud");
   return Status::Ok();
 }
 

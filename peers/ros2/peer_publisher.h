@@ -3,7 +3,8 @@
 // rt/<robot>/path (nav_msgs/Path in the map frame; reliable, volatile, keep-last 5) and the
 // map -> <robot>/odom transform on rt/tf (reliable, volatile, keep-last 100), as a SLAM node
 // gives it, so rviz2 with fixed frame "map" draws every robot's path and its odometry-frame
-// data in place.
+// data in place; and, when asked, the team map as two PointCloud2 (reliable, transient local,
+// keep-last 1).
 //
 // Owns its DDS participant ("cmap-peer-ros2/<robot>"), apart from the peer's own
 // DdsTransport. Writes are asynchronous. Not thread-safe: the peer's loop calls it.
@@ -42,6 +43,9 @@ class PeerPublisher {
 
   // Writes the path, and the transform when there is one; INTERNAL when a write is refused.
   Status Publish(const PeerRos2Outputs& outputs);
+  // Writes the team map's clouds (topics.h: MapCloudTopic, ElevationCloudTopic; frame
+  // "map"); INTERNAL when a write is refused.
+  Status PublishMap(const StampedCloud& team_cloud, const StampedCloud& elevation_cloud);
 
  private:
   struct Impl;

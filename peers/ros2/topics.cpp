@@ -17,5 +17,7 @@ std::string PointsTopic(const std::string& robot) { return "rt/" + robot + "/poi
 std::string OdomTopic(const std::string& robot) { return "rt/" + robot + "/odom"; }
 std::string DetectionsTopic(const std::string& robot) { return "rt/" + robot + "/detections"; }
 std::string PathTopic(const std::string& robot) { return "rt/" + robot + "/path"; }
+std::string MapCloudTopic(const std::string& robot) { return "rt/" + robot + "/map_cloud"; }
+std::string ElevationCloudTopic(const std::string& robot) { return "rt/" + robot + "/elevation_cloud"; }
 
 }  // namespace cmap::peers::ros2

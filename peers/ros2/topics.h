@@ -27,6 +27,9 @@ inline constexpr Ros2TopicQos kSensorQos{false, 5};
 inline constexpr Ros2TopicQos kTfStaticQos{true, 1};
 // rt/tf as tf2's broadcasters publish it: reliable, volatile, keep-last 100.
 inline constexpr Ros2TopicQos kTfQos{false, 100};
+// The map clouds: reliable, transient local, keep-last 1, as map servers publish (a late
+// rviz2 gets the newest map; a volatile reader matches too).
+inline constexpr Ros2TopicQos kMapQos{true, 1};
 // Detections: the sensor topics' QoS, deeper, since a robot may see several others at once
 // and a detection lost is a loop closure lost.
 inline constexpr Ros2TopicQos kDetectionQos{false, 50};
@@ -44,6 +47,11 @@ std::string OdomTopic(const std::string& robot);
 std::string DetectionsTopic(const std::string& robot);
 // rt/<robot>/path (nav_msgs/Path): a peer's optimised trajectory in the map frame.
 std::string PathTopic(const std::string& robot);
+// rt/<robot>/map_cloud and rt/<robot>/elevation_cloud (sensor_msgs/PointCloud2): the team
+// map as that peer built it, in the map frame: voxel centroids coloured by robot, and one
+// point per elevation cell at its height, coloured by height.
+std::string MapCloudTopic(const std::string& robot);
+std::string ElevationCloudTopic(const std::string& robot);
 
 // The frame peers' outputs are in (the team's world frame), as SLAM nodes name it.
 inline constexpr const char* kMapFrame = "map";

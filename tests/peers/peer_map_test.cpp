@@ -106,6 +106,28 @@ TEST(PeerMap, PlacesChunksOfRobotsInItsFrameAndWritesTheFiles) {
   EXPECT_EQ(s.rejected(), 0);
 }
 
+// The ROS 2 outputs' copy: made by a write only when asked for, handed over once.
+TEST(PeerMap, ASnapshotAskedForIsTheNextWritesMapAndIsHandedOverOnce) {
+  const fs::path dir = TempDir("snapshot");
+  auto map = Create(dir);
+  map->AddChunk(Chunk(1, 0));
+  map->AddTrajectory(Trajectory(0, {}, 1));
+  map->AddTrajectory(Trajectory(1, {0}, 1));
+  map->RequestWrite();
+  ASSERT_TRUE(map->WaitIdle(10.0));
+  EXPECT_FALSE(map->TakeSnapshot()) << "none was asked for";
+  map->RequestSnapshot();
+  map->AddChunk(Chunk(1, 1));
+  map->AddTrajectory(Trajectory(1, {0, 1}, 2));
+  map->RequestWrite();
+  ASSERT_TRUE(map->WaitIdle(10.0));
+  const std::optional<MapSnapshot> snapshot = map->TakeSnapshot();
+  ASSERT_TRUE(snapshot);
+  EXPECT_EQ(snapshot->cloud.size(), map->stats().voxels);
+  EXPECT_EQ(snapshot->elevation.num_observed(), map->stats().elevation_cells);
+  EXPECT_FALSE(map->TakeSnapshot()) << "handed over once";
+}
+
 TEST(PeerMap, EveryBadInputIsCountedByNameAndLeavesTheMapUnchanged) {
   const fs::path dir = TempDir("bad");
   auto map = Create(dir);

@@ -2,17 +2,24 @@
 // transform is the optimised pose composed with the recording's odometry at the newest
 // vertex; and a running team of cmap-peers with `ros2: {enabled: true}` (domain 172) is
 // received by a subscriber written only against ROS 2's names: each robot's Path holds its
-// estimate.
+// estimate; and the team map's two clouds (domain 221) reach such a subscriber, decoded by
+// their PointCloud2 fields alone.
 #include "peers/peer/peer_ros2_output.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstring>
+#include <limits>
+#include <set>
+
 #include "io/dataset.h"
 #include "io/trajectory_interpolation.h"
+#include "map/map_io.h"
 #include "nav_msgsPubSubTypes.h"
 #include "peer_team.h"
 #include "ros2/ros2_subscriber.h"
+#include "sensor_msgsPubSubTypes.h"
 #include "test_paths.h"
 #include "tf2_msgsPubSubTypes.h"
 
@@ -119,6 +126,96 @@ TEST(PeerRos2Output, ARunningTeamsPathsReachARos2Subscriber) {
     }
   }
   EXPECT_TRUE(tf.samples().empty()) << "a g2o team has no odometry, so no map -> odom";
+}
+
+// A PointCloud2's points read by its field names and offsets (x, y, z float32; rgb float32
+// holding 0x00RRGGBB), as any ROS 2 client reads it: none of CMAP's conversions.
+struct DecodedPoint {
+  float x, y, z;
+  std::uint32_t rgb;
+};
+std::vector<DecodedPoint> Decode(const sensor_msgs::msg::PointCloud2& cloud) {
+  std::map<std::string, std::uint32_t> offset;
+  for (const auto& f : cloud.fields()) {
+    EXPECT_EQ(f.datatype(), 7) << f.name() << " is not FLOAT32";
+    offset[f.name()] = f.offset();
+  }
+  EXPECT_EQ(offset.count("x") + offset.count("y") + offset.count("z") + offset.count("rgb"), 4u);
+  std::vector<DecodedPoint> points;
+  const auto read = [&](std::size_t i, const std::string& name, void* out) {
+    std::memcpy(out, cloud.data().data() + i * cloud.point_step() + offset[name], 4);
+  };
+  for (std::size_t i = 0; i < std::size_t{cloud.width()} * cloud.height(); ++i) {
+    DecodedPoint p{};
+    read(i, "x", &p.x);
+    read(i, "y", &p.y);
+    read(i, "z", &p.z);
+    read(i, "rgb", &p.rgb);
+    points.push_back(p);
+  }
+  return points;
+}
+
+std::uint32_t Packed(const map::Rgb& c) { return std::uint32_t{c[0]} << 16 | std::uint32_t{c[1]} << 8 | c[2]; }
+
+// 4 m x 4 m of voxel centroids every 0.2 m (robot 1 west of x = 2, robot 2 east) and a
+// 10 x 10 elevation grid of 0.2 m cells rising 0.1 m per column.
+MapSnapshot SyntheticMap() {
+  MapSnapshot m;
+  m.cloud.points_in_world.resize(3, 400);
+  for (int i = 0; i < 20; ++i) {
+    for (int j = 0; j < 20; ++j) {
+      m.cloud.points_in_world.col(i * 20 + j) << 0.1f + 0.2f * i, 0.1f + 0.2f * j, 0.1f;
+      m.cloud.majority_robot.push_back(i < 10 ? 1 : 2);
+      m.cloud.point_count.push_back(5);
+    }
+  }
+  m.elevation.cell_size_m = 0.2;
+  m.elevation.height_m.resize(10, 10);
+  m.elevation.variance_m2 = Eigen::MatrixXf::Constant(10, 10, 0.01f);
+  m.elevation.count = Eigen::MatrixXi::Constant(10, 10, 3);
+  for (int ix = 0; ix < 10; ++ix) m.elevation.height_m.row(ix).setConstant(0.1f * ix);
+  m.elevation.height_m(9, 9) = std::numeric_limits<float>::quiet_NaN();  // not observed
+  return m;
+}
+
+TEST(PeerRos2Output, TheTeamMapReachesARos2SubscriberAsTwoClouds) {
+  ros2_test::Collector<sensor_msgs::msg::PointCloud2> cloud, elevation;
+  ros2_test::Ros2Subscriber ros(221);
+  ros.Read<sensor_msgs::msg::PointCloud2PubSubType>("rt/rov/map_cloud", "sensor_msgs::msg::dds_::PointCloud2_",
+                                                    true, &cloud);
+  ros.Read<sensor_msgs::msg::PointCloud2PubSubType>("rt/rov/elevation_cloud",
+                                                    "sensor_msgs::msg::dds_::PointCloud2_", true, &elevation);
+  PeerConfig config;
+  config.robot_name = "rov";
+  config.ros2.enabled = true;
+  config.ros2.map_voxel_m = 0.5;
+  config.dds.domain_id = 221;
+  config.dds.loopback_only = true;
+  auto out = PeerRos2Output::Create(config);
+  ASSERT_TRUE(out.ok()) << out.status().ToString();
+  ASSERT_TRUE((*out)->PublishMap(SyntheticMap(), 42.0).ok());
+  ASSERT_TRUE(testing::WaitFor([&] { return !cloud.samples().empty() && !elevation.samples().empty(); }, 10.0));
+  const sensor_msgs::msg::PointCloud2 c = cloud.samples().back();
+  EXPECT_EQ(c.header().frame_id(), "map");
+  EXPECT_EQ(c.header().stamp().sec(), 42);
+  // Thinned to one centroid per 0.5 m cube: cells 0..7 along x and y, the first of each.
+  const std::vector<DecodedPoint> points = Decode(c);
+  ASSERT_EQ(points.size(), 64u);
+  std::set<std::pair<int, int>> cubes;
+  for (const DecodedPoint& p : points) {
+    EXPECT_TRUE(cubes.insert({int(std::floor(p.x / 0.5)), int(std::floor(p.y / 0.5))}).second);
+    EXPECT_FLOAT_EQ(p.z, 0.1f);
+    EXPECT_EQ(p.rgb, Packed(map::RobotColour(p.x < 2.0f ? 1 : 2))) << p.x;
+  }
+  // Every third cell (0.5 m / 0.2 m, rounded) of the observed ones, at its height.
+  const std::vector<DecodedPoint> cells = Decode(elevation.samples().back());
+  EXPECT_EQ(cells.size(), 15u);  // 4 x 4, less the unobserved (9, 9)
+  for (const DecodedPoint& p : cells) {
+    const int ix = int(std::floor(p.x / 0.2));
+    EXPECT_EQ(ix % 3, 0);
+    EXPECT_NEAR(p.z, 0.1 * ix, 1e-6);
+  }
 }
 
 }  // namespace
