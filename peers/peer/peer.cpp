@@ -189,12 +189,11 @@ StatusOr<std::unique_ptr<Peer>> Peer::Create(const PeerConfig& config) {
     peer->front_end_ = std::move(front_end);
     peer->team_matching_ = config.front_end.team_matching ? TeamMatching::kWaitingForRound : TeamMatching::kOff;
   }
-  if (config.live.enabled) {
-    CMAP_RETURN_IF_ERROR(peer->CreateLiveInput());
-  } else if (config.map.enabled && !config.dataset.empty()) {
+  if (config.live.enabled) CMAP_RETURN_IF_ERROR(peer->CreateLiveInput());
+  if (config.map.enabled && !config.dataset.empty()) {
     auto map = PeerMap::Create(config.map, config.robot_id, config.dataset,
                                config.front_end.keyframe_period_s,
-                               (std::filesystem::path(config.output_dir) / "map").string());
+                               (std::filesystem::path(config.output_dir) / "map").string(), config.live.enabled);
     if (!map.ok()) return map.status();
     peer->map_ = std::move(*map);
   }
@@ -417,7 +416,6 @@ Status Peer::CreateLiveInput() {
   const auto robot = std::find_if(dataset->robots.begin(), dataset->robots.end(),
                                   [&](const RobotDataset& r) { return r.name == config_.robot_name; });
   if (robot == dataset->robots.end()) return NotFound(fmt::format("{} holds no robot '{}'", config_.dataset, config_.robot_name));
-  if (config_.map.enabled) spdlog::warn("live: the team map is not built from live data yet; map off");
   auto live = PeerLiveInput::Create(config_.live, *robot, mapping::VertexRuleFor(config_.front_end, robot->sensor),
                                     config_.dds.domain_id, config_.dds.loopback_only,
                                     (std::filesystem::path(config_.output_dir) / "live").string());
@@ -450,9 +448,14 @@ Status Peer::WaitForLiveData(const std::atomic<bool>& stop) {
 
 void Peer::FeedLiveInput() {
   if (!live_input_ || !front_end_->live_open()) return;
-  if (Status st = live_input_->Feed(front_end_.get()); !st.ok()) {
+  LiveHandover handed;
+  if (Status st = live_input_->Feed(front_end_.get(), &handed); !st.ok()) {
     spdlog::error("live: {}; no more scans are taken", st.message());
     front_end_->EndLive();
+  }
+  if (ros2_) ros2_->AddOdometry(handed.odometry);
+  if (map_ && (!handed.odometry.empty() || !handed.scans.empty() || handed.T_body_sensor)) {
+    map_->AddOwnRecording(std::move(handed.odometry), std::move(handed.scans), handed.T_body_sensor);
   }
 }
 

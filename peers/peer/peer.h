@@ -41,7 +41,8 @@
 // ROS 2 topics: the peer waits for its first vertex before it starts, takes
 // what arrived on every loop pass, processes one vertex per pass and grows
 // the agent's graph every online_epoch_s of data; the data has ended when
-// nothing arrives for live.end_after_s. A live peer restarted from its state
+// nothing arrives for live.end_after_s; the team map and the ROS 2 outputs get the
+// same scans and odometry (LiveHandover). A live peer restarted from its state
 // does not take live data again (its topics cannot be replayed to it).
 // With ros2.enabled the loop also publishes the estimate as ROS 2 topics
 // (peer_ros2_output.h). A robot that leaves needs no new round: the agent finishes the

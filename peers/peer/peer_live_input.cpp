@@ -168,7 +168,7 @@ PeerLiveInput::~PeerLiveInput() {
   if (intake_->thread.joinable()) intake_->thread.join();
 }
 
-Status PeerLiveInput::Feed(mapping::RobotFrontEnd* front_end) {
+Status PeerLiveInput::Feed(mapping::RobotFrontEnd* front_end, LiveHandover* handed) {
   std::vector<StampedPose> odometry;
   std::vector<std::pair<std::string, double>> scans;
   std::vector<RobotDetection> detections;
@@ -192,6 +192,7 @@ Status PeerLiveInput::Feed(mapping::RobotFrontEnd* front_end) {
     extrinsic_checked_ = true;  // now or never: the first scan is about to be read
     if (const std::optional<Pose3> T = intake_->subscriber->SensorExtrinsic()) {
       if (intake_->options.extrinsic_from_tf && front_end->SetSensorExtrinsic(*T).ok()) {
+        if (handed) handed->T_body_sensor = *T;
         std::lock_guard lock(intake_->mutex);
         intake_->stats.extrinsic_from_tf = true;
       }
@@ -219,6 +220,10 @@ Status PeerLiveInput::Feed(mapping::RobotFrontEnd* front_end) {
   }
   processed_until_s_ = std::max(processed_until_s_, front_end->processed_until_s());
   LogFirstRejections();
+  if (handed) {
+    handed->odometry = std::move(odometry);
+    handed->scans = std::move(scans);
+  }
   return Status::Ok();
 }
 

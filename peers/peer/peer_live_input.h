@@ -36,7 +36,9 @@
 #include <vector>
 
 #include "common/status.h"
+#include "geometry/pose3.h"
 #include "io/dataset.h"
+#include "io/trajectory_io.h"
 #include "mapping/robot_front_end.h"
 #include "mapping/vertex_chooser.h"
 
@@ -79,6 +81,14 @@ struct PeerLiveStats {
   bool ended = false;
 };
 
+// What one Feed handed to the front end, for the team map's own chunks and
+// the ROS 2 outputs' map -> odom.
+struct LiveHandover {
+  std::vector<StampedPose> odometry;
+  std::vector<std::pair<std::string, double>> scans;  // chosen: file, stamp
+  std::optional<Pose3> T_body_sensor;                 // once, when taken from tf_static
+};
+
 class PeerLiveInput {
  public:
   // Subscribes to `robot`'s topics on the peer's DDS domain (`domain_id`,
@@ -96,7 +106,7 @@ class PeerLiveInput {
   // Hands what the intake chose to `front_end` (see above), and ends its
   // live stream once the data stopped. Returns the intake's error writing a
   // scan file (it stops then); bad messages are counted, never errors.
-  Status Feed(mapping::RobotFrontEnd* front_end);
+  Status Feed(mapping::RobotFrontEnd* front_end, LiveHandover* handed = nullptr);
   PeerLiveStats stats() const;
 
  private:

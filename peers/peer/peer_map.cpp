@@ -41,7 +41,8 @@ std::int64_t PeerMapStats::rejected() const {
 
 StatusOr<std::unique_ptr<PeerMap>> PeerMap::Create(const PeerMapOptions& options, RobotId self,
                                                    const std::string& dataset_dir,
-                                                   double keyframe_period_s, std::string map_dir) {
+                                                   double keyframe_period_s, std::string map_dir,
+                                                   bool live) {
   std::string why;
   if (!options.IsValid(&why)) return InvalidArgument(why);
   map::VoxelMapOptions voxel_options;
@@ -65,6 +66,11 @@ StatusOr<std::unique_ptr<PeerMap>> PeerMap::Create(const PeerMapOptions& options
       if (r.id == self) worker->robot = std::move(r);
     }
     if (!worker->robot) return NotFound(fmt::format("{} holds no robot {}", dataset_dir, self));
+    if (live) {  // what was recorded is not what arrives
+      worker->robot->odometry.clear();
+      worker->robot->scan_paths.clear();
+      worker->robot->scan_stamps.clear();
+    }
   }
   Worker* w = worker.get();
   worker->thread = std::thread([w] { w->Run(); });
@@ -92,6 +98,15 @@ void PeerMap::AddOwnKeyframes(const std::map<Key, double>& keyframes) {
     ++worker_->snapshot.own_keyframes;
   }
   worker_->wake.notify_all();
+}
+
+void PeerMap::AddOwnRecording(std::vector<StampedPose> odometry, std::vector<std::pair<std::string, double>> scans,
+                              std::optional<Pose3> T_body_sensor) {
+  std::lock_guard lock(worker_->inbox_mutex);
+  Worker& w = *worker_;
+  w.inbox_odometry.insert(w.inbox_odometry.end(), odometry.begin(), odometry.end());
+  w.inbox_scans.insert(w.inbox_scans.end(), scans.begin(), scans.end());
+  if (T_body_sensor) w.inbox_extrinsic = T_body_sensor;
 }
 
 std::vector<map::MapChunk> PeerMap::TakeBuiltChunks() {
@@ -209,6 +224,10 @@ bool PeerMap::Worker::Pass(bool build) {
     std::lock_guard lock(inbox_mutex);
     chunks = std::exchange(inbox_chunks, {});
     trajectories_in = std::exchange(inbox_trajectories, {});
+    if (robot) {  // read before the keyframes handed over after them are built
+      ExtendRecording(std::exchange(inbox_odometry, {}), std::exchange(inbox_scans, {}),
+                      std::exchange(inbox_extrinsic, std::nullopt));
+    }
     if (build && !to_build.empty()) {
       to_build_now = to_build.front();
       to_build.erase(to_build.begin());

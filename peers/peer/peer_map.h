@@ -48,10 +48,13 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/status.h"
+#include "geometry/pose3.h"
 #include "graph/key.h"
+#include "io/trajectory_io.h"
 #include "map/elevation_map.h"
 #include "map/map_chunk.h"
 #include "map/voxel_map.h"
@@ -108,9 +111,12 @@ class PeerMap {
   // are built, e.g. a g2o team); `robot` its robot `self`. `map_dir`: where
   // the files go (created on the first write). Fails on invalid options, an
   // unreadable dataset or a robot it does not hold.
+  // `live`: the recording's robot gives only its calibration, and its data
+  // arrives through AddOwnRecording (cmap-peer --live).
   static StatusOr<std::unique_ptr<PeerMap>> Create(const PeerMapOptions& options, RobotId self,
                                                    const std::string& dataset_dir,
-                                                   double keyframe_period_s, std::string map_dir);
+                                                   double keyframe_period_s, std::string map_dir,
+                                                   bool live = false);
   ~PeerMap();  // stops the worker without a final write (see Finish)
   PeerMap(const PeerMap&) = delete;
   PeerMap& operator=(const PeerMap&) = delete;
@@ -118,6 +124,11 @@ class PeerMap {
   // Own keyframes to build chunks for, in the order given; a key already
   // handed over, or of another robot, is ignored.
   void AddOwnKeyframes(const std::map<Key, double>& keyframes);
+  // Live: more of the own recording (odometry samples and scan files in
+  // stamp order, and the sensor extrinsic once it is known), handed over
+  // before the keyframes they hold.
+  void AddOwnRecording(std::vector<StampedPose> odometry, std::vector<std::pair<std::string, double>> scans,
+                       std::optional<Pose3> T_body_sensor);
   // Own chunks built since the last call, to publish.
   std::vector<map::MapChunk> TakeBuiltChunks();
   // A received chunk (chunks of `self` are ignored: it builds its own).

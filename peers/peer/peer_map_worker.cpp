@@ -154,6 +154,19 @@ void PeerMap::Worker::BuildOwn(Key key, double stamp_s) {
   Accept(std::move(*chunk));
 }
 
+// Live: the own recording grows. Under inbox_mutex (the owner reads
+// `robot` only to see whether there is one).
+void PeerMap::Worker::ExtendRecording(std::vector<StampedPose> odometry,
+                                      std::vector<std::pair<std::string, double>> scans,
+                                      std::optional<Pose3> T_body_sensor) {
+  robot->odometry.insert(robot->odometry.end(), odometry.begin(), odometry.end());
+  for (auto& [path, stamp] : scans) {
+    robot->scan_paths.push_back(std::move(path));
+    robot->scan_stamps.push_back(stamp);
+  }
+  if (T_body_sensor) robot->sensor.T_body_sensor = *T_body_sensor;
+}
+
 Status PeerMap::Worker::Write() {
   if (!changed_since_write || voxels.num_chunks() == 0) return Status::Ok();
   const double t0 = SteadySeconds();

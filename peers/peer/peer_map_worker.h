@@ -36,6 +36,8 @@ struct PeerMap::Worker {
   // One pass over what was queued: true when there was anything to do.
   bool Pass(bool build);
   void Accept(map::MapChunk chunk);
+  void ExtendRecording(std::vector<StampedPose> odometry, std::vector<std::pair<std::string, double>> scans,
+                       std::optional<Pose3> T_body_sensor);
   void ApplyTrajectory(MapTrajectory t);
   void Place();
   void BuildOwn(Key key, double stamp_s);
@@ -48,7 +50,9 @@ struct PeerMap::Worker {
   RobotId self;
   double keyframe_period_s;
   std::string map_dir;
-  std::optional<RobotDataset> robot;  // the recording's robot `self`; none: no own chunks
+  // The recording's robot `self`; none: no own chunks. Live, its data grows
+  // (ExtendRecording, on the worker thread under inbox_mutex).
+  std::optional<RobotDataset> robot;
   mapping::KeyframeChunkOptions chunk_options;
 
   // What the owner hands over and takes back, guarded by inbox_mutex.
@@ -58,6 +62,9 @@ struct PeerMap::Worker {
   std::set<Key> handed_over;
   std::vector<map::MapChunk> inbox_chunks;
   std::vector<MapTrajectory> inbox_trajectories;
+  std::vector<StampedPose> inbox_odometry;                    // live: the own recording, growing
+  std::vector<std::pair<std::string, double>> inbox_scans;
+  std::optional<Pose3> inbox_extrinsic;
   std::vector<map::MapChunk> built;  // to publish
   bool write_requested = false;
   bool snapshot_requested = false;

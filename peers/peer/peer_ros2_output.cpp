@@ -93,7 +93,7 @@ StatusOr<std::unique_ptr<PeerRos2Output>> PeerRos2Output::Create(const PeerConfi
     if (robot == dataset->robots.end()) {
       return NotFound(fmt::format("{} has no robot '{}'", config.dataset, config.robot_name));
     }
-    out->odometry_ = robot->odometry;
+    if (!config.live.enabled) out->odometry_ = robot->odometry;
     out->odom_frame_ = robot->odom_frame;
   }
   auto publisher = ros2::PeerPublisher::Create(config.robot_name,
@@ -138,6 +138,10 @@ Status PeerRos2Output::MaybePublish(double now_s, const RobotSubgraph& problem,
   const ros2::PeerRos2Outputs outputs = Outputs(problem, estimate, vertex_stamps);
   if (outputs.path.poses.empty()) return Status::Ok();
   return publisher_->Publish(outputs);
+}
+
+void PeerRos2Output::AddOdometry(const std::vector<StampedPose>& odometry) {
+  odometry_.insert(odometry_.end(), odometry.begin(), odometry.end());
 }
 
 Status PeerRos2Output::PublishMap(const MapSnapshot& map, double stamp_s) {

@@ -32,7 +32,7 @@ TeamMapClouds MakeTeamMapClouds(const MapSnapshot& map, double voxel_m, double s
 class PeerRos2Output {
  public:
   // Joins config.dds's domain (and transports) as a ROS 2 publisher; with a recording,
-  // reads its odometry. Fails for a robot name that is not a ROS namespace, an unreadable
+  // reads its odometry (live: takes it from AddOdometry). Fails for a robot name that is not a ROS namespace, an unreadable
   // dataset or a robot it does not hold, or a DDS failure.
   static StatusOr<std::unique_ptr<PeerRos2Output>> Create(const PeerConfig& config);
 
@@ -42,6 +42,8 @@ class PeerRos2Output {
                       const std::map<Key, Pose3>& estimate,
                       const std::map<Key, double>& vertex_stamps);
 
+  // Live: the robot's odometry as it arrives (for map -> odom), in stamp order.
+  void AddOdometry(const std::vector<StampedPose>& odometry);
   // With ros2.map: the team map's clouds (TeamMapClouds), stamped `stamp_s`.
   Status PublishMap(const MapSnapshot& map, double stamp_s);
 
@@ -53,7 +55,7 @@ class PeerRos2Output {
   PeerRos2Output() = default;
   std::unique_ptr<ros2::PeerPublisher> publisher_;
   double period_s_ = 1.0;
-  Trajectory odometry_;  // T_odom_body of the recording; empty for a g2o team
+  Trajectory odometry_;  // T_odom_body of the recording (live: as it arrives); empty for a g2o team
   std::string odom_frame_;
   double last_publish_s_ = -1e9;
   double map_voxel_m_ = 0.5;
