@@ -28,6 +28,7 @@ struct SwarmArgs {
   bool netns = false;
   bool secure = false;
   bool live = false;
+  bool ros2 = false;
   bool no_multicast = false;
   double timeout_s = 0.0;
   int domain = -1;
@@ -116,6 +117,7 @@ int RunSwarmCommand(const SwarmArgs& args) {
   options.live = args.live;
   options.live_rate = args.rate > 0.0 ? args.rate : 1.0;
   options.replay_binary = SelfBinary();
+  options.ros2_outputs = args.ros2;
   options.verbose = !args.json;
   options.netns = args.netns;
   options.secure = args.secure;
@@ -185,6 +187,9 @@ void RegisterSwarmCommand(CLI::App& app, int& exit_code) {
   cmd->add_flag("--live", args->live,
                 "each peer fed live by its robot's ROS 2 topics, which a `cmap replay` of the recording "
                 "publishes at --rate times real time (default 1): cmap-peer --live beside each replay");
+  cmd->add_flag("--ros2", args->ros2,
+                "every peer publishes its path, map -> odom and the team map as ROS 2 topics (cmap-peer --ros2), "
+                "for rviz2 on the same domain");
   cmd->add_flag("--netns", args->netns,
                 "each peer in a network namespace of its own, on a bridge, speaking only through its "
                 "interface, as on separate hosts (root; iproute2, nftables)");

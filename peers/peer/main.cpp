@@ -64,6 +64,10 @@ int main(int argc, char** argv) {
                "take the robot's data from its ROS 2 topics (rt/<robot>/points, odom, detections, tf_static) "
                "as they arrive instead of its recording; --data still names the dataset whose dataset.yaml and "
                "calib.yaml describe the team (sets live.enabled)");
+  bool ros2 = false;
+  app.add_flag("--ros2", ros2,
+               "publish the estimate and the team map as ROS 2 topics for rviz2 (/<robot>/path, /tf, "
+               "/<robot>/map_cloud, /<robot>/elevation_cloud; sets ros2.enabled)");
   bool fresh = false;
   app.add_flag("--fresh", fresh, "start from the data even when --out holds a state (which is then overwritten)");
   CLI11_PARSE(app, argc, argv);
@@ -83,6 +87,7 @@ int main(int argc, char** argv) {
   if (loopback) config->dds.loopback_only = true;
   config->fresh = fresh;
   if (live) config->live.enabled = true;
+  if (ros2) config->ros2.enabled = true;
   if (!interface_address.empty()) config->dds.interface_address = interface_address;
   if (!keystore.empty()) config->dds.keystore = keystore;
   config->dds.initial_peers.insert(config->dds.initial_peers.end(), initial_peers.begin(), initial_peers.end());

@@ -224,6 +224,7 @@ std::vector<std::string> Launcher::PeerArgv(const PeerSlot& slot) const {
     argv.insert(argv.end(), {"--epoch", fmt::format("{}", options_.online_epoch_s)});
   }
   if (options_.live) argv.push_back("--live");
+  if (options_.ros2_outputs) argv.push_back("--ros2");
   return argv;
 }
 

@@ -50,6 +50,7 @@ struct SwarmOptions {
   bool live = false;
   std::string replay_binary;   // the cmap binary
   double live_rate = 1.0;
+  bool ros2_outputs = false;   // every peer with --ros2 (rviz2-ready topics)
   bool verbose = true;              // progress on stderr; false: warnings only
   // When set and it becomes true (a signal), the run stops early: every peer
   // is still stopped and the result says it was interrupted. Not owned.

@@ -16,7 +16,7 @@ cmap_test(peers_map_topics_test map_topics_test.cpp DEPS cmap_dds cmap_dds_idl)
 cmap_test(peers_peer_map_test peer_map_test.cpp DEPS cmap_peer cmap_io)
 cmap_test(peers_swarm_report_test swarm_report_test.cpp DEPS cmap_swarm nlohmann_json::nlohmann_json)
 # Multi-process: they run build/bin/cmap-peer.
-cmap_test(peers_swarm_test swarm_test.cpp DEPS cmap_swarm cmap_simulation nlohmann_json::nlohmann_json)
+cmap_test(peers_swarm_test swarm_test.cpp DEPS cmap_swarm cmap_simulation cmap_ros2_idl nlohmann_json::nlohmann_json)
 # Serial: kills, pauses and restarts judged by timeouts, which a loaded machine
 # (the rest of the suite beside them) stretched past their limits.
 cmap_test(peers_peer_faults_test peer_faults_test.cpp DEPS cmap_swarm cmap_dds cmap_dds_idl

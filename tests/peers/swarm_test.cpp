@@ -1,7 +1,9 @@
 // `cmap swarm`'s launcher end to end: three cmap-peer processes over DDS
 // (loopback, own domain) on blocks world split into three robots converge
 // to the centralised optimum, and every process exits 0 after SIGTERM; and
-// three peers playing a short simulated recording through their front ends.
+// three peers playing a short simulated recording through their front ends,
+// offline, online and live (fed by cmap replay's ROS 2 topics, domains 215-216,
+// and read back by a subscriber on ROS 2's names: path, map -> odom, map cloud).
 #include "peers/swarm/launcher.h"
 
 #include <gtest/gtest.h>
@@ -9,10 +11,14 @@
 #include <filesystem>
 #include <fstream>
 
+#include "nav_msgsPubSubTypes.h"
 #include "peer_team.h"
+#include "ros2/ros2_subscriber.h"
 #include "security/keystore.h"
+#include "sensor_msgsPubSubTypes.h"
 #include "simulation/simulator.h"
 #include "test_paths.h"
+#include "tf2_msgsPubSubTypes.h"
 
 namespace cmap::peers {
 namespace {
@@ -189,6 +195,15 @@ TEST(Swarm, LivePeersFedByReplaysMatchTheOfflineTeam) {
   auto scenario = LoadSwarmScenario((cmap::testing::SourceDir() / "configs/scenarios/lunar_team.yaml").string());
   ASSERT_TRUE(scenario.ok()) << scenario.status().ToString();
   scenario->peer_config_dir = (cmap::testing::SourceDir() / "configs/peers").string();
+  // The live team also shows itself to ROS 2 (--ros2): read with ROS 2's names alone.
+  ros2_test::Collector<nav_msgs::msg::Path> path;
+  ros2_test::Collector<tf2_msgs::msg::TFMessage> tf;
+  ros2_test::Collector<sensor_msgs::msg::PointCloud2> map_cloud;
+  ros2_test::Ros2Subscriber ros(216);
+  ros.Read<nav_msgs::msg::PathPubSubType>("rt/reu1/path", "nav_msgs::msg::dds_::Path_", false, &path);
+  ros.Read<tf2_msgs::msg::TFMessagePubSubType>("rt/tf", "tf2_msgs::msg::dds_::TFMessage_", false, &tf);
+  ros.Read<sensor_msgs::msg::PointCloud2PubSubType>("rt/reu1/map_cloud", "sensor_msgs::msg::dds_::PointCloud2_",
+                                                    true, &map_cloud);
   const auto run = [&](const std::string& out, int domain, bool live) {
     SwarmOptions options;
     options.peer_binary = (testing::BinaryDir() / "bin" / "cmap-peer").string();
@@ -198,6 +213,7 @@ TEST(Swarm, LivePeersFedByReplaysMatchTheOfflineTeam) {
     options.domain_id = domain;
     options.timeout_s = 180;
     options.live = live;
+    options.ros2_outputs = live;
     options.live_rate = 2.0;
     options.online_epoch_s = 5.0;
     return RunSwarm(*scenario, options);
@@ -231,6 +247,18 @@ TEST(Swarm, LivePeersFedByReplaysMatchTheOfflineTeam) {
         << l.name << ": live ATE " << *l.ate_m << " m, offline " << *o.ate_m << " m, odometry " << *o.ate_odometry_m;
   }
   EXPECT_GE(compared, 2) << "REU-3 sees REU-1 from the start";
+  // REU-1's path, its map -> odom transform, and the team map it built.
+  ASSERT_FALSE(path.samples().empty());
+  EXPECT_EQ(path.samples().back().header().frame_id(), "map");
+  EXPECT_NEAR(static_cast<int>(path.samples().back().poses().size()), live->robots[0].poses, 1);
+  bool map_to_odom = false;
+  for (const tf2_msgs::msg::TFMessage& m : tf.samples()) {
+    for (const auto& t : m.transforms()) map_to_odom |= t.header().frame_id() == "map" && t.child_frame_id() == "reu1/odom";
+  }
+  EXPECT_TRUE(map_to_odom) << tf.samples().size() << " tf messages, none map -> reu1/odom";
+  ASSERT_FALSE(map_cloud.samples().empty());
+  EXPECT_EQ(map_cloud.samples().back().header().frame_id(), "map");
+  EXPECT_GT(map_cloud.samples().back().width(), 100u);
 }
 
 }  // namespace
