@@ -605,14 +605,17 @@ void Peer::StepTeamMatching() {
 // Hands chunks and trajectories between the transport and the map; the
 // map's worker does the work.
 void Peer::StepMap() {
+  std::vector<MapTrajectory> trajectories = transport_->TakeMapTrajectories();
+  if (ros2_) {
+    for (const MapTrajectory& t : trajectories) ros2_->AddTeamTrajectory(t);
+  }
   if (!map_) {  // drained, so they are counted, not held
     transport_->TakeMapChunks();
-    transport_->TakeMapTrajectories();
     return;
   }
   for (const map::MapChunk& c : map_->TakeBuiltChunks()) transport_->PublishMapChunk(c);
   for (map::MapChunk& c : transport_->TakeMapChunks()) map_->AddChunk(std::move(c));
-  for (MapTrajectory& t : transport_->TakeMapTrajectories()) {
+  for (MapTrajectory& t : trajectories) {
     if (t.robot != config_.robot_id) map_->AddTrajectory(std::move(t));
   }
 }

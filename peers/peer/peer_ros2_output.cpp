@@ -83,6 +83,7 @@ StatusOr<std::unique_ptr<PeerRos2Output>> PeerRos2Output::Create(const PeerConfi
   std::unique_ptr<PeerRos2Output> out(new PeerRos2Output());
   out->period_s_ = config.ros2.publish_period_s;
   out->map_voxel_m_ = config.ros2.map_voxel_m;
+  out->self_ = config.robot_id;
   out->odom_frame_ = config.robot_name + "/odom";
   if (!config.dataset.empty()) {
     const StatusOr<Dataset> dataset = ReadDataset(config.dataset);
@@ -93,6 +94,7 @@ StatusOr<std::unique_ptr<PeerRos2Output>> PeerRos2Output::Create(const PeerConfi
     if (robot == dataset->robots.end()) {
       return NotFound(fmt::format("{} has no robot '{}'", config.dataset, config.robot_name));
     }
+    for (const RobotDataset& r : dataset->robots) out->names_[r.id] = r.name;
     if (!config.live.enabled) out->odometry_ = robot->odometry;
     out->odom_frame_ = robot->odom_frame;
   }
@@ -136,8 +138,30 @@ Status PeerRos2Output::MaybePublish(double now_s, const RobotSubgraph& problem,
   if (now_s - last_publish_s_ < period_s_) return Status::Ok();
   last_publish_s_ = now_s;
   const ros2::PeerRos2Outputs outputs = Outputs(problem, estimate, vertex_stamps);
-  if (outputs.path.poses.empty()) return Status::Ok();
-  return publisher_->Publish(outputs);
+  if (!outputs.path.poses.empty()) CMAP_RETURN_IF_ERROR(publisher_->Publish(outputs));
+  return PublishTeamPaths();
+}
+
+void PeerRos2Output::AddTeamTrajectory(const MapTrajectory& trajectory) {
+  if (trajectory.robot == self_) return;
+  const auto it = team_.find(trajectory.robot);
+  if (it == team_.end() || trajectory.NewerThan(it->second)) team_[trajectory.robot] = trajectory;
+}
+
+// The other robots in the team's frame; one in a frame of its own would be
+// drawn anywhere.
+Status PeerRos2Output::PublishTeamPaths() {
+  for (const auto& [robot, t] : team_) {
+    if (t.num_separators == 0 || t.T_team_keyframe.empty()) continue;
+    ros2::StampedPath path;
+    path.frame_id = ros2::kMapFrame;
+    for (const auto& [key, pose] : t.T_team_keyframe) path.poses.push_back({double(KeyIndex(key)), pose});
+    path.stamp_s = path.poses.back().stamp_s;
+    const auto name = names_.find(robot);
+    CMAP_RETURN_IF_ERROR(
+        publisher_->PublishTeamPath(name != names_.end() ? name->second : fmt::format("robot{}", robot), path));
+  }
+  return Status::Ok();
 }
 
 void PeerRos2Output::AddOdometry(const std::vector<StampedPose>& odometry) {

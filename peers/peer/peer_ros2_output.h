@@ -2,8 +2,9 @@
 // ros2.publish_period_s, the own optimised vertices as a nav_msgs/Path on rt/<name>/path
 // (map frame, at the vertices' recording stamps, or their key index for a g2o team) and,
 // with a recording, map -> <odom_frame> on rt/tf from the newest stamped vertex and the
-// recording's odometry there (peers/ros2/peer_publisher.h); with ros2.map, the team map's
-// clouds after each map write. Not thread-safe: the peer's loop calls it.
+// recording's odometry there (peers/ros2/peer_publisher.h); the other robots' trajectories
+// in the team's frame; with ros2.map, the team map's clouds after each map write. Not
+// thread-safe: the peer's loop calls it.
 #pragma once
 
 #include <map>
@@ -14,6 +15,7 @@
 #include "graph/robot_subgraph.h"
 #include "io/trajectory_io.h"
 #include "peers/peer/peer_config.h"
+#include "peers/dds/samples.h"
 #include "peers/peer/peer_map.h"
 #include "peers/ros2/peer_publisher.h"
 
@@ -42,6 +44,10 @@ class PeerRos2Output {
                       const std::map<Key, Pose3>& estimate,
                       const std::map<Key, double>& vertex_stamps);
 
+  // Another robot's trajectory (cmap/map_trajectories), kept when newer than the one held;
+  // MaybePublish shows each one in the team's frame (num_separators > 0) on
+  // rt/<robot>/team/<other>/path, stamped by key index (vertex stamps do not travel).
+  void AddTeamTrajectory(const MapTrajectory& trajectory);
   // Live: the robot's odometry as it arrives (for map -> odom), in stamp order.
   void AddOdometry(const std::vector<StampedPose>& odometry);
   // With ros2.map: the team map's clouds (TeamMapClouds), stamped `stamp_s`.
@@ -53,12 +59,16 @@ class PeerRos2Output {
 
  private:
   PeerRos2Output() = default;
+  Status PublishTeamPaths();
   std::unique_ptr<ros2::PeerPublisher> publisher_;
   double period_s_ = 1.0;
   Trajectory odometry_;  // T_odom_body of the recording (live: as it arrives); empty for a g2o team
   std::string odom_frame_;
   double last_publish_s_ = -1e9;
   double map_voxel_m_ = 0.5;
+  RobotId self_ = 0;
+  std::map<RobotId, std::string> names_;      // the dataset's robots; else "robot<id>"
+  std::map<RobotId, MapTrajectory> team_;     // the newest of every other robot
 };
 
 }  // namespace cmap::peers

@@ -1,5 +1,8 @@
 #include "peers/ros2/peer_publisher.h"
 
+#include <map>
+#include <string>
+
 #include "nav_msgsPubSubTypes.h"
 #include "peers/ros2/conversions.h"
 #include "peers/ros2/ros2_participant.h"
@@ -21,6 +24,8 @@ struct PeerPublisher::Impl {
   dds::DataWriter* tf = nullptr;
   dds::DataWriter* map_cloud = nullptr;
   dds::DataWriter* elevation_cloud = nullptr;
+  std::string robot;
+  std::map<std::string, dds::DataWriter*> team_paths;  // by the other robot's name
 };
 
 PeerPublisher::PeerPublisher(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -33,6 +38,7 @@ StatusOr<std::unique_ptr<PeerPublisher>> PeerPublisher::Create(const std::string
   auto participant = Ros2Participant::Create("cmap-peer-ros2/" + robot, options);
   if (!participant.ok()) return participant.status();
   impl->participant = std::move(*participant);
+  impl->robot = robot;
   auto path =
       impl->participant->CreateWriter<nav_msgs::msg::PathPubSubType>(PathTopic(robot), kSensorQos);
   if (!path.ok()) return path.status();
@@ -64,6 +70,20 @@ Status PeerPublisher::PublishMap(const StampedCloud& team_cloud, const StampedCl
   if (!impl_->map_cloud->write(&cloud)) return Internal("the map cloud writer refused a cloud");
   sensor_msgs::msg::PointCloud2 elevation = ToRos2(elevation_cloud);
   if (!impl_->elevation_cloud->write(&elevation)) return Internal("the elevation cloud writer refused a cloud");
+  return Status::Ok();
+}
+
+Status PeerPublisher::PublishTeamPath(const std::string& other, const StampedPath& path) {
+  auto it = impl_->team_paths.find(other);
+  if (it == impl_->team_paths.end()) {
+    CMAP_RETURN_IF_ERROR(CheckRobotNamespace(other));
+    auto writer = impl_->participant->CreateWriter<nav_msgs::msg::PathPubSubType>(
+        TeamPathTopic(impl_->robot, other), kSensorQos);
+    if (!writer.ok()) return writer.status();
+    it = impl_->team_paths.emplace(other, *writer).first;
+  }
+  nav_msgs::msg::Path message = ToRos2(path);
+  if (!it->second->write(&message)) return Internal("the team path writer refused a path");
   return Status::Ok();
 }
 

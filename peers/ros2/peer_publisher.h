@@ -46,6 +46,9 @@ class PeerPublisher {
   // Writes the team map's clouds (topics.h: MapCloudTopic, ElevationCloudTopic; frame
   // "map"); INTERNAL when a write is refused.
   Status PublishMap(const StampedCloud& team_cloud, const StampedCloud& elevation_cloud);
+  // Writes `other`'s path on TeamPathTopic(robot, other) (its writer made on first use);
+  // INVALID_ARGUMENT when `other` is no ROS namespace, INTERNAL when Fast DDS refuses.
+  Status PublishTeamPath(const std::string& other, const StampedPath& path);
 
  private:
   struct Impl;

@@ -18,6 +18,9 @@ std::string OdomTopic(const std::string& robot) { return "rt/" + robot + "/odom"
 std::string DetectionsTopic(const std::string& robot) { return "rt/" + robot + "/detections"; }
 std::string PathTopic(const std::string& robot) { return "rt/" + robot + "/path"; }
 std::string MapCloudTopic(const std::string& robot) { return "rt/" + robot + "/map_cloud"; }
+std::string TeamPathTopic(const std::string& robot, const std::string& other) {
+  return "rt/" + robot + "/team/" + other + "/path";
+}
 std::string ElevationCloudTopic(const std::string& robot) { return "rt/" + robot + "/elevation_cloud"; }
 
 }  // namespace cmap::peers::ros2

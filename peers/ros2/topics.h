@@ -51,6 +51,9 @@ std::string PathTopic(const std::string& robot);
 // map as that peer built it, in the map frame: voxel centroids coloured by robot, and one
 // point per elevation cell at its height, coloured by height.
 std::string MapCloudTopic(const std::string& robot);
+// rt/<robot>/team/<other>/path (nav_msgs/Path): another robot's trajectory as `robot`'s
+// peer last received it, in the map frame.
+std::string TeamPathTopic(const std::string& robot, const std::string& other);
 std::string ElevationCloudTopic(const std::string& robot);
 
 // The frame peers' outputs are in (the team's world frame), as SLAM nodes name it.

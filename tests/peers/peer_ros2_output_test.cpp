@@ -218,5 +218,50 @@ TEST(PeerRos2Output, TheTeamMapReachesARos2SubscriberAsTwoClouds) {
   }
 }
 
+// The team's trajectories: the newest of each other robot in the team's frame, under this
+// peer's namespace; one in a frame of its own (no separator) is not drawn.
+TEST(PeerRos2Output, OtherRobotsTrajectoriesInTheTeamFrameAreShownUnderItsNamespace) {
+  ros2_test::Collector<nav_msgs::msg::Path> two, three;
+  ros2_test::Ros2Subscriber ros(222);
+  ros.Read<nav_msgs::msg::PathPubSubType>("rt/rov/team/robot2/path", "nav_msgs::msg::dds_::Path_", false, &two);
+  ros.Read<nav_msgs::msg::PathPubSubType>("rt/rov/team/robot3/path", "nav_msgs::msg::dds_::Path_", false, &three);
+  PeerConfig config;
+  config.robot_id = 1;
+  config.robot_name = "rov";
+  config.ros2.enabled = true;
+  config.ros2.publish_period_s = 0.05;
+  config.dds.domain_id = 222;
+  config.dds.loopback_only = true;
+  auto out = PeerRos2Output::Create(config);
+  ASSERT_TRUE(out.ok()) << out.status().ToString();
+  const auto trajectory = [](RobotId robot, std::uint32_t publication, double x, std::uint32_t separators) {
+    MapTrajectory t;
+    t.robot = robot;
+    t.publication = publication;
+    t.num_separators = separators;
+    for (std::uint64_t i = 0; i < 3; ++i) t.T_team_keyframe[MakeKey(robot, i)] = Yawed(0.0, {x + double(i), 0.0, 0.0});
+    return t;
+  };
+  (*out)->AddTeamTrajectory(trajectory(2, 2, 10.0, 1));
+  (*out)->AddTeamTrajectory(trajectory(2, 1, 20.0, 1));  // older: ignored
+  (*out)->AddTeamTrajectory(trajectory(3, 1, 30.0, 0));  // its own frame
+  (*out)->AddTeamTrajectory(trajectory(1, 9, 40.0, 1));  // this robot's own: not a team path
+  const RobotSubgraph none;
+  double now = 0.0;
+  ASSERT_TRUE(testing::WaitFor([&] {
+    EXPECT_TRUE((*out)->MaybePublish(now += 1.0, none, {}, {}).ok());
+    return !two.samples().empty();
+  }, 10.0));
+  const nav_msgs::msg::Path path = two.samples().back();
+  EXPECT_EQ(path.header().frame_id(), "map");
+  ASSERT_EQ(path.poses().size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_DOUBLE_EQ(path.poses()[i].pose().position().x(), 10.0 + i);
+    EXPECT_EQ(path.poses()[i].header().stamp().sec(), i) << "stamped by key index";
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_TRUE(three.samples().empty()) << "robot 3 has no separator: no place in the team's frame";
+}
+
 }  // namespace
 }  // namespace cmap::peers
