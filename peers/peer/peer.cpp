@@ -142,6 +142,10 @@ std::uint32_t NextIncarnation(std::uint32_t persisted) {
 
 StatusOr<std::unique_ptr<Peer>> Peer::Create(const PeerConfig& config) {
   if (config.output_dir.empty()) return InvalidArgument("no output directory: set output.dir or pass --out");
+  if (config.live.enabled && config.dataset.empty()) {
+    return InvalidArgument("live needs a dataset (data.dataset or --data): its dataset.yaml and calib.yaml describe "
+                           "the team and the sensors");
+  }
   std::error_code ec;
   std::filesystem::create_directories(config.output_dir, ec);
   if (ec) return IoError(fmt::format("cannot create {}: {}", config.output_dir, ec.message()));

@@ -205,9 +205,6 @@ bool PeerConfig::IsValid(std::string* why) const {
   if (!(ros2.publish_period_s > 0.0)) return fail("ros2.publish_period_s must be positive");
   if (!(ros2.map_voxel_m > 0.0)) return fail("ros2.map_voxel_m must be positive");
   if (!live.IsValid(&inner)) return fail(inner);
-  if (live.enabled && dataset.empty()) {
-    return fail("live needs data.dataset (--data): its dataset.yaml and calib.yaml describe the team and sensors");
-  }
   return true;
 }
 

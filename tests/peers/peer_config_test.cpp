@@ -77,7 +77,7 @@ TEST(PeerConfig, RejectsUnknownKeysAndBadValues) {
               HasSubstr("robot"));
 }
 
-TEST(PeerConfig, ReadsTheLiveSectionAndNeedsADatasetForIt) {
+TEST(PeerConfig, ReadsTheLiveSection) {
   const std::string data = (cmap::testing::SourceDir() / "configs").string();  // any folder: not read here
   auto config = LoadPeerConfig(WriteTemp("live.yaml",
       "robot: {id: 1, name: reu1}\ndata: {dataset: " + data + "}\n"
@@ -90,8 +90,6 @@ TEST(PeerConfig, ReadsTheLiveSectionAndNeedsADatasetForIt) {
   auto again = LoadPeerConfig(WriteTemp("live_again.yaml", PeerConfigToYaml(*config)));
   ASSERT_TRUE(again.ok()) << again.status().ToString();
   EXPECT_EQ(PeerConfigToYaml(*again), PeerConfigToYaml(*config));
-  EXPECT_THAT(LoadPeerConfig(WriteTemp("live_nodata.yaml", "robot: {id: 1}\nlive: {enabled: true}\n"))
-                  .status().message(), HasSubstr("live needs data.dataset"));
   EXPECT_THAT(LoadPeerConfig(WriteTemp("live_bad.yaml", "robot: {id: 1}\nlive: {max_clouds: 0}\n"))
                   .status().message(), HasSubstr("max_clouds"));
 }

@@ -9,3 +9,7 @@ cmap_test(ros2_robot_subscriber_test robot_subscriber_test.cpp DEPS cmap_ros2 cm
 # Multi-process: runs build/bin/cmap replay on DDS domains 171 and 174 (loopback only).
 cmap_test(ros2_replay_test replay_test.cpp DEPS cmap_ros2_idl cmap_dataset cmap_swarm cmap_simulation)
 add_dependencies(ros2_replay_test cmap)
+# cmap-peer --live as a process, fed malformed ROS 2 messages among good ones (domain 223).
+cmap_test(ros2_live_peer_test live_peer_test.cpp DEPS cmap_swarm cmap_ros2 cmap_ros2_idl cmap_dataset
+          nlohmann_json::nlohmann_json)
+add_dependencies(ros2_live_peer_test cmap-peer)
