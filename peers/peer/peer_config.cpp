@@ -164,7 +164,8 @@ void ReadLive(YamlMapReader& r, PeerLiveOptions* o) {
       .Optional("max_clouds", &o->max_clouds)
       .Optional("end_after_s", &o->end_after_s)
       .Optional("wait_for_data_s", &o->wait_for_data_s)
-      .Optional("extrinsic_from_tf", &o->extrinsic_from_tf);
+      .Optional("extrinsic_from_tf", &o->extrinsic_from_tf)
+      .Optional("best_effort", &o->best_effort);
 }
 
 const char* ModeName(consensus::Mode m) { return m == consensus::Mode::kFull ? "full" : "dgs"; }
@@ -338,6 +339,7 @@ std::string PeerConfigToYaml(const PeerConfig& c) {
       << YAML::Key << "end_after_s" << YAML::Value << c.live.end_after_s
       << YAML::Key << "wait_for_data_s" << YAML::Value << c.live.wait_for_data_s
       << YAML::Key << "extrinsic_from_tf" << YAML::Value << c.live.extrinsic_from_tf
+      << YAML::Key << "best_effort" << YAML::Value << c.live.best_effort
       << YAML::EndMap;
   out << YAML::Key << "output" << YAML::Value << YAML::BeginMap << YAML::Key << "dir"
       << YAML::Value << c.output_dir << YAML::EndMap;

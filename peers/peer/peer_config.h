@@ -21,7 +21,7 @@
 //               over consensus.loss (which sets every kind's)
 //   ros2:      PeerRos2Options fields: {enabled, publish_period_s, map, map_voxel_m}
 //   live:      PeerLiveOptions fields (peer_live_input.h): {enabled, max_clouds,
-//              end_after_s, wait_for_data_s, extrinsic_from_tf}; with a dataset,
+//              end_after_s, wait_for_data_s, extrinsic_from_tf, best_effort}; with a dataset,
 //              whose dataset.yaml and calib.yaml give the team and the sensor
 //   output:    {dir}
 // A key nothing reads is an error naming the key and the file.

@@ -151,6 +151,7 @@ StatusOr<std::unique_ptr<PeerLiveInput>> PeerLiveInput::Create(const PeerLiveOpt
   o.input.odom_frame = robot.odom_frame;
   o.input.body_frame = robot.body_frame;
   o.max_clouds = options.max_clouds;
+  o.best_effort_sensors = options.best_effort;
   o.dds.domain_id = domain_id;
   o.dds.loopback_only = loopback_only;
   auto subscriber = ros2::RobotSubscriber::Create(o);

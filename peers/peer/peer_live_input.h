@@ -59,6 +59,9 @@ struct PeerLiveOptions {
   // chosen scan for it (tf_static may match after the points); else the
   // dataset's calib.yaml holds.
   bool extrinsic_from_tf = true;
+  // Read points and odometry best effort, to match drivers that publish with ROS 2's
+  // SensorDataQoS (a reliable reader does not); reliable by default.
+  bool best_effort = false;
 
   bool IsValid(std::string* why) const;
 };

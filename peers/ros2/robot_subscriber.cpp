@@ -188,10 +188,11 @@ Status RobotSubscriber::Impl::Open() {
   if (!created.ok()) return created.status();
   participant = std::move(*created);
   const std::string& robot = options.robot;
-  auto p = participant->CreateReader<sensor_msgs::msg::PointCloud2PubSubType>(
-      PointsTopic(robot), kPointsReaderQos, &points_listener);
-  auto o = participant->CreateReader<nav_msgs::msg::OdometryPubSubType>(
-      OdomTopic(robot), kOdomReaderQos, &odom_listener);
+  Ros2TopicQos points_qos = kPointsReaderQos, odom_qos = kOdomReaderQos;
+  points_qos.best_effort = odom_qos.best_effort = options.best_effort_sensors;
+  auto p = participant->CreateReader<sensor_msgs::msg::PointCloud2PubSubType>(PointsTopic(robot), points_qos,
+                                                                             &points_listener);
+  auto o = participant->CreateReader<nav_msgs::msg::OdometryPubSubType>(OdomTopic(robot), odom_qos, &odom_listener);
   auto d = participant->CreateReader<geometry_msgs::msg::PoseWithCovarianceStampedPubSubType>(
       DetectionsTopic(robot), kDetectionsReaderQos, &detections_listener);
   auto t = participant->CreateReader<tf2_msgs::msg::TFMessagePubSubType>(

@@ -47,6 +47,9 @@ struct RobotSubscriberOptions {
   int max_clouds = 4;
   int max_odometry = 20000;
   int max_detections = 1000;
+  // Points and odometry read best effort, so drivers publishing with ROS 2's SensorDataQoS
+  // match (and reliable ones too, without retransmissions); default reliable.
+  bool best_effort_sensors = false;
   Ros2DdsOptions dds;
 
   // INVALID_ARGUMENT naming the field: robot not a ROS namespace, a bound below 1.

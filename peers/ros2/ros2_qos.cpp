@@ -11,7 +11,7 @@ namespace dds = eprosima::fastdds::dds;
 
 template <typename Qos>
 void ApplyTopic(const Ros2TopicQos& topic, Qos* qos) {
-  qos->reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
+  qos->reliability().kind = topic.best_effort ? dds::BEST_EFFORT_RELIABILITY_QOS : dds::RELIABLE_RELIABILITY_QOS;
   qos->durability().kind =
       topic.transient_local ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
   qos->history().kind = dds::KEEP_LAST_HISTORY_QOS;

@@ -22,6 +22,10 @@ struct Ros2DdsOptions {
 struct Ros2TopicQos {
   bool transient_local = false;
   int depth = 5;
+  // Best effort instead of reliable: what ROS 2's SensorDataQoS (many lidar and odometry
+  // drivers) publishes. A best-effort reader matches both kinds of writer; a reliable one
+  // only reliable writers.
+  bool best_effort = false;
 };
 inline constexpr Ros2TopicQos kSensorQos{false, 5};
 inline constexpr Ros2TopicQos kTfStaticQos{true, 1};

@@ -81,12 +81,14 @@ TEST(PeerConfig, ReadsTheLiveSection) {
   const std::string data = (cmap::testing::SourceDir() / "configs").string();  // any folder: not read here
   auto config = LoadPeerConfig(WriteTemp("live.yaml",
       "robot: {id: 1, name: reu1}\ndata: {dataset: " + data + "}\n"
-      "live: {enabled: true, max_clouds: 8, end_after_s: 3, wait_for_data_s: 20, extrinsic_from_tf: false}\n"));
+      "live: {enabled: true, max_clouds: 8, end_after_s: 3, wait_for_data_s: 20, extrinsic_from_tf: false, "
+      "best_effort: true}\n"));
   ASSERT_TRUE(config.ok()) << config.status().ToString();
   EXPECT_TRUE(config->live.enabled);
   EXPECT_EQ(config->live.max_clouds, 8);
   EXPECT_EQ(config->live.end_after_s, 3.0);
   EXPECT_FALSE(config->live.extrinsic_from_tf);
+  EXPECT_TRUE(config->live.best_effort);
   auto again = LoadPeerConfig(WriteTemp("live_again.yaml", PeerConfigToYaml(*config)));
   ASSERT_TRUE(again.ok()) << again.status().ToString();
   EXPECT_EQ(PeerConfigToYaml(*again), PeerConfigToYaml(*config));

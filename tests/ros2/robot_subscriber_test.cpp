@@ -3,7 +3,7 @@
 // that starts after it was sent; malformed messages from a raw writer (generated types
 // written directly, as a foreign driver would) are counted by reason while the good ones
 // after them still arrive; the queues stay bounded by dropping the oldest. DDS domains
-// 210..214, one per test (ctest runs them in parallel), loopback only.
+// 210..214 and 224, one per test (ctest runs them in parallel), loopback only.
 #include "peers/ros2/robot_subscriber.h"
 
 #include <gmock/gmock.h>
@@ -251,6 +251,29 @@ TEST(RobotSubscriber, CountsEachMalformedMessageByReasonAndKeepsTheGoodOnesAfter
   const auto detections = sub.TakeDetections();
   ASSERT_EQ(detections.size(), 1u);
   EXPECT_EQ(detections[0].stamp_s, 2.0);
+}
+
+// A driver with ROS 2's SensorDataQoS (best effort) is heard only by a best-effort reader.
+TEST(RobotSubscriber, BestEffortSensorsHearADriverPublishingBestEffort) {
+  RobotSubscriberOptions reliable_options = SubscriberOptions(224), best_effort_options = SubscriberOptions(224);
+  best_effort_options.best_effort_sensors = true;
+  auto reliable = RobotSubscriber::Create(reliable_options);
+  auto best_effort = RobotSubscriber::Create(best_effort_options);
+  ASSERT_TRUE(reliable.ok() && best_effort.ok());
+  auto driver = Ros2Participant::Create("sensor_data_qos", Loopback(224));
+  ASSERT_TRUE(driver.ok());
+  const Ros2TopicQos sensor_data{false, 5, true};
+  auto odom = (*driver)->CreateWriter<nav_msgs::msg::OdometryPubSubType>(OdomTopic("rov"), sensor_data);
+  ASSERT_TRUE(odom.ok());
+  ASSERT_TRUE(WaitForReaders({*odom}, 1, kTimeoutS));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // a reliable reader would match by now too
+  for (int i = 0; i < 20; ++i) {
+    nav_msgs::msg::Odometry m = ToRos2(Odometry(1.0 + 0.1 * i));
+    ASSERT_TRUE((*odom)->write(&m));
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_TRUE(Eventually([&] { return (*best_effort)->stats().odometry >= 15; }));  // best effort: a few may go
+  EXPECT_EQ((*reliable)->stats().odometry, 0) << "a reliable reader does not match a best-effort writer";
 }
 
 TEST(RobotSubscriber, BeyondMaxCloudsTheOldestAreDroppedAndCounted) {
