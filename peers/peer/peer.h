@@ -31,7 +31,7 @@
 // (one per loop pass, so the agent keeps answering), then publish the new
 // separators, which starts the next round everywhere. Until then the status
 // says busy, so nobody mistakes the first round for the end.
-// Online mode (loop.playback_rate > 0): the front end starts with the first
+// Online mode (loop.playback_rate > 0; peer_playback.cpp): the front end starts with the first
 // instant of the recording only; every loop.online_epoch_s of recording
 // (played at playback_rate times real time) it goes on from the agent's
 // estimate, the agent's graph grows (Agent::Extend) and new detections are
