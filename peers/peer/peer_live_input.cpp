@@ -27,6 +27,8 @@ struct PeerLiveInput::Intake {
   mapping::VertexChooser chooser;
   std::deque<ros2::StampedCloud> held;  // the odometry does not reach them yet
   int next_scan_file = 0;
+  int map_scan_stride = 0;  // > 0: also keep every so many scans between keyframes, for the map
+  int since_chosen = 0;     // scans judged since the last chosen one
   std::int64_t received = 0;  // clouds taken from the subscriber
   std::thread thread;
   std::atomic<bool> stop{false};
@@ -34,6 +36,7 @@ struct PeerLiveInput::Intake {
   mutable std::mutex mutex;
   std::vector<StampedPose> odometry_out;
   std::vector<std::pair<std::string, double>> scans_out;  // chosen: file, stamp
+  std::vector<std::pair<std::string, double>> map_scans_out;  // kept for the map only
   std::vector<RobotDetection> detections_out;
   Status error;              // a scan file that could not be written; the intake stops
   double last_data_s = -1.0;  // steady clock when something last arrived
@@ -50,7 +53,9 @@ struct PeerLiveInput::Intake {
   }
   bool Pass();
   void TakeOdometry(std::vector<StampedPose>* out);
-  Status ChooseClouds(std::vector<std::pair<std::string, double>>* chosen);
+  Status ChooseClouds(std::vector<std::pair<std::string, double>>* chosen,
+                      std::vector<std::pair<std::string, double>>* for_map);
+  Status Keep(const ros2::StampedCloud& c, std::vector<std::pair<std::string, double>>* into);
 };
 
 // One pass: whatever arrived, chosen and queued for Feed. False when
@@ -60,7 +65,8 @@ bool PeerLiveInput::Intake::Pass() {
   TakeOdometry(&odometry);
   std::vector<std::pair<std::string, double>> chosen;
   const std::int64_t received_before = received;
-  Status written = ChooseClouds(&chosen);
+  std::vector<std::pair<std::string, double>> for_map;
+  Status written = ChooseClouds(&chosen, &for_map);
   std::vector<RobotDetection> detections;
   for (const ros2::DetectionSample& d : subscriber->TakeDetections()) {
     detections.push_back({d.stamp_s, robot_name, d.target, d.T_observer_target, d.covariance});
@@ -69,6 +75,7 @@ bool PeerLiveInput::Intake::Pass() {
   std::lock_guard lock(mutex);
   odometry_out.insert(odometry_out.end(), odometry.begin(), odometry.end());
   scans_out.insert(scans_out.end(), chosen.begin(), chosen.end());
+  map_scans_out.insert(map_scans_out.end(), for_map.begin(), for_map.end());
   detections_out.insert(detections_out.end(), detections.begin(), detections.end());
   stats.odometry += static_cast<std::int64_t>(odometry.size());
   stats.detections += static_cast<std::int64_t>(detections.size());
@@ -92,7 +99,16 @@ void PeerLiveInput::Intake::TakeOdometry(std::vector<StampedPose>* out) {
 // New clouds join the held ones; each one the odometry reaches is chosen
 // (written, queued) or dropped now, in stamp order; beyond max_clouds the
 // oldest still unreachable are dropped.
-Status PeerLiveInput::Intake::ChooseClouds(std::vector<std::pair<std::string, double>>* chosen) {
+// `c` written as the next scan file, and listed in `*into`.
+Status PeerLiveInput::Intake::Keep(const ros2::StampedCloud& c, std::vector<std::pair<std::string, double>>* into) {
+  const std::string path = ScanPath(scan_dir, next_scan_file++);
+  CMAP_RETURN_IF_ERROR(WriteScan(path, c.cloud_in_sensor));
+  into->push_back({path, c.stamp_s});
+  return Status::Ok();
+}
+
+Status PeerLiveInput::Intake::ChooseClouds(std::vector<std::pair<std::string, double>>* chosen,
+                                           std::vector<std::pair<std::string, double>>* for_map) {
   std::int64_t taken = 0, between = 0, outside = 0, dropped = 0, gaps = 0;
   for (ros2::StampedCloud& c : subscriber->TakeClouds()) {
     ++taken;
@@ -109,13 +125,12 @@ Status PeerLiveInput::Intake::ChooseClouds(std::vector<std::pair<std::string, do
       ++outside;
     } else if (*verdict == mapping::VertexChooser::Verdict::kNotDue) {
       ++between;
+      // The map's chunks want every map_scan_stride-th scan from the keyframe on.
+      if (map_scan_stride > 0 && ++since_chosen % map_scan_stride == 0) written = Keep(c, for_map);
     } else {
-      const std::string path = ScanPath(scan_dir, next_scan_file++);
-      written = WriteScan(path, c.cloud_in_sensor);
-      if (written.ok()) {
-        chooser.Choose(choice);
-        chosen->push_back({path, c.stamp_s});
-      }
+      written = Keep(c, chosen);
+      if (written.ok()) chooser.Choose(choice);
+      since_chosen = 0;
     }
     held.pop_front();
   }
@@ -138,8 +153,8 @@ bool PeerLiveOptions::IsValid(std::string* why) const {
 
 StatusOr<std::unique_ptr<PeerLiveInput>> PeerLiveInput::Create(const PeerLiveOptions& options,
                                                                const RobotDataset& robot,
-                                                               const mapping::VertexRule& rule, int domain_id,
-                                                               bool loopback_only, std::string scan_dir) {
+                                                               const mapping::VertexRule& rule, int map_scan_stride,
+                                                               int domain_id, bool loopback_only, std::string scan_dir) {
   std::string why;
   if (!options.IsValid(&why)) return InvalidArgument(why);
   std::error_code ec;
@@ -157,6 +172,7 @@ StatusOr<std::unique_ptr<PeerLiveInput>> PeerLiveInput::Create(const PeerLiveOpt
   auto subscriber = ros2::RobotSubscriber::Create(o);
   if (!subscriber.ok()) return subscriber.status();
   auto intake = std::make_unique<Intake>(options, robot.name, std::move(scan_dir), std::move(*subscriber), rule);
+  intake->map_scan_stride = std::max(0, map_scan_stride);
   Intake* i = intake.get();
   intake->thread = std::thread([i] { i->Run(); });
   return std::unique_ptr<PeerLiveInput>(new PeerLiveInput(std::move(intake)));
@@ -171,7 +187,7 @@ PeerLiveInput::~PeerLiveInput() {
 
 Status PeerLiveInput::Feed(mapping::RobotFrontEnd* front_end, LiveHandover* handed) {
   std::vector<StampedPose> odometry;
-  std::vector<std::pair<std::string, double>> scans;
+  std::vector<std::pair<std::string, double>> scans, map_only;
   std::vector<RobotDetection> detections;
   double last_data_s = -1.0;
   {
@@ -179,6 +195,7 @@ Status PeerLiveInput::Feed(mapping::RobotFrontEnd* front_end, LiveHandover* hand
     CMAP_RETURN_IF_ERROR(intake_->error);
     odometry.swap(intake_->odometry_out);
     scans.swap(intake_->scans_out);
+    map_only.swap(intake_->map_scans_out);
     detections.swap(intake_->detections_out);
     last_data_s = intake_->last_data_s;
   }
@@ -223,7 +240,10 @@ Status PeerLiveInput::Feed(mapping::RobotFrontEnd* front_end, LiveHandover* hand
   LogFirstRejections();
   if (handed) {
     handed->odometry = std::move(odometry);
-    handed->scans = std::move(scans);
+    handed->map_scans = std::move(map_only);
+    handed->map_scans.insert(handed->map_scans.end(), scans.begin(), scans.end());
+    std::sort(handed->map_scans.begin(), handed->map_scans.end(),
+              [](const auto& a, const auto& b) { return a.second < b.second; });
   }
   return Status::Ok();
 }

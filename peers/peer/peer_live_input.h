@@ -9,7 +9,8 @@
 // which clouds become vertices: each of those is written as a PCD file under
 // `scan_dir` (the front end reads its scans from files, and the live run
 // leaves the scans it used on disk); the others (between keyframes) are
-// counted and dropped. A cloud the odometry does not reach yet is held, at
+// counted and dropped, but for every map_scan_stride-th, written for the
+// team map's chunks. A cloud the odometry does not reach yet is held, at
 // most max_clouds of them. Feed() (the peer's loop) hands the odometry, the
 // chosen scans and the detections to the front end, in that order.
 //
@@ -88,20 +89,24 @@ struct PeerLiveStats {
 // the ROS 2 outputs' map -> odom.
 struct LiveHandover {
   std::vector<StampedPose> odometry;
-  std::vector<std::pair<std::string, double>> scans;  // chosen: file, stamp
-  std::optional<Pose3> T_body_sensor;                 // once, when taken from tf_static
+  // The scans for the map, in stamp order (file, stamp): the chosen ones and every
+  // map_scan_stride-th between them.
+  std::vector<std::pair<std::string, double>> map_scans;
+  std::optional<Pose3> T_body_sensor;  // once, when taken from tf_static
 };
 
 class PeerLiveInput {
  public:
   // Subscribes to `robot`'s topics on the peer's DDS domain (`domain_id`,
   // loopback only when `loopback_only`) and starts the intake, which chooses
-  // by `rule` (mapping::VertexRuleFor the front end's options). Fails on
+  // by `rule` (mapping::VertexRuleFor the front end's options); with
+  // map_scan_stride > 0 it also keeps every so many scans between keyframes,
+  // counted from the last chosen one, for the team map's chunks. Fails on
   // invalid options, a robot name that is no ROS namespace, an unwritable
   // scan_dir, or DDS errors.
   static StatusOr<std::unique_ptr<PeerLiveInput>> Create(const PeerLiveOptions& options, const RobotDataset& robot,
-                                                         const mapping::VertexRule& rule, int domain_id,
-                                                         bool loopback_only, std::string scan_dir);
+                                                         const mapping::VertexRule& rule, int map_scan_stride,
+                                                         int domain_id, bool loopback_only, std::string scan_dir);
   ~PeerLiveInput();
   PeerLiveInput(const PeerLiveInput&) = delete;
   PeerLiveInput& operator=(const PeerLiveInput&) = delete;

@@ -112,7 +112,8 @@ class PeerMap {
   // the files go (created on the first write). Fails on invalid options, an
   // unreadable dataset or a robot it does not hold.
   // `live`: the recording's robot gives only its calibration, and its data
-  // arrives through AddOwnRecording (cmap-peer --live).
+  // arrives through AddOwnRecording (cmap-peer --live), already thinned to
+  // every scan_stride-th scan (so a chunk takes all it is given).
   static StatusOr<std::unique_ptr<PeerMap>> Create(const PeerMapOptions& options, RobotId self,
                                                    const std::string& dataset_dir,
                                                    double keyframe_period_s, std::string map_dir,

@@ -21,8 +21,9 @@ Status Peer::CreateLiveInput() {
   const auto robot = std::find_if(dataset->robots.begin(), dataset->robots.end(),
                                   [&](const RobotDataset& r) { return r.name == config_.robot_name; });
   if (robot == dataset->robots.end()) return NotFound(fmt::format("{} holds no robot '{}'", config_.dataset, config_.robot_name));
+  const int map_scan_stride = config_.map.enabled ? config_.map.scan_stride : 0;
   auto live = PeerLiveInput::Create(config_.live, *robot, mapping::VertexRuleFor(config_.front_end, robot->sensor),
-                                    config_.dds.domain_id, config_.dds.loopback_only,
+                                    map_scan_stride, config_.dds.domain_id, config_.dds.loopback_only,
                                     (std::filesystem::path(config_.output_dir) / "live").string());
   if (!live.ok()) return live.status();
   live_input_ = std::move(*live);
@@ -59,8 +60,8 @@ void Peer::FeedLiveInput() {
     front_end_->EndLive();
   }
   if (ros2_) ros2_->AddOdometry(handed.odometry);
-  if (map_ && (!handed.odometry.empty() || !handed.scans.empty() || handed.T_body_sensor)) {
-    map_->AddOwnRecording(std::move(handed.odometry), std::move(handed.scans), handed.T_body_sensor);
+  if (map_ && (!handed.odometry.empty() || !handed.map_scans.empty() || handed.T_body_sensor)) {
+    map_->AddOwnRecording(std::move(handed.odometry), std::move(handed.map_scans), handed.T_body_sensor);
   }
 }
 

@@ -236,7 +236,9 @@ TEST(Swarm, LivePeersFedByReplaysMatchTheOfflineTeam) {
     EXPECT_TRUE(l.live) << l.name << ": no live counters in its status";
     EXPECT_GT(l.scans_used, 20) << l.name;  // about one a second of the 25
     EXPECT_EQ(l.live_rejected, 0) << l.name << ": the replay sends nothing malformed";
-    EXPECT_GT(l.chunk_bytes_sent, 0u) << l.name << ": its map chunks, from the live scans";
+    // Its map chunks, from the live scans, as full as the recording's (the same scans but
+    // for the odd cloud a busy reader loses).
+    EXPECT_NEAR(double(l.chunk_bytes_sent), double(o.chunk_bytes_sent), 0.1 * double(o.chunk_bytes_sent)) << l.name;
     // Keyframes are chosen on arrival, so a busy front end loses none; the
     // keep-last sensor topics may still lose a cloud to a slow reader.
     EXPECT_NEAR(l.poses, o.poses, 1) << l.name;
