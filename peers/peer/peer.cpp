@@ -648,6 +648,7 @@ Status Peer::Run(const std::atomic<bool>& stop) {
     const bool finished = agent_->done() && done_s_ < 0.0;
     if (finished) {
       done_s_ = now;
+      settled_estimate_ = agent_->estimate();
       const auto& s = agent_->summary();
       spdlog::info("round {} {} after {:.3f} s: sweeps {}/{}/{}, local cost {:.6g}", s.round,
                    consensus::TerminationName(s.termination), now - round_started_s_,

@@ -143,6 +143,9 @@ class Peer {
   std::vector<SeparatorSample> pending_separators_;  // to own vertices not played yet
   // The front end's constraints and attitude priors already in the agent
   // (online and live: Agent::Extend gets those after them).
+  // The agent's estimate at the end of the last finished round: what the
+  // front end plays on from (empty before the first: dead reckoning).
+  std::map<Key, Pose3> settled_estimate_;
   std::size_t handed_constraints_ = 0;
   std::size_t handed_priors_ = 0;
   // Well-formed separators this peer could not take, by reason, as

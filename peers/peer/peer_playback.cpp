@@ -105,10 +105,12 @@ void Peer::StepLive() {
   next_epoch_s_ = front_end_->processed_until_s() + config_.loop.online_epoch_s;
 }
 
-// The front end up to `until_s` from the agent's estimate; false (and no
-// more playing) when it fails.
+// The front end up to `until_s` from the last finished round's estimate (a
+// round under way holds a half-solved one: during its rotation stage, say,
+// the translations are stale, and windows and gates placed from it miss
+// loop closures); false (and no more playing) when it fails.
 bool Peer::ProcessFrontEnd(double until_s) {
-  if (Status st = front_end_->ProcessUntil(until_s, agent_->estimate()); !st.ok()) {
+  if (Status st = front_end_->ProcessUntil(until_s, settled_estimate_); !st.ok()) {
     spdlog::error("front end at {:.3f} s of the recording: {}; playback stops", until_s, st.message());
     config_.loop.playback_rate = 0.0;
     if (live_input_) front_end_->EndLive();
