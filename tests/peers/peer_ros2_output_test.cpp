@@ -128,6 +128,17 @@ TEST(PeerRos2Output, ARunningTeamsPathsReachARos2Subscriber) {
   EXPECT_TRUE(tf.samples().empty()) << "a g2o team has no odometry, so no map -> odom";
 }
 
+// Robot 1, "rov", with its ROS 2 outputs on `domain` over loopback; no data.
+PeerConfig Ros2Config(int domain) {
+  PeerConfig config;
+  config.robot_id = 1;
+  config.robot_name = "rov";
+  config.ros2.enabled = true;
+  config.dds.domain_id = domain;
+  config.dds.loopback_only = true;
+  return config;
+}
+
 // A PointCloud2's points read by its field names and offsets (x, y, z float32; rgb float32
 // holding 0x00RRGGBB), as any ROS 2 client reads it: none of CMAP's conversions.
 struct DecodedPoint {
@@ -186,12 +197,8 @@ TEST(PeerRos2Output, TheTeamMapReachesARos2SubscriberAsTwoClouds) {
                                                     true, &cloud);
   ros.Read<sensor_msgs::msg::PointCloud2PubSubType>("rt/rov/elevation_cloud",
                                                     "sensor_msgs::msg::dds_::PointCloud2_", true, &elevation);
-  PeerConfig config;
-  config.robot_name = "rov";
-  config.ros2.enabled = true;
+  PeerConfig config = Ros2Config(221);
   config.ros2.map_voxel_m = 0.5;
-  config.dds.domain_id = 221;
-  config.dds.loopback_only = true;
   auto out = PeerRos2Output::Create(config);
   ASSERT_TRUE(out.ok()) << out.status().ToString();
   ASSERT_TRUE((*out)->PublishMap(SyntheticMap(), 42.0).ok());
@@ -225,13 +232,8 @@ TEST(PeerRos2Output, OtherRobotsTrajectoriesInTheTeamFrameAreShownUnderItsNamesp
   ros2_test::Ros2Subscriber ros(222);
   ros.Read<nav_msgs::msg::PathPubSubType>("rt/rov/team/robot2/path", "nav_msgs::msg::dds_::Path_", false, &two);
   ros.Read<nav_msgs::msg::PathPubSubType>("rt/rov/team/robot3/path", "nav_msgs::msg::dds_::Path_", false, &three);
-  PeerConfig config;
-  config.robot_id = 1;
-  config.robot_name = "rov";
-  config.ros2.enabled = true;
+  PeerConfig config = Ros2Config(222);
   config.ros2.publish_period_s = 0.05;
-  config.dds.domain_id = 222;
-  config.dds.loopback_only = true;
   auto out = PeerRos2Output::Create(config);
   ASSERT_TRUE(out.ok()) << out.status().ToString();
   const auto trajectory = [](RobotId robot, std::uint32_t publication, double x, std::uint32_t separators) {
