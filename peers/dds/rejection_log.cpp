@@ -6,18 +6,11 @@ namespace cmap::peers {
 
 void RejectionLog::Reject(const std::string& topic, const std::string& origin, const Status& why) {
   ++total_;
-  ++reasons_[topic + "/" + ReasonOf(why.message())];
+  ++reasons_[topic + "/" + RefusalReason(why.message())];
   if (++counts_[topic] == 1) {
     spdlog::warn("dropped a {} sample from {}: {} (later rejections on this topic are only counted)",
                  topic, origin, why.message());
   }
-}
-
-std::string RejectionLog::ReasonOf(const std::string& message) {
-  std::size_t n = 0;
-  while (n < message.size() && ((message[n] >= 'a' && message[n] <= 'z') || message[n] == '_')) ++n;
-  if (n == 0 || n >= message.size() || message[n] != ':') return "invalid";
-  return message.substr(0, n);
 }
 
 std::uint64_t RejectionLog::count(const std::string& topic) const {

@@ -25,10 +25,6 @@ class RejectionLog {
   // "<topic>/<reason>" -> count, e.g. "cmap/map_chunks/non_finite_point".
   const std::map<std::string, std::uint64_t>& by_reason() const { return reasons_; }
 
-  // The reason a rejection message names: its leading [a-z_]+ word when a
-  // ':' follows it, else "invalid".
-  static std::string ReasonOf(const std::string& message);
-
  private:
   std::map<std::string, std::uint64_t> counts_;
   std::map<std::string, std::uint64_t> reasons_;

@@ -6,7 +6,7 @@
 // conversions check every field before anything is built, because a message comes from a
 // robot's driver, a bag replayed by someone else, or any process on the domain. A failure
 // is INVALID_ARGUMENT whose message starts with the reason's name, then ':' (so
-// peers/dds/rejection_log.h counts them by reason), then what is wrong in numbers.
+// RefusalReason in common/status.h reads it), then what is wrong in numbers.
 #pragma once
 
 #include "builtin_interfaces.h"

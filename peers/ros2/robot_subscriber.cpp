@@ -29,15 +29,6 @@ constexpr Ros2TopicQos kOdomReaderQos{false, 100};
 constexpr Ros2TopicQos kDetectionsReaderQos{false, 100};
 constexpr Ros2TopicQos kTfStaticReaderQos{true, 100};
 
-// The reason a FromRos2 or StampOrder error names, as RejectionLog::ReasonOf reads it
-// (peers/dds, which this library does not link): the leading [a-z_]+ word before ':'.
-std::string ReasonOf(const std::string& message) {
-  std::size_t n = 0;
-  while (n < message.size() && ((message[n] >= 'a' && message[n] <= 'z') || message[n] == '_')) ++n;
-  if (n == 0 || n >= message.size() || message[n] != ':') return "invalid";
-  return message.substr(0, n);
-}
-
 // Hands every valid sample of its reader to `handle`, on Fast DDS's thread.
 template <typename Msg>
 class TakeEach : public dds::DataReaderListener {
@@ -106,7 +97,7 @@ struct RobotSubscriber::Impl {
   void OnTfStatic(const tf2_msgs::msg::TFMessage& msg);
   // Counts a refused message; inbox_mutex held.
   void Reject(const char* kind, const Status& why) {
-    ++inbox.stats.rejected[std::string(kind) + "/" + ReasonOf(why.message())];
+    ++inbox.stats.rejected[std::string(kind) + "/" + RefusalReason(why.message())];
     inbox.stats.first_rejection.try_emplace(kind, why.message());
   }
   Status Open();

@@ -19,4 +19,11 @@ std::string Status::ToString() const {
   return std::string(StatusCodeName(code_)) + ": " + message_;
 }
 
+std::string RefusalReason(const std::string& message) {
+  std::size_t n = 0;
+  while (n < message.size() && ((message[n] >= 'a' && message[n] <= 'z') || message[n] == '_')) ++n;
+  if (n == 0 || n >= message.size() || message[n] != ':') return "invalid";
+  return message.substr(0, n);
+}
+
 }  // namespace cmap

@@ -48,6 +48,11 @@ inline Status FailedPrecondition(std::string m) {
 }
 inline Status Internal(std::string m) { return {StatusCode::kInternal, std::move(m)}; }
 
+// The reason a refusal names: validators and wire conversions start their
+// messages with it, "non_finite_point: chunk b1 point 3". Its leading [a-z_]+
+// word when a ':' follows it, else "invalid". What rejection counts are keyed by.
+std::string RefusalReason(const std::string& message);
+
 // Either a value or a non-OK status. Accessing value() of a failed StatusOr is
 // a programmer error.
 template <typename T>

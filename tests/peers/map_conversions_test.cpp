@@ -168,10 +168,10 @@ TEST(MapConversions, EachMalformedTrajectoryIsRefusedWithItsNamedReason) {
 }
 
 TEST(RejectionLog, ReasonIsTheLeadingSnakeCaseWordOrInvalid) {
-  EXPECT_EQ(RejectionLog::ReasonOf("non_finite_point: chunk b1 point 3"), "non_finite_point");
-  EXPECT_EQ(RejectionLog::ReasonOf("sender 3 is not a robot of this team"), "invalid");
-  EXPECT_EQ(RejectionLog::ReasonOf("Truncated: x"), "invalid");
-  EXPECT_EQ(RejectionLog::ReasonOf(""), "invalid");
+  EXPECT_EQ(RefusalReason("non_finite_point: chunk b1 point 3"), "non_finite_point");
+  EXPECT_EQ(RefusalReason("sender 3 is not a robot of this team"), "invalid");
+  EXPECT_EQ(RefusalReason("Truncated: x"), "invalid");
+  EXPECT_EQ(RefusalReason(""), "invalid");
 }
 
 }  // namespace
