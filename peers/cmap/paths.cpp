@@ -67,9 +67,8 @@ std::string SelfBinary() {
 }
 
 std::string DefaultPeerBinary() {
-  std::error_code ec;
-  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? "cmap-peer" : (self.parent_path() / "cmap-peer").string();
+  // Beside cmap; "cmap" alone (not located) has no parent, which leaves "cmap-peer".
+  return (fs::path(SelfBinary()).parent_path() / "cmap-peer").string();
 }
 
 std::string BenchmarksDocPath() { return (RepositoryDir() / "docs" / "BENCHMARKS.md").string(); }

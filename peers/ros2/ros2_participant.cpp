@@ -1,5 +1,6 @@
 #include "peers/ros2/ros2_participant.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -11,6 +12,17 @@ namespace {
 
 namespace dds = eprosima::fastdds::dds;
 using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
+
+// Polls `done` every 20 ms until it holds (true) or `timeout_s` passed (false).
+template <typename Done>
+bool PollUntil(double timeout_s, const Done& done) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (!done()) {
+    if (std::chrono::steady_clock::now() >= end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return true;
+}
 
 eprosima::fastrtps::Duration_t Seconds(double s) {
   const double whole = std::floor(s);
@@ -84,33 +96,23 @@ StatusOr<dds::DataReader*> Ros2Participant::CreateReader(dds::TypeSupport type,
 
 bool WaitForReaders(std::initializer_list<dds::DataWriter*> writers, int readers,
                     double timeout_s) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (true) {
-    bool all = true;
-    for (dds::DataWriter* writer : writers) {
+  return PollUntil(timeout_s, [&] {
+    return std::all_of(writers.begin(), writers.end(), [&](dds::DataWriter* writer) {
       dds::PublicationMatchedStatus status;
       writer->get_publication_matched_status(status);
-      all = all && status.current_count >= readers;
-    }
-    if (all) return true;
-    if (std::chrono::steady_clock::now() >= end) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
+      return status.current_count >= readers;
+    });
+  });
 }
 
 bool WaitForWriters(std::initializer_list<dds::DataReader*> readers, double timeout_s) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (true) {
-    bool all = true;
-    for (dds::DataReader* reader : readers) {
+  return PollUntil(timeout_s, [&] {
+    return std::all_of(readers.begin(), readers.end(), [](dds::DataReader* reader) {
       dds::SubscriptionMatchedStatus status;
       reader->get_subscription_matched_status(status);
-      all = all && status.current_count >= 1;
-    }
-    if (all) return true;
-    if (std::chrono::steady_clock::now() >= end) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
+      return status.current_count >= 1;
+    });
+  });
 }
 
 bool WaitForAcknowledgments(std::initializer_list<dds::DataWriter*> writers, double timeout_s) {
