@@ -99,6 +99,7 @@ class Peer {
   Status CreateLiveInput();
   Status WaitForLiveData(const std::atomic<bool>& stop);
   void FeedLiveInput();
+  bool FrontEndAhead() const;
   bool Playing() const;
   void StepPlayback();
   void StepLive();

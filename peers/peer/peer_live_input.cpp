@@ -8,6 +8,7 @@
 #include <chrono>
 #include <deque>
 #include <filesystem>
+#include <iterator>
 #include <limits>
 #include <mutex>
 #include <thread>
@@ -29,7 +30,6 @@ struct PeerLiveInput::Intake {
   int next_scan_file = 0;
   int map_scan_stride = 0;  // > 0: also keep every so many scans between keyframes, for the map
   int since_chosen = 0;     // scans judged since the last chosen one
-  std::int64_t received = 0;  // clouds taken from the subscriber
   std::thread thread;
   std::atomic<bool> stop{false};
 
@@ -54,7 +54,7 @@ struct PeerLiveInput::Intake {
   bool Pass();
   void TakeOdometry(std::vector<StampedPose>* out);
   Status ChooseClouds(std::vector<std::pair<std::string, double>>* chosen,
-                      std::vector<std::pair<std::string, double>>* for_map);
+                      std::vector<std::pair<std::string, double>>* for_map, std::int64_t* taken);
   Status Keep(const ros2::StampedCloud& c, std::vector<std::pair<std::string, double>>* into);
 };
 
@@ -63,15 +63,14 @@ struct PeerLiveInput::Intake {
 bool PeerLiveInput::Intake::Pass() {
   std::vector<StampedPose> odometry;
   TakeOdometry(&odometry);
-  std::vector<std::pair<std::string, double>> chosen;
-  const std::int64_t received_before = received;
-  std::vector<std::pair<std::string, double>> for_map;
-  Status written = ChooseClouds(&chosen, &for_map);
+  std::vector<std::pair<std::string, double>> chosen, for_map;
+  std::int64_t taken = 0;
+  Status written = ChooseClouds(&chosen, &for_map, &taken);
   std::vector<RobotDetection> detections;
   for (const ros2::DetectionSample& d : subscriber->TakeDetections()) {
     detections.push_back({d.stamp_s, robot_name, d.target, d.T_observer_target, d.covariance});
   }
-  const bool arrived = !odometry.empty() || received != received_before || !detections.empty();
+  const bool arrived = !odometry.empty() || taken > 0 || !detections.empty();
   std::lock_guard lock(mutex);
   odometry_out.insert(odometry_out.end(), odometry.begin(), odometry.end());
   scans_out.insert(scans_out.end(), chosen.begin(), chosen.end());
@@ -96,9 +95,6 @@ void PeerLiveInput::Intake::TakeOdometry(std::vector<StampedPose>* out) {
   }
 }
 
-// New clouds join the held ones; each one the odometry reaches is chosen
-// (written, queued) or dropped now, in stamp order; beyond max_clouds the
-// oldest still unreachable are dropped.
 // `c` written as the next scan file, and listed in `*into`.
 Status PeerLiveInput::Intake::Keep(const ros2::StampedCloud& c, std::vector<std::pair<std::string, double>>* into) {
   const std::string path = ScanPath(scan_dir, next_scan_file++);
@@ -107,8 +103,12 @@ Status PeerLiveInput::Intake::Keep(const ros2::StampedCloud& c, std::vector<std:
   return Status::Ok();
 }
 
+// New clouds join the held ones; each one the odometry reaches is chosen
+// (written, queued) or dropped now, in stamp order; beyond max_clouds the
+// oldest still unreachable are dropped. `*taken`: the clouds that arrived.
 Status PeerLiveInput::Intake::ChooseClouds(std::vector<std::pair<std::string, double>>* chosen,
-                                           std::vector<std::pair<std::string, double>>* for_map) {
+                                           std::vector<std::pair<std::string, double>>* for_map,
+                                           std::int64_t* taken_out) {
   std::int64_t taken = 0, between = 0, outside = 0, dropped = 0, gaps = 0;
   for (ros2::StampedCloud& c : subscriber->TakeClouds()) {
     ++taken;
@@ -141,7 +141,7 @@ Status PeerLiveInput::Intake::ChooseClouds(std::vector<std::pair<std::string, do
   stats.clouds_outside_odometry += outside;
   stats.clouds_dropped += dropped;
   if (gaps > 0) stats.rejected_by_reason["points/odometry_gap"] += gaps;
-  received += taken;
+  *taken_out = taken;
   return written;
 }
 
@@ -206,46 +206,53 @@ Status PeerLiveInput::Feed(mapping::RobotFrontEnd* front_end, LiveHandover* hand
     waiting_scans_ = std::move(scans);  // tf_static may match a moment after the points
     scans.clear();
   }
-  if (!extrinsic_checked_ && !scans.empty()) {
-    extrinsic_checked_ = true;  // now or never: the first scan is about to be read
-    if (const std::optional<Pose3> T = intake_->subscriber->SensorExtrinsic()) {
-      if (intake_->options.extrinsic_from_tf && front_end->SetSensorExtrinsic(*T).ok()) {
-        if (handed) handed->T_body_sensor = *T;
-        std::lock_guard lock(intake_->mutex);
-        intake_->stats.extrinsic_from_tf = true;
-      }
-    } else if (intake_->options.extrinsic_from_tf) {
-      spdlog::warn("live: no {} -> sensor transform on rt/tf_static before the first scan; calib.yaml's holds",
-                   intake_->robot_name);
-    }
-  }
+  if (!extrinsic_checked_ && !scans.empty()) ApplyExtrinsic(front_end, handed);
   for (const auto& [path, stamp] : scans) {
-    ++(front_end->WantsScan(stamp) ? appended_ : not_chosen_);
-    if (Status st = front_end->AppendScan(path, stamp); !st.ok()) spdlog::warn("live: {}", st.message());
+    const StatusOr<bool> vertex = front_end->AppendScan(path, stamp);
+    if (!vertex.ok()) spdlog::warn("live: {}", vertex.status().message());
+    ++(vertex.ok() && *vertex ? appended_ : not_chosen_);
   }
   for (const RobotDetection& d : detections) (void)front_end->AppendDetection(d);  // observer: this robot
   // The wall clock (steady) of the last arrival: Feed may run long after it.
-  const double quiet_s = last_data_s < 0.0 ? 0.0 : SteadySeconds() - last_data_s;
-  if (front_end->live_open() && last_data_s >= 0.0 && quiet_s > intake_->options.end_after_s && scans.empty() &&
-      waiting_scans_.empty()) {
-    const PeerLiveStats s = stats();
-    spdlog::info("live: nothing new on {}'s topics for {:.0f} s: the data ended ({} scans used, {} between "
-                 "keyframes, {} dropped)",
-                 intake_->robot_name, intake_->options.end_after_s, s.clouds_used, s.clouds_between_keyframes,
-                 s.clouds_dropped);
-    front_end->EndLive();
-    ended_ = true;
+  if (front_end->live_open() && last_data_s >= 0.0 && SteadySeconds() - last_data_s > intake_->options.end_after_s &&
+      scans.empty() && waiting_scans_.empty()) {
+    EndData(front_end);
   }
   processed_until_s_ = std::max(processed_until_s_, front_end->processed_until_s());
-  LogFirstRejections();
   if (handed) {
     handed->odometry = std::move(odometry);
-    handed->map_scans = std::move(map_only);
-    handed->map_scans.insert(handed->map_scans.end(), scans.begin(), scans.end());
-    std::sort(handed->map_scans.begin(), handed->map_scans.end(),
-              [](const auto& a, const auto& b) { return a.second < b.second; });
+    handed->map_scans.reserve(map_only.size() + scans.size());  // both in stamp order
+    std::merge(map_only.begin(), map_only.end(), scans.begin(), scans.end(), std::back_inserter(handed->map_scans),
+               [](const auto& a, const auto& b) { return a.second < b.second; });
   }
   return Status::Ok();
+}
+
+// Now or never, before the first scan is read: T_body_sensor from
+// tf_static when it came and is wanted, else calib.yaml's holds.
+void PeerLiveInput::ApplyExtrinsic(mapping::RobotFrontEnd* front_end, LiveHandover* handed) {
+  extrinsic_checked_ = true;
+  if (!intake_->options.extrinsic_from_tf) return;
+  const std::optional<Pose3> T = intake_->subscriber->SensorExtrinsic();
+  if (!T) {
+    spdlog::warn("live: no {} -> sensor transform on rt/tf_static before the first scan; calib.yaml's holds",
+                 intake_->robot_name);
+    return;
+  }
+  if (!front_end->SetSensorExtrinsic(*T).ok()) return;
+  if (handed) handed->T_body_sensor = *T;
+  std::lock_guard lock(intake_->mutex);
+  intake_->stats.extrinsic_from_tf = true;
+}
+
+void PeerLiveInput::EndData(mapping::RobotFrontEnd* front_end) {
+  const PeerLiveStats s = stats();
+  spdlog::info("live: nothing new on {}'s topics for {:.0f} s: the data ended ({} scans used, {} between "
+               "keyframes, {} dropped)",
+               intake_->robot_name, intake_->options.end_after_s, s.clouds_used, s.clouds_between_keyframes,
+               s.clouds_dropped);
+  front_end->EndLive();
+  ended_ = true;
 }
 
 // Whether the first scans may go to the front end: the extrinsic came, or
@@ -258,9 +265,10 @@ bool PeerLiveInput::ExtrinsicDue() {
 }
 
 // Once per topic kind: which frame or field the driver got wrong (the
-// counts in the status say how often).
-void PeerLiveInput::LogFirstRejections() {
-  for (const auto& [kind, message] : intake_->subscriber->stats().first_rejection) {
+// counts in the status say how often). From stats(), which the status
+// writes call every status interval: not on every loop pass.
+void PeerLiveInput::LogFirstRejections(const ros2::RobotSubscriberStats& sub) const {
+  for (const auto& [kind, message] : sub.first_rejection) {
     if (logged_rejections_.insert(kind).second) spdlog::warn("live: {} message refused: {}", kind, message);
   }
 }
@@ -274,6 +282,7 @@ PeerLiveStats PeerLiveInput::stats() const {
   s.clouds_used = appended_;
   if (not_chosen_ > 0) s.rejected_by_reason["live/not_chosen_by_the_front_end"] += not_chosen_;
   const ros2::RobotSubscriberStats sub = intake_->subscriber->stats();
+  LogFirstRejections(sub);
   s.clouds_dropped += sub.clouds_dropped;
   for (const auto& [reason, n] : sub.rejected) s.rejected_by_reason[reason] += n;
   if (sub.odometry_dropped > 0) s.rejected_by_reason["odom/dropped"] += sub.odometry_dropped;

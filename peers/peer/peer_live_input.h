@@ -47,6 +47,7 @@ namespace cmap::peers {
 
 namespace ros2 {
 class RobotSubscriber;
+struct RobotSubscriberStats;
 }
 
 struct PeerLiveOptions {
@@ -120,16 +121,18 @@ class PeerLiveInput {
  private:
   struct Intake;
   explicit PeerLiveInput(std::unique_ptr<Intake> intake);
-  void LogFirstRejections();
+  void ApplyExtrinsic(mapping::RobotFrontEnd* front_end, LiveHandover* handed);
+  void EndData(mapping::RobotFrontEnd* front_end);
+  void LogFirstRejections(const ros2::RobotSubscriberStats& sub) const;
   bool ExtrinsicDue();
 
   std::unique_ptr<Intake> intake_;  // its thread and what it hands over
   bool extrinsic_checked_ = false;
   double first_scan_s_ = -1.0;  // steady clock when the first chosen scan was held back
   std::vector<std::pair<std::string, double>> waiting_scans_;  // chosen, held for the extrinsic
-  std::set<std::string> logged_rejections_;  // topic kinds whose first refusal was logged
+  mutable std::set<std::string> logged_rejections_;  // topic kinds whose first refusal was logged
   std::int64_t appended_ = 0;  // scans handed to the front end
-  std::int64_t not_chosen_ = 0;  // handed but not chosen by the front end (the two choosers disagree)
+  std::int64_t not_chosen_ = 0;  // handed but not made a vertex by the front end (the choosers disagree)
   double processed_until_s_ = 0.0;
   bool ended_ = false;
 };

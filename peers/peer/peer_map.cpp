@@ -67,10 +67,8 @@ StatusOr<std::unique_ptr<PeerMap>> PeerMap::Create(const PeerMapOptions& options
     }
     if (!worker->robot) return NotFound(fmt::format("{} holds no robot {}", dataset_dir, self));
     if (live) {  // what was recorded is not what arrives
+      worker->robot = WithoutRecording(std::move(*worker->robot));
       worker->chunk_options.scan_stride = 1;  // the live intake keeps only every scan_stride-th
-      worker->robot->odometry.clear();
-      worker->robot->scan_paths.clear();
-      worker->robot->scan_stamps.clear();
     }
   }
   Worker* w = worker.get();

@@ -15,14 +15,14 @@
 
 namespace cmap::peers {
 
+// The robot's topics, with its frames and sensor as its front end has them
+// from the dataset. A peer restarted from its state has no front end: no live
+// data for it.
 Status Peer::CreateLiveInput() {
-  auto dataset = ReadDataset(config_.dataset);
-  if (!dataset.ok()) return dataset.status();
-  const auto robot = std::find_if(dataset->robots.begin(), dataset->robots.end(),
-                                  [&](const RobotDataset& r) { return r.name == config_.robot_name; });
-  if (robot == dataset->robots.end()) return NotFound(fmt::format("{} holds no robot '{}'", config_.dataset, config_.robot_name));
+  if (!front_end_) return Status::Ok();
+  const RobotDataset& robot = front_end_->description();
   const int map_scan_stride = config_.map.enabled ? config_.map.scan_stride : 0;
-  auto live = PeerLiveInput::Create(config_.live, *robot, mapping::VertexRuleFor(config_.front_end, robot->sensor),
+  auto live = PeerLiveInput::Create(config_.live, robot, mapping::VertexRuleFor(config_.front_end, robot.sensor),
                                     map_scan_stride, config_.dds.domain_id, config_.dds.loopback_only,
                                     (std::filesystem::path(config_.output_dir) / "live").string());
   if (!live.ok()) return live.status();
@@ -65,12 +65,14 @@ void Peer::FeedLiveInput() {
   }
 }
 
+// Whether the front end holds vertices the agent's graph lacks.
+bool Peer::FrontEndAhead() const {
+  return agent_ && front_end_->subgraph().inner.num_poses() > agent_->problem().inner.num_poses();
+}
+
 bool Peer::Playing() const {
   if (!front_end_) return false;
-  if (live_input_) {  // until the last vertex is in the agent's graph
-    return !front_end_->done() ||
-           (agent_ && front_end_->subgraph().inner.num_poses() > agent_->problem().inner.num_poses());
-  }
+  if (live_input_) return !front_end_->done() || FrontEndAhead();  // until the last vertex is in the graph
   return config_.loop.playback_rate > 0.0 && !front_end_->done();
 }
 
@@ -98,9 +100,8 @@ void Peer::StepLive() {
   if (const std::optional<double> next = front_end_->NextVertexStamp()) {
     if (!ProcessFrontEnd(*next)) return;
   }
-  const bool ended = front_end_->done();
-  if (front_end_->subgraph().inner.num_poses() == agent_->problem().inner.num_poses()) return;
-  if (!ended && front_end_->processed_until_s() < next_epoch_s_) return;
+  if (!FrontEndAhead()) return;
+  if (!front_end_->done() && front_end_->processed_until_s() < next_epoch_s_) return;
   ExtendAgent(fmt::format("live data to {:.3f} s", front_end_->processed_until_s()));
   next_epoch_s_ = front_end_->processed_until_s() + config_.loop.online_epoch_s;
 }

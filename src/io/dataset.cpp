@@ -507,4 +507,14 @@ StatusOr<Dataset> ReadDataset(const std::string& dir) {
   return dataset;
 }
 
+RobotDataset WithoutRecording(RobotDataset robot) {
+  robot.T_world_odom.reset();
+  robot.groundtruth.clear();
+  robot.odometry.clear();
+  robot.scan_paths.clear();
+  robot.scan_stamps.clear();
+  robot.detections.clear();
+  return robot;
+}
+
 }  // namespace cmap

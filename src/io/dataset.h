@@ -110,6 +110,10 @@ struct RobotDataset {
   bool has_groundtruth() const { return !groundtruth.empty(); }
 };
 
+// `robot` without what it recorded (odometry, scans, detections, ground truth): its name,
+// id, frames and calibration, for a robot whose data arrives live (cmap-peer --live).
+RobotDataset WithoutRecording(RobotDataset robot);
+
 // A box standing on the terrain whose true pose and size are known (the seed
 // paper's reference object), for scoring maps: how much of its shape survives.
 // World frame; evaluation only, like ground truth. yaw_rad turns the box's x

@@ -149,14 +149,8 @@ StatusOr<std::unique_ptr<RobotFrontEnd>> RobotFrontEnd::CreateFor(const Dataset&
   }
   auto matcher = matching::SubmapMatcher::Create(options.matching, static_cast<std::uint32_t>(robot->id));
   if (!matcher.ok()) return matcher.status();
-  RobotDataset data = *robot;
-  if (live) {  // what was recorded is not what arrives
-    data.odometry.clear();
-    data.scan_paths.clear();
-    data.scan_stamps.clear();
-    data.detections.clear();
-    data.groundtruth.clear();
-  }
+  // Live, what was recorded is not what arrives.
+  RobotDataset data = live ? WithoutRecording(*robot) : *robot;
   std::unique_ptr<RobotFrontEnd> front_end(new RobotFrontEnd(options, std::move(data), std::move(ids), std::move(*matcher)));
   if (live) {
     front_end->live_open_ = true;
@@ -190,13 +184,15 @@ Status RobotFrontEnd::SelectVertices() {
   vertex_by_index_.clear();
   stats_.scans_outside_odometry = 0;
   chooser_.Reset();
-  for (std::size_t i = 0; i < robot_.scan_stamps.size(); ++i) CMAP_RETURN_IF_ERROR(ConsiderScan(i));
+  for (std::size_t i = 0; i < robot_.scan_stamps.size(); ++i) {
+    if (StatusOr<bool> vertex = ConsiderScan(i); !vertex.ok()) return vertex.status();
+  }
   return Status::Ok();
 }
 
-// Scan i made a vertex when it is due; its wheel increment follows once
-// the increments exist (offline they are made for every vertex at once).
-Status RobotFrontEnd::ConsiderScan(std::size_t i) {
+// Scan i made a vertex when it is due (true); its wheel increment follows
+// once the increments exist (offline they are made for every vertex at once).
+StatusOr<bool> RobotFrontEnd::ConsiderScan(std::size_t i) {
   const double t = robot_.scan_stamps[i];
   VertexChoice c;
   auto verdict = chooser_.Judge(t, &c);
@@ -205,16 +201,16 @@ Status RobotFrontEnd::ConsiderScan(std::size_t i) {
   }
   if (*verdict == VertexChooser::Verdict::kOutsideOdometry) {
     ++stats_.scans_outside_odometry;
-    return Status::Ok();
+    return false;
   }
-  if (*verdict == VertexChooser::Verdict::kNotDue) return Status::Ok();
+  if (*verdict == VertexChooser::Verdict::kNotDue) return false;
   chooser_.Choose(c);
   const std::uint64_t index = vertices_.size();
   vertex_by_index_[index] = static_cast<int>(vertices_.size());
   vertices_.push_back({index, static_cast<int>(i), t, c.path_m, c.T_odom_body, c.T_odom_body});
   stats_.vertices = static_cast<int>(vertices_.size());
   if (started_) increments_.push_back(WheelIncrement(vertices_.size() - 1));
-  return Status::Ok();
+  return true;
 }
 
 std::optional<int> RobotFrontEnd::NearestVertex(double stamp_s) const {
@@ -573,7 +569,7 @@ bool RobotFrontEnd::WantsScan(double stamp_s) const {
   return verdict.ok() && *verdict == VertexChooser::Verdict::kChosen;
 }
 
-Status RobotFrontEnd::AppendScan(const std::string& path, double stamp_s) {
+StatusOr<bool> RobotFrontEnd::AppendScan(const std::string& path, double stamp_s) {
   if (!std::isfinite(stamp_s) || (!robot_.scan_stamps.empty() && stamp_s <= robot_.scan_stamps.back())) {
     return InvalidArgument(fmt::format("scan {} at {:.6f} s is not after the last scan", path, stamp_s));
   }

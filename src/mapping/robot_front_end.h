@@ -184,8 +184,8 @@ class RobotFrontEnd {
   // last and no later than the newest odometry sample (a scan the odometry
   // does not reach yet is held back by the caller). It becomes a vertex
   // when WantsScan says so; the file must stay readable while the front end
-  // runs. INVALID_ARGUMENT otherwise.
-  Status AppendScan(const std::string& path, double stamp_s);
+  // runs. Whether it became a vertex; INVALID_ARGUMENT otherwise.
+  StatusOr<bool> AppendScan(const std::string& path, double stamp_s);
   // One of this robot's detections of another; INVALID_ARGUMENT when its
   // observer is another robot. Checked as a recorded one when processed.
   Status AppendDetection(const RobotDetection& detection);
@@ -240,6 +240,9 @@ class RobotFrontEnd {
 
   const FrontEndStats& stats() const { return stats_; }
   RobotId robot() const { return robot_id_; }
+  // The robot's name, frames and calibration (with a live extrinsic once
+  // set), and its scans; its odometry is the chooser's, not kept here.
+  const RobotDataset& description() const { return robot_; }
 
  private:
   struct Keyframe {
@@ -266,7 +269,7 @@ class RobotFrontEnd {
   static StatusOr<std::unique_ptr<RobotFrontEnd>> CreateFor(const Dataset& dataset, const std::string& robot_name,
                                                             const FrontEndOptions& options, bool live);
   Status SelectVertices();
-  Status ConsiderScan(std::size_t i);
+  StatusOr<bool> ConsiderScan(std::size_t i);
   std::optional<int> NearestVertex(double stamp_s) const;
   Matrix6d RelativeCovariance(double path_a_m, double path_b_m) const;
   void SkipDetection(const std::string& reason);
