@@ -5,8 +5,10 @@
 #include <fastdds/rtps/common/InstanceHandle.h>
 #include <fmt/format.h>
 #include <fmt/ostream.h>
+#include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 
@@ -200,7 +202,13 @@ Status DdsTransport::Impl::Open() {
   if (!pub || !sub) return Internal("cannot create the DDS publisher or subscriber");
   const dds::StatusMask status_mask =
       dds::StatusMask::subscription_matched() << dds::StatusMask::liveliness_changed();
-  auto limited = [this](TopicQos topic) { return Limited(topic, context, options); };
+  // The permissions a keystore grants come from AllTopicNames(); every topic
+  // opened here is checked against that list, so the two cannot drift apart.
+  std::vector<std::string> opened;
+  auto limited = [this, &opened](TopicQos topic) {
+    opened.emplace_back(topic.name);
+    return Limited(topic, context, options);
+  };
   CMAP_RETURN_IF_ERROR(rotations.Open(participant, pub, sub, limited(RotationEstimatesQos(options)), options));
   CMAP_RETURN_IF_ERROR(updates.Open(participant, pub, sub, limited(PoseUpdatesQos(options)), options));
   CMAP_RETURN_IF_ERROR(estimates.Open(participant, pub, sub, limited(PoseEstimatesQos(options)), options));
@@ -212,7 +220,15 @@ Status DdsTransport::Impl::Open() {
   CMAP_RETURN_IF_ERROR(landmarks.Open(participant, pub, sub, limited(LandmarksQos()), options));
   CMAP_RETURN_IF_ERROR(chunks.Open(participant, pub, sub, limited(MapChunksQos()), options));
   CMAP_RETURN_IF_ERROR(trajectories.Open(participant, pub, sub, limited(MapTrajectoriesQos()), options));
-  return chains.Open(participant, pub, sub, limited(OdometryChainsQos()), options);
+  CMAP_RETURN_IF_ERROR(chains.Open(participant, pub, sub, limited(OdometryChainsQos()), options));
+  std::vector<std::string> listed = AllTopicNames();
+  std::sort(opened.begin(), opened.end());
+  std::sort(listed.begin(), listed.end());
+  if (opened != listed) {
+    return Internal(fmt::format("topics opened [{}] differ from AllTopicNames() [{}]", fmt::join(opened, ", "),
+                                fmt::join(listed, ", ")));
+  }
+  return Status::Ok();
 }
 
 // The next sample on `channel` that is addressed to this peer and valid;

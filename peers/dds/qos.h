@@ -40,6 +40,7 @@ TopicQos MapChunksQos();
 TopicQos MapTrajectoriesQos();
 TopicQos OdometryChainsQos();
 // The name of every topic above: what a robot's permissions must grant.
+// DdsTransport refuses to open when its topics and this list differ.
 std::vector<std::string> AllTopicNames();
 
 // The participant of robot `robot`: named ParticipantName(robot), leases
