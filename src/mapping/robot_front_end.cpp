@@ -365,7 +365,18 @@ void RobotFrontEnd::MoveKeyframes(const std::map<Key, Pose3>& estimate) {
     const auto it = estimate.find(key);
     if (it == estimate.end()) continue;
     (void)matcher_->UpdateKeyframePose({static_cast<std::uint32_t>(robot_id_), KeyIndex(key)}, it->second);
+    keyframes_at_estimate_ = true;
   }
+}
+
+// Own keyframes' landmarks back where loop closures look for them.
+void RobotFrontEnd::KeyframesToDeadReckoning() {
+  if (!keyframes_at_estimate_) return;
+  for (const Keyframe& k : keyframes_) {
+    (void)matcher_->UpdateKeyframePose({static_cast<std::uint32_t>(robot_id_), KeyIndex(VertexKey(k.vertex))},
+                                       vertices_[static_cast<std::size_t>(k.vertex)].T_odom_body);
+  }
+  keyframes_at_estimate_ = false;
 }
 
 void RobotFrontEnd::SkipDetection(const std::string& reason) {
@@ -478,7 +489,7 @@ StatusOr<matching::PointCloud> RobotFrontEnd::BuildSubmap(int vertex) {
   return submap;
 }
 
-void RobotFrontEnd::AddSubmap(int vertex, const std::map<Key, Pose3>& estimate) {
+void RobotFrontEnd::AddSubmap(int vertex) {
   auto submap = BuildSubmap(vertex);
   matching::StageTimings timings;
   auto features = submap.ok() ? matcher_->ExtractFeatures(*submap, &timings)
@@ -488,10 +499,10 @@ void RobotFrontEnd::AddSubmap(int vertex, const std::map<Key, Pose3>& estimate) 
     ++stats_.scans_rejected;
     return;
   }
-  if (options_.loop_closures) TryLoopClosure(vertex, *features, estimate);
+  if (options_.loop_closures) TryLoopClosure(vertex, *features);
   const Vertex& v = vertices_[static_cast<std::size_t>(vertex)];
   const auto index = KeyIndex(VertexKey(vertex));
-  if (!matcher_->AddKeyframe(index, v.stamp_s, Predicted(vertex, estimate), *features).ok()) {
+  if (!matcher_->AddKeyframe(index, v.stamp_s, v.T_odom_body, *features).ok()) {
     ++stats_.scans_rejected;
     return;
   }
@@ -499,10 +510,9 @@ void RobotFrontEnd::AddSubmap(int vertex, const std::map<Key, Pose3>& estimate) 
   stats_.keyframes = static_cast<int>(keyframes_.size());
 }
 
-// Step 3, against own keyframes placed by dead reckoning, or (online mode)
-// where the estimate puts them, with the window at the predicted pose.
-void RobotFrontEnd::TryLoopClosure(int vertex, const matching::ScanFeatures& features,
-                                   const std::map<Key, Pose3>& estimate) {
+// Step 3, against own keyframes placed by dead reckoning, with the window at
+// the new keyframe's dead-reckoning pose.
+void RobotFrontEnd::TryLoopClosure(int vertex, const matching::ScanFeatures& features) {
   const Vertex& current = vertices_[static_cast<std::size_t>(vertex)];
   const auto old_enough = [&](const matching::KeyframeId& k) {
     if (static_cast<RobotId>(k.robot_id) != robot_id_) return false;
@@ -511,14 +521,14 @@ void RobotFrontEnd::TryLoopClosure(int vertex, const matching::ScanFeatures& fea
            current.path_m - vertices_[static_cast<std::size_t>(it->second)].path_m >= options_.loop_min_path_m;
   };
   matching::StageTimings timings;
-  const Pose3 T_current = Predicted(vertex, estimate);
+  const Pose3& T_current = current.T_odom_body;
   const matching::MatchConstraint m = matcher_->Match(features, T_current, &timings, old_enough);
   stats_.matching_cpu_s += timings.total_ms() / 1e3;
   ++stats_.match_terminations[matching::MatchTerminationName(m.termination)];
   if (!m.accepted() || !old_enough(m.matched_keyframe)) return;
   const int old_vertex = vertex_by_index_.at(m.matched_keyframe.keyframe_id);
   const double path = current.path_m - vertices_[static_cast<std::size_t>(old_vertex)].path_m;
-  if (!WithinGate(m.T_keyframe_scan, Predicted(old_vertex, estimate).Inverse() * T_current,
+  if (!WithinGate(m.T_keyframe_scan, vertices_[static_cast<std::size_t>(old_vertex)].T_odom_body.Inverse() * T_current,
                   options_.loop_gate_m + options_.loop_gate_fraction * path,
                   options_.loop_gate_rad + options_.loop_gate_rad_per_m * path)) {
     ++stats_.loop_closures_gated;
@@ -545,13 +555,13 @@ Status RobotFrontEnd::Plan() {
 
 Status RobotFrontEnd::ProcessUntil(double until_s, const std::map<Key, Pose3>& estimate) {
   CMAP_RETURN_IF_ERROR(Plan());
-  MoveKeyframes(estimate);
+  KeyframesToDeadReckoning();
   for (; processed_ < vertices_.size() && vertices_[processed_].stamp_s <= until_s; ++processed_) {
     const std::size_t v = processed_;
     if (options_.scan_odometry.enabled) ScanOdometryStep(v);
     CMAP_RETURN_IF_ERROR(AddVertex(v, estimate));
     if (vertices_[v].path_m >= next_submap_m_) {
-      AddSubmap(static_cast<int>(v), estimate);
+      AddSubmap(static_cast<int>(v));
       next_submap_m_ = vertices_[v].path_m + options_.submap_spacing_m;
     }
   }

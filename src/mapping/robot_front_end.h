@@ -17,8 +17,11 @@
 //      describe), and the matcher's steps 1-3 turn it into a keyframe;
 //   3. loop closures: each new keyframe is matched against the robot's own
 //      keyframes at least loop_min_path_m of driving older, in a window
-//      around its dead-reckoning pose (online: its predicted pose), and kept
-//      when it agrees with that within the drift it could have accumulated;
+//      around its dead-reckoning pose, and kept when it agrees with that
+//      within the drift it could have accumulated. Online too: the team
+//      estimate moves while the robot drives, so a search placed by it would
+//      find different closures from run to run; in dead reckoning a robot's
+//      own graph is the same online and offline;
 //   4. detections of other robots (detections.csv) become sightings
 //      (sighting.h): composed with this robot's odometry to its vertex
 //      nearest the stamp, for the target, whose ResolveSighting() composes
@@ -152,9 +155,9 @@ class RobotFrontEnd {
   Status ProcessRecording();
   // Online mode: steps 1-4 for the vertices and detections stamped up to
   // until_s (robot clock) not processed yet. `estimate` is the team's latest
-  // (T_team_body by key; empty before the first round): own keyframes move
-  // there, and new vertices, loop-closure windows and gates start from the
-  // newest estimated vertex carried forward by dead reckoning. Calls with a
+  // (T_team_body by key; empty before the first round): new vertices start
+  // from the newest estimated vertex carried forward by dead reckoning.
+  // Loop closures do not use it (step 3). Calls with a
   // growing until_s add to the subgraph; ProcessRecording() is one call with
   // until_s = infinity and no estimate. Fails as ProcessRecording().
   Status ProcessUntil(double until_s, const std::map<Key, Pose3>& estimate);
@@ -278,12 +281,13 @@ class RobotFrontEnd {
   Status AddVertex(std::size_t v, const std::map<Key, Pose3>& estimate);
   Pose3 Predicted(int vertex, const std::map<Key, Pose3>& estimate) const;
   void MoveKeyframes(const std::map<Key, Pose3>& estimate);
+  void KeyframesToDeadReckoning();
   bool RegisterIncrement(std::size_t v, const matching::PointCloud& scan);
   StatusOr<const matching::PointCloud*> CachedScan(int vertex);
   void AddDetections(double until_s);
   StatusOr<matching::PointCloud> BuildSubmap(int vertex);
-  void AddSubmap(int vertex, const std::map<Key, Pose3>& estimate);
-  void TryLoopClosure(int vertex, const matching::ScanFeatures& features, const std::map<Key, Pose3>& estimate);
+  void AddSubmap(int vertex);
+  void TryLoopClosure(int vertex, const matching::ScanFeatures& features);
   Key VertexKey(int vertex) const;
 
   FrontEndOptions options_;
@@ -295,6 +299,7 @@ class RobotFrontEnd {
   std::vector<Vertex> vertices_;
   std::vector<Increment> increments_;  // increments_[v]: vertex v-1 -> v; [0] unused
   bool started_ = false;               // vertices selected, wheel increments computed
+  bool keyframes_at_estimate_ = false;  // own keyframes in the store moved off dead reckoning
   bool live_open_ = false;             // live mode, and more data may come
   std::size_t processed_ = 0;          // vertices_[0, processed_) are in the subgraph
   double next_submap_m_ = 0.0;         // path at which the next submap is due

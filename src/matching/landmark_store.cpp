@@ -75,14 +75,17 @@ void LandmarkStore::ForEachNear(const Eigen::Vector3d& center, double radius_m,
   }
 }
 
-bool LandmarkStore::HasSimilarNeighbor(const Eigen::Vector3d& p_enu, DescriptorKind kind,
+bool LandmarkStore::HasSimilarNeighbor(const Eigen::Vector3d& p_enu, std::uint32_t robot_id,
+                                       DescriptorKind kind,
                                        const float* descriptor) const {
   const double r2 = options_.dedup_radius_m * options_.dedup_radius_m;
   const int dim = DescriptorDimension(kind);
   bool found = false;
   ForEachNear(p_enu, options_.dedup_radius_m, [&](int i) {
     const Landmark& l = landmarks_[static_cast<std::size_t>(i)];
-    if (found || l.kind != kind || (l.position_in_enu - p_enu).squaredNorm() > r2) return;
+    if (found || l.kind != kind || l.keyframe.robot_id != robot_id ||
+        (l.position_in_enu - p_enu).squaredNorm() > r2)
+      return;
     found = DescriptorDistance(l.descriptor.data(), descriptor, dim) <=
             options_.dedup_max_descriptor_distance;
   });
@@ -108,7 +111,7 @@ StatusOr<InsertStats> LandmarkStore::Insert(const LandmarkSummary& summary) {
                                      summary.keypoints_xyz[3 * k + 2]);
     const Eigen::Vector3d p_enu = T_enu_keyframe * p_keyframe;
     const float* descriptor = summary.descriptors.data() + k * static_cast<std::size_t>(dim);
-    if (HasSimilarNeighbor(p_enu, summary.descriptor_kind, descriptor)) {
+    if (HasSimilarNeighbor(p_enu, summary.robot_id, summary.descriptor_kind, descriptor)) {
       ++stats.merged;
       continue;
     }

@@ -4,9 +4,13 @@
 // Each landmark keeps its position in its keyframe's frame and the store keeps
 // each keyframe's current T_enu_keyframe, so that when the optimiser moves a
 // keyframe (online mode) UpdateKeyframePose() moves its landmarks with it.
-// Growth is bounded: a new landmark is skipped when one of the same
-// descriptor kind within dedup_radius_m already has a descriptor within
-// dedup_max_descriptor_distance. Window queries use a voxel hash of
+// Growth is bounded: a new landmark is skipped when one of the same robot
+// and descriptor kind within dedup_radius_m already has a descriptor within
+// dedup_max_descriptor_distance. The check stays within a robot so that what
+// the store holds of each robot does not depend on the order summaries
+// arrive in: online, other robots' summaries arrive while a robot is still
+// mapping, and its own landmarks merged into theirs would hide its own places
+// from its loop closures. Window queries use a voxel hash of
 // index_cell_size_m cells over the ENU positions, rebuilt lazily after pose
 // updates.
 //
@@ -83,7 +87,7 @@ class LandmarkStore {
   // Calls visit(index) for every landmark in the cells overlapping the ball.
   template <typename Visit>
   void ForEachNear(const Eigen::Vector3d& center, double radius_m, Visit&& visit) const;
-  bool HasSimilarNeighbor(const Eigen::Vector3d& p_enu, DescriptorKind kind,
+  bool HasSimilarNeighbor(const Eigen::Vector3d& p_enu, std::uint32_t robot_id, DescriptorKind kind,
                           const float* descriptor) const;
   void AddToIndex(int index) const;
 

@@ -343,8 +343,14 @@ TEST(RobotFrontEnd, ProcessUntilContinuesFromTheEstimate) {
     EXPECT_LT(TranslationDistance(g.pose(key), expected), 1e-9) << KeyToString(key);
     EXPECT_LT(RotationAngle(g.pose(key), expected), 1e-9) << KeyToString(key);
   }
-  // Relative measurements do not depend on the frame.
-  EXPECT_EQ(g.constraints().size(), whole->subgraph().inner.constraints().size());
+  // Relative measurements do not depend on the frame, and loop closures are
+  // searched in dead reckoning whatever the estimate.
+  const auto& offline = whole->subgraph().inner.constraints();
+  ASSERT_EQ(g.constraints().size(), offline.size());
+  for (std::size_t i = 0; i < offline.size(); ++i) {
+    EXPECT_EQ(g.constraints()[i].from, offline[i].from) << i;
+    EXPECT_LT(TranslationDistance(g.constraints()[i].T_from_to, offline[i].T_from_to), 1e-9) << i;
+  }
 }
 
 // Every sighting of `observer` completed by its target's front end.
@@ -534,6 +540,42 @@ TEST(RobotFrontEnd, SummariesTravelAndAnotherRobotsKeyframesCanBeMatched) {
     EXPECT_FALSE(front_end->MatchAgainstTeam(front_end->num_keyframes(), truth).has_value());
   }
   EXPECT_GE(matches, 1) << "no keyframe of either robot matched the other's summaries";
+}
+
+// Online, another robot's summaries can arrive while a robot is still
+// mapping. Here REU-2's, placed in REU-1's dead-reckoning frame where they
+// overlap REU-1's own ground, come first: REU-1 keeps every landmark of its
+// own and builds the graph it builds alone, since its loop closures look
+// only at its own landmarks.
+TEST(RobotFrontEnd, AnotherRobotsLandmarksArrivingFirstLeaveTheOwnGraphAlone) {
+  auto options =
+      LoadFrontEndOptions((cmap::testing::SourceDir() / "configs/mapping/lidar.yaml").string());
+  ASSERT_TRUE(options.ok()) << options.status().ToString();
+  const Dataset& data = SharedGroundRecording();
+  const RobotDataset& reu1 = Robot("reu1", data);
+  const RobotDataset& reu2 = Robot("reu2", data);
+  const Pose3 T_odom1_world = reu1.odometry.front().T_world_body * TruthAt(reu1, 0).Inverse();
+  std::map<Key, Pose3> reu2_in_odom1;
+  for (int i = 0; i <= 25; ++i)
+    reu2_in_odom1[MakeKey(reu2.id, static_cast<std::uint64_t>(i))] = T_odom1_world * TruthAt(reu2, i);
+  const auto reu2_summaries = Processed("reu2", *options, data)->Summaries(reu2_in_odom1);
+
+  const auto alone = Processed("reu1", *options, data);
+  const auto after_reu2 = Created("reu1", *options, data);
+  for (const auto& s : reu2_summaries) ASSERT_TRUE(after_reu2->AddSummary(s).ok());
+  const int reu2_landmarks = after_reu2->num_landmarks();
+  ASSERT_GT(reu2_landmarks, 0);
+  ASSERT_TRUE(after_reu2->ProcessRecording().ok());
+
+  EXPECT_EQ(after_reu2->num_landmarks(), alone->num_landmarks() + reu2_landmarks);
+  EXPECT_EQ(after_reu2->stats().loop_closures, alone->stats().loop_closures);
+  const PoseGraph& a = alone->subgraph().inner;
+  const PoseGraph& b = after_reu2->subgraph().inner;
+  ASSERT_EQ(a.constraints().size(), b.constraints().size());
+  for (std::size_t i = 0; i < a.constraints().size(); ++i) {
+    EXPECT_EQ(a.constraints()[i].from, b.constraints()[i].from) << i;
+    EXPECT_LT(TranslationDistance(a.constraints()[i].T_from_to, b.constraints()[i].T_from_to), 1e-9) << i;
+  }
 }
 
 TEST(RobotFrontEnd, RefusesAnUnknownRobotAndInvalidOptions) {

@@ -22,7 +22,7 @@ LandmarkSummary Summary(std::uint32_t robot, std::uint64_t keyframe, const Pose3
   return MakeLandmarkSummary(robot, keyframe, 0.0, T_enu_keyframe, features);
 }
 
-TEST(LandmarkStore, SkipsANearLandmarkWithASimilarDescriptor) {
+TEST(LandmarkStore, SkipsANearLandmarkOfTheSameRobotWithASimilarDescriptor) {
   std::mt19937 rng(1);
   const std::vector<float> a = testing::RandomDescriptor(33, rng);
   const std::vector<float> b = testing::RandomDescriptor(33, rng);
@@ -30,7 +30,7 @@ TEST(LandmarkStore, SkipsANearLandmarkWithASimilarDescriptor) {
   options.dedup_radius_m = 0.5;
   options.dedup_max_descriptor_distance = 0.05;
   LandmarkStore store(options);
-  ASSERT_TRUE(store.Insert(Summary(0, 0, Pose3::Identity(), {{0, 0, 0}}, {a})).ok());
+  ASSERT_TRUE(store.Insert(Summary(1, 0, Pose3::Identity(), {{0, 0, 0}}, {a})).ok());
 
   // Same descriptor 0.2 m away (a revisit): merged. Same descriptor 5 m away, or a
   // different descriptor at the same place: added.
@@ -41,6 +41,27 @@ TEST(LandmarkStore, SkipsANearLandmarkWithASimilarDescriptor) {
   EXPECT_EQ(stats->added, 2);
   EXPECT_EQ(store.size(), 3);
   EXPECT_EQ(store.landmark(1).keyframe, (KeyframeId{1, 4}));
+}
+
+// Another robot's landmark at the same place with the same descriptor is kept:
+// whichever robot's summary came first, each robot's places stay its own.
+TEST(LandmarkStore, KeepsAnotherRobotsLandmarkAtTheSamePlace) {
+  std::mt19937 rng(3);
+  const std::vector<float> a = testing::RandomDescriptor(33, rng);
+  LandmarkStoreOptions options;
+  options.dedup_radius_m = 0.5;
+  options.dedup_max_descriptor_distance = 0.05;
+  for (const bool own_first : {true, false}) {
+    LandmarkStore store(options);
+    const LandmarkSummary own = Summary(0, 1, Pose3::Identity(), {{0, 0, 0}}, {a});
+    const LandmarkSummary other = Summary(2, 7, Pose3::Identity(), {{0.1f, 0, 0}}, {a});
+    ASSERT_TRUE(store.Insert(own_first ? own : other).ok());
+    const StatusOr<InsertStats> stats = store.Insert(own_first ? other : own);
+    ASSERT_TRUE(stats.ok()) << stats.status().ToString();
+    EXPECT_EQ(stats->merged, 0);
+    EXPECT_EQ(store.size(), 2);
+    EXPECT_EQ(store.QueryWindow(Eigen::Vector3d::Zero(), 1.0, DescriptorKind::kFpfh33).size(), 2u);
+  }
 }
 
 TEST(LandmarkStore, ResentSummaryDoesNotGrowTheStore) {
