@@ -149,7 +149,7 @@ struct MatchingOptions {
   RansacOptions ransac;
   IcpOptions icp;
   ConstraintOptions constraint;
-  std::uint64_t random_seed = 42;  // seeds the matcher's own generator (RANSAC)
+  std::uint64_t random_seed = 42;  // seeds RANSAC, with each match's sizes
 
   // Every stage valid, plus the cross-stage relations (radii not below the
   // voxel size).

@@ -2,6 +2,7 @@
 
 #include <time.h>
 
+#include <random>
 #include <utility>
 
 #include "common/clock.h"
@@ -66,8 +67,7 @@ struct SubmapMatcher::WindowPairs {
 SubmapMatcher::SubmapMatcher(const MatchingOptions& options, std::uint32_t robot_id)
     : options_(options),
       robot_id_(robot_id),
-      store_(options.landmarks),
-      rng_(options.random_seed) {}
+      store_(options.landmarks) {}
 
 StatusOr<std::unique_ptr<SubmapMatcher>> SubmapMatcher::Create(const MatchingOptions& options,
                                                                std::uint32_t robot_id) {
@@ -231,7 +231,7 @@ void SubmapMatcher::Refine(const ScanFeatures& scan, const WindowPairs& pairs,
 }
 
 MatchConstraint SubmapMatcher::Match(const ScanFeatures& scan, const Pose3& T_enu_scan_guess,
-                                     StageTimings* timings, const KeyframeFilter& filter) {
+                                     StageTimings* timings, const KeyframeFilter& filter) const {
   StageTimings local;
   StageTimings& t = timings != nullptr ? *timings : local;
   MatchConstraint constraint;
@@ -256,9 +256,14 @@ MatchConstraint SubmapMatcher::Match(const ScanFeatures& scan, const Pose3& T_en
     return Rejected(MatchTermination::kTooFewCorrespondences,
                     std::to_string(pairs.pairs.size()) + " mutual descriptor pairs", constraint);
   }
-  // Step 5b: robust SVD first guess.
+  // Step 5b: robust SVD first guess, drawn from a generator seeded by the
+  // match's own sizes: successive matches draw different samples, and a
+  // match repeated on the same data draws the same ones.
+  std::seed_seq seed{options_.random_seed, static_cast<std::uint64_t>(scan.features.size()),
+                     static_cast<std::uint64_t>(pairs.window.size()), static_cast<std::uint64_t>(pairs.pairs.size())};
+  std::mt19937_64 rng(seed);
   const RansacResult ransac =
-      EstimateRigidTransformRansac(pairs.scan_points, pairs.landmark_points, options_.ransac, rng_);
+      EstimateRigidTransformRansac(pairs.scan_points, pairs.landmark_points, options_.ransac, rng);
   t.svd_ms = watch.Lap();
   constraint.num_ransac_inliers = static_cast<int>(ransac.inliers.size());
   if (ransac.termination != RansacTermination::kConverged) {

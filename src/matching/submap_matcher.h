@@ -21,7 +21,6 @@
 #include <functional>
 #include <map>
 #include <memory>
-#include <random>
 
 #include "common/status.h"
 #include "geometry/pose3.h"
@@ -81,9 +80,13 @@ class SubmapMatcher {
   // Steps 5-6: matches the scan against the landmarks within window_radius_m
   // of T_enu_scan_guess's position. The guess only places the window; the
   // transform comes from the data. `timings` may be null; its matching, svd
-  // and icp fields are written.
+  // and icp fields are written. A function of its arguments and the store
+  // alone: RANSAC is seeded from random_seed and the match's own sizes on
+  // every call, so a match does not depend on how many came before it (live,
+  // the calls before a loop closure differ from run to run; one more would
+  // otherwise change every later sample drawn).
   MatchConstraint Match(const ScanFeatures& scan, const Pose3& T_enu_scan_guess,
-                        StageTimings* timings = nullptr, const KeyframeFilter& filter = {});
+                        StageTimings* timings = nullptr, const KeyframeFilter& filter = {}) const;
 
   const LandmarkStore& landmarks() const { return store_; }
   const MatchingOptions& options() const { return options_; }
@@ -104,7 +107,6 @@ class SubmapMatcher {
   std::uint32_t robot_id_;
   LandmarkStore store_;
   std::map<KeyframeId, std::shared_ptr<const IcpTarget>> icp_targets_;
-  std::mt19937_64 rng_;
 };
 
 }  // namespace cmap::matching

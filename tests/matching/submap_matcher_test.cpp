@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <random>
 
 #include "geometry/so3.h"
 #include "graph/information.h"
@@ -94,6 +95,40 @@ TEST(SubmapMatcher, MatchesTheRealLidarPairAgainstAnOwnKeyframe) {
             MatchTermination::kNoLandmarksInWindow);
   const Pose3 far(Eigen::Quaterniond::Identity(), Eigen::Vector3d(5000, 0, 0));
   EXPECT_EQ(matcher->Match(*scan, far).termination, MatchTermination::kNoLandmarksInWindow);
+}
+
+// A match is a function of its inputs and the store: matches made before it
+// (live, their number differs from run to run) do not change its RANSAC
+// draws. Most of the keyframe's keypoints are moved off their places so that
+// RANSAC has many outliers to get past and different draws end differently.
+TEST(SubmapMatcher, AMatchDoesNotDependOnTheMatchesBeforeIt) {
+  const testing::LidarPair* pair = testing::GetLidarPair();
+  ASSERT_NE(pair, nullptr);
+  const auto other = MakeMatcher(1);
+  StatusOr<ScanFeatures> keyframe = other->ExtractFeatures(pair->target);
+  ASSERT_TRUE(keyframe.ok());
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> offset(-1.5f, 1.5f);
+  for (std::size_t k = 0; k < keyframe->features.keypoints.size(); ++k) {
+    if (k % 5 < 3) keyframe->features.keypoints[k] += Eigen::Vector3f(offset(rng), offset(rng), offset(rng));
+  }
+  const StatusOr<LandmarkSummary> summary = other->AddKeyframe(3, 2.0, Pose3::Identity(), *keyframe);
+  ASSERT_TRUE(summary.ok());
+  const auto fresh = MakeMatcher(0);
+  const auto used = MakeMatcher(0);
+  ASSERT_TRUE(fresh->AddSummary(*summary).ok());
+  ASSERT_TRUE(used->AddSummary(*summary).ok());
+  const StatusOr<ScanFeatures> scan = fresh->ExtractFeatures(pair->source);
+  ASSERT_TRUE(scan.ok());
+  for (int i = 0; i < 5; ++i) {
+    const Pose3 elsewhere(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.4 * i, 0.3, 0));
+    EXPECT_GT(used->Match(*scan, elsewhere).num_correspondences, 0);
+  }
+  const MatchConstraint a = fresh->Match(*scan, Pose3::Identity());
+  const MatchConstraint b = used->Match(*scan, Pose3::Identity());
+  EXPECT_EQ(a.termination, b.termination);
+  EXPECT_EQ(a.num_ransac_inliers, b.num_ransac_inliers);
+  EXPECT_EQ(a.T_keyframe_scan_ransac.translation, b.T_keyframe_scan_ransac.translation);
 }
 
 // Another robot's keyframe arrives as a summary only: keypoints-only constraint.
