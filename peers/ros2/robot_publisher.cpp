@@ -23,9 +23,9 @@ struct RobotPublisher::Impl {
     if (!created.ok()) return created.status();
     participant = std::move(*created);
     auto p = participant->CreateWriter<sensor_msgs::msg::PointCloud2PubSubType>(PointsTopic(robot),
-                                                                                kSensorQos);
-    auto o =
-        participant->CreateWriter<nav_msgs::msg::OdometryPubSubType>(OdomTopic(robot), kSensorQos);
+                                                                                kReplaySensorQos);
+    auto o = participant->CreateWriter<nav_msgs::msg::OdometryPubSubType>(OdomTopic(robot),
+                                                                          kReplaySensorQos);
     auto d = participant->CreateWriter<geometry_msgs::msg::PoseWithCovarianceStampedPubSubType>(
         DetectionsTopic(robot), kDetectionQos);
     auto t =

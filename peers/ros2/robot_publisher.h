@@ -1,6 +1,6 @@
 // RobotPublisher: one robot's sensor topics written as ROS 2 would (docs/ROS2.md):
 // rt/<robot>/points (sensor_msgs/PointCloud2), rt/<robot>/odom (nav_msgs/Odometry), both
-// reliable, volatile, keep-last 5 (rviz2's defaults), rt/<robot>/detections
+// reliable and volatile (rviz2's defaults; keep-last 100, topics.h), rt/<robot>/detections
 // (geometry_msgs/PoseWithCovarianceStamped, reliable, volatile, keep-last 50) and
 // rt/tf_static (tf2_msgs/TFMessage, transient local). What `cmap replay` publishes a recording
 // with; any ROS 2 node (rviz2, ros2 topic echo) on the same DDS domain receives it.

@@ -24,7 +24,7 @@ namespace dds = eprosima::fastdds::dds;
 // Reader depths. The listener takes each sample as it arrives, so these only cover a
 // listener busy with a large cloud; the bounds of the options decide what is kept.
 // tf_static as tf2's static listener: every robot's extrinsic shares the topic.
-constexpr Ros2TopicQos kPointsReaderQos = kSensorQos;
+constexpr Ros2TopicQos kPointsReaderQos{false, 20};
 constexpr Ros2TopicQos kOdomReaderQos{false, 100};
 constexpr Ros2TopicQos kDetectionsReaderQos{false, 100};
 constexpr Ros2TopicQos kTfStaticReaderQos{true, 100};

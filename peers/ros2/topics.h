@@ -28,6 +28,10 @@ struct Ros2TopicQos {
   bool best_effort = false;
 };
 inline constexpr Ros2TopicQos kSensorQos{false, 5};
+// cmap replay's sensor writers: the same, but keep-last 100. Played faster than real
+// time, an asynchronous keep-last-5 writer replaced clouds it had not sent yet, and a
+// cloud lost is a vertex lost; the depth takes no part in matching readers.
+inline constexpr Ros2TopicQos kReplaySensorQos{false, 100};
 inline constexpr Ros2TopicQos kTfStaticQos{true, 1};
 // rt/tf as tf2's broadcasters publish it: reliable, volatile, keep-last 100.
 inline constexpr Ros2TopicQos kTfQos{false, 100};

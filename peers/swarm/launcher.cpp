@@ -454,7 +454,11 @@ StatusOr<SwarmResult> RunSwarm(const SwarmScenario& scenario, const SwarmOptions
     outcomes.push_back({slot.name, slot.robot, slot.out_dir,
                         slot.process ? slot.process->ExitStatus().value_or(-1) : -1});
   }
-  CMAP_RETURN_IF_ERROR(EvaluateSwarm(*data, outcomes, &result));
+  if (Status evaluated = EvaluateSwarm(*data, outcomes, &result); !evaluated.ok()) {
+    // A peer that failed leaves nothing to evaluate; say why the run ended.
+    if (result.message.empty()) return evaluated;
+    return Status(evaluated.code(), evaluated.message() + "; the run ended: " + result.message);
+  }
   if (options.compare_in_process) {
     auto config = LoadPeerConfig((fs::path(scenario.peer_config_dir) / (scenario.peers[0] + ".yaml")).string());
     if (!config.ok()) return config.status();
