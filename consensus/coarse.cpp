@@ -86,16 +86,6 @@ Matrix6d CoarseJacobian(const PoseConstraint& c, const Pose3& T_world_from, cons
   return De * Adjoint(T_world_to.Inverse());
 }
 
-double RobustWeight(const RobustLoss& loss, double s) {
-  const double b2 = loss.scale * loss.scale;
-  switch (loss.type) {
-    case RobustLoss::Type::kNone: return 1.0;
-    case RobustLoss::Type::kHuber: return s <= b2 ? 1.0 : std::sqrt(b2 / s);
-    case RobustLoss::Type::kCauchy: return 1.0 / (1.0 + s / b2);
-  }
-  return 1.0;
-}
-
 Key CoarseVariable(Key key, std::uint64_t chunk_poses) {
   if (chunk_poses == 0) return MakeKey(*KeyRobot(key), 0);
   return key - KeyIndex(key) % chunk_poses;

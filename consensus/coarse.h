@@ -38,10 +38,6 @@ namespace cmap::consensus {
 // checks it against central differences).
 Matrix6d CoarseJacobian(const PoseConstraint& c, const Pose3& T_world_from, const Pose3& T_world_to);
 
-// The IRLS weight rho'(s) of `loss` at squared whitened error s, so that the
-// Gauss-Newton system of the robust cost is the weighted one.
-double RobustWeight(const RobustLoss& loss, double s);
-
 // The coarse variable of vertex `key`: the key of its chunk's first index.
 Key CoarseVariable(Key key, std::uint64_t chunk_poses);
 

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <chrono>
 #include <unordered_map>
+#include <vector>
 
 #include "graph/chi2.h"
 #include "graph/se3_cost.h"
@@ -81,11 +82,40 @@ class AttitudePriorCost {
   double sqrt_information_;
 };
 
+// rho(s), rho'(s), rho''(s) of the GNC-TLS surrogate at mu (RobustCost's
+// formula), in Ceres' LossFunction layout. rho' = 0 past the upper bound is
+// allowed: Ceres' TukeyLoss does the same.
+void GncTlsTerms(double c2, double mu, double s, double rho[3]) {
+  const bool tls = std::isinf(mu);
+  const double lower = tls ? c2 : mu / (mu + 1.0) * c2;
+  const double upper = tls ? c2 : (mu + 1.0) / mu * c2;
+  if (s <= lower) {
+    rho[0] = s, rho[1] = 1.0, rho[2] = 0.0;
+  } else if (s >= upper) {
+    rho[0] = c2, rho[1] = 0.0, rho[2] = 0.0;
+  } else {
+    const double k = std::sqrt(c2 * mu * (mu + 1.0)), r = std::sqrt(s);
+    rho[0] = 2.0 * k * r - mu * (c2 + s);
+    rho[1] = k / r - mu;
+    rho[2] = -0.5 * k / (s * r);
+  }
+}
+
+class GncTlsLoss : public ceres::LossFunction {
+ public:
+  GncTlsLoss(double c, double mu) : c2_(c * c), mu_(mu) {}
+  void Evaluate(double s, double rho[3]) const override { GncTlsTerms(c2_, mu_, s, rho); }
+
+ private:
+  double c2_, mu_;
+};
+
 ceres::LossFunction* MakeLoss(const RobustLoss& loss) {
   switch (loss.type) {
     case RobustLoss::Type::kNone: return nullptr;
     case RobustLoss::Type::kHuber: return new ceres::HuberLoss(loss.scale);
     case RobustLoss::Type::kCauchy: return new ceres::CauchyLoss(loss.scale);
+    case RobustLoss::Type::kGncTls: return new GncTlsLoss(loss.scale, loss.mu);
   }
   return nullptr;
 }
@@ -200,8 +230,11 @@ StatusOr<RobustLoss> RobustLoss::Parse(const std::string& text) {
     loss.type = Type::kHuber;
   } else if (name == "cauchy") {
     loss.type = Type::kCauchy;
+  } else if (name == "gnc-tls") {
+    loss.type = Type::kGncTls;
   } else {
-    return InvalidArgument(fmt::format("unknown robust loss '{}' (none, huber:B, cauchy:C)", text));
+    return InvalidArgument(
+        fmt::format("unknown robust loss '{}' (none, huber:B, cauchy:C, gnc-tls:C)", text));
   }
   if (colon != std::string::npos) {
     try {
@@ -221,6 +254,7 @@ std::string RobustLoss::ToString() const {
     case Type::kNone: return "none";
     case Type::kHuber: return fmt::format("huber:{}", scale);
     case Type::kCauchy: return fmt::format("cauchy:{}", scale);
+    case Type::kGncTls: return fmt::format("gnc-tls:{}", scale);
   }
   return "none";
 }
@@ -249,8 +283,52 @@ double RobustCost(const RobustLoss& loss, double s) {
       const double c2 = loss.scale * loss.scale;
       return c2 * std::log1p(s / c2);
     }
+    case RobustLoss::Type::kGncTls: {
+      double rho[3];
+      GncTlsTerms(loss.scale * loss.scale, loss.mu, s, rho);
+      return rho[0];
+    }
   }
   return s;
+}
+
+double RobustWeight(const RobustLoss& loss, double s) {
+  const double b2 = loss.scale * loss.scale;
+  switch (loss.type) {
+    case RobustLoss::Type::kNone: return 1.0;
+    case RobustLoss::Type::kHuber: return s <= b2 ? 1.0 : std::sqrt(b2 / s);
+    case RobustLoss::Type::kCauchy: return 1.0 / (1.0 + s / b2);
+    case RobustLoss::Type::kGncTls: {
+      double rho[3];
+      GncTlsTerms(b2, loss.mu, s, rho);
+      return rho[1];
+    }
+  }
+  return 1.0;
+}
+
+int GncSchedule::Levels() const {
+  int levels = 0;
+  // The slack keeps mu_final itself a level despite rounding in the products.
+  for (double mu = mu_initial; mu <= mu_final * (1.0 + 1e-12) && levels <= 10000; mu *= mu_factor) ++levels;
+  return levels;
+}
+
+double GncSchedule::Mu(int level) const {
+  if (level >= Levels()) return std::numeric_limits<double>::infinity();
+  return mu_initial * std::pow(mu_factor, level);
+}
+
+bool GncSchedule::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(mu_initial > 0.0 && std::isfinite(mu_initial))) return fail("gnc mu_initial must be > 0");
+  if (!(mu_factor > 1.0 && std::isfinite(mu_factor))) return fail("gnc mu_factor must be > 1");
+  if (!(mu_final >= mu_initial && std::isfinite(mu_final))) return fail("gnc mu_final must be >= mu_initial");
+  if (Levels() > 1000) return fail("gnc schedule has over 1000 levels");
+  return true;
 }
 
 double GraphRobustCost(const PoseGraph& graph, const SolverOptions& options) {
@@ -270,6 +348,19 @@ double GraphRobustCost(const PoseGraph& graph, const SolverOptions& options) {
 
 void SolverOptions::SetLoss(const RobustLoss& loss) {
   odometry_loss = loop_closure_loss = separator_loss = absolute_loss = loss;
+}
+
+bool SolverOptions::UsesGnc() const {
+  for (const RobustLoss* l : {&odometry_loss, &loop_closure_loss, &separator_loss, &absolute_loss})
+    if (l->type == RobustLoss::Type::kGncTls) return true;
+  return false;
+}
+
+SolverOptions SolverOptions::WithGncMu(double mu) const {
+  SolverOptions at = *this;
+  for (RobustLoss* l : {&at.odometry_loss, &at.loop_closure_loss, &at.separator_loss, &at.absolute_loss})
+    if (l->type == RobustLoss::Type::kGncTls) l->mu = mu;
+  return at;
 }
 
 const RobustLoss& SolverOptions::LossFor(ConstraintKind kind) const {
@@ -295,8 +386,9 @@ bool SolverOptions::IsValid(std::string* why) const {
   }
   for (const RobustLoss* l : {&odometry_loss, &loop_closure_loss, &separator_loss, &absolute_loss}) {
     if (!(l->scale > 0.0)) return fail("robust loss scale must be > 0");
+    if (!(l->mu > 0.0)) return fail("gnc-tls mu must be > 0");
   }
-  return true;
+  return !UsesGnc() || gnc.IsValid(why);
 }
 
 const char* SolverTerminationName(SolverTermination t) {
@@ -307,6 +399,63 @@ const char* SolverTerminationName(SolverTermination t) {
   }
   return "UNKNOWN";
 }
+
+namespace {
+
+ceres::Solver::Options CeresOptions(const SolverOptions& options) {
+  ceres::Solver::Options ceres_options;
+  ceres_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  ceres_options.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  ceres_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  ceres_options.max_num_iterations = options.max_iterations;
+  ceres_options.initial_trust_region_radius = options.initial_trust_region_radius;
+  ceres_options.function_tolerance = options.function_tolerance;
+  ceres_options.use_nonmonotonic_steps = options.nonmonotonic_steps;
+  ceres_options.gradient_tolerance = options.gradient_tolerance;
+  ceres_options.parameter_tolerance = options.parameter_tolerance;
+  ceres_options.num_threads = options.num_threads;
+  ceres_options.minimizer_progress_to_stdout = options.log_progress;
+  ceres_options.logging_type = options.log_progress ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  return ceres_options;
+}
+
+// One Levenberg-Marquardt solve of `graph` with `options`' losses, written
+// back into it. On an error the graph may hold a partial write-back; the
+// caller restores it.
+Status RunCeres(const SolverOptions& options, PoseGraph* graph, ceres::Solver::Summary* ceres_summary,
+                bool* empty) {
+  Parameters parameters;
+  ceres::Problem problem;
+  BuildProblem(options, *graph, &parameters, &problem);
+  *empty = problem.NumResidualBlocks() == 0;
+  if (*empty) return Status::Ok();
+  ceres::Solve(CeresOptions(options), &problem, ceres_summary);
+  if (!ceres_summary->IsSolutionUsable()) return Internal("ceres: " + ceres_summary->message);
+  if (Status s = WriteBack(parameters, graph); !s.ok()) return Internal("result rejected: " + s.message());
+  for (const auto& [key, l] : parameters.landmarks) {
+    if (Status s = graph->SetLandmark(key, Eigen::Vector3d(l[0], l[1], l[2])); !s.ok())
+      return Internal("result rejected: " + s.message());
+  }
+  return Status::Ok();
+}
+
+// How many LM solves SolvePoseGraph makes, and with which losses: one, or
+// one per GNC surrogate and a last on TLS.
+std::vector<SolverOptions> SolveSequence(const SolverOptions& options) {
+  bool tls = false;
+  for (ConstraintKind kind : {ConstraintKind::kOdometry, ConstraintKind::kLoopClosure,
+                              ConstraintKind::kSeparator, ConstraintKind::kAbsolute}) {
+    const RobustLoss& l = options.LossFor(kind);
+    tls |= l.type == RobustLoss::Type::kGncTls && std::isinf(l.mu);
+  }
+  if (!options.graduate || !tls) return {options};
+  std::vector<SolverOptions> sequence;
+  for (int level = 0; level <= options.gnc.Levels(); ++level)
+    sequence.push_back(options.WithGncMu(options.gnc.Mu(level)));
+  return sequence;
+}
+
+}  // namespace
 
 SolverSummary SolvePoseGraph(const SolverOptions& options, PoseGraph* graph) {
   const auto start = std::chrono::steady_clock::now();
@@ -327,48 +476,21 @@ SolverSummary SolvePoseGraph(const SolverOptions& options, PoseGraph* graph) {
   summary.initialization_seconds = Seconds(start);
   summary.initial_chi2 = GraphChi2(*graph);
 
-  Parameters parameters;
-  ceres::Problem problem;
-  BuildProblem(options, *graph, &parameters, &problem);
-  ceres::Solver::Options ceres_options;
-  ceres_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  ceres_options.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-  ceres_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  ceres_options.max_num_iterations = options.max_iterations;
-  ceres_options.initial_trust_region_radius = options.initial_trust_region_radius;
-  ceres_options.function_tolerance = options.function_tolerance;
-  ceres_options.use_nonmonotonic_steps = options.nonmonotonic_steps;
-  ceres_options.gradient_tolerance = options.gradient_tolerance;
-  ceres_options.parameter_tolerance = options.parameter_tolerance;
-  ceres_options.num_threads = options.num_threads;
-  ceres_options.minimizer_progress_to_stdout = options.log_progress;
-  ceres_options.logging_type = options.log_progress ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
   ceres::Solver::Summary ceres_summary;
-  if (problem.NumResidualBlocks() > 0) ceres::Solve(ceres_options, &problem, &ceres_summary);
-
-  summary.iterations = static_cast<int>(ceres_summary.iterations.size());
-  if (problem.NumResidualBlocks() > 0 && !ceres_summary.IsSolutionUsable()) {
-    *graph = on_entry;
-    summary.message = "ceres: " + ceres_summary.message;
-    return summary;
-  }
-  if (Status s = WriteBack(parameters, graph); !s.ok()) {
-    *graph = on_entry;
-    summary.message = "result rejected: " + s.message();
-    return summary;
-  }
-  for (const auto& [key, l] : parameters.landmarks) {
-    if (Status s = graph->SetLandmark(key, Eigen::Vector3d(l[0], l[1], l[2])); !s.ok()) {
+  bool empty = true;
+  for (const SolverOptions& step : SolveSequence(options)) {
+    if (Status s = RunCeres(step, graph, &ceres_summary, &empty); !s.ok()) {
       *graph = on_entry;
-      summary.message = "result rejected: " + s.message();
+      summary.message = s.message();
       return summary;
     }
+    summary.iterations += static_cast<int>(ceres_summary.iterations.size());
   }
   summary.final_chi2 = GraphChi2(*graph);
   summary.termination = ceres_summary.termination_type == ceres::NO_CONVERGENCE
                             ? SolverTermination::kNoConvergence
                             : SolverTermination::kConverged;
-  summary.message = problem.NumResidualBlocks() > 0 ? ceres_summary.message : "empty problem";
+  summary.message = empty ? "empty problem" : ceres_summary.message;
   summary.seconds = Seconds(start);
   return summary;
 }

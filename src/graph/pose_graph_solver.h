@@ -9,6 +9,7 @@
 // neighbours' separator poses as fixed vertices.
 #pragma once
 
+#include <limits>
 #include <string>
 
 #include "common/status.h"
@@ -19,19 +20,51 @@ namespace cmap {
 
 // A robust loss on one constraint's squared error s = e^T Omega e.
 struct RobustLoss {
-  enum class Type { kNone, kHuber, kCauchy };
+  // kGncTls is truncated least squares, min(s, c^2): a constraint whose chi2
+  // passes c^2 costs c^2 and pulls on nothing. Being non-convex, it is
+  // reached by graduated non-convexity (Yang, Antonante, Tzoumas, Carlone,
+  // RA-L 2020, eq. 14): a sequence of surrogates rho_mu, close to convex for
+  // small mu and tending to TLS as mu grows, each solve starting where the
+  // last one ended (GncSchedule).
+  enum class Type { kNone, kHuber, kCauchy, kGncTls };
   Type type = Type::kNone;
-  double scale = 1.0;  // Huber's b or Cauchy's c, in units of the whitened error
+  double scale = 1.0;  // Huber's b, Cauchy's c or TLS's c, in units of the whitened error
+  // kGncTls only: the surrogate's mu; infinity is TLS itself.
+  double mu = std::numeric_limits<double>::infinity();
 
-  // Parses "none", "huber:1.5", "cauchy:2" (scale > 0; the scale defaults to 1).
+  // Parses "none", "huber:1.5", "cauchy:2", "gnc-tls:4.1" (scale > 0; the
+  // scale defaults to 1). For gnc-tls, scale^2 is the chi2 past which a
+  // constraint counts as an outlier (e.g. 4.1 for chi2_6 at p = 0.99).
   static StatusOr<RobustLoss> Parse(const std::string& text);
   std::string ToString() const;
 };
 
 // Ceres' rho(s) of `loss` at a constraint's chi2 s (its squared whitened
 // error): s for none; Huber s <= b^2 ? s : 2 b sqrt(s) - b^2; Cauchy
-// c^2 log(1 + s / c^2). The solver minimises half the sum of these.
+// c^2 log(1 + s / c^2); gnc-tls at mu = inf min(s, c^2), at a finite mu s
+// below mu/(mu+1) c^2, c^2 above (mu+1)/mu c^2, and 2 c sqrt(mu (mu+1) s) -
+// mu (c^2 + s) between. The solver minimises half the sum of these.
 double RobustCost(const RobustLoss& loss, double s);
+
+// rho'(s): the weight the loss gives a constraint's information at chi2 s in
+// an iteratively reweighted view of the solve (1 for none; for gnc-tls the
+// GNC weight update of eq. 14, 0 for an outlier).
+double RobustWeight(const RobustLoss& loss, double s);
+
+// The surrogates GNC walks through for gnc-tls losses: mu = mu_initial,
+// mu_initial * mu_factor, ... while mu <= mu_final, then TLS itself.
+// mu_initial 0.01 and mu_factor 1.4 are dpgo's; at mu_final = 100 the
+// surrogate differs from TLS only for chi2 within 1 % of c^2.
+struct GncSchedule {
+  double mu_initial = 0.01;
+  double mu_factor = 1.4;
+  double mu_final = 100.0;
+
+  int Levels() const;  // how many surrogates precede TLS
+  // The surrogate's mu at `level` (0-based); infinity from Levels() on.
+  double Mu(int level) const;
+  bool IsValid(std::string* why) const;
+};
 
 enum class InitialGuess {
   kFile,      // the vertices as given
@@ -64,6 +97,12 @@ struct SolverOptions {
   bool nonmonotonic_steps = true;
   int num_threads = 1;
   bool log_progress = false;  // Ceres' per-iteration log to stdout
+  // gnc-tls losses at mu = inf: with `graduate`, SolvePoseGraph reaches TLS
+  // through `gnc`'s surrogates, one solve each; without, it solves TLS from
+  // the start (what the distributed refinement's local solves need: they
+  // graduate across sweeps instead, consensus/agent.h).
+  GncSchedule gnc;
+  bool graduate = true;
 
   // For one whole-graph solve (cmap solve, cmap bench solve): stops at a
   // relative cost change of 1e-6, which leaves the pgo3d benchmarks within
@@ -74,6 +113,9 @@ struct SolverOptions {
   // Applies one loss to every constraint kind.
   void SetLoss(const RobustLoss& loss);
   const RobustLoss& LossFor(ConstraintKind kind) const;
+  bool UsesGnc() const;  // any loss is gnc-tls
+  // A copy whose gnc-tls losses are at surrogate `mu`.
+  SolverOptions WithGncMu(double mu) const;
   bool IsValid(std::string* why) const;
 };
 
@@ -105,8 +147,10 @@ struct SolverSummary {
   bool ok() const { return termination != SolverTermination::kFailure; }
 };
 
-// Optimises the non-fixed poses and the landmarks of `graph` in place. On
-// kFailure the graph keeps the poses it had on entry. `graph` must not be null.
+// Optimises the non-fixed poses and the landmarks of `graph` in place: the
+// initial guess, then Levenberg-Marquardt; with gnc-tls losses at mu = inf
+// and `graduate`, one LM solve per GncSchedule level and a last one on TLS
+// (iterations summed). On kFailure the graph keeps the poses it had on entry. `graph` must not be null.
 SolverSummary SolvePoseGraph(const SolverOptions& options, PoseGraph* graph);
 
 }  // namespace cmap

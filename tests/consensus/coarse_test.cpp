@@ -65,14 +65,6 @@ TEST(Coarse, JacobianOfAnAbsoluteConstraintMatchesCentralDifferences) {
   }
 }
 
-TEST(Coarse, RobustWeightIsTheDerivativeOfTheLoss) {
-  RobustLoss huber{RobustLoss::Type::kHuber, 2.0}, cauchy{RobustLoss::Type::kCauchy, 2.0};
-  EXPECT_DOUBLE_EQ(RobustWeight(RobustLoss{}, 100.0), 1.0);
-  EXPECT_DOUBLE_EQ(RobustWeight(huber, 3.0), 1.0);
-  EXPECT_NEAR(RobustWeight(huber, 16.0), 0.5, 1e-15);  // rho = 2 b sqrt(s) - b^2
-  EXPECT_NEAR(RobustWeight(cauchy, 4.0), 0.5, 1e-15);  // rho = c^2 log(1 + s / c^2)
-}
-
 // The team at its optimum with one robot moved rigidly: the coarse step
 // (iterated, since the motion is large) must put it back, because only
 // rigid motions separate the perturbed team from the optimum.

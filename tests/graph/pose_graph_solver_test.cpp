@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "geometry/so3.h"
@@ -207,10 +208,74 @@ TEST(PoseGraphSolver, InvalidOptionsFailWithoutTouchingTheGraph) {
   EXPECT_LT(TranslationDistance(g.pose(5), before), 1e-15);
 }
 
+// Truncated least squares gives the outlier no pull at all once GNC has
+// graduated, so the noise-free ring comes back exactly; Cauchy still
+// leaves it a little.
+TEST(PoseGraphSolver, GncTlsGivesAnOutlierNoPull) {
+  int anchored = -1;
+  EXPECT_LT(WorstErrorWithOutlier(*RobustLoss::Parse("gnc-tls:3"), &anchored), 1e-6);
+  EXPECT_GT(WorstErrorWithOutlier(*RobustLoss::Parse("cauchy:1"), &anchored), 1e-4);
+}
+
+// rho'(s) against central differences of rho(s), away from the kinks, for
+// every kernel and GNC surrogates from nearly convex to TLS itself.
+TEST(RobustLoss, WeightIsTheDerivativeOfTheCost) {
+  std::vector<RobustLoss> losses = {{}, *RobustLoss::Parse("huber:2"), *RobustLoss::Parse("cauchy:2")};
+  for (double mu : {0.01, 1.0, 100.0, std::numeric_limits<double>::infinity()}) {
+    RobustLoss tls = *RobustLoss::Parse("gnc-tls:2");
+    tls.mu = mu;
+    losses.push_back(tls);
+  }
+  for (const RobustLoss& loss : losses) {
+    for (double s = 0.013; s < 600.0; s *= 1.37) {
+      const double h = 1e-6 * s;
+      const double numeric = (RobustCost(loss, s + h) - RobustCost(loss, s - h)) / (2 * h);
+      EXPECT_NEAR(RobustWeight(loss, s), numeric, 1e-5) << loss.ToString() << " mu " << loss.mu << " s " << s;
+    }
+  }
+  EXPECT_NEAR(RobustWeight(losses[1], 16.0), 0.5, 1e-15);  // rho = 2 b sqrt(s) - b^2
+  EXPECT_NEAR(RobustWeight(losses[2], 4.0), 0.5, 1e-15);   // rho = c^2 log(1 + s / c^2)
+}
+
+// The surrogate is continuous at both ends of its transition band, weighs
+// 1 below it and 0 above, and at mu = inf is min(s, c^2).
+TEST(RobustLoss, GncTlsSurrogateJoinsLeastSquaresToTheTruncation) {
+  RobustLoss loss = *RobustLoss::Parse("gnc-tls:3");
+  const double c2 = 9.0;
+  for (double mu : {0.01, 0.3, 5.0, 100.0}) {
+    loss.mu = mu;
+    for (double edge : {mu / (mu + 1) * c2, (mu + 1) / mu * c2}) {
+      EXPECT_NEAR(RobustCost(loss, edge * (1 - 1e-9)), RobustCost(loss, edge * (1 + 1e-9)), 1e-6 * c2) << mu;
+    }
+    EXPECT_EQ(RobustWeight(loss, 0.99 * mu / (mu + 1) * c2), 1.0);
+    EXPECT_EQ(RobustWeight(loss, 1.01 * (mu + 1) / mu * c2), 0.0);
+    EXPECT_EQ(RobustCost(loss, 1e6), c2);
+  }
+  loss.mu = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(RobustCost(loss, 8.0), 8.0);
+  EXPECT_EQ(RobustCost(loss, 10.0), 9.0);
+}
+
+TEST(GncSchedule, WalksFromItsFirstMuToItsLastThenTls) {
+  const GncSchedule schedule;  // 0.01 * 1.4^k <= 100: k = 0..27
+  EXPECT_EQ(schedule.Levels(), 28);
+  EXPECT_DOUBLE_EQ(schedule.Mu(0), 0.01);
+  EXPECT_NEAR(schedule.Mu(27), 0.01 * std::pow(1.4, 27), 1e-9);
+  EXPECT_TRUE(std::isinf(schedule.Mu(28)));
+  GncSchedule bad;
+  bad.mu_factor = 1.0;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("mu_factor"), std::string::npos) << why;
+}
+
 TEST(RobustLoss, ParsesAndRejects) {
   EXPECT_EQ(RobustLoss::Parse("huber:1.5")->scale, 1.5);
   EXPECT_EQ(RobustLoss::Parse("cauchy")->type, RobustLoss::Type::kCauchy);
   EXPECT_EQ(RobustLoss::Parse("none")->type, RobustLoss::Type::kNone);
+  EXPECT_EQ(RobustLoss::Parse("gnc-tls:4.1")->type, RobustLoss::Type::kGncTls);
+  EXPECT_EQ(RobustLoss::Parse("gnc-tls:4.1")->ToString(), "gnc-tls:4.1");
+  EXPECT_FALSE(RobustLoss::Parse("gnc-tls:0").ok());
   EXPECT_FALSE(RobustLoss::Parse("tukey:1").ok());
   EXPECT_FALSE(RobustLoss::Parse("huber:-1").ok());
   EXPECT_FALSE(RobustLoss::Parse("huber:1x").ok());
