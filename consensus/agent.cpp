@@ -23,6 +23,7 @@ bool AgentOptions::IsValid(std::string* why) const {
   if (coarse_interval < 0 || coarse_interval == 1) return fail("coarse_interval must be 0 (off) or >= 2");
   if (coarse_chunk_poses < 0) return fail("coarse_chunk_poses must be >= 0");
   if (refine_local_iterations < 1) return fail("refine_local_iterations must be >= 1");
+  if (gnc_sweeps_per_level < 1) return fail("gnc_sweeps_per_level must be >= 1");
   if (!(resend_interval_s > 0 && silence_timeout_s > 0)) return fail("intervals must be > 0");
   return local_solver.IsValid(why);
 }

@@ -12,7 +12,9 @@
 //      IJRR 2017);
 //   3. refinement (full mode only): each agent solves its own subgraph with
 //      Ceres and the constraints' robust losses, neighbours' separator poses
-//      fixed, until the team cost stops decreasing. Every
+//      fixed, until the team cost stops decreasing (with gnc-tls losses
+//      the sweeps also walk GNC's surrogates, as D-GNC does in
+//      Kimera-Multi, before the cost may stop anything). Every
 //      `coarse_interval`-th sweep is a coarse sweep instead (coarse.h): each
 //      agent broadcasts its share of the Gauss-Newton system of one rigid
 //      motion per chunk of `coarse_chunk_poses` key indices, every agent
@@ -76,6 +78,11 @@ struct AgentOptions {
   // neighbours still move).
   SolverOptions local_solver;
   int refine_local_iterations = 10;
+  // gnc-tls losses graduate across stage-3 sweeps: refine sweep k (1-based)
+  // uses local_solver.gnc's surrogate at level (k - 1) / this, the same on
+  // every agent since sweeps are numbered alike, and stage 3 cannot end
+  // before two sweeps on TLS itself. A new round starts again at level 0.
+  int gnc_sweeps_per_level = 2;
   // Over-relaxation of each stage-3 step (1 = plain block Gauss-Seidel;
   // 1.8 cut blocks_world/4robots from 1000+ sweeps to about 150).
   double refine_gamma = 1.8;
@@ -202,6 +209,8 @@ class Agent {
   bool TryDecide(const std::set<RobotId>& live);
   bool TryCoarse(const std::set<RobotId>& live, std::uint32_t sweep);
   bool IsCoarseSweep(std::uint32_t sweep) const;
+  SolverOptions RefineLosses(std::uint32_t sweep) const;
+  bool OnTls(std::uint32_t sweep) const;
   void FinishSweep(std::uint32_t sweep, double change, double cost);
   std::map<Key, Pose3> NeighbourPoses() const;
   bool HoldsGauge() const;

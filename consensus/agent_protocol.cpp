@@ -271,7 +271,8 @@ bool Agent::TryDecide(const std::set<RobotId>& live) {
     }
     for (const auto& [r, report] : previous) before += report.cost;
     // A coarse sweep only says the rigid modes are settled, not the team.
-    final = s.sweep >= 2 && !IsCoarseSweep(s.sweep) && previous.size() == reports.size() &&
+    // GNC: only the cost of TLS itself, two sweeps running, may end stage 3.
+    final = s.sweep >= 2 && !IsCoarseSweep(s.sweep) && OnTls(s.sweep - 1) && previous.size() == reports.size() &&
             before - cost <= o.refine_relative_decrease * cost && step <= o.refine_step_m;
   } else {
     const double tol = s.phase == Phase::kRotation ? o.rotation_change_tolerance : o.pose_change_tolerance;

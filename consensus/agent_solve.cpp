@@ -29,6 +29,11 @@ LocalAnchors Anchors(const RobotSubgraph& problem, bool gauge_holder) {
   return anchors;
 }
 
+// Refine sweep k's level in the GNC schedule (agent.h).
+int GncLevel(const AgentOptions& o, std::uint32_t sweep) {
+  return static_cast<int>((std::max(sweep, 1u) - 1) / static_cast<std::uint32_t>(o.gnc_sweeps_per_level));
+}
+
 std::uint64_t ChunkPoses(const AgentOptions& o) { return static_cast<std::uint64_t>(o.coarse_chunk_poses); }
 
 template <typename Value>
@@ -57,7 +62,6 @@ Status Agent::Solve(std::uint32_t sweep, double* change, double* cost) {
     const auto it = s.views[n].sweep.find(p);
     return it != s.views[n].sweep.end() && it->second >= (flagged ? 1u : 0u);
   };
-  (void)sweep;
   if (s.phase == Phase::kRotation) {
     std::map<Key, Eigen::Matrix3d> neighbours;
     for (auto& [n, view] : s.views) {
@@ -94,7 +98,7 @@ Status Agent::Solve(std::uint32_t sweep, double* change, double* cost) {
     return Status::Ok();
   }
   const std::map<Key, Pose3> neighbours = NeighbourPoses();
-  auto result = SolveLocalRefinement(s.problem, anchors, s.options.local_solver, s.poses, neighbours);
+  auto result = SolveLocalRefinement(s.problem, anchors, RefineLosses(sweep), s.poses, neighbours);
   if (!result.ok()) return result.status();
   // Over-relaxation on the manifold: block Gauss-Seidel crawls along weakly
   // coupled directions between robots, and extrapolating each block's step
@@ -207,6 +211,19 @@ bool Agent::IsCoarseSweep(std::uint32_t sweep) const {
   return state_->phase == Phase::kRefine && k > 0 && sweep % static_cast<std::uint32_t>(k) == 0;
 }
 
+SolverOptions Agent::RefineLosses(std::uint32_t sweep) const {
+  const SolverOptions& local = state_->options.local_solver;
+  if (!local.UsesGnc()) return local;
+  SolverOptions at = local.WithGncMu(local.gnc.Mu(GncLevel(state_->options, sweep)));
+  at.graduate = false;
+  return at;
+}
+
+bool Agent::OnTls(std::uint32_t sweep) const {
+  const AgentOptions& o = state_->options;
+  return !o.local_solver.UsesGnc() || GncLevel(o, sweep) >= o.local_solver.gnc.Levels();
+}
+
 // A coarse sweep has two steps: broadcast this agent's share of the coarse
 // system (at everyone's poses of the previous sweep, which nobody changes
 // before it has every share), then, once the shares of every live robot
@@ -223,7 +240,7 @@ bool Agent::TryCoarse(const std::set<RobotId>& live, std::uint32_t sweep) {
     }
     s.own_coarse =
         ComputeCoarseContribution(s.problem, anchors.fixed, ChunkPoses(s.options),
-                                  s.options.local_solver, s.poses, NeighbourPoses(), silent);
+                                  RefineLosses(sweep), s.poses, NeighbourPoses(), silent);
     s.own_coarse.header = Header{me, s.incarnation, s.round, s.phase, sweep};
     s.coarse_sent = sweep;
     s.transport->Broadcast(s.own_coarse);

@@ -238,6 +238,7 @@ StatusOr<LocalRefineResult> SolveLocalRefinement(const RobotSubgraph& problem,
   }
   SolverOptions o = options;
   o.initial_guess = InitialGuess::kFile;
+  o.graduate = false;  // the agent graduates GNC across sweeps
   const SolverSummary summary = SolvePoseGraph(o, &local);
   if (!summary.ok()) return Internal("local refinement: " + summary.message);
   LocalRefineResult result;

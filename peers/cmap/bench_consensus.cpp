@@ -284,7 +284,7 @@ void RegisterBenchConsensusCommand(CLI::App& bench, int& exit_code) {
   cmd->add_option("--pcm-probability", args->pcm_probability,
                   "PCM: chi2_6 quantile probability of the consistency test")
       ->check(CLI::Range(1e-9, 1.0 - 1e-9));
-  cmd->add_option("--robust", args->robust, "none | huber:B | cauchy:C on separators and loop closures, both solves");
+  cmd->add_option("--robust", args->robust, "none | huber:B | cauchy:C | gnc-tls:C on separators and loop closures, both solves");
   cmd->add_option("--out", args->out, "write the team's final estimate (every robot's vertices) as g2o");
   cmd->add_flag("--json", command->json, "print one JSON object");
   cmd->add_flag("--write-docs", command->write_docs,

@@ -102,7 +102,7 @@ void RegisterSolveCommand(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand("solve", "Centralised pose-graph optimisation (g2o SE3)");
   cmd->add_option("input", args->input, "g2o file or multi-robot folder (0.g2o .. N-1.g2o)")
       ->required();
-  cmd->add_option("--robust", args->robust, "none | huber:B | cauchy:C");
+  cmd->add_option("--robust", args->robust, "none | huber:B | cauchy:C | gnc-tls:C (TLS at chi2 C^2, graduated)");
   cmd->add_option("--init", args->init, "chordal | odometry | file")
       ->check(CLI::IsMember({"chordal", "odometry", "file"}));
   cmd->add_option("--information", args->information,

@@ -146,7 +146,7 @@ void ReadOutliers(YamlMapReader& r, PeerOutlierOptions* o) {
   if (!given) return;
   auto loss = RobustLoss::Parse(kernel == "none" ? kernel : fmt::format("{}:{}", kernel, scale));
   if (!loss.ok()) {
-    r.Fail("robust", loss.status().message() + " (kernel: none, huber or cauchy; scale > 0)");
+    r.Fail("robust", loss.status().message() + " (kernel: none, huber, cauchy or gnc-tls; scale > 0)");
     return;
   }
   o->robust = *loss;

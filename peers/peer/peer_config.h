@@ -16,7 +16,7 @@
 //   map:       PeerMapOptions fields (peer_map.h): {enabled, voxel_size_m,
 //              scan_stride, elevation_cell_size_m, max_pending_chunks}
 //   outliers:  {pcm: {enabled, probability, loop_closures, data},
-//               robust: {kernel: none|huber|cauchy, scale}} (peer_outliers.h);
+//               robust: {kernel: none|huber|cauchy|gnc-tls, scale}} (peer_outliers.h);
 //               robust sets stage 3's loss on separators and loop closures,
 //               over consensus.loss (which sets every kind's)
 //   ros2:      PeerRos2Options fields: {enabled, publish_period_s, map, map_voxel_m}

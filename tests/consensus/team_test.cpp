@@ -685,6 +685,85 @@ TEST(Team, FullModeWithARobustKernelReachesTheCentralisedRobustOptimum) {
   }
 }
 
+// Truncated least squares at the chi2_6 99 % quantile (c = 4.1), graduated
+// over the refine sweeps: on the clean team the distributed result reaches
+// the centralised GNC solve of the same objective.
+TEST(Team, GncTlsOnACleanTeamReachesTheCentralisedOptimumOfTheSameObjective) {
+  const auto team = Blocks(4);
+  const RobustLoss loss = *RobustLoss::Parse("gnc-tls:4.1");
+  SolverOptions losses;
+  losses.separator_loss = losses.loop_closure_loss = loss;
+  PoseGraph central = *MergeSubgraphs(team);
+  const SolverSummary solved = SolvePoseGraph(losses, &central);
+  ASSERT_TRUE(solved.ok()) << solved.message;
+  const double reference = GraphRobustCost(central, losses);
+  TeamOptions options = Full();
+  options.agent.local_solver.separator_loss = options.agent.local_solver.loop_closure_loss = loss;
+  auto result = RunTeam(team, options);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_TRUE(result->converged);
+  const int levels = losses.gnc.Levels();
+  EXPECT_GE(result->sweeps_refine, 2 * levels + 2) << "stage 3 ended before GNC reached TLS";
+  const double gap = (GraphRobustCost(result->estimate, losses) - reference) / reference;
+  EXPECT_LE(gap, 1e-4) << "distributed " << GraphRobustCost(result->estimate, losses) << " centralised " << reference;
+  EXPECT_GE(gap, -1e-4);
+}
+
+// Five false separators (36 m and 0.8 rad off true ones, with the true
+// ones' information) bend the least-squares team; with gnc-tls the
+// distributed team ends where the clean team's optimum is, and on the same
+// objective as the centralised GNC solve of the spoiled graph. blocks_world's
+// information is the identity, so a false separator a few metres off is
+// cheaper to bend the team to than to truncate, under TLS as well; and one
+// given 100 times the inliers' information outweighs them in GNC's first,
+// nearly L1 surrogates, which then settle in a bent minimum (tried: the
+// centralised GNC ended at 2.7 times the clean TLS cost).
+TEST(Team, GncTlsLeavesFalseSeparatorsNoPull) {
+  std::vector<RobotSubgraph> team = Blocks(4);
+  PoseGraph clean = *MergeSubgraphs(team);
+  ASSERT_TRUE(SolvePoseGraph(SolverOptions{}, &clean).ok());
+  const Pose3 offset(Eigen::Quaterniond(Eigen::AngleAxisd(0.8, Eigen::Vector3d::UnitZ())), Eigen::Vector3d(30.0, -20.0, 5.0));
+  int added = 0;
+  for (int owner : {0, 1, 2}) {
+    for (int k = 0; k < 2 && added < 5; ++k) {
+      PoseConstraint wrong = team[owner].separators.at(3 * k);
+      wrong.T_from_to = wrong.T_from_to * offset;
+      Key& far = team[owner].inner.HasPose(wrong.from) ? wrong.to : wrong.from;
+      const bool next_exists = std::any_of(team.begin(), team.end(), [&](const RobotSubgraph& sub) { return sub.inner.HasPose(far + 1); });
+      far = next_exists ? far + 1 : far - 1;  // a vertex pair of its own
+      for (RobotSubgraph& sub : team)
+        if (sub.inner.HasPose(wrong.from) || sub.inner.HasPose(wrong.to)) sub.separators.push_back(wrong);
+      ++added;
+    }
+  }
+  SolverOptions losses;
+  losses.separator_loss = losses.loop_closure_loss = *RobustLoss::Parse("gnc-tls:4.1");
+  ASSERT_EQ(added, 5);
+  auto merged = MergeTeam(team);
+  ASSERT_TRUE(merged.ok()) << merged.status().ToString();
+  PoseGraph central = *merged;
+  ASSERT_TRUE(SolvePoseGraph(losses, &central).ok());
+  const double reference = GraphRobustCost(central, losses);
+  TeamOptions options = Full();
+  auto bent = RunTeam(team, options);
+  ASSERT_TRUE(bent.ok()) << bent.status().ToString();
+  options.agent.local_solver.separator_loss = options.agent.local_solver.loop_closure_loss = losses.separator_loss;
+  auto result = RunTeam(team, options);
+  ASSERT_TRUE(result.ok()) << result.status().ToString();
+  EXPECT_TRUE(result->converged);
+  auto worst_from_clean = [&](const PoseGraph& g) {
+    double worst = 0;
+    for (const auto& [key, pose] : clean.poses()) worst = std::max(worst, TranslationDistance(pose, g.pose(key)));
+    return worst;
+  };
+  EXPECT_GT(worst_from_clean(bent->estimate), 0.1) << "least squares should bend";
+  EXPECT_LT(worst_from_clean(central), 1e-3);
+  EXPECT_LT(worst_from_clean(result->estimate), 1e-2);  // Full() stops at 1 mm steps
+  const double gap = (GraphRobustCost(result->estimate, losses) - reference) / reference;
+  EXPECT_LE(gap, 1e-4) << "distributed " << GraphRobustCost(result->estimate, losses) << " centralised " << reference;
+  EXPECT_GE(gap, -1e-4);
+}
+
 // Absolute constraints (a GNSS fix, the ENU base node) on a robot that does
 // not hold the gauge: the team is anchored by them alone, as SolvePoseGraph
 // anchors the merged graph, so the lowest robot must not fix a vertex too.
