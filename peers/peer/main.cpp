@@ -31,6 +31,7 @@ void InstallSignalHandlers() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  InstallSignalHandlers();  // first: a stop may come while the front end runs in Create
   cmap::KeepFreedMemoryInTheHeap();  // the agent's local solves, as in cmap
   CLI::App app{"cmap-peer: one robot's decentralised mapping peer over DDS"};
   std::string config_path, data, out;
@@ -103,8 +104,11 @@ int main(int argc, char** argv) {
   }
 
   spdlog::set_pattern(fmt::format("[%H:%M:%S.%e] [{}] [%l] %v", config->robot_name));
-  InstallSignalHandlers();
-  auto peer = cmap::peers::Peer::Create(*config);
+  auto peer = cmap::peers::Peer::Create(*config, &g_stop);
+  if (!peer.ok() && peer.status().code() == cmap::StatusCode::kCancelled) {
+    spdlog::info("{}", peer.status().message());
+    return 0;
+  }
   if (!peer.ok()) {
     spdlog::error("{}", peer.status().ToString());
     return 1;

@@ -48,7 +48,21 @@ StatusOr<PeerState> StateFromData(const PeerConfig& config) {
 
 // The robot's recording run through the front end; the team is every robot
 // of the dataset.
-StatusOr<PeerState> StateFromRecording(const PeerConfig& config,
+// The whole recording, a vertex at a time so that a stop request is seen
+// between vertices (steps build the graph one call builds:
+// RobotFrontEnd.ProcessUntilInStepsBuildsTheGraphOneCallBuilds).
+Status ProcessRecordingUnlessStopped(mapping::RobotFrontEnd* front_end, const std::atomic<bool>* stop) {
+  if (stop == nullptr) return front_end->ProcessRecording();
+  CMAP_RETURN_IF_ERROR(front_end->Plan());
+  spdlog::info("front end: processing the recording ({} vertices)", front_end->VertexStamps().size());
+  while (const auto next = front_end->NextVertexStamp()) {
+    if (stop->load()) return Cancelled("stopped while the front end processed the recording");
+    CMAP_RETURN_IF_ERROR(front_end->ProcessUntil(*next, {}));
+  }
+  return front_end->ProcessRecording();  // what is stamped after the last vertex
+}
+
+StatusOr<PeerState> StateFromRecording(const PeerConfig& config, const std::atomic<bool>* stop,
                                        std::unique_ptr<mapping::RobotFrontEnd>* front_end) {
   auto dataset = ReadDataset(config.dataset);
   if (!dataset.ok()) return dataset.status();
@@ -72,7 +86,8 @@ StatusOr<PeerState> StateFromRecording(const PeerConfig& config,
   const auto t0 = SteadySeconds();
   // Online: only what the robot knows at the start; Peer::StepPlayback plays the rest.
   const bool online = config.loop.playback_rate > 0.0;
-  CMAP_RETURN_IF_ERROR(online ? (*created)->ProcessUntil(0.0, {}) : (*created)->ProcessRecording());
+  CMAP_RETURN_IF_ERROR(online ? (*created)->ProcessUntil(0.0, {})
+                              : ProcessRecordingUnlessStopped(created->get(), stop));
   if (online) {
     state.played_until_s = 0.0;
   } else {
@@ -140,7 +155,7 @@ std::uint32_t NextIncarnation(std::uint32_t persisted) {
 
 }  // namespace
 
-StatusOr<std::unique_ptr<Peer>> Peer::Create(const PeerConfig& config) {
+StatusOr<std::unique_ptr<Peer>> Peer::Create(const PeerConfig& config, const std::atomic<bool>* stop) {
   if (config.output_dir.empty()) return InvalidArgument("no output directory: set output.dir or pass --out");
   if (config.live.enabled && config.dataset.empty()) {
     return InvalidArgument("live needs a dataset (data.dataset or --data): its dataset.yaml and calib.yaml describe "
@@ -173,7 +188,7 @@ StatusOr<std::unique_ptr<Peer>> Peer::Create(const PeerConfig& config) {
   std::unique_ptr<mapping::RobotFrontEnd> front_end;
   auto state = recovered              ? std::move(persisted)
                : config.dataset.empty() ? StateFromData(config)
-                                        : StateFromRecording(config, &front_end);
+                                        : StateFromRecording(config, stop, &front_end);
   if (!state.ok()) return state.status();
   if (recovered && !config.dataset.empty() && config.loop.playback_rate > 0.0 && state->played_until_s >= 0.0) {
     CMAP_RETURN_IF_ERROR(ResumePlayback(config, *state, &front_end));

@@ -76,8 +76,11 @@ class Peer {
   // does not hold, an output directory that cannot be created, or a DDS
   // domain that cannot be joined.
   // With a recording, the front end runs here, before the peer joins the
-  // domain (tens of seconds for a few hundred metres of driving).
-  static StatusOr<std::unique_ptr<Peer>> Create(const PeerConfig& config);
+  // domain (tens of seconds for a few hundred metres of driving); `stop`
+  // (may be null; set from a signal handler) is read between its vertices,
+  // and once it is set Create returns CANCELLED within one vertex's work.
+  static StatusOr<std::unique_ptr<Peer>> Create(const PeerConfig& config,
+                                                const std::atomic<bool>* stop = nullptr);
   ~Peer();
 
   // Runs until `stop` becomes true (set from a signal handler). Returns OK

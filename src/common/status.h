@@ -19,6 +19,7 @@ enum class StatusCode {
   kFailedPrecondition,
   kIoError,
   kInternal,
+  kCancelled,  // stopped on request before it finished
 };
 
 const char* StatusCodeName(StatusCode code);
@@ -47,6 +48,7 @@ inline Status FailedPrecondition(std::string m) {
   return {StatusCode::kFailedPrecondition, std::move(m)};
 }
 inline Status Internal(std::string m) { return {StatusCode::kInternal, std::move(m)}; }
+inline Status Cancelled(std::string m) { return {StatusCode::kCancelled, std::move(m)}; }
 
 // The reason a refusal names: validators and wire conversions start their
 // messages with it, "non_finite_point: chunk b1 point 3". Its leading [a-z_]+

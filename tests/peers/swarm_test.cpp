@@ -8,6 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <csignal>
+#include <thread>
 #include <filesystem>
 #include <fstream>
 
@@ -184,6 +187,35 @@ TEST(Swarm, RecordingPeersPlayedOnlineGrowTheirGraphsAndConverge) {
 TEST(Swarm, AnOnlinePeerKilledMidRecordingPlaysOnAfterItsRestart) {
   RunRecordingTeam("swarm_online_restart", 168, 2.0, 5.0,
                    {{Fault::Kind::kKill, "reu1", 6.0, 0.0, 0, {}}, {Fault::Kind::kRestart, "reu1", 8.0, 0.0, 0, {}}});
+}
+
+// SIGTERM while the front end still runs over the recording (before the
+// peer joins the domain) stops the peer at the next vertex, cleanly, not
+// after the whole recording (minutes for a long drive). The short
+// recording's front end takes about a second; the signal comes as it starts.
+TEST(Swarm, APeerStoppedDuringItsFrontEndExitsThereCleanly) {
+  const auto recording = ShortRecording("swarm_stop_front_end");
+  const auto out = testing::BinaryDir() / "test_peers" / "swarm_stop_front_end" / "out";
+  std::filesystem::remove_all(out);
+  std::filesystem::create_directories(out);
+  const std::string log = (out / "peer.log").string();
+  auto child = ChildProcess::Spawn({(testing::BinaryDir() / "bin" / "cmap-peer").string(), "--config",
+                                    (cmap::testing::SourceDir() / "configs/peers/reu1.yaml").string(), "--data",
+                                    recording.string(), "--out", (out / "reu1").string(), "--domain", "227"},
+                                   log);
+  ASSERT_TRUE(child.ok()) << child.status().ToString();
+  auto log_text = [&] {
+    const auto read = ReadFileToString(log);
+    return read.ok() ? *read : std::string();
+  };
+  for (int i = 0; i < 500 && log_text().find("processing the recording") == std::string::npos; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  child->Signal(SIGTERM);
+  for (int i = 0; i < 100 && child->Running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_EQ(child->Stop(1.0), 0);
+  const std::string text = log_text();
+  EXPECT_NE(text.find("stopped while the front end processed the recording"), std::string::npos) << text;
+  EXPECT_EQ(text.find("front end: 26 vertices"), std::string::npos) << "the front end ran to its end: " << text;
 }
 
 // Live (issue 17): each robot's recording published on its ROS 2 topics by
