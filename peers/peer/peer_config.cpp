@@ -325,7 +325,7 @@ std::string PeerConfigToYaml(const PeerConfig& c) {
       << YAML::Key << "data" << YAML::Value << c.outliers.pcm_data << YAML::EndMap
       << YAML::Key << "robust" << YAML::Value << YAML::BeginMap
       << YAML::Key << "kernel" << YAML::Value
-      << (robust.type == RobustLoss::Type::kHuber ? "huber" : robust.type == RobustLoss::Type::kCauchy ? "cauchy" : "none")
+      << robust.ToString().substr(0, robust.ToString().find(':'))
       << YAML::Key << "scale" << YAML::Value << robust.scale << YAML::EndMap << YAML::EndMap;
   out << YAML::Key << "ros2" << YAML::Value << YAML::BeginMap
       << YAML::Key << "enabled" << YAML::Value << c.ros2.enabled

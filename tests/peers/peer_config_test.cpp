@@ -110,6 +110,12 @@ TEST(PeerConfig, ReadsTheOutliersSection) {
   auto again = LoadPeerConfig(WriteTemp("outliers_again.yaml", PeerConfigToYaml(*config)));
   ASSERT_TRUE(again.ok()) << again.status().ToString();
   EXPECT_EQ(PeerConfigToYaml(*again), PeerConfigToYaml(*config));
+  auto tls = LoadPeerConfig(WriteTemp("tls.yaml", "robot: {id: 1}\noutliers: {robust: {kernel: gnc-tls, scale: 4.1}}\n"));
+  ASSERT_TRUE(tls.ok()) << tls.status().ToString();
+  EXPECT_EQ(tls->consensus.local_solver.separator_loss.type, RobustLoss::Type::kGncTls);
+  auto tls_again = LoadPeerConfig(WriteTemp("tls_again.yaml", PeerConfigToYaml(*tls)));
+  ASSERT_TRUE(tls_again.ok()) << tls_again.status().ToString();
+  EXPECT_EQ(tls_again->consensus.local_solver.loop_closure_loss.ToString(), "gnc-tls:4.1") << PeerConfigToYaml(*tls);
   EXPECT_THAT(LoadPeerConfig(WriteTemp("p.yaml", "robot: {id: 1}\noutliers: {pcm: {probability: 1.5}}\n"))
                   .status().message(), HasSubstr("outliers.pcm.probability"));
   EXPECT_THAT(LoadPeerConfig(WriteTemp("k.yaml", "robot: {id: 1}\noutliers: {robust: {kernel: tukey}}\n"))
