@@ -647,6 +647,26 @@ TEST(Team, ASeparatorWithAnIndefiniteInformationIsRefusedAtCreation) {
   EXPECT_NE(agent.status().message().find("separator"), std::string::npos) << agent.status().message();
 }
 
+// `loss` on separators and loop closures, least squares on the rest.
+SolverOptions OnSeparatorsAndLoopClosures(const RobustLoss& loss) {
+  SolverOptions losses;
+  losses.separator_loss = losses.loop_closure_loss = loss;
+  return losses;
+}
+
+PoseGraph SolvedCentrally(PoseGraph graph, const SolverOptions& losses) {
+  const SolverSummary solved = SolvePoseGraph(losses, &graph);
+  EXPECT_TRUE(solved.ok()) << solved.message;
+  return graph;
+}
+
+TeamOptions FullWith(const SolverOptions& losses) {
+  TeamOptions options = Full();
+  options.agent.local_solver.separator_loss = losses.separator_loss;
+  options.agent.local_solver.loop_closure_loss = losses.loop_closure_loss;
+  return options;
+}
+
 // A robust kernel on separators and loop closures changes the objective,
 // not the agreement. Huber is convex: the distributed result reaches the
 // centralised optimum of the same robust objective. Cauchy is not, and the
@@ -658,16 +678,11 @@ TEST(Team, FullModeWithARobustKernelReachesTheCentralisedRobustOptimum) {
   // Scales well below blocks_world's per-constraint chi2 at its optimum, so both kernels bite.
   for (const char* kernel : {"huber:0.05", "cauchy:0.05"}) {
     const RobustLoss loss = *RobustLoss::Parse(kernel);
-    SolverOptions losses;
-    losses.separator_loss = losses.loop_closure_loss = loss;
-    PoseGraph central = *MergeSubgraphs(team);
-    const SolverSummary solved = SolvePoseGraph(losses, &central);
-    ASSERT_TRUE(solved.ok()) << solved.message;
+    const SolverOptions losses = OnSeparatorsAndLoopClosures(loss);
+    const PoseGraph central = SolvedCentrally(*MergeSubgraphs(team), losses);
     const double reference = GraphRobustCost(central, losses);
     EXPECT_LT(reference, 0.8 * GraphChi2(central)) << kernel << ": the kernel should bite";
-    TeamOptions options = Full();
-    options.agent.local_solver.separator_loss = options.agent.local_solver.loop_closure_loss = loss;
-    auto result = RunTeam(team, options);
+    auto result = RunTeam(team, FullWith(losses));
     ASSERT_TRUE(result.ok()) << result.status().ToString();
     EXPECT_TRUE(result->converged) << kernel;
     const double cost = GraphRobustCost(result->estimate, losses);
@@ -690,16 +705,9 @@ TEST(Team, FullModeWithARobustKernelReachesTheCentralisedRobustOptimum) {
 // the centralised GNC solve of the same objective.
 TEST(Team, GncTlsOnACleanTeamReachesTheCentralisedOptimumOfTheSameObjective) {
   const auto team = Blocks(4);
-  const RobustLoss loss = *RobustLoss::Parse("gnc-tls:4.1");
-  SolverOptions losses;
-  losses.separator_loss = losses.loop_closure_loss = loss;
-  PoseGraph central = *MergeSubgraphs(team);
-  const SolverSummary solved = SolvePoseGraph(losses, &central);
-  ASSERT_TRUE(solved.ok()) << solved.message;
-  const double reference = GraphRobustCost(central, losses);
-  TeamOptions options = Full();
-  options.agent.local_solver.separator_loss = options.agent.local_solver.loop_closure_loss = loss;
-  auto result = RunTeam(team, options);
+  const SolverOptions losses = OnSeparatorsAndLoopClosures(*RobustLoss::Parse("gnc-tls:4.1"));
+  const double reference = GraphRobustCost(SolvedCentrally(*MergeSubgraphs(team), losses), losses);
+  auto result = RunTeam(team, FullWith(losses));
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   EXPECT_TRUE(result->converged);
   const int levels = losses.gnc.Levels();
@@ -736,19 +744,15 @@ TEST(Team, GncTlsLeavesFalseSeparatorsNoPull) {
       ++added;
     }
   }
-  SolverOptions losses;
-  losses.separator_loss = losses.loop_closure_loss = *RobustLoss::Parse("gnc-tls:4.1");
   ASSERT_EQ(added, 5);
+  const SolverOptions losses = OnSeparatorsAndLoopClosures(*RobustLoss::Parse("gnc-tls:4.1"));
   auto merged = MergeTeam(team);
   ASSERT_TRUE(merged.ok()) << merged.status().ToString();
-  PoseGraph central = *merged;
-  ASSERT_TRUE(SolvePoseGraph(losses, &central).ok());
+  const PoseGraph central = SolvedCentrally(*merged, losses);
   const double reference = GraphRobustCost(central, losses);
-  TeamOptions options = Full();
-  auto bent = RunTeam(team, options);
+  auto bent = RunTeam(team, Full());
   ASSERT_TRUE(bent.ok()) << bent.status().ToString();
-  options.agent.local_solver.separator_loss = options.agent.local_solver.loop_closure_loss = losses.separator_loss;
-  auto result = RunTeam(team, options);
+  auto result = RunTeam(team, FullWith(losses));
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   EXPECT_TRUE(result->converged);
   auto worst_from_clean = [&](const PoseGraph& g) {
