@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+
 #include "peers/dds/dds_transport.h"
 
 namespace cmap::peers {
@@ -25,24 +27,67 @@ StatusOr<PeerOutliers> PeerOutliers::Create(RobotId self, const PeerOutlierOptio
   return PeerOutliers(self, options, std::move(*filter));
 }
 
-PoseGraph PeerOutliers::FilterLoopClosures(const PoseGraph& inner) {
-  if (!options_.pcm_enabled || !options_.pcm_loop_closures) return inner;
+namespace {
+
+// Whether `graph` holds a constraint equal to `c` (vertices and pose, exactly).
+bool Holds(const PoseGraph& graph, const PoseConstraint& c) {
+  return std::any_of(graph.constraints().begin(), graph.constraints().end(), [&](const PoseConstraint& h) {
+    return h.from == c.from && h.to == c.to && h.T_from_to.translation == c.T_from_to.translation &&
+           h.T_from_to.rotation.coeffs() == c.T_from_to.rotation.coeffs();
+  });
+}
+
+}  // namespace
+
+std::optional<outliers::PcmResult> PeerOutliers::TestLoopClosures(const PoseGraph& inner, const PoseGraph* held) {
+  if (!options_.pcm_enabled || !options_.pcm_loop_closures) return std::nullopt;
   outliers::PcmOptions pcm;
   pcm.probability = options_.pcm_probability;
   auto result = outliers::LoopClosureConsistency(self_, inner, pcm);
   if (!result.ok()) {
     spdlog::warn("loop closures not tested for consistency: {}", result.status().message());
-    return inner;
+    return std::nullopt;
   }
   loop_closures_.tested = static_cast<int>(result->verdicts.size());
   loop_closures_.kept = result->kept;
   loop_closures_.rejected.clear();
-  for (const auto* v : result->Rejected()) loop_closures_.rejected.push_back(*v);
+  loop_closures_.rejected_after_admission = 0;
+  for (const auto* v : result->Rejected()) {
+    loop_closures_.rejected.push_back(*v);
+    if (held == nullptr || !Holds(*held, v->measurement)) continue;
+    ++loop_closures_.rejected_after_admission;
+    const std::pair<Key, Key> keys{v->measurement.from, v->measurement.to};
+    if (warned_after_admission_.insert(keys).second) {
+      spdlog::warn("loop closure {}->{}, in the graph since an earlier epoch, is outside the consistent set now; "
+                   "it stays", KeyToString(keys.first), KeyToString(keys.second));
+    }
+  }
   if (loop_closures_.tested > 0) {
     spdlog::info("loop closures: {} of {} kept by PCM ({} inconsistent, {} invalid)", result->kept,
                  loop_closures_.tested, result->inconsistent, result->invalid);
   }
-  return outliers::WithoutRejected(inner, *result);
+  return std::move(*result);
+}
+
+PoseGraph PeerOutliers::FilterLoopClosures(const PoseGraph& inner) {
+  const auto result = TestLoopClosures(inner, nullptr);
+  return result ? outliers::WithoutRejected(inner, *result) : inner;
+}
+
+std::vector<PoseConstraint> PeerOutliers::FilterNewLoopClosures(const PoseGraph& inner, const PoseGraph& held,
+                                                                std::vector<PoseConstraint> added) {
+  const bool any = std::any_of(added.begin(), added.end(),
+                               [](const PoseConstraint& c) { return c.kind == ConstraintKind::kLoopClosure; });
+  const auto result = any ? TestLoopClosures(inner, &held) : std::nullopt;
+  if (!result) return added;
+  // The new set may readmit one refused in an earlier epoch: every kept
+  // loop closure the agent lacks goes in, new or not.
+  std::erase_if(added, [](const PoseConstraint& c) { return c.kind == ConstraintKind::kLoopClosure; });
+  for (const PoseConstraint& c : inner.constraints()) {
+    if (c.kind == ConstraintKind::kLoopClosure && !outliers::IsRejected(*result, c) && !Holds(held, c))
+      added.push_back(c);
+  }
+  return added;
 }
 
 OdometryChainSample PeerOutliers::OwnChain(const PoseGraph& inner, std::uint32_t incarnation) {

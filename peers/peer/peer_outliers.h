@@ -22,6 +22,7 @@
 
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -59,6 +60,10 @@ struct LoopClosureReport {
   int tested = 0;
   int kept = 0;
   std::vector<outliers::MeasurementVerdict> rejected;
+  // Handed to the agent in an earlier epoch, outside the consistent set of a
+  // later one (online): they stay in the graph, which cannot lose inner
+  // constraints.
+  int rejected_after_admission = 0;
 };
 
 class PeerOutliers {
@@ -69,6 +74,14 @@ class PeerOutliers {
   // pcm_loop_closures off, or when the odometry chain cannot be built:
   // logged, and the graph kept whole).
   PoseGraph FilterLoopClosures(const PoseGraph& inner);
+  // Online: of `added` (what the front end made since the last call, already
+  // in `inner`), what the agent may take: all but the loop closures that
+  // PCM over every loop closure of `inner` rejects, plus any loop closure
+  // refused in an earlier call that the new consistent set takes in.
+  // Unchanged when FilterLoopClosures would keep the graph whole.
+  // `held`: the agent's own graph, what it took so far.
+  std::vector<PoseConstraint> FilterNewLoopClosures(const PoseGraph& inner, const PoseGraph& held,
+                                                    std::vector<PoseConstraint> added);
 
   // This robot's chain for publication, in wire form, and set in the filter.
   // Call again when the graph grew; the publication number goes up.
@@ -102,7 +115,13 @@ class PeerOutliers {
   std::map<RobotId, OdometryChainSample> newest_;  // the neighbours' chains held
   std::vector<PoseConstraint> passed_;             // PCM off: admitted at the next Update
   std::uint32_t publication_ = 0;
+  // PCM over `inner`'s loop closures, the report updated (a rejected one
+  // that `held`, if given, holds counts as rejected after admission); none
+  // when off or untestable (logged).
+  std::optional<outliers::PcmResult> TestLoopClosures(const PoseGraph& inner, const PoseGraph* held);
+
   LoopClosureReport loop_closures_;
+  std::set<std::pair<Key, Key>> warned_after_admission_;  // logged once each
   int chains_refused_ = 0;
 };
 

@@ -118,6 +118,7 @@ json OutliersJson(const PeerStatusReport& r) {
           {"loop_closures",
            {{"tested", r.loop_closures.tested},
             {"kept", r.loop_closures.kept},
+            {"rejected_after_admission", r.loop_closures.rejected_after_admission},
             {"rejected", VerdictsJson(r.loop_closures.rejected)}}}};
 }
 

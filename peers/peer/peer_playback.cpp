@@ -130,8 +130,11 @@ void Peer::ExtendAgent(const std::string& what) {
   for (const auto& [key, pose] : sub.inner.poses()) {
     if (!agent_->problem().inner.HasPose(key)) poses[key] = pose;
   }
-  const std::vector<PoseConstraint> edges(sub.inner.constraints().begin() + static_cast<long>(handed_constraints_),
-                                          sub.inner.constraints().end());
+  // Loop closures met since the last epoch pass PCM over all the robot's
+  // loop closures so far, as the first epoch's did (Peer::Run).
+  const std::vector<PoseConstraint> edges = outliers_->FilterNewLoopClosures(
+      sub.inner, agent_->problem().inner,
+      {sub.inner.constraints().begin() + static_cast<long>(handed_constraints_), sub.inner.constraints().end()});
   const std::vector<AttitudePrior> priors(sub.inner.attitude_priors().begin() + static_cast<long>(handed_priors_),
                                           sub.inner.attitude_priors().end());
   handed_constraints_ = sub.inner.constraints().size();

@@ -197,15 +197,17 @@ StatusOr<PcmResult> LoopClosureConsistency(RobotId robot, const PoseGraph& inner
   return Run(robot, *chain, robot, *chain, closures, flip, pre, options);
 }
 
+bool IsRejected(const PcmResult& result, const PoseConstraint& c) {
+  return std::any_of(result.verdicts.begin(), result.verdicts.end(), [&](const MeasurementVerdict& v) {
+    const PoseConstraint& m = v.measurement;
+    return v.verdict != Verdict::kKept && m.from == c.from && m.to == c.to &&
+           m.T_from_to.translation == c.T_from_to.translation &&
+           m.T_from_to.rotation.coeffs() == c.T_from_to.rotation.coeffs();
+  });
+}
+
 PoseGraph WithoutRejected(const PoseGraph& inner, const PcmResult& result) {
-  const std::vector<const MeasurementVerdict*> rejected = result.Rejected();
-  auto is_rejected = [&](const PoseConstraint& c) {
-    return std::any_of(rejected.begin(), rejected.end(), [&](const MeasurementVerdict* v) {
-      const PoseConstraint& m = v->measurement;
-      return m.from == c.from && m.to == c.to && m.T_from_to.translation == c.T_from_to.translation &&
-             m.T_from_to.rotation.coeffs() == c.T_from_to.rotation.coeffs();
-    });
-  };
+  auto is_rejected = [&](const PoseConstraint& c) { return IsRejected(result, c); };
   PoseGraph out;
   for (const auto& [k, p] : inner.poses()) (void)out.AddPose(k, p);
   for (const auto& [k, l] : inner.landmarks()) (void)out.AddLandmark(k, l);

@@ -110,4 +110,7 @@ StatusOr<PcmResult> LoopClosureConsistency(RobotId robot, const PoseGraph& inner
 // vertices, attitude priors) as it was.
 PoseGraph WithoutRejected(const PoseGraph& inner, const PcmResult& result);
 
+// Whether `result` rejected `c` (matched as WithoutRejected matches).
+bool IsRejected(const PcmResult& result, const PoseConstraint& c);
+
 }  // namespace cmap::outliers

@@ -1,4 +1,4 @@
-// The outlier test over DDS: four cmap-peer processes on PCM's spoiled
+// Online loop closures (PeerOutliers in process, then) and the outlier test over DDS: four cmap-peer processes on PCM's spoiled
 // four-robot set (each pair's true separators first in the lower robot's
 // file, as many random ones after) reject the false separators, keep the
 // true ones, and the two robots of every pair list the same rejections,
@@ -10,6 +10,8 @@
 
 #include "peer_team.h"
 #include "outliers/generator_labels.h"
+#include "outliers/synthetic_team.h"
+#include "peers/peer/peer_outliers.h"
 #include "test_paths.h"
 
 namespace cmap::peers {
@@ -68,6 +70,51 @@ TEST(PeerOutliers, ASpoiledTeamRejectsItsFalseSeparatorsAndEveryPairAgrees) {
     EXPECT_EQ(team.Status(sub.robot)["outliers"]["waiting_for_chains"], 0) << sub.robot;
     EXPECT_EQ(team.Stop(sub.robot), 0) << sub.robot;
   }
+}
+
+// Online, loop closures met after the first epoch pass PCM too. Epoch 1
+// holds one false loop closure alone (a clique of one: kept); epoch 2 brings
+// eight true ones and two false: the agent gets the eight, the new false
+// ones never reach it, and the old one is reported as rejected after
+// admission (it stays: an agent cannot lose inner constraints).
+TEST(PeerOutliers, OnlineLoopClosuresPassTheConsistencyTestAsTheFirstOnesDo) {
+  std::mt19937 rng(5);
+  const outliers::testing::Noise noise;
+  auto robot = outliers::testing::MakeRobot(0, 80, Pose3::Identity(), noise, rng);
+  PoseGraph inner = robot.graph;
+  auto add = [&](int i, int j, bool outlier) {
+    const PoseConstraint c = outliers::testing::MakeSeparator(robot, i, robot, j, outlier, noise, rng);
+    EXPECT_TRUE(inner.AddConstraint(c).ok());
+    return inner.constraints().back();
+  };
+  const PoseConstraint old_false = add(3, 40, true);
+  PeerOutlierOptions options;
+  options.pcm_probability = 0.99;  // 28 pairs of true ones: at 0.95 one or two fail
+  auto filter = PeerOutliers::Create(0, options);
+  ASSERT_TRUE(filter.ok()) << filter.status().ToString();
+  const PoseGraph held = filter->FilterLoopClosures(inner);
+  ASSERT_EQ(held.constraints().size(), inner.constraints().size()) << "a lone loop closure is its own clique";
+  std::vector<PoseConstraint> added, truths;
+  for (int n = 0; n < 10; ++n) {
+    const int i = 5 * n + 2, j = i + 20 + n;
+    added.push_back(add(i, j, /*outlier=*/n >= 8));
+    if (n < 8) truths.push_back(added.back());
+  }
+  const std::vector<PoseConstraint> taken = filter->FilterNewLoopClosures(inner, held, added);
+  EXPECT_GE(taken.size(), truths.size() - 1);
+  for (const PoseConstraint& c : taken) {
+    EXPECT_TRUE(std::any_of(truths.begin(), truths.end(), [&](const PoseConstraint& t) { return c.from == t.from && c.to == t.to; }))
+        << "a false one passed: " << KeyToString(c.from) << "->" << KeyToString(c.to);
+  }
+  EXPECT_EQ(filter->loop_closures().tested, 11);
+  EXPECT_EQ(filter->loop_closures().kept, static_cast<int>(taken.size()));
+  EXPECT_EQ(filter->loop_closures().rejected_after_admission, 1) << KeyToString(old_false.from);
+  // With PCM off nothing is tested and everything passes.
+  PeerOutlierOptions off;
+  off.pcm_enabled = false;
+  auto open = PeerOutliers::Create(0, off);
+  ASSERT_TRUE(open.ok());
+  EXPECT_EQ(open->FilterNewLoopClosures(inner, held, added).size(), added.size());
 }
 
 }  // namespace
