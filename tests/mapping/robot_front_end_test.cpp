@@ -236,6 +236,30 @@ TEST(RobotFrontEnd, ProcessUntilInStepsBuildsTheGraphOneCallBuilds) {
   EXPECT_EQ(whole->num_keyframes(), steps->num_keyframes());
 }
 
+// The peer's offline front end goes a vertex at a time so that a stop
+// request is seen (peers/peer/peer.cpp): the same graph, value for value,
+// with the shipped config (scan odometry on).
+TEST(RobotFrontEnd, VertexByVertexBuildsTheGraphOneCallBuilds) {
+  auto options = LoadFrontEndOptions((cmap::testing::SourceDir() / "configs/mapping/lidar.yaml").string());
+  ASSERT_TRUE(options.ok()) << options.status().ToString();
+  const auto whole = Processed("reu1", *options);
+  const auto steps = Created("reu1", *options);
+  ASSERT_TRUE(steps->Plan().ok());
+  while (const auto next = steps->NextVertexStamp()) ASSERT_TRUE(steps->ProcessUntil(*next, {}).ok());
+  ASSERT_TRUE(steps->ProcessRecording().ok());
+  const PoseGraph& a = whole->subgraph().inner;
+  const PoseGraph& b = steps->subgraph().inner;
+  ASSERT_EQ(a.constraints().size(), b.constraints().size());
+  for (std::size_t i = 0; i < a.constraints().size(); ++i) {
+    EXPECT_EQ(a.constraints()[i].from, b.constraints()[i].from) << i;
+    EXPECT_EQ(a.constraints()[i].to, b.constraints()[i].to) << i;
+    EXPECT_LT(TranslationDistance(a.constraints()[i].T_from_to, b.constraints()[i].T_from_to), 1e-12) << i;
+  }
+  for (const auto& [key, pose] : a.poses()) EXPECT_LT(TranslationDistance(pose, b.pose(key)), 1e-12);
+  EXPECT_EQ(whole->stats().loop_closures, steps->stats().loop_closures);
+  EXPECT_EQ(whole->sightings().size(), steps->sightings().size());
+}
+
 // Live: the recording handed over as it would arrive (odometry, scans and
 // detections interleaved in stamp order, a scan only once the odometry
 // reaches it, only the scans the front end wants), processed whenever a
