@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "ConsensusPubSubTypes.h"
+#include "dds_test_util.h"
 #include "peers/dds/conversions.h"
 #include "peers/dds/dds_transport.h"
 #include "raw_participant.h"
@@ -34,17 +35,7 @@ constexpr double kMatch_s = 20.0;
 
 std::vector<std::string> PeerTopics() { return AllTopicNames(); }
 
-consensus::PoseEstimates Estimates(RobotId sender) {
-  consensus::Header h;
-  h.sender = sender;
-  h.incarnation = 1;
-  h.round = 1;
-  h.phase = consensus::Phase::kRefine;
-  h.sweep = 2;
-  consensus::PoseEstimates m{h, {}};
-  m.values.emplace_back(MakeKey(sender, 0), Pose3(Eigen::Quaterniond::Identity(), Eigen::Vector3d(1, 2, 3)));
-  return m;
-}
+using testing::Estimates;
 
 class DdsSecurity : public ::testing::Test {
  protected:
@@ -92,7 +83,7 @@ class DdsSecurity : public ::testing::Test {
     const int read = intruder.CountSamples<idl::PoseEstimatesPubSubType, idl::PoseEstimates>(qos, 1.0);
     int accepted = 0;
     while (auto m = b.Receive()) {
-      if (std::get<consensus::PoseEstimates>(*m).values[0].second.translation.x() == 1) ++accepted;
+      if (std::get<consensus::PoseEstimates>(*m).values[0].second.translation.x() == 0.0) ++accepted;  // Estimates(0)
     }
     EXPECT_EQ(read, 0) << "the intruder read robot 0's samples";
     EXPECT_LE(accepted, 1) << "only robot 0's own sample may be accepted";

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "ConsensusPubSubTypes.h"
+#include "dds_test_util.h"
 #include "peers/dds/conversions.h"
 #include "raw_participant.h"
 #include "wait_for.h"
@@ -20,41 +21,13 @@
 namespace cmap::peers {
 namespace {
 
+using testing::Estimates;
+using testing::Loopback;
+using testing::Open;
+using testing::RefineHeader;
 using testing::WaitFor;
 
 using ::testing::ElementsAre;
-
-DdsOptions Loopback(int domain) {
-  DdsOptions o;
-  o.domain_id = domain;
-  o.loopback_only = true;
-  return o;
-}
-
-std::unique_ptr<DdsTransport> Open(RobotId robot, int domain) {
-  auto t = DdsTransport::Create(robot, {0, 1, 2}, Loopback(domain));
-  EXPECT_TRUE(t.ok()) << t.status().ToString();
-  return t.ok() ? std::move(t).value() : nullptr;
-}
-
-consensus::Header Header(RobotId sender) {
-  consensus::Header h;
-  h.sender = sender;
-  h.incarnation = 1;
-  h.round = 1;
-  h.phase = consensus::Phase::kRefine;
-  h.sweep = 2;
-  return h;
-}
-
-consensus::PoseEstimates Estimates(RobotId sender, int n) {
-  consensus::PoseEstimates m{Header(sender), {}};
-  for (int i = 0; i < n; ++i) {
-    m.values.emplace_back(MakeKey(sender, i), Pose3(Eigen::Quaterniond::Identity(),
-                                                    Eigen::Vector3d(i, 0.5, -1.0)));
-  }
-  return m;
-}
 
 // Receives until `n` messages arrived or `timeout_s` passed.
 std::vector<consensus::Message> ReceiveN(DdsTransport& t, std::size_t n, double timeout_s = 5.0) {
@@ -89,7 +62,7 @@ TEST(DdsTransport, DeliversAddressedAndBroadcastMessages) {
   EXPECT_EQ(est.values[2999].second.translation.x(), 2999.0);
 
   consensus::PeerStatus status;
-  status.header = Header(0);
+  status.header = RefineHeader(0);
   status.neighbours = {{1, 2}};
   std::vector<consensus::Message> at_b, at_c;
   ASSERT_TRUE(WaitFor([&] {

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "MappingPubSubTypes.h"
+#include "dds_test_util.h"
 #include "peers/dds/conversions.h"
 #include "peers/dds/dds_transport.h"
 #include "raw_participant.h"
@@ -27,18 +28,8 @@ using testing::WaitFor;
 constexpr int kLateJoinerDomain = 156;
 constexpr int kMalformedDomain = 158;
 
-DdsOptions Loopback(int domain) {
-  DdsOptions o;
-  o.domain_id = domain;
-  o.loopback_only = true;
-  return o;
-}
-
-std::unique_ptr<DdsTransport> Open(RobotId robot, int domain) {
-  auto t = DdsTransport::Create(robot, {0, 1, 2}, Loopback(domain));
-  EXPECT_TRUE(t.ok()) << t.status().ToString();
-  return t.ok() ? std::move(t).value() : nullptr;
-}
+using testing::Loopback;
+using testing::Open;
 
 map::MapChunk Chunk(RobotId robot, int index, int points) {
   map::MapChunk c;
