@@ -6,21 +6,13 @@
 
 #include "geometry/so3.h"
 #include "matching/preprocess.h"
+#include "box_scene_surface.h"
 #include "synthetic_clouds.h"
 
 namespace cmap::matching {
 namespace {
 
-SurfaceCloud BoxSceneSurface() {
-  PreprocessOptions options;
-  options.voxel_size_m = 0.1;
-  options.normal_radius_m = 0.3;
-  const StatusOr<PointCloud> filtered = FilterAndDownsample(testing::MakeBoxScene(0.05f), options);
-  EXPECT_TRUE(filtered.ok());
-  const StatusOr<SurfaceCloud> surface = EstimateNormals(*filtered, options);
-  EXPECT_TRUE(surface.ok());
-  return *surface;
-}
+using testing::BoxSceneSurface;
 
 IcpOptions Options() {
   IcpOptions options;
