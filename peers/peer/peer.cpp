@@ -450,7 +450,12 @@ void Peer::StepTeamMatching() {
       return;
     case TeamMatching::kWaitingForRound: {
       if (!agent_->done() || Playing()) return;
-      const auto summaries = front_end_->Summaries(agent_->estimate());
+      // Matched at this estimate too, not at whatever round runs when the
+      // others' summaries are in: theirs were placed at the end of their
+      // first round, as these are, so both sides share a frame and the
+      // matches do not depend on when rounds fall.
+      matching_estimate_ = agent_->estimate();
+      const auto summaries = front_end_->Summaries(matching_estimate_);
       for (const auto& summary : summaries) transport_->PublishLandmarks(summary);
       summaries_published_s_ = now;
       team_matching_ = TeamMatching::kCollecting;
@@ -465,7 +470,6 @@ void Peer::StepTeamMatching() {
       const double waited = now - summaries_published_s_;
       if (quiet < config_.loop.team_matching_quiet_s) return;
       if (!everyone && waited < config_.loop.team_matching_timeout_s) return;
-      matching_estimate_ = agent_->estimate();
       next_keyframe_ = 0;
       team_matching_ = TeamMatching::kMatching;
       spdlog::info("matching {} keyframes against the {} landmarks held, with summaries from robots [{}]",

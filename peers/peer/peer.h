@@ -134,7 +134,7 @@ class Peer {
   double summaries_published_s_ = 0.0;
   double last_summary_s_ = 0.0;
   std::set<RobotId> summary_senders_;
-  std::map<Key, Pose3> matching_estimate_;  // the team estimate matching runs against
+  std::map<Key, Pose3> matching_estimate_;  // the estimate the summaries went out at; matching runs against it
   int next_keyframe_ = 0;
   std::vector<PoseConstraint> matched_;
   std::unique_ptr<PeerMap> map_;  // null without a recording or with map.enabled false
