@@ -209,7 +209,9 @@ class Agent {
   bool TryDecide(const std::set<RobotId>& live);
   bool TryCoarse(const std::set<RobotId>& live, std::uint32_t sweep);
   bool IsCoarseSweep(std::uint32_t sweep) const;
+  // local_solver's losses at refine sweep `sweep`'s GNC surrogate.
   SolverOptions RefineLosses(std::uint32_t sweep) const;
+  // Whether that sweep is on TLS itself (always, without gnc-tls losses).
   bool OnTls(std::uint32_t sweep) const;
   void FinishSweep(std::uint32_t sweep, double change, double cost);
   std::map<Key, Pose3> NeighbourPoses() const;

@@ -317,6 +317,7 @@ std::string PeerConfigToYaml(const PeerConfig& c) {
       << YAML::Key << "max_pending_chunks" << YAML::Value << c.map.max_pending_chunks
       << YAML::EndMap;
   const RobustLoss& robust = c.consensus.local_solver.separator_loss;
+  const std::string robust_text = robust.ToString();  // kernel:scale
   out << YAML::Key << "outliers" << YAML::Value << YAML::BeginMap
       << YAML::Key << "pcm" << YAML::Value << YAML::BeginMap
       << YAML::Key << "enabled" << YAML::Value << c.outliers.pcm_enabled
@@ -325,7 +326,7 @@ std::string PeerConfigToYaml(const PeerConfig& c) {
       << YAML::Key << "data" << YAML::Value << c.outliers.pcm_data << YAML::EndMap
       << YAML::Key << "robust" << YAML::Value << YAML::BeginMap
       << YAML::Key << "kernel" << YAML::Value
-      << robust.ToString().substr(0, robust.ToString().find(':'))
+      << robust_text.substr(0, robust_text.find(':'))
       << YAML::Key << "scale" << YAML::Value << robust.scale << YAML::EndMap << YAML::EndMap;
   out << YAML::Key << "ros2" << YAML::Value << YAML::BeginMap
       << YAML::Key << "enabled" << YAML::Value << c.ros2.enabled

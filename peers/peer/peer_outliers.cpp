@@ -29,12 +29,9 @@ StatusOr<PeerOutliers> PeerOutliers::Create(RobotId self, const PeerOutlierOptio
 
 namespace {
 
-// Whether `graph` holds a constraint equal to `c` (vertices and pose, exactly).
 bool Holds(const PoseGraph& graph, const PoseConstraint& c) {
-  return std::any_of(graph.constraints().begin(), graph.constraints().end(), [&](const PoseConstraint& h) {
-    return h.from == c.from && h.to == c.to && h.T_from_to.translation == c.T_from_to.translation &&
-           h.T_from_to.rotation.coeffs() == c.T_from_to.rotation.coeffs();
-  });
+  return std::any_of(graph.constraints().begin(), graph.constraints().end(),
+                     [&](const PoseConstraint& h) { return outliers::SameMeasurement(h, c); });
 }
 
 }  // namespace

@@ -197,12 +197,14 @@ StatusOr<PcmResult> LoopClosureConsistency(RobotId robot, const PoseGraph& inner
   return Run(robot, *chain, robot, *chain, closures, flip, pre, options);
 }
 
+bool SameMeasurement(const PoseConstraint& a, const PoseConstraint& b) {
+  return a.from == b.from && a.to == b.to && a.T_from_to.translation == b.T_from_to.translation &&
+         a.T_from_to.rotation.coeffs() == b.T_from_to.rotation.coeffs() && a.information == b.information;
+}
+
 bool IsRejected(const PcmResult& result, const PoseConstraint& c) {
   return std::any_of(result.verdicts.begin(), result.verdicts.end(), [&](const MeasurementVerdict& v) {
-    const PoseConstraint& m = v.measurement;
-    return v.verdict != Verdict::kKept && m.from == c.from && m.to == c.to &&
-           m.T_from_to.translation == c.T_from_to.translation &&
-           m.T_from_to.rotation.coeffs() == c.T_from_to.rotation.coeffs();
+    return v.verdict != Verdict::kKept && SameMeasurement(v.measurement, c);
   });
 }
 

@@ -110,7 +110,11 @@ StatusOr<PcmResult> LoopClosureConsistency(RobotId robot, const PoseGraph& inner
 // vertices, attitude priors) as it was.
 PoseGraph WithoutRejected(const PoseGraph& inner, const PcmResult& result);
 
-// Whether `result` rejected `c` (matched as WithoutRejected matches).
+// Whether `a` and `b` are the same measurement: the same directed vertex
+// pair, exactly the same relative pose and information.
+bool SameMeasurement(const PoseConstraint& a, const PoseConstraint& b);
+
+// Whether `result` rejected `c` (SameMeasurement as one of its rejections).
 bool IsRejected(const PcmResult& result, const PoseConstraint& c);
 
 }  // namespace cmap::outliers

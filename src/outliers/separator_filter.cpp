@@ -11,15 +11,11 @@
 namespace cmap::outliers {
 namespace {
 
-// The same measurement twice (a sample received again): the same vertices
-// in the same direction and the same numbers, bit for bit. Measurements
-// that differ otherwise but run between the same vertices in the same
-// direction (both robots' copies of a g2o folder's separator, rounded
-// differently) are one measurement for PCM: Representative picks one.
-bool SameMeasurement(const PoseConstraint& a, const PoseConstraint& b) {
-  return a.from == b.from && a.to == b.to && a.T_from_to.translation == b.T_from_to.translation &&
-         a.T_from_to.rotation.coeffs() == b.T_from_to.rotation.coeffs() && a.information == b.information;
-}
+// The same measurement twice (a sample received again) is SameMeasurement
+// (pcm.h): bit for bit. Measurements that differ otherwise but run between
+// the same vertices in the same direction (both robots' copies of a g2o
+// folder's separator, rounded differently) are one measurement for PCM:
+// Representative picks one.
 
 // A measurement's pose oriented from the lower robot to the higher, then
 // its information, as a sequence to order by: the same on both robots.

@@ -195,9 +195,8 @@ TEST(Swarm, AnOnlinePeerKilledMidRecordingPlaysOnAfterItsRestart) {
 // recording's front end takes about a second; the signal comes as it starts.
 TEST(Swarm, APeerStoppedDuringItsFrontEndExitsThereCleanly) {
   const auto recording = ShortRecording("swarm_stop_front_end");
-  const auto out = testing::BinaryDir() / "test_peers" / "swarm_stop_front_end" / "out";
-  std::filesystem::remove_all(out);
-  std::filesystem::create_directories(out);
+  const cmap::testing::ScratchDir scratch("cmap_swarm_stop_front_end");
+  const auto& out = scratch.path();
   const std::string log = (out / "peer.log").string();
   auto child = ChildProcess::Spawn({(testing::BinaryDir() / "bin" / "cmap-peer").string(), "--config",
                                     (cmap::testing::SourceDir() / "configs/peers/reu1.yaml").string(), "--data",
