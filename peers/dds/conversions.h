@@ -33,7 +33,9 @@ struct ValidationContext {
   // What a map chunk may be (oversized, too far, ...) and how many keys a
   // map trajectory may carry, so a hostile sample costs bounded memory.
   map::MapChunkLimits chunk_limits;
-  int max_trajectory_keys = 1 << 20;
+  // 131072 keyframes: a day and a half at one a second; a trajectory at the
+  // bound is an 8 MB sample.
+  int max_trajectory_keys = 1 << 17;
   // Keypoints a landmark summary may carry (a keyframe's submap has a few
   // thousand; the front end caps them well below this).
   int max_summary_keypoints = 50000;

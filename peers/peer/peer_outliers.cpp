@@ -110,20 +110,35 @@ void PeerOutliers::TakeChain(const OdometryChainSample& sample) {
   newest_.insert_or_assign(robot, sample);
 }
 
-StatusOr<bool> PeerOutliers::AddCandidate(const PoseConstraint& separator) {
+StatusOr<bool> PeerOutliers::AddCandidate(const PoseConstraint& separator, RobotId publisher) {
   auto added = filter_.AddCandidate(separator);
-  if (added.ok() && *added && !options_.pcm_enabled) passed_.push_back(separator);
+  if (added.ok() && *added && !options_.pcm_enabled) {
+    (publisher == self_ ? passed_ : unconfirmed_).push_back(separator);
+  }
   return added;
 }
 
+bool PeerOutliers::InNeighbourChain(Key key) const {
+  const auto robot = KeyRobot(key);
+  if (!robot) return false;
+  const auto it = newest_.find(*robot);
+  if (it == newest_.end()) return false;
+  const std::vector<Key>& keys = it->second.chain.keys;  // increasing: BuildChain checked
+  return std::binary_search(keys.begin(), keys.end(), key);
+}
+
 outliers::SeparatorFilter::Decision PeerOutliers::Update() {
-  if (!options_.pcm_enabled) {
-    outliers::SeparatorFilter::Decision decision;
-    decision.admit = std::move(passed_);
-    passed_.clear();
-    return decision;
+  if (options_.pcm_enabled) return filter_.Update();
+  outliers::SeparatorFilter::Decision decision;
+  decision.admit = std::move(passed_);
+  passed_.clear();
+  std::vector<PoseConstraint> still;
+  for (PoseConstraint& c : unconfirmed_) {
+    const Key far = KeyRobot(c.from) == self_ ? c.to : c.from;
+    (InNeighbourChain(far) ? decision.admit : still).push_back(std::move(c));
   }
-  return filter_.Update();
+  unconfirmed_ = std::move(still);
+  return decision;
 }
 
 }  // namespace cmap::peers

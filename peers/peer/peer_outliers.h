@@ -11,8 +11,12 @@
 //    pair's other robot computes identically from the same chains and
 //    separators (no third party). A candidate waits until the other robot's
 //    odometry chain has arrived.
-//  - With PCM off, every candidate is admitted as it comes (the decision
-//    says so) and no chain is needed.
+//  - With PCM off, a candidate is admitted as it comes, except one that a
+//    neighbour published naming a vertex of its own: that one waits until
+//    the neighbour's chain holds the vertex. A separator to a vertex its
+//    publisher never had (a robot gone wrong) would otherwise enter the
+//    graph and stall the consensus, which waits for that vertex's
+//    estimates; with PCM on, the filter rejects it (unknown_vertex).
 //
 // Values fed in must be in their wire form (DdsTransport::AsReceived), so
 // both robots of a pair compute on bit-identical numbers.
@@ -91,16 +95,19 @@ class PeerOutliers {
   // own, are ignored; a chain the filter refuses is logged and counted.
   void TakeChain(const OdometryChainSample& sample);
 
-  // A separator touching this robot. False when it is one already held.
-  StatusOr<bool> AddCandidate(const PoseConstraint& separator);
+  // A separator touching this robot, published by `publisher` (this
+  // robot for its own). False when it is one already held.
+  StatusOr<bool> AddCandidate(const PoseConstraint& separator, RobotId publisher);
 
   // What the agent must add and take out now.
   outliers::SeparatorFilter::Decision Update();
 
   bool pcm_enabled() const { return options_.pcm_enabled; }
-  // Candidates waiting for a neighbour's chain; none with PCM off, which
-  // needs no chain.
-  int num_waiting() const { return options_.pcm_enabled ? filter_.num_waiting() : 0; }
+  // Candidates waiting for a neighbour's chain (with PCM off, those naming a
+  // vertex their publisher's chain lacks so far).
+  int num_waiting() const {
+    return options_.pcm_enabled ? filter_.num_waiting() : static_cast<int>(unconfirmed_.size());
+  }
   std::vector<outliers::PairState> pairs() const { return filter_.Pairs(); }
   const LoopClosureReport& loop_closures() const { return loop_closures_; }
   int chains_refused() const { return chains_refused_; }
@@ -114,11 +121,14 @@ class PeerOutliers {
   outliers::SeparatorFilter filter_;
   std::map<RobotId, OdometryChainSample> newest_;  // the neighbours' chains held
   std::vector<PoseConstraint> passed_;             // PCM off: admitted at the next Update
+  std::vector<PoseConstraint> unconfirmed_;        // PCM off: their publisher's vertex not seen yet
   std::uint32_t publication_ = 0;
   // PCM over `inner`'s loop closures, the report updated (a rejected one
   // that `held`, if given, holds counts as rejected after admission); none
   // when off or untestable (logged).
   std::optional<outliers::PcmResult> TestLoopClosures(const PoseGraph& inner, const PoseGraph* held);
+  // True when the newest chain held of `key`'s robot lists `key`.
+  bool InNeighbourChain(Key key) const;
 
   LoopClosureReport loop_closures_;
   std::set<std::pair<Key, Key>> warned_after_admission_;  // logged once each
