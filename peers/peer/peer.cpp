@@ -248,15 +248,12 @@ double Peer::Now() const { return SteadySeconds() - start_time_; }
 Status Peer::Start(const std::atomic<bool>& stop) {
   if (live_input_) CMAP_RETURN_IF_ERROR(WaitForLiveData(stop));
   RobotSubgraph& problem = state_.problem;
-  const std::size_t held = problem.separators.size();
-  const auto received = static_cast<std::size_t>(state_.received_separators);
-  const std::size_t own = held > received ? held - received : 0;
   std::set<RobotId> neighbours;
-  for (std::size_t i = 0; i < problem.separators.size(); ++i) {
-    const PoseConstraint& c = problem.separators[i];
+  for (const PoseConstraint& c : problem.separators) {
     const RobotId a = KeyRobot(c.from).value_or(-1), b = KeyRobot(c.to).value_or(-1);
     neighbours.insert(a == problem.robot ? b : a);
-    if (i < own) transport_->PublishSeparator({c, problem.robot, SeparatorOrigin::kGiven, 1.0f});
+    const SeparatorProvenance p = ProvenanceOf(state_, c);
+    if (p.publisher == problem.robot) transport_->PublishSeparator({c, problem.robot, p.origin, 1.0f});
   }
   if (front_end_) {
     for (const mapping::Sighting& s : front_end_->sightings()) neighbours.insert(s.target);
@@ -266,7 +263,8 @@ Status Peer::Start(const std::atomic<bool>& stop) {
                problem.inner.num_poses(), problem.separators.size(), fmt::join(neighbours, ", "));
   // A recovered graph was tested when it was made.
   if (!recovered_) problem.inner = outliers_->FilterLoopClosures(problem.inner);
-  for (const PoseConstraint& c : problem.separators) (void)outliers_->AddCandidate(DdsTransport::AsReceived(c));
+  // A recovered neighbour's separator passed the checks when it was first taken.
+  for (const PoseConstraint& c : problem.separators) (void)outliers_->AddCandidate(DdsTransport::AsReceived(c), problem.robot);
   problem.separators.clear();
   PublishChain();
   while (!stop && Now() < config_.loop.startup_wait_s) {
@@ -323,7 +321,7 @@ void Peer::TakeSeparators() {
       }
       continue;
     }
-    auto added = outliers_->AddCandidate(c);  // as received: the wire form already
+    auto added = outliers_->AddCandidate(c, s.publisher);  // as received: the wire form already
     if (!added.ok()) {
       RefuseSeparator(s, "refused", added.status().message());
       continue;
@@ -331,7 +329,7 @@ void Peer::TakeSeparators() {
     if (!*added) continue;
     spdlog::info("separator {}->{} ({}) from robot {}", KeyToString(c.from), KeyToString(c.to),
                  SeparatorOriginName(s.origin), s.publisher);
-    ++state_.received_separators;
+    state_.provenance.try_emplace(Identity(c), SeparatorProvenance{s.publisher, s.origin});
   }
 }
 
@@ -346,17 +344,18 @@ void Peer::TakeChains() {
   for (const OdometryChainSample& chain : transport_->TakeOdometryChains()) outliers_->TakeChain(chain);
 }
 
-// With PCM off no chain is needed, and none is sent.
+// Sent with PCM off too: the neighbours admit a separator this robot
+// publishes only once its chain shows the vertex the separator names.
 void Peer::PublishChain() {
-  if (!outliers_->pcm_enabled()) return;
   const PoseGraph& inner = agent_ ? agent_->problem().inner : state_.problem.inner;
   transport_->PublishOdometryChain(outliers_->OwnChain(inner, state_.incarnation));
 }
 
 // One of this robot's own separators (detections of it, team matches) to
 // the consistency test, in the form its neighbours receive it.
-void Peer::Offer(const PoseConstraint& separator) {
-  auto added = outliers_->AddCandidate(DdsTransport::AsReceived(separator));
+void Peer::Offer(const PoseConstraint& separator, SeparatorOrigin origin) {
+  state_.provenance.try_emplace(Identity(separator), SeparatorProvenance{config_.robot_id, origin});
+  auto added = outliers_->AddCandidate(DdsTransport::AsReceived(separator), config_.robot_id);
   if (!added.ok()) {
     spdlog::warn("own separator {}->{} refused: {}", KeyToString(separator.from), KeyToString(separator.to),
                  added.status().message());
@@ -416,7 +415,7 @@ void Peer::TakeSightings() {
     }
     if (!known.insert(Identity(*c)).second) continue;
     transport_->PublishSeparator({*c, config_.robot_id, SeparatorOrigin::kDetection, 1.0f});
-    Offer(*c);
+    Offer(*c, SeparatorOrigin::kDetection);
   }
 }
 
@@ -483,7 +482,7 @@ void Peer::StepTeamMatching() {
       }
       for (const PoseConstraint& c : matched_) {
         transport_->PublishSeparator({c, config_.robot_id, SeparatorOrigin::kMatching, 1.0f});
-        Offer(c);
+        Offer(c, SeparatorOrigin::kMatching);
       }
       spdlog::info("team matching: {} separators ({} more refused by the gate against the team estimate)",
                    matched_.size(), front_end_->stats().team_matches_gated);
@@ -615,7 +614,7 @@ Status Peer::WriteOutputs(bool estimate) {
   r.live_robots = transport_->LiveRobots();
   r.poses = agent_->problem().inner.num_poses();
   r.separators = static_cast<int>(agent_->problem().separators.size());
-  r.received_separators = state_.received_separators;
+  r.received_separators = NumReceivedSeparators(state_);
   r.summary = agent_->summary();
   r.held_poses = agent_->HeldPoses();
   r.topics = transport_->stats();

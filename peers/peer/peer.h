@@ -94,7 +94,7 @@ class Peer {
   void RefuseSeparator(const SeparatorSample& s, const std::string& reason, const std::string& why);
   void TakeChains();
   void PublishChain();
-  void Offer(const PoseConstraint& separator);
+  void Offer(const PoseConstraint& separator, SeparatorOrigin origin);
   void ApplyOutlierDecision();
   void PublishSightings();
   std::map<Key, double> OwnStamps(const std::map<Key, Pose3>& poses) const;

@@ -17,7 +17,9 @@ namespace {
 
 using nlohmann::json;
 
-constexpr int kFormatVersion = 1;
+// 2: every separator names its publisher and origin. 1: a count of
+// received separators, the tail of the list.
+constexpr int kFormatVersion = 2;
 
 // An integer of type T held in `j`, or invalid_argument naming `what`: nlohmann's get<T>()
 // converts a float with a static_cast (undefined beyond T's range) and wraps negative
@@ -121,14 +123,68 @@ StatusOr<RobotSubgraph> SubgraphFromJson(const json& j) {
   return sub;
 }
 
+// Format 1: the last `received_separators` of the list came over DDS (from
+// the robot at their other end), the rest are the robot's own.
+Status LegacyProvenance(const json& j, PeerState* state) {
+  const auto& separators = state->problem.separators;
+  const int received = Integer<int>(j.at("received_separators"), "received_separators");
+  if (received < 0 || std::size_t(received) > separators.size()) {
+    return InvalidArgument(fmt::format("received_separators {} is not in [0, {}] (the separators it holds)", received,
+                                       separators.size()));
+  }
+  for (std::size_t i = separators.size() - std::size_t(received); i < separators.size(); ++i) {
+    const PoseConstraint& c = separators[i];
+    const Key far = state->problem.inner.HasPose(c.from) ? c.to : c.from;
+    state->provenance[{c.from, c.to}] = {*KeyRobot(far), SeparatorOrigin::kGiven};
+  }
+  return Status::Ok();
+}
+
+// Format 2: each separator's publisher (one of its two robots) and origin.
+Status ProvenanceFromJson(const json& separators, PeerState* state) {
+  const auto& held = state->problem.separators;
+  for (std::size_t i = 0; i < held.size(); ++i) {
+    const PoseConstraint& c = held[i];
+    const RobotId publisher = RobotIdFrom(separators[i].at("publisher"), "separator publisher");
+    const int origin = Integer<int>(separators[i].at("origin"), "separator origin");
+    if (publisher != KeyRobot(c.from) && publisher != KeyRobot(c.to)) {
+      return InvalidArgument(fmt::format("separator {}->{}: publisher {} is neither of its robots", KeyToString(c.from),
+                                         KeyToString(c.to), publisher));
+    }
+    if (origin < 1 || origin > 3) {
+      return InvalidArgument(fmt::format("separator {}->{}: origin {} is not 1, 2 or 3", KeyToString(c.from),
+                                         KeyToString(c.to), origin));
+    }
+    state->provenance[{c.from, c.to}] = {publisher, static_cast<SeparatorOrigin>(origin)};
+  }
+  return Status::Ok();
+}
+
 }  // namespace
+
+SeparatorProvenance ProvenanceOf(const PeerState& state, const PoseConstraint& separator) {
+  const auto it = state.provenance.find({separator.from, separator.to});
+  return it != state.provenance.end() ? it->second : SeparatorProvenance{state.problem.robot, SeparatorOrigin::kGiven};
+}
+
+int NumReceivedSeparators(const PeerState& state) {
+  int received = 0;
+  for (const auto& [pair, p] : state.provenance) received += p.publisher != state.problem.robot;
+  return received;
+}
 
 Status SavePeerState(const std::string& path, const PeerState& state) {
   const RobotSubgraph& sub = state.problem;
   json poses = json::array(), inner = json::array(), separators = json::array();
   for (const auto& [key, pose] : sub.inner.poses()) poses.push_back({key, PoseToJson(pose)});
   for (const auto& c : sub.inner.constraints()) inner.push_back(ConstraintToJson(c));
-  for (const auto& c : sub.separators) separators.push_back(ConstraintToJson(c));
+  for (const auto& c : sub.separators) {
+    json j = ConstraintToJson(c);
+    const SeparatorProvenance p = ProvenanceOf(state, c);
+    j["publisher"] = p.publisher;
+    j["origin"] = static_cast<int>(p.origin);
+    separators.push_back(std::move(j));
+  }
   json priors = json::array();
   for (const AttitudePrior& a : sub.inner.attitude_priors()) {
     priors.push_back({a.pose, {a.up_in_pose.x(), a.up_in_pose.y(), a.up_in_pose.z()}, a.information});
@@ -136,7 +192,6 @@ Status SavePeerState(const std::string& path, const PeerState& state) {
   const json j = {{"version", kFormatVersion},
                   {"incarnation", state.incarnation},
                   {"source", state.source},
-                  {"received_separators", state.received_separators},
                   {"played_until_s", state.played_until_s},
                   {"robot", sub.robot},
                   {"team", std::vector<RobotId>(state.team.begin(), state.team.end())},
@@ -155,24 +210,21 @@ StatusOr<PeerState> LoadPeerState(const std::string& path) {
   try {
     const json j = json::parse(*text);
     const int version = Integer<int>(j.at("version"), "version");
-    if (version != kFormatVersion) {
+    if (version != kFormatVersion && version != 1) {
       return InvalidArgument(fmt::format("{}: state format version {} (expected {})", path, version, kFormatVersion));
     }
     PeerState state;
     state.incarnation = Integer<std::uint32_t>(j.at("incarnation"), "incarnation");
     if (j.contains("source") && !j.at("source").is_string()) return InvalidArgument(path + ": source is not a string");
     state.source = j.value("source", std::string());
-    state.received_separators = Integer<int>(j.at("received_separators"), "received_separators");
     state.played_until_s = j.value("played_until_s", -1.0);
     if (!std::isfinite(state.played_until_s)) return InvalidArgument(path + ": played_until_s is not finite");
     for (const auto& r : j.at("team")) state.team.insert(RobotIdFrom(r, "team robot"));
     auto sub = SubgraphFromJson(j);
     if (!sub.ok()) return InvalidArgument(path + ": " + sub.status().message());
     state.problem = std::move(*sub);
-    if (state.received_separators < 0 || std::size_t(state.received_separators) > state.problem.separators.size()) {
-      return InvalidArgument(fmt::format("{}: received_separators {} is not in [0, {}] (the separators it holds)",
-                                         path, state.received_separators, state.problem.separators.size()));
-    }
+    Status provenance = version == 1 ? LegacyProvenance(j, &state) : ProvenanceFromJson(j.at("separators"), &state);
+    if (!provenance.ok()) return InvalidArgument(path + ": " + provenance.message());
     return state;
   } catch (const std::exception& e) {
     return InvalidArgument(fmt::format("{}: malformed state: {}", path, e.what()));

@@ -353,5 +353,66 @@ TEST(PeerFaults, ASeparatorToAVertexThePeerLacksIsCountedByReason) {
   EXPECT_NE(log->find("unknown_own_vertex"), std::string::npos) << *log;
 }
 
+// A restarted peer republishes the separators it published itself, under
+// their origin, and none it received: its state says who published each
+// (a count of received ones, taken as the tail of the list, did not once
+// online detections and team matches were appended after them).
+TEST(PeerFaults, ARestartedPeerRepublishesItsOwnSeparatorsAndNoneItReceived) {
+  const TeamData data = SplitBlocks("republish_data", 3);
+  PeerTeam team("republish", 229, data);
+  ASSERT_TRUE(team.Start(0));
+  ASSERT_TRUE(WaitFor([&] {
+    const auto j = team.Status(0);
+    return !j.is_null() && j.value("separators", 0) >= 2;
+  }, 30.0)) << team.Status(0).dump();
+  ASSERT_EQ(team.Stop(0), 0);
+  const std::string path = team.OutDir(0) + "/state.json";
+  auto state = LoadPeerState(path);
+  ASSERT_TRUE(state.ok()) << state.status().ToString();
+  const auto& held = state->problem.separators;
+  ASSERT_GE(held.size(), 2u);
+  const PoseConstraint &received = held.front(), &detection = held.back();
+  const RobotId far = KeyRobot(received.from) == 0 ? *KeyRobot(received.to) : *KeyRobot(received.from);
+  state->provenance[{received.from, received.to}] = {far, SeparatorOrigin::kMatching};
+  state->provenance[{detection.from, detection.to}] = {0, SeparatorOrigin::kDetection};
+  ASSERT_TRUE(SavePeerState(path, *state).ok());
+
+  DdsOptions options;
+  options.domain_id = 229;
+  options.loopback_only = true;
+  testing::RawParticipant listener(1, options);
+  auto* reader = listener.Reader<idl::SeparatorConstraintPubSubType>(SeparatorsQos());
+  ASSERT_NE(reader, nullptr);
+  ASSERT_TRUE(team.Start(0));
+  std::map<std::pair<Key, Key>, int> published;  // -> origin
+  // Until every own one is in, and a second longer for one that should not be.
+  auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  bool all_in = false;
+  while (std::chrono::steady_clock::now() < end) {
+    if (!all_in && published.size() + 1 >= held.size()) {
+      all_in = true;
+      end = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+    }
+    idl::SeparatorConstraint sample;
+    eprosima::fastdds::dds::SampleInfo info;
+    while (reader->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data || sample.publisher() != 0) continue;
+      published[{MakeKey(sample.from_robot(), sample.from_index()), MakeKey(sample.to_robot(), sample.to_index())}] =
+          sample.origin();
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_EQ(published.size(), held.size() - 1) << "every own separator, once each";
+  EXPECT_EQ(published.count({received.from, received.to}), 0u) << "one received from robot " << far;
+  ASSERT_EQ(published.count({detection.from, detection.to}), 1u);
+  EXPECT_EQ(published.at({detection.from, detection.to}), static_cast<int>(SeparatorOrigin::kDetection));
+  EXPECT_EQ(published.at({held[1].from, held[1].to}), static_cast<int>(SeparatorOrigin::kGiven));
+  EXPECT_TRUE(WaitFor([&] {
+    const auto j = team.Status(0);
+    return !j.is_null() && j.value("recovered", false) && j.value("received_separators", -1) == 1;
+  }, 20.0)) << team.Status(0).dump();
+  EXPECT_EQ(team.Stop(0), 0);
+}
+
 }  // namespace
 }  // namespace cmap::peers
