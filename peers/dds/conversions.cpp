@@ -507,6 +507,14 @@ idl::MapTrajectory ToIdl(const MapTrajectory& t) {
     out.keys().push_back(key);
     Append(pose, &out.poses());
   }
+  for (const auto& [key, pose] : t.T_team_keyframe) {  // one per key, or none
+    const auto it = t.stamp_s.find(key);
+    if (it == t.stamp_s.end()) {
+      out.stamps_s().clear();
+      break;
+    }
+    out.stamps_s().push_back(it->second);
+  }
   return out;
 }
 
@@ -523,6 +531,11 @@ StatusOr<MapTrajectory> FromIdl(const idl::MapTrajectory& t, const ValidationCon
     return InvalidArgument(fmt::format("too_many_keys: {} keys, at most {}", t.keys().size(),
                                        context.max_trajectory_keys));
   }
+  if (!t.stamps_s().empty() && t.stamps_s().size() != t.keys().size()) {
+    return InvalidArgument(fmt::format("truncated: {} stamps for {} keys (none, or one per key)",
+                                       t.stamps_s().size(), t.keys().size()));
+  }
+  if (!AllFinite(t.stamps_s())) return InvalidArgument("non_finite_stamp: a keyframe's stamp");
   MapTrajectory out;
   out.robot = t.robot();
   out.incarnation = t.incarnation();
@@ -541,6 +554,7 @@ StatusOr<MapTrajectory> FromIdl(const idl::MapTrajectory& t, const ValidationCon
     if (!out.T_team_keyframe.emplace(key, pose.Normalized()).second) {
       return InvalidArgument(fmt::format("duplicate_key: key {} appears twice", KeyToString(key)));
     }
+    if (!t.stamps_s().empty()) out.stamp_s.emplace(key, t.stamps_s()[i]);
   }
   return out;
 }

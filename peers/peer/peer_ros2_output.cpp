@@ -149,13 +149,17 @@ void PeerRos2Output::AddTeamTrajectory(const MapTrajectory& trajectory) {
 }
 
 // The other robots in the team's frame; one in a frame of its own would be
-// drawn anywhere.
+// drawn anywhere. Poses carry their recording stamps; a g2o team's, which
+// have none, their key index.
 Status PeerRos2Output::PublishTeamPaths() {
   for (const auto& [robot, t] : team_) {
     if (t.num_separators == 0 || t.T_team_keyframe.empty()) continue;
     ros2::StampedPath path;
     path.frame_id = ros2::kMapFrame;
-    for (const auto& [key, pose] : t.T_team_keyframe) path.poses.push_back({double(KeyIndex(key)), pose});
+    for (const auto& [key, pose] : t.T_team_keyframe) {
+      const auto stamp = t.stamp_s.find(key);
+      path.poses.push_back({stamp != t.stamp_s.end() ? stamp->second : double(KeyIndex(key)), pose});
+    }
     path.stamp_s = path.poses.back().stamp_s;
     const auto name = names_.find(robot);
     CMAP_RETURN_IF_ERROR(

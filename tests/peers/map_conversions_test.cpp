@@ -56,6 +56,7 @@ MapTrajectory RandomTrajectory(std::mt19937& rng, RobotId robot, int keys) {
     Eigen::Quaterniond q(n(rng), n(rng), n(rng), n(rng));
     q.normalize();
     t.T_team_keyframe[MakeKey(robot, i)] = Pose3(q, Eigen::Vector3d(n(rng), n(rng), n(rng)) * 30.0);
+    t.stamp_s[MakeKey(robot, i)] = 1.7e9 + 0.5 * i;
   }
   return t;
 }
@@ -92,6 +93,13 @@ TEST(MapConversions, TrajectoriesRoundTrip) {
     EXPECT_LT((got.translation - pose.translation).norm(), 1e-12);
     EXPECT_LT(got.rotation.angularDistance(pose.rotation), 1e-9);
   }
+  EXPECT_EQ(out->stamp_s, t.stamp_s);
+  MapTrajectory unstamped = t;
+  unstamped.stamp_s.erase(unstamped.stamp_s.begin());  // one key without: none sent
+  EXPECT_TRUE(ToIdl(unstamped).stamps_s().empty());
+  auto without = FromIdl(ToIdl(unstamped), Context());
+  ASSERT_TRUE(without.ok()) << without.status().ToString();
+  EXPECT_TRUE(without->stamp_s.empty());
 }
 
 // Every malformed chunk: refused, and its reason is the first word of the
@@ -141,6 +149,8 @@ TEST(MapConversions, EachMalformedTrajectoryIsRefusedWithItsNamedReason) {
       {"unknown_robot", [](idl::MapTrajectory& t) { t.robot(9); }},
       {"invalid_header", [](idl::MapTrajectory& t) { t.incarnation(0); }},
       {"truncated", [](idl::MapTrajectory& t) { t.poses().pop_back(); }},
+      {"truncated", [](idl::MapTrajectory& t) { t.stamps_s().pop_back(); }},
+      {"non_finite_stamp", [](idl::MapTrajectory& t) { t.stamps_s()[1] = std::nan(""); }},
       {"too_many_keys", [](idl::MapTrajectory& t) {
          t.keys().resize(101, MakeKey(1, 0));
          t.poses().resize(7 * 101, 0.0);
@@ -151,6 +161,7 @@ TEST(MapConversions, EachMalformedTrajectoryIsRefusedWithItsNamedReason) {
       {"duplicate_key", [](idl::MapTrajectory& t) {
          t.keys().push_back(t.keys()[0]);
          t.poses().insert(t.poses().end(), t.poses().begin(), t.poses().begin() + 7);
+         t.stamps_s().push_back(t.stamps_s()[0]);
        }},
   };
   RejectionLog log;
@@ -163,7 +174,7 @@ TEST(MapConversions, EachMalformedTrajectoryIsRefusedWithItsNamedReason) {
     log.Reject("cmap/map_trajectories", "robot 1", out.status());
   }
   EXPECT_EQ(log.by_reason().at("cmap/map_trajectories/invalid_pose"), 2u);
-  EXPECT_EQ(log.by_reason().at("cmap/map_trajectories/truncated"), 1u);
+  EXPECT_EQ(log.by_reason().at("cmap/map_trajectories/truncated"), 2u);
   EXPECT_EQ(log.total(), cases.size());
 }
 

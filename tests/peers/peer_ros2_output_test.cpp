@@ -226,7 +226,8 @@ TEST(PeerRos2Output, TheTeamMapReachesARos2SubscriberAsTwoClouds) {
 }
 
 // The team's trajectories: the newest of each other robot in the team's frame, under this
-// peer's namespace; one in a frame of its own (no separator) is not drawn.
+// peer's namespace, at the recording's stamps (a g2o team's at their key index); one in a
+// frame of its own (no separator) is not drawn.
 TEST(PeerRos2Output, OtherRobotsTrajectoriesInTheTeamFrameAreShownUnderItsNamespace) {
   ros2_test::Collector<nav_msgs::msg::Path> two, three;
   ros2_test::Ros2Subscriber ros(222);
@@ -244,7 +245,9 @@ TEST(PeerRos2Output, OtherRobotsTrajectoriesInTheTeamFrameAreShownUnderItsNamesp
     for (std::uint64_t i = 0; i < 3; ++i) t.T_team_keyframe[MakeKey(robot, i)] = Yawed(0.0, {x + double(i), 0.0, 0.0});
     return t;
   };
-  (*out)->AddTeamTrajectory(trajectory(2, 2, 10.0, 1));
+  MapTrajectory recorded = trajectory(2, 2, 10.0, 1);
+  for (std::uint64_t i = 0; i < 3; ++i) recorded.stamp_s[MakeKey(2, i)] = 1000.25 + 10.0 * double(i);
+  (*out)->AddTeamTrajectory(recorded);
   (*out)->AddTeamTrajectory(trajectory(2, 1, 20.0, 1));  // older: ignored
   (*out)->AddTeamTrajectory(trajectory(3, 1, 30.0, 0));  // its own frame
   (*out)->AddTeamTrajectory(trajectory(1, 9, 40.0, 1));  // this robot's own: not a team path
@@ -259,8 +262,15 @@ TEST(PeerRos2Output, OtherRobotsTrajectoriesInTheTeamFrameAreShownUnderItsNamesp
   ASSERT_EQ(path.poses().size(), 3u);
   for (int i = 0; i < 3; ++i) {
     EXPECT_DOUBLE_EQ(path.poses()[i].pose().position().x(), 10.0 + i);
-    EXPECT_EQ(path.poses()[i].header().stamp().sec(), i) << "stamped by key index";
+    EXPECT_EQ(path.poses()[i].header().stamp().sec(), 1000 + 10 * i) << "the recording's stamp";
+    EXPECT_EQ(path.poses()[i].header().stamp().nanosec(), 250000000u);
   }
+  (*out)->AddTeamTrajectory(trajectory(2, 3, 10.0, 1));  // a g2o team's: no stamps
+  ASSERT_TRUE(testing::WaitFor([&] {
+    EXPECT_TRUE((*out)->MaybePublish(now += 1.0, none, {}, {}).ok());
+    return !two.samples().empty() && two.samples().back().poses().size() == 3 &&
+           two.samples().back().poses()[2].header().stamp().sec() == 2;
+  }, 10.0)) << "stamped by key index";
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   EXPECT_TRUE(three.samples().empty()) << "robot 3 has no separator: no place in the team's frame";
 }
