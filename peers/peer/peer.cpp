@@ -263,12 +263,13 @@ Status Peer::Start(const std::atomic<bool>& stop) {
                problem.inner.num_poses(), problem.separators.size(), fmt::join(neighbours, ", "));
   // A recovered graph was tested when it was made.
   if (!recovered_) problem.inner = outliers_->FilterLoopClosures(problem.inner);
-  // A recovered neighbour's separator passed the checks when it was first taken.
-  for (const PoseConstraint& c : problem.separators) (void)outliers_->AddCandidate(DdsTransport::AsReceived(c), problem.robot);
+  for (const PoseConstraint& c : problem.separators) (void)outliers_->AddCandidate(DdsTransport::AsReceived(c));
   problem.separators.clear();
   PublishChain();
   while (!stop && Now() < config_.loop.startup_wait_s) {
     TakeChains();
+    TakeSummaries();  // what arrives meanwhile is taken (and capped) as it will be later
+    StepMap();
     const auto live = transport_->LiveRobots();
     if (std::includes(live.begin(), live.end(), neighbours.begin(), neighbours.end()) &&
         outliers_->num_waiting() == 0) {
@@ -321,7 +322,7 @@ void Peer::TakeSeparators() {
       }
       continue;
     }
-    auto added = outliers_->AddCandidate(c, s.publisher);  // as received: the wire form already
+    auto added = outliers_->AddCandidate(c);  // as received: the wire form already
     if (!added.ok()) {
       RefuseSeparator(s, "refused", added.status().message());
       continue;
@@ -344,8 +345,8 @@ void Peer::TakeChains() {
   for (const OdometryChainSample& chain : transport_->TakeOdometryChains()) outliers_->TakeChain(chain);
 }
 
-// Sent with PCM off too: the neighbours admit a separator this robot
-// publishes only once its chain shows the vertex the separator names.
+// Sent with PCM off too: a neighbour admits a separator to this robot only
+// once its chain lists the vertex the separator names.
 void Peer::PublishChain() {
   const PoseGraph& inner = agent_ ? agent_->problem().inner : state_.problem.inner;
   transport_->PublishOdometryChain(outliers_->OwnChain(inner, state_.incarnation));
@@ -355,7 +356,7 @@ void Peer::PublishChain() {
 // the consistency test, in the form its neighbours receive it.
 void Peer::Offer(const PoseConstraint& separator, SeparatorOrigin origin) {
   state_.provenance.try_emplace(Identity(separator), SeparatorProvenance{config_.robot_id, origin});
-  auto added = outliers_->AddCandidate(DdsTransport::AsReceived(separator), config_.robot_id);
+  auto added = outliers_->AddCandidate(DdsTransport::AsReceived(separator));
   if (!added.ok()) {
     spdlog::warn("own separator {}->{} refused: {}", KeyToString(separator.from), KeyToString(separator.to),
                  added.status().message());
@@ -428,9 +429,11 @@ std::map<Key, double> Peer::OwnStamps(const std::map<Key, Pose3>& poses) const {
   return out;
 }
 
-void Peer::StepTeamMatching() {
+// Neighbours' summaries into the front end's store (drained without one, so
+// they are counted and freed, not held by DDS).
+void Peer::TakeSummaries() {
   if (!front_end_) {
-    transport_->TakeLandmarks();  // of no use here: drained, so they are counted, not held
+    transport_->TakeLandmarks();
     return;
   }
   const double now = Now();
@@ -443,6 +446,12 @@ void Peer::StepTeamMatching() {
     summary_senders_.insert(static_cast<RobotId>(summary.robot_id));
     last_summary_s_ = now;
   }
+}
+
+void Peer::StepTeamMatching() {
+  TakeSummaries();
+  if (!front_end_) return;
+  const double now = Now();
   switch (team_matching_) {
     case TeamMatching::kOff:
     case TeamMatching::kDone:

@@ -108,6 +108,7 @@ class Peer {
   void StepLive();
   bool ProcessFrontEnd(double until_s);
   void ExtendAgent(const std::string& what);
+  void TakeSummaries();
   void StepTeamMatching();
   void StepMap();
   void PublishTrajectory();

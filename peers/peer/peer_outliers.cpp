@@ -110,11 +110,9 @@ void PeerOutliers::TakeChain(const OdometryChainSample& sample) {
   newest_.insert_or_assign(robot, sample);
 }
 
-StatusOr<bool> PeerOutliers::AddCandidate(const PoseConstraint& separator, RobotId publisher) {
+StatusOr<bool> PeerOutliers::AddCandidate(const PoseConstraint& separator) {
   auto added = filter_.AddCandidate(separator);
-  if (added.ok() && *added && !options_.pcm_enabled) {
-    (publisher == self_ ? passed_ : unconfirmed_).push_back(separator);
-  }
+  if (added.ok() && *added && !options_.pcm_enabled) unconfirmed_.push_back(separator);
   return added;
 }
 
@@ -130,8 +128,6 @@ bool PeerOutliers::InNeighbourChain(Key key) const {
 outliers::SeparatorFilter::Decision PeerOutliers::Update() {
   if (options_.pcm_enabled) return filter_.Update();
   outliers::SeparatorFilter::Decision decision;
-  decision.admit = std::move(passed_);
-  passed_.clear();
   std::vector<PoseConstraint> still;
   for (PoseConstraint& c : unconfirmed_) {
     const Key far = KeyRobot(c.from) == self_ ? c.to : c.from;

@@ -11,10 +11,10 @@
 //    pair's other robot computes identically from the same chains and
 //    separators (no third party). A candidate waits until the other robot's
 //    odometry chain has arrived.
-//  - With PCM off, a candidate is admitted as it comes, except one that a
-//    neighbour published naming a vertex of its own: that one waits until
-//    the neighbour's chain holds the vertex. A separator to a vertex its
-//    publisher never had (a robot gone wrong) would otherwise enter the
+//  - With PCM off, a candidate is admitted once the other robot's chain
+//    lists the vertex it names there. A separator to a vertex that robot
+//    does not have (one a robot gone wrong publishes, or one a g2o file
+//    lists that the other robot's file lacks) would otherwise enter the
 //    graph and stall the consensus, which waits for that vertex's
 //    estimates; with PCM on, the filter rejects it (unknown_vertex).
 //
@@ -95,16 +95,15 @@ class PeerOutliers {
   // own, are ignored; a chain the filter refuses is logged and counted.
   void TakeChain(const OdometryChainSample& sample);
 
-  // A separator touching this robot, published by `publisher` (this
-  // robot for its own). False when it is one already held.
-  StatusOr<bool> AddCandidate(const PoseConstraint& separator, RobotId publisher);
+  // A separator touching this robot. False when it is one already held.
+  StatusOr<bool> AddCandidate(const PoseConstraint& separator);
 
   // What the agent must add and take out now.
   outliers::SeparatorFilter::Decision Update();
 
   bool pcm_enabled() const { return options_.pcm_enabled; }
   // Candidates waiting for a neighbour's chain (with PCM off, those naming a
-  // vertex their publisher's chain lacks so far).
+  // vertex the other robot's chain lacks so far).
   int num_waiting() const {
     return options_.pcm_enabled ? filter_.num_waiting() : static_cast<int>(unconfirmed_.size());
   }
@@ -120,8 +119,7 @@ class PeerOutliers {
   PeerOutlierOptions options_;
   outliers::SeparatorFilter filter_;
   std::map<RobotId, OdometryChainSample> newest_;  // the neighbours' chains held
-  std::vector<PoseConstraint> passed_;             // PCM off: admitted at the next Update
-  std::vector<PoseConstraint> unconfirmed_;        // PCM off: their publisher's vertex not seen yet
+  std::vector<PoseConstraint> unconfirmed_;        // PCM off: the other robot's vertex not seen yet
   std::uint32_t publication_ = 0;
   // PCM over `inner`'s loop closures, the report updated (a rejected one
   // that `held`, if given, holds counts as rejected after admission); none

@@ -85,7 +85,14 @@ TEST_F(NetnsFaults, NothingGetsThroughWhenEveryPacketIsDropped) {
   auto result = RunSwarm(scenario, options);
   ASSERT_TRUE(result.ok()) << result.status().ToString();
   EXPECT_FALSE(result->converged);
-  EXPECT_GT(result->relative_gap, 1.0) << "the peers found each other through the blackout";
+  for (const RobotReport& r : result->robots) {
+    // A separator is used once the other robot's odometry chain lists its
+    // vertex there: none arrives, so none is.
+    EXPECT_EQ(r.separators, 0) << r.name << ": the peers found each other through the blackout";
+    const auto chains = r.topics.find("cmap/odometry_chains");
+    ASSERT_NE(chains, r.topics.end()) << r.name;
+    EXPECT_EQ(chains->second.samples_received, 0u) << r.name;
+  }
 }
 
 // Many radio meshes drop multicast: the peers find each other by unicast

@@ -360,11 +360,8 @@ TEST(PeerFaults, ASeparatorToAVertexThePeerLacksIsCountedByReason) {
 TEST(PeerFaults, ARestartedPeerRepublishesItsOwnSeparatorsAndNoneItReceived) {
   const TeamData data = SplitBlocks("republish_data", 3);
   PeerTeam team("republish", 229, data);
-  ASSERT_TRUE(team.Start(0));
-  ASSERT_TRUE(WaitFor([&] {
-    const auto j = team.Status(0);
-    return !j.is_null() && j.value("separators", 0) >= 2;
-  }, 30.0)) << team.Status(0).dump();
+  team.StartAll();
+  ASSERT_TRUE(WaitFor([&] { return team.Converged({0, 1, 2}); }, 30.0)) << team.Status(0).dump();
   ASSERT_EQ(team.Stop(0), 0);
   const std::string path = team.OutDir(0) + "/state.json";
   auto state = LoadPeerState(path);
@@ -407,11 +404,12 @@ TEST(PeerFaults, ARestartedPeerRepublishesItsOwnSeparatorsAndNoneItReceived) {
   ASSERT_EQ(published.count({detection.from, detection.to}), 1u);
   EXPECT_EQ(published.at({detection.from, detection.to}), static_cast<int>(SeparatorOrigin::kDetection));
   EXPECT_EQ(published.at({held[1].from, held[1].to}), static_cast<int>(SeparatorOrigin::kGiven));
-  EXPECT_TRUE(WaitFor([&] {
-    const auto j = team.Status(0);
-    return !j.is_null() && j.value("recovered", false) && j.value("received_separators", -1) == 1;
-  }, 20.0)) << team.Status(0).dump();
-  EXPECT_EQ(team.Stop(0), 0);
+  EXPECT_TRUE(WaitFor([&] { return team.Converged({0, 1, 2}); }, 30.0)) << team.Status(0).dump();
+  for (RobotId r : {0, 1, 2}) EXPECT_EQ(team.Stop(r), 0) << "robot " << r;
+  auto again = LoadPeerState(path);  // the second life kept what it was told
+  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  EXPECT_EQ(ProvenanceOf(*again, received).publisher, far);
+  EXPECT_EQ(ProvenanceOf(*again, detection).origin, SeparatorOrigin::kDetection);
 }
 
 }  // namespace

@@ -117,10 +117,9 @@ TEST(PeerOutliers, OnlineLoopClosuresPassTheConsistencyTestAsTheFirstOnesDo) {
   EXPECT_EQ(open->FilterNewLoopClosures(inner, held, added).size(), added.size());
 }
 
-// With PCM off, a separator a neighbour publishes is admitted once that
-// neighbour's chain lists the vertex it names, never before; this robot's
-// own separators are admitted as they come.
-TEST(PeerOutliers, WithoutPcmANeighboursSeparatorWaitsForItsVertexInTheNeighboursChain) {
+// With PCM off, a separator is admitted once the other robot's chain lists
+// the vertex it names there, never before, whoever published it.
+TEST(PeerOutliers, WithoutPcmASeparatorWaitsForItsVertexInTheOtherRobotsChain) {
   PeerOutlierOptions off;
   off.pcm_enabled = false;
   auto filter = PeerOutliers::Create(0, off);
@@ -133,18 +132,15 @@ TEST(PeerOutliers, WithoutPcmANeighboursSeparatorWaitsForItsVertexInTheNeighbour
     c.kind = ConstraintKind::kSeparator;
     return c;
   };
-  ASSERT_TRUE(filter->AddCandidate(separator(1, 5), /*publisher=*/2).ok());
-  ASSERT_TRUE(filter->AddCandidate(separator(2, 100000), /*publisher=*/2).ok());
-  ASSERT_TRUE(filter->AddCandidate(separator(3, 6), /*publisher=*/0).ok());
-  auto decision = filter->Update();
-  ASSERT_EQ(decision.admit.size(), 1u) << "only the own one, before any chain of robot 2";
-  EXPECT_EQ(decision.admit[0].to, MakeKey(0, 3));
+  ASSERT_TRUE(filter->AddCandidate(separator(1, 5)).ok());
+  ASSERT_TRUE(filter->AddCandidate(separator(2, 100000)).ok());
+  EXPECT_TRUE(filter->Update().admit.empty()) << "no chain of robot 2 yet";
   EXPECT_EQ(filter->num_waiting(), 2);
   OdometryChainSample chain;
   chain.chain.robot = 2;
   for (int i = 0; i < 10; ++i) chain.chain.keys.push_back(MakeKey(2, i));
   filter->TakeChain(chain);
-  decision = filter->Update();
+  const auto decision = filter->Update();
   ASSERT_EQ(decision.admit.size(), 1u) << "vertex 2:5 is in the chain, 2:100000 is not";
   EXPECT_EQ(decision.admit[0].from, MakeKey(2, 5));
   EXPECT_EQ(filter->num_waiting(), 1);
