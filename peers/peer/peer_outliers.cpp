@@ -125,6 +125,15 @@ bool PeerOutliers::InNeighbourChain(Key key) const {
   return std::binary_search(keys.begin(), keys.end(), key);
 }
 
+// Counted on the chains held now, not at the last Update: the start-up wait
+// asks before the first Update.
+int PeerOutliers::num_waiting() const {
+  if (options_.pcm_enabled) return filter_.num_waiting();
+  return static_cast<int>(std::count_if(unconfirmed_.begin(), unconfirmed_.end(), [this](const PoseConstraint& c) {
+    return !InNeighbourChain(KeyRobot(c.from) == self_ ? c.to : c.from);
+  }));
+}
+
 outliers::SeparatorFilter::Decision PeerOutliers::Update() {
   if (options_.pcm_enabled) return filter_.Update();
   outliers::SeparatorFilter::Decision decision;

@@ -104,9 +104,7 @@ class PeerOutliers {
   bool pcm_enabled() const { return options_.pcm_enabled; }
   // Candidates waiting for a neighbour's chain (with PCM off, those naming a
   // vertex the other robot's chain lacks so far).
-  int num_waiting() const {
-    return options_.pcm_enabled ? filter_.num_waiting() : static_cast<int>(unconfirmed_.size());
-  }
+  int num_waiting() const;
   std::vector<outliers::PairState> pairs() const { return filter_.Pairs(); }
   const LoopClosureReport& loop_closures() const { return loop_closures_; }
   int chains_refused() const { return chains_refused_; }

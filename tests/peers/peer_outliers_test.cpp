@@ -140,6 +140,7 @@ TEST(PeerOutliers, WithoutPcmASeparatorWaitsForItsVertexInTheOtherRobotsChain) {
   chain.chain.robot = 2;
   for (int i = 0; i < 10; ++i) chain.chain.keys.push_back(MakeKey(2, i));
   filter->TakeChain(chain);
+  EXPECT_EQ(filter->num_waiting(), 1) << "before Update: the start-up wait asks then";
   const auto decision = filter->Update();
   ASSERT_EQ(decision.admit.size(), 1u) << "vertex 2:5 is in the chain, 2:100000 is not";
   EXPECT_EQ(decision.admit[0].from, MakeKey(2, 5));
