@@ -43,7 +43,7 @@ cmap_test(peers_map_command_test map_command_test.cpp DEPS cmap_swarm cmap_simul
 # `cmap map`'s team map end to end: placed three ways, scored and written.
 cmap_test(peers_map_command_team_map_test map_command_team_map_test.cpp DEPS cmap_simulation nlohmann_json::nlohmann_json)
 add_dependencies(peers_map_command_team_map_test cmap)
-add_dependencies(peers_map_command_test cmap)
+add_dependencies(peers_map_command_test cmap cmap-peer)
 
 # A flooding robot against three cmap-peer processes (serial: peak memory and timing).
 cmap_test(peers_flood_test flood_test.cpp DEPS cmap_swarm cmap_dds cmap_dds_idl SERIAL LABELS faults)

@@ -3,6 +3,8 @@
 // scale the suite can afford. It runs build/bin/cmap as a user does and
 // reads its JSON, so it checks the path the claim is measured on: front
 // ends, two consensus rounds with team matching between them, evaluation.
+// And a recording without ground truth, through `cmap map` and through
+// `cmap swarm` over DDS: it maps and optimises, and nothing is scored.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -38,19 +40,10 @@ fs::path SimulateLunarTeam(const fs::path& dir, double duration_s, bool groundtr
   return dir;
 }
 
-// `cmap map ... --json`'s one JSON line, or null (after a failure naming the log).
-nlohmann::json RunCmapMap(const fs::path& data, const fs::path& log, const fs::path& out = {}) {
+// `cmap <argv>`'s one JSON line, or null (after a failure naming the log).
+nlohmann::json RunCmapJson(std::vector<std::string> argv, const fs::path& log) {
   fs::remove(log);
-  std::vector<std::string> argv = {(testing::BinaryDir() / "bin" / "cmap").string(),
-                                   "map",
-                                   "--data",
-                                   data.string(),
-                                   "--peer-configs",
-                                   (cmap::testing::SourceDir() / "configs/peers").string(),
-                                   "--threads",
-                                   "1",
-                                   "--json"};
-  if (!out.empty()) argv.insert(argv.end(), {"--out", out.string()});
+  argv.insert(argv.begin(), (testing::BinaryDir() / "bin" / "cmap").string());
   auto child = ChildProcess::Spawn(argv, log.string());
   EXPECT_TRUE(child.ok()) << child.status().ToString();
   if (!child.ok()) return nullptr;
@@ -60,17 +53,34 @@ nlohmann::json RunCmapMap(const fs::path& data, const fs::path& log, const fs::p
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   if (child->Running()) {
-    ADD_FAILURE() << "cmap map still running after 240 s; see " << log;
+    ADD_FAILURE() << "cmap " << argv[1] << " still running after 240 s; see " << log;
     child->Stop(1.0);
     return nullptr;
   }
   EXPECT_EQ(child->ExitStatus(), 0) << "see " << log;
+  // The JSON runs from the first line that opens an object to the end (one
+  // line for cmap map, indented for cmap swarm).
   std::ifstream in(log);
+  std::string text, json;
   for (std::string line; std::getline(in, line);) {
-    if (!line.empty() && line.front() == '{') return nlohmann::json::parse(line, nullptr, false);
+    if (json.empty() && !(!line.empty() && line.front() == '{')) {
+      text += line + "\n";
+      continue;
+    }
+    json += line + "\n";
   }
-  ADD_FAILURE() << "no JSON in " << log;
+  auto j = nlohmann::json::parse(json, nullptr, false);
+  if (!json.empty() && !j.is_discarded()) return j;
+  ADD_FAILURE() << "no JSON in " << log << ":\n" << text.substr(text.size() > 3000 ? text.size() - 3000 : 0);
   return nullptr;
+}
+
+// `cmap map ... --json` with the shipped peer configs, on one thread.
+nlohmann::json RunCmapMap(const fs::path& data, const fs::path& log, const fs::path& out = {}) {
+  std::vector<std::string> argv = {"map", "--data", data.string(), "--peer-configs",
+                                   (cmap::testing::SourceDir() / "configs/peers").string(), "--threads", "1", "--json"};
+  if (!out.empty()) argv.insert(argv.end(), {"--out", out.string()});
+  return RunCmapJson(std::move(argv), log);
 }
 
 // The claim at 48 s instead of 300 s (the first moment REU-2 has met
@@ -125,6 +135,31 @@ TEST(MapCommand, ARecordingWithoutGroundTruthMapsAndItsReportSaysNothingWasScore
   std::ifstream page(out / "report" / "index.html");
   const std::string html((std::istreambuf_iterator<char>(page)), std::istreambuf_iterator<char>());
   EXPECT_NE(html.find("Nothing could be scored: the recording has no ground truth"), std::string::npos);
+}
+
+// The same over DDS: `cmap swarm` on a recording without ground truth runs
+// the team to convergence and writes every robot's estimate; nothing is
+// scored, and nothing pretends to be.
+TEST(SwarmCommand, ARecordingWithoutGroundTruthConvergesOverDdsAndScoresNothing) {
+  const cmap::testing::ScratchDir scratch("cmap_swarm_nogt");
+  const fs::path data = SimulateLunarTeam(scratch.path() / "data", 20.0, /*groundtruth=*/false);
+  const fs::path out = scratch.path() / "run";
+  const nlohmann::json j = RunCmapJson(
+      {"swarm", "--scenario", (cmap::testing::SourceDir() / "configs/scenarios/lunar_team.yaml").string(), "--data",
+       data.string(), "--domain", "230", "--timeout", "120", "--json", "--out", out.string()},
+      scratch.path() / "swarm.log");
+  ASSERT_TRUE(j.is_object());
+  EXPECT_TRUE(j.value("converged", false)) << j.value("message", "");
+  EXPECT_LE(j.value("relative_gap", 1.0), 1e-4);
+  ASSERT_EQ(j["robots"].size(), 3u) << j.dump(2);
+  for (const auto& r : j["robots"]) {
+    const std::string name = r.value("name", "");
+    EXPECT_TRUE(!r.contains("ate_m") || r["ate_m"].is_null()) << name << ": " << r.dump();
+    EXPECT_TRUE(!r.contains("ate_odometry_m") || r["ate_odometry_m"].is_null()) << name;
+    EXPECT_TRUE(fs::exists(out / name / "estimate.tum")) << name;
+  }
+  ASSERT_TRUE(j.contains("map")) << j.dump(2);
+  EXPECT_EQ(j["map"].value("scored", true), false) << j["map"].dump(2);
 }
 
 }  // namespace
