@@ -125,13 +125,16 @@ bool PeerOutliers::InNeighbourChain(Key key) const {
   return std::binary_search(keys.begin(), keys.end(), key);
 }
 
+Key PeerOutliers::FarVertex(const PoseConstraint& separator) const {
+  return KeyRobot(separator.from) == self_ ? separator.to : separator.from;
+}
+
 // Counted on the chains held now, not at the last Update: the start-up wait
 // asks before the first Update.
 int PeerOutliers::num_waiting() const {
   if (options_.pcm_enabled) return filter_.num_waiting();
-  return static_cast<int>(std::count_if(unconfirmed_.begin(), unconfirmed_.end(), [this](const PoseConstraint& c) {
-    return !InNeighbourChain(KeyRobot(c.from) == self_ ? c.to : c.from);
-  }));
+  return static_cast<int>(std::count_if(unconfirmed_.begin(), unconfirmed_.end(),
+                                        [this](const PoseConstraint& c) { return !InNeighbourChain(FarVertex(c)); }));
 }
 
 outliers::SeparatorFilter::Decision PeerOutliers::Update() {
@@ -139,8 +142,19 @@ outliers::SeparatorFilter::Decision PeerOutliers::Update() {
   outliers::SeparatorFilter::Decision decision;
   std::vector<PoseConstraint> still;
   for (PoseConstraint& c : unconfirmed_) {
-    const Key far = KeyRobot(c.from) == self_ ? c.to : c.from;
-    (InNeighbourChain(far) ? decision.admit : still).push_back(std::move(c));
+    const Key far = FarVertex(c);
+    if (InNeighbourChain(far)) {
+      decision.admit.push_back(std::move(c));
+      continue;
+    }
+    // A chain that has arrived without the vertex: a late chain is normal,
+    // a vertex its robot never had is not; said once per robot.
+    const RobotId other = *KeyRobot(far);
+    if (newest_.count(other) && warned_missing_.insert(other).second) {
+      spdlog::warn("separator {}->{} waits: robot {}'s odometry chain does not list {} (further ones are only "
+                   "counted, as waiting_for_chains)", KeyToString(c.from), KeyToString(c.to), other, KeyToString(far));
+    }
+    still.push_back(std::move(c));
   }
   unconfirmed_ = std::move(still);
   return decision;

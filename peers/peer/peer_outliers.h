@@ -118,6 +118,7 @@ class PeerOutliers {
   outliers::SeparatorFilter filter_;
   std::map<RobotId, OdometryChainSample> newest_;  // the neighbours' chains held
   std::vector<PoseConstraint> unconfirmed_;        // PCM off: the other robot's vertex not seen yet
+  std::set<RobotId> warned_missing_;               // robots whose chain lacked a vertex, logged once
   std::uint32_t publication_ = 0;
   // PCM over `inner`'s loop closures, the report updated (a rejected one
   // that `held`, if given, holds counts as rejected after admission); none
@@ -125,6 +126,8 @@ class PeerOutliers {
   std::optional<outliers::PcmResult> TestLoopClosures(const PoseGraph& inner, const PoseGraph* held);
   // True when the newest chain held of `key`'s robot lists `key`.
   bool InNeighbourChain(Key key) const;
+  // The vertex of `separator` that is another robot's.
+  Key FarVertex(const PoseConstraint& separator) const;
 
   LoopClosureReport loop_closures_;
   std::set<std::pair<Key, Key>> warned_after_admission_;  // logged once each
