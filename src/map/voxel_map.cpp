@@ -105,6 +105,12 @@ struct VoxelMap::Grid {
   std::int64_t points = 0;
   int occupied = 0;  // voxels with count >= 1
   double inverse_voxel_size = 10.0;
+  // RebuildAll's buffers, kept between calls (cleared, not freed): they are
+  // tens of bytes a point, above the heap's mmap threshold, so fresh ones
+  // cost a page fault per 4 kB, about half a re-placement. The price is
+  // that memory held while the map lives.
+  std::vector<BinnedPoint> rebuild_binned, rebuild_scratch;
+  std::vector<std::uint32_t> rebuild_voxel_of;
 
   // The voxel `v`, created empty when there is none.
   std::uint32_t VoxelAt(const Eigen::Vector3i& v) {
@@ -237,20 +243,21 @@ struct VoxelMap::Grid {
     std::vector<RobotId> robot_of_ordinal;
     for (const auto& [robot, ordinal] : robot_ordinal) robot_of_ordinal.push_back(robot);
     // Step 2: every point with its compact key, sorted.
-    std::vector<BinnedPoint> binned, scratch;
+    std::vector<BinnedPoint>& binned = rebuild_binned;
+    binned.clear();
     binned.reserve(static_cast<std::size_t>(points));
     ForEachPoint([&](const StoredChunk& c, Eigen::Index, const Eigen::Vector3d& p,
                      const Eigen::Vector3i& v) {
       binned.push_back({packing->Pack(v, robot_ordinal.at(c.chunk.robot)), p.cast<float>(),
                         static_cast<std::uint32_t>(binned.size())});
     });
-    internal::RadixSortByKey(binned, packing->total_bits(), scratch);
-    scratch = {};
+    internal::RadixSortByKey(binned, packing->total_bits(), rebuild_scratch);
     // Step 3: the voxels, then the index and each chunk's point -> voxel.
     voxels.clear();
     voxel_keys.clear();
     index.Clear();
-    std::vector<std::uint32_t> voxel_of(binned.size());
+    std::vector<std::uint32_t>& voxel_of = rebuild_voxel_of;
+    voxel_of.resize(binned.size());
     VoxelsFromSorted(binned, *packing, robot_of_ordinal, &voxel_of);
     for (std::size_t i = 0; i < voxels.size(); ++i)
       index.Insert(internal::UnpackVoxel(voxel_keys[i]), static_cast<std::uint32_t>(i));
