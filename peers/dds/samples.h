@@ -42,8 +42,8 @@ struct MapTrajectory {
   std::uint32_t publication = 0;     // +1 per publication within an incarnation
   std::uint32_t num_separators = 0;  // > 0: the poses are in the team's frame
   std::map<Key, Pose3> T_team_keyframe;  // every key is the robot's
-  // The recording's stamp of every key of T_team_keyframe, or empty (a
-  // g2o team's vertices have none).
+  // The recording's stamps of the keys that have one (a g2o team's have
+  // none). The wire carries them only when every key has one.
   std::map<Key, double> stamp_s;
 
   // True when this publication replaces `other` of the same robot: a newer

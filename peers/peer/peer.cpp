@@ -546,13 +546,8 @@ void Peer::PublishTrajectory() {
   for (const auto& [key, pose] : agent_->estimate()) {
     if (KeyRobot(key) == config_.robot_id && inner.HasPose(key)) t.T_team_keyframe.emplace(key, pose);
   }
-  for (const auto& [key, pose] : t.T_team_keyframe) {
-    const auto stamp = vertex_stamps_.find(key);
-    if (stamp == vertex_stamps_.end()) {  // stamps for every key or for none
-      t.stamp_s.clear();
-      break;
-    }
-    t.stamp_s.emplace(key, stamp->second);
+  for (const auto& [key, pose] : t.T_team_keyframe) {  // the wire sends them only when every key has one
+    if (const auto stamp = vertex_stamps_.find(key); stamp != vertex_stamps_.end()) t.stamp_s.emplace(key, stamp->second);
   }
   transport_->PublishMapTrajectory(t);
   map_->AddTrajectory(std::move(t));
