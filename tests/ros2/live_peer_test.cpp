@@ -115,9 +115,12 @@ TEST(LivePeer, CountsMalformedMessagesByReasonAndKeepsTakingTheGoodOnes) {
   ASSERT_TRUE(Eventually(
       [&] {
         const json live = LiveStatus(out);
+        // Until the last good sample is counted too: status.json is written
+        // as the peer goes, and the rejections come in before the tail.
         return !live.is_null() && live.value("clouds_used", 0) >= 4 &&
                live["rejected_by_reason"].value("points/data_length_mismatch", 0) == 1 &&
-               live["rejected_by_reason"].value("odom/non_finite_pose", 0) == 1;
+               live["rejected_by_reason"].value("odom/non_finite_pose", 0) == 1 &&
+               live.value("odometry", 0) >= 41 && live.value("clouds_received", 0) >= 41;
       },
       60.0))
       << LiveStatus(out).dump();
