@@ -79,8 +79,9 @@ mapping::Sighting PhantomSighting(int i) {
 }
 
 // One sample past each size bound of ValidationContext, written once;
-// returns their payload bytes.
-double WriteOversized(testing::RawParticipant* flooder) {
+// these return their payload bytes. Keyframe samples (a chunk, a summary)
+// go first, before the flood fills the instance caps.
+double WriteOversizedKeyframeSamples(testing::RawParticipant* flooder) {
   const ValidationContext limits;
   map::MapChunk chunk = Chunk(kFloodInstances);
   chunk.points_in_keyframe = Eigen::Matrix3Xf::Constant(3, limits.chunk_limits.max_points + 1, 1.5f);
@@ -89,6 +90,17 @@ double WriteOversized(testing::RawParticipant* flooder) {
   summary.keypoints_xyz.assign(3 * (limits.max_summary_keypoints + 1), 1.0f);
   summary.descriptors.assign(33 * (limits.max_summary_keypoints + 1), 0.5f);
   EXPECT_TRUE((flooder->Write<idl::LandmarkSummaryPubSubType>(LandmarksQos(), ToIdl(summary))));
+  return 4.0 * (3.0 * chunk.points_in_keyframe.cols() + summary.keypoints_xyz.size() + summary.descriptors.size());
+}
+
+// A trajectory and an odometry chain are one instance per robot, the same
+// instance as robot 2's own: written before its real chain was taken, the
+// oversized one replaces it in the readers' keep-last history, and robot 2's
+// separators then wait for a chain that never comes. So they go after the
+// team converged (what a robot gone wrong does to its own chain is below
+// what this test defends).
+double WriteOversizedRobotSamples(testing::RawParticipant* flooder) {
+  const ValidationContext limits;
   MapTrajectory trajectory;
   trajectory.robot = 2;
   trajectory.incarnation = 99;
@@ -99,8 +111,7 @@ double WriteOversized(testing::RawParticipant* flooder) {
   chain.incarnation(99);
   chain.keys().assign(limits.max_trajectory_keys + 1, MakeKey(2, 0));
   EXPECT_TRUE((flooder->Write<idl::OdometryChainPubSubType>(OdometryChainsQos(), chain)));
-  const double floats = 3.0 * chunk.points_in_keyframe.cols() + summary.keypoints_xyz.size() + summary.descriptors.size();
-  return 4.0 * floats + 64.0 * trajectory.T_team_keyframe.size() + 8.0 * chain.keys().size();
+  return 64.0 * trajectory.T_team_keyframe.size() + 8.0 * chain.keys().size();
 }
 
 // VmHWM of process `pid`, in MB; 0 when unreadable.
@@ -127,7 +138,7 @@ TEST(Flood, AFloodingRobotIsCappedAndTheTeamStillConverges) {
   testing::RawParticipant flooder(2, options);
   const TopicQos landmarks = LandmarksQos(), chunks = MapChunksQos();
   const TopicQos separators = SeparatorsQos(), sightings = SightingsQos();
-  const double oversized_mb = WriteOversized(&flooder) / (1024.0 * 1024.0);  // first: past the instance caps, validation would never see them
+  double oversized_bytes = WriteOversizedKeyframeSamples(&flooder);
   for (int i = 0; i < kFloodInstances; ++i) {
     ASSERT_TRUE((flooder.Write<idl::LandmarkSummaryPubSubType>(landmarks, ToIdl(Summary(i)))));
     ASSERT_TRUE((flooder.Write<idl::MapChunkPubSubType>(chunks, ToIdl(Chunk(i)))));
@@ -136,6 +147,8 @@ TEST(Flood, AFloodingRobotIsCappedAndTheTeamStillConverges) {
   }
   ASSERT_TRUE(WaitFor([&] { return team.Converged({0, 1, 2}); }, 60.0))
       << team.Status(0).dump() << "\n" << team.Status(1).dump();
+  oversized_bytes += WriteOversizedRobotSamples(&flooder);
+  const double oversized_mb = oversized_bytes / (1024.0 * 1024.0);
   for (RobotId r : {0, 1}) {
     // Durable samples reach late readers: let the flood's history arrive.
     EXPECT_TRUE(WaitFor([&] {
@@ -143,6 +156,9 @@ TEST(Flood, AFloodingRobotIsCappedAndTheTeamStillConverges) {
       if (j.is_null()) return false;
       for (const char* topic : {"landmarks", "map_chunks", "separators", "sightings"}) {
         if (j["caps_hit"].value(fmt::format("cmap/{}/robot2", topic), 0) == 0) return false;
+      }
+      for (const char* topic : {"map_trajectories", "odometry_chains"}) {  // written last
+        if (j["rejections_by_reason"].value(fmt::format("cmap/{}/too_many_keys", topic), 0) == 0) return false;
       }
       return true;
     }, 30.0)) << "robot " << r << ": " << team.Status(r).dump();
