@@ -289,12 +289,25 @@ Status ResolveExtrinsic(Reader& reader) {
   return Status::Ok();
 }
 
+// T_world_odom when /tf_static links the odometry frame to the ground truth's world frame;
+// without it evaluation takes the odometry's start from the first ground-truth pose.
+void ResolveStart(Reader& reader) {
+  RobotDataset& robot = reader.robot;
+  if (robot.groundtruth.empty() || reader.world_frame.empty() || robot.odom_frame.empty()) return;
+  std::string world = reader.world_frame;
+  if (auto T = rosbag_import::ChainToBody(reader.static_transforms, robot.odom_frame, &world)) {
+    robot.T_world_odom = *T;
+    reader.summary.T_world_odom_source = reader.options.tf_static_topic;
+  }
+}
+
 Status CompleteRobot(Reader& reader) {
   RobotDataset& robot = reader.robot;
   const RosbagImportOptions& o = reader.options;
   if (robot.scan_paths.empty()) return InvalidArgument(fmt::format("topic '{}' has no clouds", o.points_topic));
   if (robot.odometry.empty()) return InvalidArgument(fmt::format("topic '{}' has no poses", o.odometry_topic));
   CMAP_RETURN_IF_ERROR(ResolveExtrinsic(reader));
+  ResolveStart(reader);
   const bool rgb = reader.first_layout->rgb_offset >= 0;
   robot.sensor.kind = rgb ? SensorKind::kStereo : SensorKind::kLidar;
   if (robot.sensor.frame.empty()) robot.sensor.frame = robot.name + (rgb ? "/camera" : "/lidar");

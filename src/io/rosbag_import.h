@@ -16,7 +16,8 @@
 //                "reu2/base_link" both name reu2), covariance row-major in CMAP's
 //                [translation; rotation] tangent order.
 //   /tf_static   tf2_msgs/TFMessage: T_body_sensor, composed along the static transforms
-//                from the cloud's frame up to the body frame.
+//                from the cloud's frame up to the body frame; and T_world_odom when they
+//                link the odometry frame to the ground truth's frame.
 #pragma once
 
 #include <cstdint>
@@ -66,6 +67,9 @@ struct RosbagImportSummary {
   int num_groundtruth = 0;
   int num_detections = 0;
   std::string T_body_sensor_source;  // the tf_static topic, or "options"
+  // The tf_static topic when it links the odometry frame to the ground truth's frame (the
+  // robot's T_world_odom); empty: not given, evaluation starts odometry at ground truth.
+  std::string T_world_odom_source;
 };
 
 // Appends one robot read from the bag at `bag_path` to the dataset in `dataset_dir`, creating

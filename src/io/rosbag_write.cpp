@@ -48,6 +48,11 @@ void WriteBag(const RobotDataset& robot, const std::string& path, double epoch_s
   const double t0 = epoch_s + std::min(robot.scan_stamps.front(), robot.odometry.front().stamp_s);
   bag.write("/tf_static", ros::Time(t0),
             StaticTransform(robot.body_frame, robot.sensor.frame, robot.sensor.T_body_sensor, t0));
+  // Where the odometry frame lies in the ground truth's world, as a localisation system
+  // publishes it: without it, a reader can only guess the start from the first poses.
+  if (robot.T_world_odom && !robot.groundtruth.empty()) {
+    bag.write("/tf_static", ros::Time(t0), StaticTransform("world", robot.odom_frame, *robot.T_world_odom, t0));
+  }
   for (const StampedPose& p : robot.odometry) {
     nav_msgs::Odometry o;
     o.header = Header(epoch_s + p.stamp_s, robot.odom_frame);

@@ -124,6 +124,9 @@ void ExpectRoundTrip(const std::string& name, const fs::path& dir) {
   EXPECT_EQ(robot.body_frame, sim.body_frame);
   EXPECT_EQ(robot.odom_frame, sim.odom_frame);
   ExpectPoseNear(robot.sensor.T_body_sensor, sim.sensor.T_body_sensor, 1e-9, "T_body_sensor");
+  EXPECT_EQ(summary->T_world_odom_source, "/tf_static");
+  ASSERT_TRUE(robot.T_world_odom && sim.T_world_odom);
+  ExpectPoseNear(*robot.T_world_odom, *sim.T_world_odom, 1e-9, "T_world_odom");
   EXPECT_NEAR(robot.sensor.rate_hz, sim.sensor.rate_hz, 1e-3);
   ExpectScansEqual(robot, sim);
   ExpectTrajectoryNear(robot.odometry, sim.odometry, "odometry");
