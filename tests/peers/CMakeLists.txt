@@ -48,3 +48,10 @@ add_dependencies(peers_map_command_test cmap cmap-peer)
 # A flooding robot against three cmap-peer processes (serial: peak memory and timing).
 cmap_test(peers_flood_test flood_test.cpp DEPS cmap_swarm cmap_dds cmap_dds_idl SERIAL LABELS faults)
 add_dependencies(peers_flood_test cmap-peer)
+
+# `cmap map` on a team imported from ROS 1 bags against the same team as simulated (issue 14).
+if(CMAP_ROS1_FOUND)
+  cmap_test(peers_imported_map_test imported_map_test.cpp DEPS cmap_rosbag_import cmap_simulation cmap_dataset cmap_swarm
+            nlohmann_json::nlohmann_json)
+  add_dependencies(peers_imported_map_test cmap)
+endif()

@@ -1,0 +1,117 @@
+// Issue 14's round trip at the level a user sees: a simulated team written robot by robot
+// as ROS 1 bags (as ROS 1 robots record them, on UNIX clocks), imported back with
+// `cmap import rosbag`'s library, and `cmap map` run on both datasets. The bag carries
+// the same scans, odometry, ground truth and detections, so the front ends must choose the
+// same keyframes, find the same separators and the team must land on the same estimate;
+// only the clock differs, by the bag's epoch.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "io/dataset.h"
+#include "io/rosbag_import.h"
+#include "io/rosbag_write.h"
+#include "io/trajectory_io.h"
+#include "cmap_command.h"
+#include "test_paths.h"
+
+namespace cmap::peers {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double kEpochS = 1.7e9;
+
+// Every robot of `original` through a bag into a new dataset at `dir`.
+void ImportThroughBags(const Dataset& original, const fs::path& dir, const fs::path& bags) {
+  fs::create_directories(bags);
+  for (const RobotDataset& robot : original.robots) {
+    const std::string bag = (bags / (robot.name + ".bag")).string();
+    ASSERT_TRUE(WriteRobotRosbag(robot, bag, kEpochS).ok()) << robot.name;
+    RosbagImportOptions o;
+    o.robot_name = robot.name;
+    o.robot_id = robot.id;
+    o.points_topic = "/points";
+    o.odometry_topic = "/odom";
+    o.groundtruth_topic = "/groundtruth";
+    o.detections_topic = "/detections";
+    auto imported = ImportRosbag(bag, dir.string(), o);
+    ASSERT_TRUE(imported.ok()) << robot.name << ": " << imported.status().ToString();
+    EXPECT_EQ(imported->num_detections, static_cast<int>(robot.detections.size())) << robot.name;
+  }
+}
+
+const nlohmann::json* RobotNamed(const nlohmann::json& robots, const std::string& name) {
+  for (const auto& r : robots)
+    if (r.value("name", "") == name) return &r;
+  return nullptr;
+}
+
+// Same vertices at the same instants (the imported clock kEpochS later) and the same poses.
+void ExpectSameEstimate(const fs::path& imported, const fs::path& original, const std::string& robot) {
+  auto a = ReadTum((imported / robot / "estimate.tum").string());
+  auto e = ReadTum((original / robot / "estimate.tum").string());
+  ASSERT_TRUE(a.ok() && e.ok()) << robot << ": " << a.status().ToString() << " / " << e.status().ToString();
+  ASSERT_EQ(a->size(), e->size()) << robot << ": a different number of keyframes";
+  ASSERT_GT(e->size(), 10u) << robot;
+  double worst_m = 0.0, worst_rad = 0.0;
+  for (std::size_t i = 0; i < e->size(); ++i) {
+    EXPECT_NEAR((*a)[i].stamp_s, (*e)[i].stamp_s + kEpochS, 1e-5) << robot << " vertex " << i;
+    worst_m = std::max(worst_m, ((*a)[i].T_world_body.translation - (*e)[i].T_world_body.translation).norm());
+    worst_rad = std::max(worst_rad, (*a)[i].T_world_body.rotation.angularDistance((*e)[i].T_world_body.rotation));
+  }
+  // Stamps near 1.7e9 s hold about 2e-7 s; the solver ends within its tolerance of one optimum.
+  EXPECT_LT(worst_m, 1e-4) << robot;
+  EXPECT_LT(worst_rad, 1e-5) << robot;
+}
+
+// Each robot's front end chose the same keyframes and made the same constraints.
+void ExpectSameFrontEnds(const nlohmann::json& actual, const nlohmann::json& expected) {
+  ASSERT_EQ(actual.size(), expected.size());
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    SCOPED_TRACE("front end of robot " + expected[i]["robot"].dump());
+    for (const char* count : {"robot", "vertices", "keyframes", "loop_closures", "detection_separators", "detections_skipped",
+                              "team_matches", "scan_odometry_fused"}) {
+      EXPECT_EQ(actual[i][count], expected[i][count]) << count;
+    }
+  }
+}
+
+// 48 s of lunar_team: every rover has seen another, so detections and loop closures shape
+// the estimate. About 25 s on one core (simulation, bags, two `cmap map` runs).
+TEST(ImportedMap, ATeamThroughRosBagsMapsAsTheOriginalRecordingDoes) {
+  const cmap::testing::ScratchDir scratch("cmap_imported_map");
+  const fs::path data = SimulateLunarTeam(scratch.path() / "original", 48.0);
+  auto original = ReadDataset(data.string());
+  ASSERT_TRUE(original.ok()) << original.status().ToString();
+  ImportThroughBags(*original, scratch.path() / "imported", scratch.path() / "bags");
+  if (HasFatalFailure()) return;
+
+  const nlohmann::json e = RunCmapMap(data, scratch.path() / "original.log", scratch.path() / "original_run");
+  const nlohmann::json a =
+      RunCmapMap(scratch.path() / "imported", scratch.path() / "imported.log", scratch.path() / "imported_run");
+  ASSERT_TRUE(a.is_object() && e.is_object());
+  ASSERT_EQ(a["final"]["robots"].size(), 3u) << a["final"].dump(2);
+  for (const auto& expected : e["final"]["robots"]) {
+    const std::string name = expected.value("name", "");
+    SCOPED_TRACE(name);
+    const nlohmann::json* actual = RobotNamed(a["final"]["robots"], name);
+    ASSERT_NE(actual, nullptr);
+    ASSERT_TRUE(expected["ate_m"].is_number() && (*actual)["ate_m"].is_number()) << actual->dump();
+    EXPECT_NEAR((*actual)["ate_m"].get<double>(), expected["ate_m"].get<double>(), 1e-4);
+    // Dead reckoning from the true start: the start came through the bag's /tf_static.
+    EXPECT_NEAR((*actual)["ate_odometry_m"].get<double>(), expected["ate_odometry_m"].get<double>(), 1e-6);
+    EXPECT_EQ((*actual)["poses"], expected["poses"]);
+    ExpectSameEstimate(scratch.path() / "imported_run", scratch.path() / "original_run", name);
+  }
+  ExpectSameFrontEnds(a["front_end"], e["front_end"]);
+  for (const char* kind : {"detections", "loop_closures", "team_matches"}) {
+    EXPECT_EQ(a["constraint_errors"][kind]["count"], e["constraint_errors"][kind]["count"]) << kind;
+  }
+  EXPECT_NEAR(a["final"]["chi2"].get<double>(), e["final"]["chi2"].get<double>(), 1e-6 * e["final"]["chi2"].get<double>());
+  EXPECT_NEAR(a["map"]["voxels"].get<double>(), e["map"]["voxels"].get<double>(), 1e-3 * e["map"]["voxels"].get<double>());
+}
+
+}  // namespace
+}  // namespace cmap::peers
