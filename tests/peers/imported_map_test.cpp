@@ -1,9 +1,12 @@
-// Issue 14's round trip at the level a user sees: a simulated team written robot by robot
-// as ROS 1 bags (as ROS 1 robots record them, on UNIX clocks), imported back with
-// `cmap import rosbag`'s library, and `cmap map` run on both datasets. The bag carries
-// the same scans, odometry, ground truth and detections, so the front ends must choose the
-// same keyframes, find the same separators and the team must land on the same estimate;
-// only the clock differs, by the bag's epoch.
+// Issue 14's round trips at the level a user sees: a simulated recording exported, imported
+// back with `cmap import`'s libraries, and `cmap map` run on both datasets.
+//  * ROS 1 bags, robot by robot (as ROS 1 robots record them, on UNIX clocks): the bag
+//    carries the same scans, odometry, ground truth and detections, so the front ends must
+//    choose the same keyframes, find the same separators and the team must land on the same
+//    estimate; only the clock differs, by the bag's epoch.
+//  * A KITTI folder of one lidar robot, its odometry given as a TUM file (KITTI has none):
+//    KITTI's body frame is the velodyne and its world the velodyne at scan 0, so the rover's
+//    lidar sits at its body's origin and estimates are compared in their first vertex's frame.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -13,6 +16,8 @@
 #include "io/rosbag_import.h"
 #include "io/rosbag_write.h"
 #include "io/trajectory_io.h"
+#include "importers/kitti_import.h"
+#include "importers/kitti_sequence.h"
 #include "cmap_command.h"
 #include "test_paths.h"
 
@@ -111,6 +116,71 @@ TEST(ImportedMap, ATeamThroughRosBagsMapsAsTheOriginalRecordingDoes) {
   }
   EXPECT_NEAR(a["final"]["chi2"].get<double>(), e["final"]["chi2"].get<double>(), 1e-6 * e["final"]["chi2"].get<double>());
   EXPECT_NEAR(a["map"]["voxels"].get<double>(), e["map"]["voxels"].get<double>(), 1e-3 * e["map"]["voxels"].get<double>());
+}
+
+// lunar_team's reu1 alone (a lidar rover, so no detections) for `duration_s`, its lidar
+// moved to the body's origin.
+fs::path SimulateOneLidarRover(const fs::path& dir, double duration_s) {
+  auto scenario = sim::LoadScenario((cmap::testing::SourceDir() / "configs/scenarios/lunar_team.yaml").string());
+  EXPECT_TRUE(scenario.ok()) << scenario.status().ToString();
+  scenario->robots.resize(1);
+  // The lidar at the body's origin: KITTI's body frame is the velodyne's, so only then do
+  // both datasets describe one frame (a lever arm would move the scan-odometry gate).
+  scenario->robots[0].sensor.T_body_sensor = Pose3();
+  scenario->team.peers = {scenario->robots[0].name};
+  scenario->duration_s = duration_s;
+  scenario->world.size_m = 200;
+  sim::SimulationOptions options;
+  options.out_dir = dir.string();
+  options.num_threads = 1;
+  EXPECT_TRUE(sim::RunSimulation(*scenario, options).ok());
+  return dir;
+}
+
+// 48 s, its scan odometry fused into most steps. About 10 s on one core.
+TEST(ImportedMap, ALidarRoverThroughAKittiFolderMapsAsTheOriginalRecordingDoes) {
+  const cmap::testing::ScratchDir scratch("cmap_imported_kitti_map");
+  const fs::path data = SimulateOneLidarRover(scratch.path() / "original", 48.0);
+  auto original = ReadDataset(data.string());
+  ASSERT_TRUE(original.ok()) << original.status().ToString();
+  const RobotDataset& rover = original->robots.at(0);
+  ASSERT_TRUE(importers::WriteKittiSequence((scratch.path() / "kitti").string(), rover).ok());
+  const fs::path odometry = scratch.path() / "sensor_odometry.tum";
+  ASSERT_TRUE(WriteTum(odometry.string(), rover.odometry).ok());
+  importers::KittiImportOptions o;
+  o.robot_name = rover.name;
+  o.robot_id = rover.id;
+  o.odometry_tum = odometry.string();
+  auto imported = importers::ImportKittiSequence((scratch.path() / "kitti").string(),
+                                                 (scratch.path() / "imported").string(), o);
+  ASSERT_TRUE(imported.ok()) << imported.status().ToString();
+
+  const nlohmann::json e = RunCmapMap(data, scratch.path() / "original.log", scratch.path() / "original_run");
+  const nlohmann::json a =
+      RunCmapMap(scratch.path() / "imported", scratch.path() / "imported.log", scratch.path() / "imported_run");
+  ASSERT_TRUE(a.is_object() && e.is_object());
+  ExpectSameFrontEnds(a["front_end"], e["front_end"]);
+  ASSERT_GT(e["front_end"][0]["scan_odometry_fused"].get<int>(), 20) << "the scans shaped nothing to compare";
+  auto est_a = ReadTum((scratch.path() / "imported_run" / rover.name / "estimate.tum").string());
+  auto est_e = ReadTum((scratch.path() / "original_run" / rover.name / "estimate.tum").string());
+  ASSERT_TRUE(est_a.ok() && est_e.ok());
+  ASSERT_EQ(est_a->size(), est_e->size());
+  // Each in its first vertex's frame: the KITTI world is the sensor at scan 0.
+  const Pose3 T_a0 = est_a->front().T_world_body.Inverse();
+  const Pose3 T_e0 = est_e->front().T_world_body.Inverse();
+  double worst_m = 0.0;
+  for (std::size_t i = 0; i < est_e->size(); ++i) {
+    EXPECT_NEAR((*est_a)[i].stamp_s, (*est_e)[i].stamp_s, 1e-6) << "vertex " << i;
+    const Pose3 a_i = T_a0 * (*est_a)[i].T_world_body;
+    const Pose3 e_i = T_e0 * (*est_e)[i].T_world_body;
+    worst_m = std::max(worst_m, (a_i.translation - e_i.translation).norm());
+  }
+  EXPECT_LT(worst_m, 1e-4);
+  const nlohmann::json& ra = a["final"]["robots"][0];
+  const nlohmann::json& re = e["final"]["robots"][0];
+  ASSERT_TRUE(ra["ate_m"].is_number() && re["ate_m"].is_number()) << a["final"].dump(2);
+  EXPECT_NEAR(ra["ate_m"].get<double>(), re["ate_m"].get<double>(), 1e-4);
+  EXPECT_NEAR(a["final"]["chi2"].get<double>(), e["final"]["chi2"].get<double>(), 1e-6 * e["final"]["chi2"].get<double>());
 }
 
 }  // namespace
