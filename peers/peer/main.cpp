@@ -71,6 +71,10 @@ int main(int argc, char** argv) {
                "/<robot>/map_cloud, /<robot>/elevation_cloud; sets ros2.enabled)");
   bool fresh = false;
   app.add_flag("--fresh", fresh, "start from the data even when --out holds a state (which is then overwritten)");
+  int false_team_matches = 0;
+  app.add_option("--false-team-matches", false_team_matches,
+                 "fault injection: add N false team matches to this robot's own, to test outlier rejection")
+      ->check(CLI::Range(0, 100000));
   CLI11_PARSE(app, argc, argv);
 
   auto config = cmap::peers::LoadPeerConfig(config_path);
@@ -87,6 +91,7 @@ int main(int argc, char** argv) {
   if (domain >= 0) config->dds.domain_id = domain;
   if (loopback) config->dds.loopback_only = true;
   config->fresh = fresh;
+  config->false_team_matches = false_team_matches;
   if (live) config->live.enabled = true;
   if (ros2) config->ros2.enabled = true;
   if (!interface_address.empty()) config->dds.interface_address = interface_address;

@@ -445,6 +445,10 @@ void Peer::TakeSummaries() {
     }
     summary_senders_.insert(static_cast<RobotId>(summary.robot_id));
     last_summary_s_ = now;
+    if (config_.false_team_matches > 0) {
+      others_keyframes_.push_back({MakeKey(static_cast<RobotId>(summary.robot_id), summary.keyframe_id),
+                                   summary.T_enu_keyframe});
+    }
   }
 }
 
@@ -464,7 +468,10 @@ void Peer::StepTeamMatching() {
       // matches do not depend on when rounds fall.
       matching_estimate_ = agent_->estimate();
       const auto summaries = front_end_->Summaries(matching_estimate_);
-      for (const auto& summary : summaries) transport_->PublishLandmarks(summary);
+      for (const auto& summary : summaries) {
+        transport_->PublishLandmarks(summary);
+        own_keyframes_.push_back({MakeKey(config_.robot_id, summary.keyframe_id), summary.T_enu_keyframe});
+      }
       summaries_published_s_ = now;
       team_matching_ = TeamMatching::kCollecting;
       spdlog::info("published {} landmark summaries ({} kB of keypoints and descriptors) at the round-{} estimate",
@@ -489,6 +496,7 @@ void Peer::StepTeamMatching() {
         if (auto c = front_end_->MatchAgainstTeam(next_keyframe_++, matching_estimate_)) matched_.push_back(*c);
         return;
       }
+      AddFalseTeamMatches();
       for (const PoseConstraint& c : matched_) {
         transport_->PublishSeparator({c, config_.robot_id, SeparatorOrigin::kMatching, 1.0f});
         Offer(c, SeparatorOrigin::kMatching);
@@ -500,6 +508,24 @@ void Peer::StepTeamMatching() {
       team_matching_ = TeamMatching::kDone;
       return;
   }
+}
+
+// Fault injection on request (false_team_matches.h), with the information of
+// the robot's true matches, published and tested like them.
+void Peer::AddFalseTeamMatches() {
+  if (config_.false_team_matches <= 0) return;
+  Matrix6d information = TypicalMatchInformation();
+  if (!matched_.empty()) {
+    information.setZero();
+    for (const PoseConstraint& c : matched_) information += c.information / static_cast<double>(matched_.size());
+  }
+  const std::uint64_t seed = 0x5eedfa15eULL + static_cast<std::uint64_t>(config_.robot_id);
+  const auto false_matches =
+      DrawFalseTeamMatches(config_.false_team_matches, seed, own_keyframes_, others_keyframes_, information);
+  false_team_matches_injected_ = static_cast<int>(false_matches.size());
+  matched_.insert(matched_.end(), false_matches.begin(), false_matches.end());
+  spdlog::warn("fault injection: {} false team matches added (of {} asked for)", false_matches.size(),
+               config_.false_team_matches);
 }
 
 // Hands chunks and trajectories between the transport and the map; the
@@ -639,6 +665,7 @@ Status Peer::WriteOutputs(bool estimate) {
   r.loop_closures = outliers_->loop_closures();
   r.pcm_waiting = outliers_->num_waiting();
   r.chains_refused = outliers_->chains_refused();
+  r.false_team_matches_injected = false_team_matches_injected_;
   if (map_) r.map = map_->stats();
   if (live_input_) r.live = live_input_->stats();
   if (front_end_) {

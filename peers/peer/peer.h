@@ -60,6 +60,7 @@
 #include "consensus/agent.h"
 #include "mapping/robot_front_end.h"
 #include "peers/dds/dds_transport.h"
+#include "peers/peer/false_team_matches.h"
 #include "peers/peer/peer_config.h"
 #include "peers/peer/peer_live_input.h"
 #include "peers/peer/peer_map.h"
@@ -110,6 +111,7 @@ class Peer {
   void ExtendAgent(const std::string& what);
   void TakeSummaries();
   void StepTeamMatching();
+  void AddFalseTeamMatches();
   void StepMap();
   void PublishTrajectory();
   void PublishMapToRos2();
@@ -138,6 +140,9 @@ class Peer {
   std::map<Key, Pose3> matching_estimate_;  // the estimate the summaries went out at; matching runs against it
   int next_keyframe_ = 0;
   std::vector<PoseConstraint> matched_;
+  // Keyframe poses of the summaries sent and taken, for false team matches on request.
+  std::vector<KeyframePose> own_keyframes_, others_keyframes_;
+  int false_team_matches_injected_ = 0;
   std::unique_ptr<PeerMap> map_;  // null without a recording or with map.enabled false
   std::unique_ptr<PeerRos2Output> ros2_;  // null unless ros2.enabled
   std::unique_ptr<PeerLiveInput> live_input_;   // null unless live.enabled (and not restarted from a state)

@@ -93,6 +93,8 @@ struct PeerConfig {
   PeerLiveOptions live;             // the robot's ROS 2 topics instead of its recording
   std::string output_dir;           // estimate, status, state and logs
   bool fresh = false;               // cmap-peer --fresh: ignore a state.json in output_dir
+  // cmap-peer --false-team-matches: false team matches added to the own (false_team_matches.h).
+  int false_team_matches = 0;
   mapping::FrontEndOptions front_end;  // loaded from front_end_config
 
   // Empty when valid; otherwise names the first bad field.

@@ -114,6 +114,7 @@ json OutliersJson(const PeerStatusReport& r) {
           {"separators_rejected", rejected},
           {"waiting_for_chains", r.pcm_waiting},
           {"chains_refused", r.chains_refused},
+          {"false_team_matches_injected", r.false_team_matches_injected},
           {"pairs", pairs},
           {"loop_closures",
            {{"tested", r.loop_closures.tested},

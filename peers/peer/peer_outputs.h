@@ -71,6 +71,7 @@ struct PeerStatusReport {
   LoopClosureReport loop_closures;
   int pcm_waiting = 0;
   int chains_refused = 0;
+  int false_team_matches_injected = 0;  // cmap-peer --false-team-matches (false_team_matches.h)
 };
 
 Status WriteStatusJson(const std::string& path, const PeerStatusReport& report);

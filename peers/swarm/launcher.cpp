@@ -38,6 +38,7 @@ struct PeerSlot {
   bool paused = false;
   bool killed = false;  // by a fault: its exit is expected
   int lab_index = -1;   // its namespace with --netns
+  int false_team_matches = 0;  // its share of the scenario's
 };
 
 struct Event {
@@ -156,6 +157,9 @@ Status Launcher::AddPeers() {
     fs::remove(fs::path(slot.out_dir) / "peer.log", ec);
     slots_.push_back(std::move(slot));
   }
+  // Spread evenly, the first peers one more, as cmap sim spreads false detections.
+  const int n = static_cast<int>(slots_.size()), total = scenario_.false_team_matches;
+  for (int i = 0; i < n; ++i) slots_[i].false_team_matches = total / n + (i < total % n ? 1 : 0);
   if (options_.netns) {
     auto lab = NetworkLab::Create(domain_, static_cast<int>(slots_.size()));
     if (!lab.ok()) return lab.status();
@@ -225,6 +229,9 @@ std::vector<std::string> Launcher::PeerArgv(const PeerSlot& slot) const {
   }
   if (options_.live) argv.push_back("--live");
   if (options_.ros2_outputs) argv.push_back("--ros2");
+  if (slot.false_team_matches > 0) {
+    argv.insert(argv.end(), {"--false-team-matches", std::to_string(slot.false_team_matches)});
+  }
   return argv;
 }
 

@@ -167,6 +167,7 @@ bool SwarmScenario::IsValid(std::string* why) const {
   if (peers.empty()) return fail("team.peers is empty");
   if (domain_id < -1 || domain_id > 232) return fail("swarm.domain_id must be -1 or 0..232");
   if (!(timeout_s > 0 && settle_s >= 0)) return fail("swarm.timeout_s must be > 0, settle_s >= 0");
+  if (false_team_matches < 0 || false_team_matches > 100000) return fail("outliers.false_team_matches must be in [0, 100000]");
   for (const Fault& f : faults) {
     if (std::string bad; !FaultIsValid(f, peers, &bad)) return fail(bad);
   }
@@ -182,8 +183,14 @@ StatusOr<SwarmScenario> LoadSwarmScenario(const std::string& path) {
   // A simulation scenario (src/simulation/scenario.h): its own sections are
   // cmap sim's business; the swarm runs on the recording cmap sim made of it.
   s.simulation = top.Has("robots");
-  for (const char* key : {"seed", "duration_s", "world", "robots", "outliers", "recording"}) {
+  for (const char* key : {"seed", "duration_s", "world", "robots", "recording"}) {
     if (s.simulation) (void)top.Child(key, false);
+  }
+  if (const YAML::Node node = top.Child("outliers", false); s.simulation && node.IsDefined()) {
+    YamlMapReader outliers(node, "outliers", path);
+    outliers.Optional("false_team_matches", &s.false_team_matches);
+    (void)outliers.Child("false_detections", false);  // in the recording already
+    CMAP_RETURN_IF_ERROR(outliers.Finish());
   }
   if (const YAML::Node node = top.Child("data", !s.simulation); node.IsDefined()) {
     YamlMapReader data(node, "data", path);

@@ -74,6 +74,9 @@ struct SwarmScenario {
   double timeout_s = 60.0;
   double settle_s = 1.0;
   std::vector<Fault> faults;
+  // A simulation scenario's outliers.false_team_matches, over the team: each peer adds its
+  // share to its own team matches (cmap-peer --false-team-matches).
+  int false_team_matches = 0;
 
   bool IsValid(std::string* why) const;
 };

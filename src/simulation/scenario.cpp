@@ -325,6 +325,8 @@ bool Scenario::IsValid(std::string* error) const {
   }
   if (outliers.false_detections < 0 || outliers.false_detections > 100000)
     return Fail(error, "outliers.false_detections must be in [0, 100000]");
+  if (outliers.false_team_matches < 0 || outliers.false_team_matches > 100000)
+    return Fail(error, "outliers.false_team_matches must be in [0, 100000]");
   for (const auto& peer : team.peers)
     if (std::none_of(robots.begin(), robots.end(),
                      [&](const RobotOptions& r) { return r.name == peer; }))
@@ -346,7 +348,8 @@ StatusOr<Scenario> LoadScenario(const std::string& path) {
     return Status::Ok();
   }));
   CMAP_RETURN_IF_ERROR(ReadSection(r, "outliers", false, [&](YamlMapReader& o) {
-    o.Optional("false_detections", &s.outliers.false_detections);
+    o.Optional("false_detections", &s.outliers.false_detections)
+        .Optional("false_team_matches", &s.outliers.false_team_matches);
     return Status::Ok();
   }));
   CMAP_RETURN_IF_ERROR(ReadRecording(r, &s.recording));

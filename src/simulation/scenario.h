@@ -45,6 +45,10 @@ struct OutlierOptions {
   // False inter-robot detections over the whole team, spread evenly over
   // the observers (SimulateFalseDetections).
   int false_detections = 0;
+  // False team matches over the whole team, spread evenly over the peers. Not in the
+  // recording: `cmap swarm` has each peer add its share to its own matches
+  // (peers/peer/false_team_matches.h); cmap sim only checks the number.
+  int false_team_matches = 0;
 };
 
 struct Scenario {

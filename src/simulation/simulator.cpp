@@ -195,7 +195,7 @@ SimulatedTeam SimulateTeam(const Scenario& s) {
     corridors.push_back(
         {paths.back().Sample(0.5), 0.5 * std::max(r.chassis.track_m, r.chassis.wheelbase_m) + 0.3});
   }
-  SimulatedTeam team{GenerateWorld(s.world, s.seed, corridors), {}, {}};
+  SimulatedTeam team{GenerateWorld(s.world, s.seed, corridors), {}, {}, {}};
   team.dataset.name = s.name;
   team.dataset.scenario = s.source_path;
   team.dataset.seed = s.seed;

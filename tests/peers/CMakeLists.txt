@@ -9,6 +9,7 @@ cmap_test(peers_dds_security_test dds_security_test.cpp DEPS cmap_dds cmap_dds_i
 cmap_test(peers_live_set_test live_set_test.cpp DEPS cmap_dds cmap_dds_idl)
 cmap_test(peers_peer_config_test peer_config_test.cpp DEPS cmap_peer cmap_swarm cmap_io)
 cmap_test(peers_peer_state_test peer_state_test.cpp DEPS cmap_peer cmap_io)
+cmap_test(peers_false_team_matches_test false_team_matches_test.cpp DEPS cmap_peer)
 cmap_test(peers_peer_outputs_test peer_outputs_test.cpp DEPS cmap_peer cmap_io)
 cmap_test(peers_cli_paths_test cli_paths_test.cpp DEPS cmap_cli_paths)
 cmap_test(peers_map_conversions_test map_conversions_test.cpp DEPS cmap_dds cmap_dds_idl)

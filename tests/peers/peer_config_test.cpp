@@ -132,7 +132,8 @@ TEST(SwarmScenario, ShippedScenariosLoad) {
   }
 }
 
-// A simulation scenario's own sections, outliers among them, are cmap sim's.
+// A simulation scenario's own sections are cmap sim's, false detections among them; false
+// team matches are the swarm's to hand out (the peers add them).
 TEST(SwarmScenario, LeavesTheSimulationSectionsToTheSimulator) {
   std::ifstream in(cmap::testing::SourceDir() / "configs/scenarios/lunar_team.yaml");
   const std::string base((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -140,6 +141,15 @@ TEST(SwarmScenario, LeavesTheSimulationSectionsToTheSimulator) {
   auto s = LoadSwarmScenario(spoiled);
   ASSERT_TRUE(s.ok()) << s.status().ToString();
   EXPECT_TRUE(s->simulation);
+  EXPECT_EQ(s->false_team_matches, 0);
+  auto shipped = LoadSwarmScenario(
+      (cmap::testing::SourceDir() / "configs/scenarios/lunar_team_false_matches.yaml").string());
+  ASSERT_TRUE(shipped.ok()) << shipped.status().ToString();
+  EXPECT_EQ(shipped->false_team_matches, 71);
+  const std::string negative = WriteTemp("negative.yaml", base + "\noutliers: {false_team_matches: -3}\n");
+  EXPECT_THAT(LoadSwarmScenario(negative).status().message(), HasSubstr("outliers.false_team_matches"));
+  const std::string typo = WriteTemp("typo_outliers.yaml", base + "\noutliers: {false_team_match: 3}\n");
+  EXPECT_THAT(LoadSwarmScenario(typo).status().message(), HasSubstr("false_team_match"));
 }
 
 TEST(SwarmScenario, ParsesFaultsAndRejectsBadOnes) {

@@ -226,18 +226,22 @@ TEST(LoadScenario, ReadsTheOutliersSectionAndRefusesWhatItDoesNotKnow) {
   const cmap::testing::ScratchDir scratch("cmap_outliers_scenario");
   const fs::path& dir = scratch.path();
   const std::string base = Bytes(cmap::testing::SourceDir() / "configs/scenarios/lunar_x.yaml");
-  std::ofstream(dir / "ok.yaml") << base << "\noutliers: {false_detections: 7}\n";
-  std::ofstream(dir / "bad.yaml") << base << "\noutliers: {false_team_matches: 7}\n";
+  std::ofstream(dir / "ok.yaml") << base << "\noutliers: {false_detections: 7, false_team_matches: 5}\n";
+  std::ofstream(dir / "bad.yaml") << base << "\noutliers: {false_loop_closures: 7}\n";
   std::ofstream(dir / "negative.yaml") << base << "\noutliers: {false_detections: -1}\n";
+  std::ofstream(dir / "negative_matches.yaml") << base << "\noutliers: {false_team_matches: -1}\n";
   auto ok = LoadScenario((dir / "ok.yaml").string());
   ASSERT_TRUE(ok.ok()) << ok.status().ToString();
   EXPECT_EQ(ok->outliers.false_detections, 7);
+  EXPECT_EQ(ok->outliers.false_team_matches, 5);
   auto bad = LoadScenario((dir / "bad.yaml").string());
   ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.status().message().find("false_team_matches"), std::string::npos) << bad.status().ToString();
-  auto negative = LoadScenario((dir / "negative.yaml").string());
-  ASSERT_FALSE(negative.ok());
-  EXPECT_NE(negative.status().message().find("false_detections"), std::string::npos);
+  EXPECT_NE(bad.status().message().find("false_loop_closures"), std::string::npos) << bad.status().ToString();
+  for (const char* name : {"negative.yaml", "negative_matches.yaml"}) {
+    auto negative = LoadScenario((dir / name).string());
+    ASSERT_FALSE(negative.ok()) << name;
+    EXPECT_NE(negative.status().message().find("must be in [0, 100000]"), std::string::npos) << negative.status().ToString();
+  }
 }
 
 // An empty recording section is the idealised recording: not a byte differs.
