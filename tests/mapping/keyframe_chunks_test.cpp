@@ -74,7 +74,7 @@ map::ElevationGrid ElevationAt(const std::vector<map::MapChunk>& chunks,
   auto elevation = map::ElevationMap::Create({});
   EXPECT_TRUE(elevation.ok());
   for (const map::MapChunk& c : chunks)
-    EXPECT_TRUE(elevation->AddChunk({&c, T_world_frame(c)}).ok());
+    EXPECT_TRUE(elevation->AddChunk({&c, T_world_frame(c), Eigen::Vector3d::Zero(), std::nullopt}).ok());
   return elevation->ToGrid();
 }
 
