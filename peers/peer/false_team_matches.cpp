@@ -1,5 +1,6 @@
 #include "peers/peer/false_team_matches.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <set>
@@ -14,9 +15,21 @@ Matrix6d TypicalMatchInformation() {
   return diagonal.asDiagonal();
 }
 
-std::vector<PoseConstraint> DrawFalseTeamMatches(int count, std::uint64_t seed, const std::vector<KeyframePose>& own,
-                                                 const std::vector<KeyframePose>& others,
+namespace {
+
+// By key: summaries arrive in any order, the draws must not depend on it.
+std::vector<KeyframePose> SortedByKey(std::vector<KeyframePose> keyframes) {
+  std::sort(keyframes.begin(), keyframes.end(),
+            [](const KeyframePose& a, const KeyframePose& b) { return a.key < b.key; });
+  return keyframes;
+}
+
+}  // namespace
+
+std::vector<PoseConstraint> DrawFalseTeamMatches(int count, std::uint64_t seed, const std::vector<KeyframePose>& own_in,
+                                                 const std::vector<KeyframePose>& others_in,
                                                  const Matrix6d& information, double min_apart_m) {
+  const std::vector<KeyframePose> own = SortedByKey(own_in), others = SortedByKey(others_in);
   std::vector<PoseConstraint> out;
   if (count <= 0 || own.empty() || others.empty()) return out;
   std::mt19937_64 rng(seed);

@@ -29,8 +29,8 @@ struct KeyframePose {
 Matrix6d TypicalMatchInformation();
 
 // Up to `count` false separators from `others` (from) to `own` (to), the same for the same
-// arguments (the draws come from `seed` alone). Fewer when too few pairs lie far enough
-// apart; no pair is drawn twice.
+// seed and keyframes in whatever order they are given. Fewer when too few pairs lie far
+// enough apart; no pair is drawn twice.
 std::vector<PoseConstraint> DrawFalseTeamMatches(int count, std::uint64_t seed, const std::vector<KeyframePose>& own,
                                                  const std::vector<KeyframePose>& others,
                                                  const Matrix6d& information, double min_apart_m = 40.0);

@@ -47,11 +47,14 @@ TEST(DrawFalseTeamMatches, PairsFarKeyframesByALevelPlausiblePose) {
   }
 }
 
-TEST(DrawFalseTeamMatches, TheSameSeedDrawsTheSameMatches) {
+TEST(DrawFalseTeamMatches, TheSameSeedDrawsTheSameMatchesInAnyOrderOfKeyframes) {
   const auto own = Line(1, 30, 0.0), others = Line(3, 30, 0.0);
   const auto a = DrawFalseTeamMatches(10, 42, own, others, TypicalMatchInformation());
   const auto b = DrawFalseTeamMatches(10, 42, own, others, TypicalMatchInformation());
   const auto c = DrawFalseTeamMatches(10, 43, own, others, TypicalMatchInformation());
+  const auto reversed = DrawFalseTeamMatches(10, 42, {own.rbegin(), own.rend()}, {others.rbegin(), others.rend()},
+                                             TypicalMatchInformation());
+  ASSERT_EQ(reversed.size(), a.size());
   ASSERT_EQ(a.size(), 10u);
   ASSERT_EQ(b.size(), a.size());
   bool differs = false;
@@ -59,6 +62,8 @@ TEST(DrawFalseTeamMatches, TheSameSeedDrawsTheSameMatches) {
     EXPECT_EQ(a[i].from, b[i].from);
     EXPECT_EQ(a[i].to, b[i].to);
     EXPECT_TRUE(a[i].T_from_to.translation == b[i].T_from_to.translation);
+    EXPECT_EQ(a[i].from, reversed[i].from) << "the keyframes' order changed the draw";
+    EXPECT_EQ(a[i].to, reversed[i].to);
     differs |= a[i].from != c[i].from || a[i].to != c[i].to;
   }
   EXPECT_TRUE(differs) << "another seed drew the same pairs";
