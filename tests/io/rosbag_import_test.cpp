@@ -19,21 +19,12 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using testing::ImportOptionsFor;
 using testing::kBagEpochS;
 using testing::SmallCloud;
 using testing::WriteRobotBag;
 using testing::WriteSmallBag;
 
-RosbagImportOptions OptionsFor(const RobotDataset& robot) {
-  RosbagImportOptions o;
-  o.robot_name = robot.name;
-  o.robot_id = robot.id;
-  o.points_topic = "/points";
-  o.odometry_topic = "/odom";
-  o.groundtruth_topic = "/groundtruth";
-  o.detections_topic = "/detections";
-  return o;
-}
 
 // ---- the simulated recording --------------------------------------------------------------
 
@@ -106,7 +97,7 @@ void ExpectRoundTrip(const std::string& name, const fs::path& dir) {
   const std::string bag = (dir / (name + ".bag")).string();
   WriteRobotBag(sim, bag);
   int progress_calls = 0;
-  auto summary = ImportRosbag(bag, (dir / "data").string(), OptionsFor(sim),
+  auto summary = ImportRosbag(bag, (dir / "data").string(), ImportOptionsFor(sim),
                               [&](const RosbagImportProgress& p) {
                                 ++progress_calls;
                                 EXPECT_LE(p.messages_read, p.messages_total);
@@ -160,7 +151,7 @@ TEST(ImportRosbag, AppendsToADatasetAndRefusesARobotAlreadyThere) {
   EXPECT_EQ(both->robots[0].scan_paths.size(), Sim().Robot("reu1").scan_paths.size());
   EXPECT_EQ(both->world_frame, "world");
 
-  RosbagImportOptions again = OptionsFor(Sim().Robot("reu1"));
+  RosbagImportOptions again = ImportOptionsFor(Sim().Robot("reu1"));
   auto same_name = ImportRosbag((dir.path() / "reu1.bag").string(), (dir.path() / "data").string(), again);
   EXPECT_EQ(same_name.status().code(), StatusCode::kFailedPrecondition);
   EXPECT_THAT(same_name.status().message(), HasSubstr("already has robot 'reu1'"));

@@ -26,6 +26,17 @@ void WriteRobotBag(const RobotDataset& robot, const std::string& path) {
   if (!written.ok()) throw std::runtime_error(written.ToString());
 }
 
+RosbagImportOptions ImportOptionsFor(const RobotDataset& robot) {
+  RosbagImportOptions o;
+  o.robot_name = robot.name;
+  o.robot_id = robot.id;
+  o.points_topic = "/points";
+  o.odometry_topic = "/odom";
+  o.groundtruth_topic = "/groundtruth";
+  o.detections_topic = "/detections";
+  return o;
+}
+
 
 namespace {
 

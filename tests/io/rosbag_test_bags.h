@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "io/dataset.h"
+#include "io/rosbag_import.h"
 
 namespace cmap::testing {
 
@@ -23,6 +24,9 @@ inline constexpr double kBagEpochS = 1.7e9;
 //   /detections  PoseWithCovarianceStamped, frame_id "<target>/base_link"
 //   /tf_static   body_frame -> sensor frame (T_body_sensor)
 void WriteRobotBag(const RobotDataset& robot, const std::string& path);
+
+// What imports such a bag back as `robot`: its name and id, and the topics above.
+RosbagImportOptions ImportOptionsFor(const RobotDataset& robot);
 
 enum class SmallCloud {
   kFloat64WithNaN,  // 2 x 2 organised, float64 x y z around an intensity, padded rows, 1 NaN

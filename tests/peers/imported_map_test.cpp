@@ -14,11 +14,11 @@
 
 #include "io/dataset.h"
 #include "io/rosbag_import.h"
-#include "io/rosbag_write.h"
 #include "io/trajectory_io.h"
 #include "importers/kitti_import.h"
 #include "importers/kitti_sequence.h"
 #include "cmap_command.h"
+#include "io/rosbag_test_bags.h"
 #include "test_paths.h"
 
 namespace cmap::peers {
@@ -26,22 +26,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr double kEpochS = 1.7e9;
+constexpr double kEpochS = cmap::testing::kBagEpochS;
 
 // Every robot of `original` through a bag into a new dataset at `dir`.
 void ImportThroughBags(const Dataset& original, const fs::path& dir, const fs::path& bags) {
   fs::create_directories(bags);
   for (const RobotDataset& robot : original.robots) {
     const std::string bag = (bags / (robot.name + ".bag")).string();
-    ASSERT_TRUE(WriteRobotRosbag(robot, bag, kEpochS).ok()) << robot.name;
-    RosbagImportOptions o;
-    o.robot_name = robot.name;
-    o.robot_id = robot.id;
-    o.points_topic = "/points";
-    o.odometry_topic = "/odom";
-    o.groundtruth_topic = "/groundtruth";
-    o.detections_topic = "/detections";
-    auto imported = ImportRosbag(bag, dir.string(), o);
+    cmap::testing::WriteRobotBag(robot, bag);
+    auto imported = ImportRosbag(bag, dir.string(), cmap::testing::ImportOptionsFor(robot));
     ASSERT_TRUE(imported.ok()) << robot.name << ": " << imported.status().ToString();
     EXPECT_EQ(imported->num_detections, static_cast<int>(robot.detections.size())) << robot.name;
   }
