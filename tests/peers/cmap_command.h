@@ -23,15 +23,16 @@ namespace cmap::peers {
 namespace fs = std::filesystem;
 
 // lunar_team cut to `duration_s` on a 200 m world (without ground truth
-// when `groundtruth` is false, as a real recording may be).
+// when `groundtruth` is false, as a real recording may be), written into
+// `dir`, which must not exist yet (a folder inside a testing::ScratchDir).
 inline fs::path SimulateLunarTeam(const fs::path& dir, double duration_s, bool groundtruth = true) {
+  EXPECT_FALSE(fs::exists(dir)) << dir << " is there already";
   auto scenario = sim::LoadScenario(
       (cmap::testing::SourceDir() / "configs/scenarios/lunar_team.yaml").string());
   EXPECT_TRUE(scenario.ok()) << scenario.status().ToString();
   scenario->duration_s = duration_s;
   scenario->recording.groundtruth = groundtruth;
   scenario->world.size_m = 200;
-  fs::remove_all(dir);
   sim::SimulationOptions options;
   options.out_dir = dir.string();
   options.num_threads = 1;

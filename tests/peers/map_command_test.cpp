@@ -30,9 +30,9 @@ namespace fs = std::filesystem;
 // At full length the README quotes 6-11 %; 0.5 leaves room for the
 // shorter run while still failing a team that barely beats dead reckoning.
 TEST(MapCommand, EveryRoverEndsWellUnderItsOdometryAteOnAShortLunarTeam) {
-  const fs::path dir = testing::BinaryDir() / "test_peers" / "map_command";
-  const fs::path data = SimulateLunarTeam(dir / "dataset", 48.0);
-  const nlohmann::json j = RunCmapMap(data, dir / "map.log");
+  const cmap::testing::ScratchDir scratch("cmap_map_command");
+  const fs::path data = SimulateLunarTeam(scratch.path() / "dataset", 48.0);
+  const nlohmann::json j = RunCmapMap(data, scratch.path() / "map.log");
   ASSERT_TRUE(j.is_object());
   SCOPED_TRACE(j["final"].dump(2));
   EXPECT_LE(j.value("relative_gap", 1.0), 1e-4) << "the team short of the centralised optimum";
