@@ -1,4 +1,4 @@
-// ImportRosbag against bags written with Debian's rosbag writer (rosbag_test_bags.h): a
+// ImportRosbag against bags written with Debian's rosbag writer (rosbag_fixtures.h): a
 // simulated recording played into a bag the way a ROS 1 robot records it, imported back and
 // compared with the recording; and small hand-made bags for odd layouts and refused input.
 #include "io/rosbag_import.h"
@@ -11,7 +11,7 @@
 
 #include "io/dataset.h"
 #include "simulation/simulator.h"
-#include "rosbag_test_bags.h"
+#include "rosbag_fixtures.h"
 #include "test_paths.h"
 
 namespace cmap {

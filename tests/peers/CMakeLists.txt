@@ -52,7 +52,7 @@ add_dependencies(peers_flood_test cmap-peer)
 
 # `cmap map` on a team imported from ROS 1 bags against the same team as simulated (issue 14).
 if(CMAP_ROS1_FOUND)
-  cmap_test(peers_imported_map_test imported_map_test.cpp DEPS cmap_rosbag_import rosbag_test_bags cmap_importers cmap_simulation cmap_dataset cmap_swarm
+  cmap_test(peers_imported_map_test imported_map_test.cpp DEPS cmap_rosbag_import rosbag_fixtures cmap_importers cmap_simulation cmap_dataset cmap_swarm
             nlohmann_json::nlohmann_json)
   add_dependencies(peers_imported_map_test cmap)
 endif()

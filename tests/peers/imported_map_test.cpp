@@ -18,7 +18,7 @@
 #include "importers/kitti_import.h"
 #include "importers/kitti_sequence.h"
 #include "cmap_command.h"
-#include "io/rosbag_test_bags.h"
+#include "io/rosbag_fixtures.h"
 #include "test_paths.h"
 
 namespace cmap::peers {

@@ -1,4 +1,4 @@
-#include "rosbag_test_bags.h"
+#include "rosbag_fixtures.h"
 
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/PoseWithCovarianceStamped.h>

@@ -1,7 +1,8 @@
-// Bags for rosbag_import_test, written with Debian's rosbag writer. A library of its own,
-// compiled as C++17 for the ROS message headers, so that the test itself (which includes
-// C++20 project headers) sees no ROS type. Every function throws std::runtime_error (or
-// rosbag's exception) when it cannot write, which fails the calling test.
+// Fixtures, not tests: bags for rosbag_import_test and imported_map_test, written with
+// Debian's rosbag writer. A library of its own, compiled as C++17 for the ROS message
+// headers, so that the tests (which include C++20 project headers) see no ROS type. Every
+// function throws std::runtime_error (or rosbag's exception) when it cannot write, which
+// fails the calling test.
 #pragma once
 
 #include <string>
