@@ -470,7 +470,9 @@ void Peer::StepTeamMatching() {
       const auto summaries = front_end_->Summaries(matching_estimate_);
       for (const auto& summary : summaries) {
         transport_->PublishLandmarks(summary);
-        own_keyframes_.push_back({MakeKey(config_.robot_id, summary.keyframe_id), summary.T_enu_keyframe});
+        if (config_.false_team_matches > 0) {
+          own_keyframes_.push_back({MakeKey(config_.robot_id, summary.keyframe_id), summary.T_enu_keyframe});
+        }
       }
       summaries_published_s_ = now;
       team_matching_ = TeamMatching::kCollecting;

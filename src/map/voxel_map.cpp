@@ -107,8 +107,8 @@ struct VoxelMap::Grid {
   double inverse_voxel_size = 10.0;
   // RebuildAll's buffers, kept between calls (cleared, not freed): they are
   // tens of bytes a point, above the heap's mmap threshold, so fresh ones
-  // cost a page fault per 4 kB, about half a re-placement. The price is
-  // that memory held while the map lives.
+  // cost a page fault per 4 kB (BENCHMARKS, "Re-placing again"). The price
+  // is that memory held while the map lives.
   std::vector<BinnedPoint> rebuild_binned, rebuild_scratch;
   std::vector<std::uint32_t> rebuild_voxel_of;
 
