@@ -5,15 +5,13 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <thread>
 #include <vector>
 
-#include "peer_team.h"  // testing::BinaryDir
+#include "peer_team.h"  // testing::BinaryDir, testing::WaitFor
 #include "peers/swarm/process.h"
 #include "simulation/simulator.h"
 #include "test_paths.h"
@@ -48,11 +46,7 @@ inline nlohmann::json RunCmapJson(std::vector<std::string> argv, const fs::path&
   EXPECT_TRUE(child.ok()) << child.status().ToString();
   if (!child.ok()) return nullptr;
   // About 13 s when healthy; a team that stops converging must fail, not hang.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(240);
-  while (child->Running() && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  if (child->Running()) {
+  if (!testing::WaitFor([&] { return !child->Running(); }, 240.0)) {
     ADD_FAILURE() << "cmap " << argv[1] << " still running after 240 s; see " << log;
     child->Stop(1.0);
     return nullptr;

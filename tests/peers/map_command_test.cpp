@@ -65,11 +65,7 @@ TEST(MapCommand, ARecordingWithoutGroundTruthMapsAndItsReportSaysNothingWasScore
   auto report = ChildProcess::Spawn({(testing::BinaryDir() / "bin" / "cmap").string(), "report", "--run", out.string()},
                                     log.string());
   ASSERT_TRUE(report.ok()) << report.status().ToString();
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  while (report->Running() && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  if (report->Running()) report->Stop(1.0);
+  if (!testing::WaitFor([&] { return !report->Running(); }, 120.0)) report->Stop(1.0);
   ASSERT_EQ(report->ExitStatus(), 0) << "see " << log;
   std::ifstream page(out / "report" / "index.html");
   const std::string html((std::istreambuf_iterator<char>(page)), std::istreambuf_iterator<char>());
